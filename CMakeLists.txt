@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(pitlab VERSION 0.1.0 DESCRIPTION "UAV photogrammetry accuracy simulator" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PITLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PITLAB_BUILD_BENCH "Build the Google Benchmark executables" ON)
+
+# Debian 12 ships GeographicLib's CMake support only as a find module.
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+
+# Warnings as errors on pitlab's own code only: dependencies come in as SYSTEM includes.
+add_library(pitlab_warnings INTERFACE)
+target_compile_options(pitlab_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(GeographicLib REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(GDAL CONFIG REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(scenes)
+add_subdirectory(sim)
+add_subdirectory(estimators)
+add_subdirectory(validation)
+add_subdirectory(reports)
+add_subdirectory(cli)
+
+if(PITLAB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PITLAB_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

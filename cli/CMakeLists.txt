@@ -1,0 +1,9 @@
+# cli: the one `pitlab` executable. Argument parsing and wiring only; logic lives in the libraries.
+add_executable(pitlab
+  main.cpp
+  cmd_convert.cpp
+  cmd_info.cpp
+  options.cpp
+)
+target_link_libraries(pitlab PRIVATE pitlab_warnings pitlab::core pitlab::scenes pitlab::sim pitlab::estimators
+                      pitlab::validation pitlab::reports CLI11::CLI11 spdlog::spdlog TBB::tbb)

@@ -1,0 +1,30 @@
+// The registry of pitlab subcommands. Each subcommand lives in its own cmd_*.cpp file and exposes
+// one function that adds itself to the application and returns the function that runs it once the
+// command line has been parsed. cli/ only parses arguments and calls library functions.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pitlab/core/frame.hpp"
+
+namespace pitlab::cli {
+
+// Runs a parsed subcommand; returns the process exit code. Throws pitlab::Error on failure.
+using Runner = std::function<int()>;
+
+struct Command {
+  const char* name;
+  Runner (*add)(CLI::App& app);
+};
+
+// A --frame style option value as a Frame; a bad value is a pitlab::Error naming the option.
+Frame frame_option(const std::string& text, const char* option);
+
+// Defined in the cmd_*.cpp files; listed once in main.cpp.
+Runner add_info(CLI::App& app);
+Runner add_convert(CLI::App& app);
+
+}  // namespace pitlab::cli

@@ -1,0 +1,34 @@
+# core: data types, frames, file I/O, config, shared helpers. Everything else builds on it.
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE PITLAB_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT PITLAB_GIT_REVISION)
+  set(PITLAB_GIT_REVISION "unknown")
+endif()
+configure_file(include/pitlab/core/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pitlab/core/version.hpp @ONLY)
+
+add_library(pitlab_core STATIC
+  src/atomic_file.cpp
+  src/camera.cpp
+  src/cloud_io.cpp
+  src/config.cpp
+  src/csv.cpp
+  src/error.cpp
+  src/frame.cpp
+  src/gcp.cpp
+  src/gcp_io.cpp
+  src/log.cpp
+  src/mesh_io.cpp
+  src/ply.cpp
+  src/point_cloud.cpp
+  src/polygon.cpp
+  src/polygon_io.cpp
+  src/progress.cpp
+  src/raster_io.cpp
+  src/rng.cpp
+)
+add_library(pitlab::core ALIAS pitlab_core)
+target_include_directories(pitlab_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(pitlab_core
+  PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt CGAL::CGAL
+  PRIVATE pitlab_warnings ${GeographicLib_LIBRARIES} nlohmann_json::nlohmann_json spdlog::spdlog GDAL::GDAL)
+target_include_directories(pitlab_core SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})

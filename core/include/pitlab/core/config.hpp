@@ -1,0 +1,127 @@
+// YAML configuration with a small schema layer: every value is read through a ConfigNode, which
+// checks its type and range and remembers which keys were read, so that an unknown (misspelt) key,
+// a wrong type or a missing required key is an error naming `file:line:column` and the dotted key
+// path ("scene.pool.length_m"). All pitlab configs (scenes, flights, studies) are read this way.
+//
+// Typical use, in a stage's option parser:
+//   PoolOptions o;
+//   o.length_m = node.get("length_m", 25.0, Range::positive());
+//   o.seed     = node.get<std::uint64_t>("seed", 1);
+//   node.finish();   // unknown keys under this node are errors
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/frame.hpp"
+
+namespace pitlab {
+
+// Allowed interval of a numeric value; unset ends are open to infinity.
+struct Range {
+  std::optional<double> min, max;
+  bool min_exclusive = false, max_exclusive = false;
+
+  static Range any() { return {}; }
+  static Range positive() { return {0.0, std::nullopt, true, false}; }
+  static Range non_negative() { return {0.0, std::nullopt, false, false}; }
+  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+  static Range half_open(double lo, double hi) { return {lo, hi, false, true}; }  // [lo, hi)
+  // Empty when v is inside, else the broken rule ("must be > 0").
+  std::string violation(double v) const;
+};
+
+class ConfigNode {
+ public:
+  // Loads a YAML file whose top level is a mapping. Syntax errors name file:line:column.
+  static ConfigNode load(const std::filesystem::path& file);
+  // Same for text already in memory; `name` is used as the file name in messages.
+  static ConfigNode parse(const std::string& text, const std::string& name);
+
+  bool has(std::string_view key) const;
+  // Value of an optional key (the default when absent), checked for type and range.
+  template <class T>
+  T get(std::string_view key, const T& default_value, const Range& range = {}) const {
+    return has(key) ? require<T>(key, range) : default_value;
+  }
+  // Value of a required key.
+  template <class T>
+  T require(std::string_view key, const Range& range = {}) const;
+  // Lists of scalars.
+  template <class T>
+  std::vector<T> list(std::string_view key, const Range& range = {}) const;
+  // Nested mappings and lists of mappings; each child must itself be finished.
+  std::optional<ConfigNode> child(std::string_view key) const;
+  ConfigNode require_child(std::string_view key) const;
+  std::vector<ConfigNode> children(std::string_view key) const;
+
+  // Throws InputError for the first key of this mapping that was never read.
+  void finish() const;
+
+  // An InputError located at this node or at one of its keys, for checks across several values
+  // ("berm_width_m too wide for bench 3").
+  InputError error(const std::string& message) const;
+  InputError error_at(std::string_view key, const std::string& message) const;
+
+  Location location() const;
+  Location location_of(std::string_view key) const;
+  const std::string& path() const { return path_; }  // dotted key path; empty at the root
+  const YAML::Node& yaml() const { return node_; }
+
+ private:
+  ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+  YAML::Node value(std::string_view key) const;  // marks the key as read; throws if absent
+  std::string key_path(std::string_view key) const;
+
+  YAML::Node node_;
+  std::shared_ptr<const std::string> file_;
+  std::string path_;
+  std::shared_ptr<std::set<std::string, std::less<>>> read_;
+};
+
+// Scalar conversions supported by require/get/list: bool, int, std::int64_t, std::uint64_t, double,
+// std::string, Frame (Frame::parse syntax).
+template <class T>
+T convert_scalar(const YAML::Node& node, const Location& where);
+
+template <class T>
+T ConfigNode::require(std::string_view key, const Range& range) const {
+  const YAML::Node v = value(key);
+  const Location where = location_of(key);
+  T out = convert_scalar<T>(v, where);
+  if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+    if (auto bad = range.violation(static_cast<double>(out)); !bad.empty())
+      throw InputError(where, bad + " (got " + v.Scalar() + ")");
+  }
+  return out;
+}
+
+template <class T>
+std::vector<T> ConfigNode::list(std::string_view key, const Range& range) const {
+  const YAML::Node v = value(key);
+  if (!v.IsSequence()) throw InputError(location_of(key), "expected a list");
+  std::vector<T> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const YAML::Node item = v[i];
+    Location where{*file_, static_cast<std::size_t>(item.Mark().line + 1), static_cast<std::size_t>(item.Mark().column + 1),
+                   "key '" + key_path(key) + "[" + std::to_string(i) + "]'"};
+    T x = convert_scalar<T>(item, where);
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      if (auto bad = range.violation(static_cast<double>(x)); !bad.empty())
+        throw InputError(where, bad + " (got " + item.Scalar() + ")");
+    }
+    out.push_back(std::move(x));
+  }
+  return out;
+}
+
+}  // namespace pitlab

@@ -1,0 +1,118 @@
+// Named coordinate frames and conversions between them, all on the WGS84 ellipsoid and all through
+// GeographicLib (Karney 2011 for geocentric conversions, Karney 2011 "Transverse Mercator with an
+// accuracy of a few nanometers" for UTM).
+//
+// A `Frame` value travels with every cloud, raster, GCP set and polygon so that a report can say which
+// frame a number is in. Axis conventions of 3D coordinates stored in each frame:
+//   LocalEnu : x = east, y = north, z = up, metres, origin at the anchor; the tangent plane to the
+//              ellipsoid at the anchor (EPSG method 9837, "Geographic/topocentric conversions").
+//   Ecef     : geocentric X, Y, Z in metres (EPSG:4978).
+//   Wgs84    : x = longitude (deg, east positive), y = latitude (deg), z = ellipsoidal height (m);
+//              the GIS axis order used by PLY/CSV tools, EPSG:4979 with axes swapped.
+//   Utm      : x = easting, y = northing (m, with the standard false easting/northing), z = ellipsoidal
+//              height (m) -- not an orthometric height; pitlab has no geoid model.
+//   Unknown  : a model frame with no georeference (e.g. an SfM reconstruction before Helmert).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <string_view>
+
+namespace pitlab {
+
+// WGS84 ellipsoidal coordinates.
+struct Geodetic {
+  double lat_deg = 0.0;  // [-90, 90]
+  double lon_deg = 0.0;  // [-180, 180]
+  double h_m = 0.0;      // height above the ellipsoid
+};
+
+enum class FrameKind { Unknown, LocalEnu, Ecef, Wgs84, Utm };
+
+class Frame {
+ public:
+  Frame() = default;  // Unknown
+  static Frame unknown() { return Frame(); }
+  static Frame enu(const Geodetic& anchor);
+  static Frame ecef();
+  static Frame wgs84();
+  // zone in [1, 60]; north = northern hemisphere.
+  static Frame utm(int zone, bool north);
+  // UTM frame of the standard zone containing a point.
+  static Frame utm_for(const Geodetic& point);
+
+  // Parses the forms printed by to_string() plus EPSG codes: "ENU(39.13,27.58,250)", "ECEF",
+  // "EPSG:4978", "WGS84", "EPSG:4979", "EPSG:4326", "UTM35N", "UTM 35S", "EPSG:32635", "unknown".
+  // Throws std::invalid_argument with the reason; callers add the file/field location.
+  static Frame parse(std::string_view text);
+
+  FrameKind kind() const { return kind_; }
+  bool is_georeferenced() const { return kind_ != FrameKind::Unknown; }
+  const Geodetic& anchor() const { return anchor_; }  // LocalEnu only
+  int utm_zone() const { return zone_; }              // Utm only
+  bool utm_north() const { return north_; }           // Utm only
+  // EPSG code of the CRS: 4978 (ECEF), 4979 (WGS84 3D), 326zz/327zz (UTM); 0 for ENU and Unknown.
+  int epsg() const;
+  std::string to_string() const;
+
+  bool operator==(const Frame& other) const;
+
+ private:
+  FrameKind kind_ = FrameKind::Unknown;
+  Geodetic anchor_{};
+  int zone_ = 0;
+  bool north_ = true;
+};
+
+// Geocentric (EPSG:4978) from geodetic and back.
+Eigen::Vector3d ecef_from_geodetic(const Geodetic& g);
+Geodetic geodetic_from_ecef(const Eigen::Vector3d& ecef_m);
+
+// UTM coordinates in a given zone (zone < 1 picks the standard zone of the point).
+struct UtmCoordinate {
+  int zone = 0;
+  bool north = true;
+  double easting_m = 0.0;
+  double northing_m = 0.0;
+};
+UtmCoordinate utm_from_geodetic(const Geodetic& g, int zone = 0);
+Geodetic geodetic_from_utm(const UtmCoordinate& utm, double h_m);
+
+// A local east-north-up tangent frame at an anchor: the same rotation and origin as
+// GeographicLib::LocalCartesian (taken from GeographicLib::Geocentric), exposed so that ECEF <-> ENU
+// needs no detour through geodetic coordinates. Immutable; cheap to copy.
+class LocalEnu {
+ public:
+  explicit LocalEnu(const Geodetic& anchor);
+  const Geodetic& anchor() const { return anchor_; }
+  Eigen::Vector3d enu_from_geodetic(const Geodetic& g) const;
+  Geodetic geodetic_from_enu(const Eigen::Vector3d& enu_m) const;
+  Eigen::Vector3d enu_from_ecef(const Eigen::Vector3d& ecef_m) const;
+  Eigen::Vector3d ecef_from_enu(const Eigen::Vector3d& enu_m) const;
+  // Columns are the east, north and up unit vectors expressed in ECEF.
+  const Eigen::Matrix3d& ecef_from_enu_rotation() const { return ecef_from_enu_; }
+
+ private:
+  Geodetic anchor_;
+  Eigen::Vector3d origin_ecef_;
+  Eigen::Matrix3d ecef_from_enu_;
+};
+
+// Converts 3D coordinates from one georeferenced frame to another (exactly, through ECEF).
+// Throws pitlab::Error if either frame is Unknown and the frames differ.
+class FrameConverter {
+ public:
+  FrameConverter(const Frame& from, const Frame& to);
+  Eigen::Vector3d operator()(const Eigen::Vector3d& p) const;
+  bool is_identity() const { return identity_; }
+
+ private:
+  Eigen::Vector3d to_ecef(const Eigen::Vector3d& p) const;
+  Eigen::Vector3d from_ecef(const Eigen::Vector3d& x) const;
+  Frame from_, to_;
+  bool identity_ = false;
+  std::shared_ptr<const LocalEnu> from_enu_, to_enu_;
+};
+
+}  // namespace pitlab

@@ -1,0 +1,157 @@
+#include "pitlab/core/raster_io.hpp"
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include <cmath>
+#include <fmt/format.h>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/error.hpp"
+
+namespace pitlab {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kFrameKey = "PITLAB_FRAME";
+
+void init_gdal() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    GDALAllRegister();
+    CPLSetErrorHandler(CPLQuietErrorHandler);  // errors are reported through CPLGetLastErrorMsg
+  });
+}
+
+struct DatasetCloser {
+  void operator()(GDALDataset* d) const { GDALClose(d); }
+};
+using Dataset = std::unique_ptr<GDALDataset, DatasetCloser>;
+
+OGRSpatialReference srs_of(const Frame& frame) {
+  OGRSpatialReference srs;
+  srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  OGRErr err = OGRERR_NONE;
+  switch (frame.kind()) {
+    case FrameKind::Utm: err = srs.importFromEPSG(frame.epsg()); break;
+    case FrameKind::Wgs84: err = srs.importFromEPSG(4326); break;
+    case FrameKind::LocalEnu: {
+      const auto& a = frame.anchor();
+      err = srs.importFromProj4(
+          fmt::format("+proj=ortho +lat_0={:.12f} +lon_0={:.12f} +x_0=0 +y_0=0 +ellps=WGS84 +units=m +no_defs",
+                      a.lat_deg, a.lon_deg)
+              .c_str());
+      break;
+    }
+    case FrameKind::Ecef:
+      throw Error("a raster cannot be in the ECEF frame: convert it to ENU or UTM first");
+    case FrameKind::Unknown: break;
+  }
+  if (err != OGRERR_NONE) throw Error(fmt::format("cannot build a CRS for frame {}", frame.to_string()));
+  return srs;
+}
+
+Frame frame_of(const OGRSpatialReference& srs) {
+  const char* auth = srs.GetAuthorityName(nullptr);
+  const char* code = srs.GetAuthorityCode(nullptr);
+  if (auth && code && std::string(auth) == "EPSG") {
+    const int c = std::atoi(code);
+    if (c == 4326 || c == 4979) return Frame::wgs84();
+    if ((c > 32600 && c <= 32660) || (c > 32700 && c <= 32760)) return Frame::utm(c % 100, c < 32700);
+  }
+  int north = 0;
+  if (const int zone = srs.GetUTMZone(&north); zone != 0) return Frame::utm(std::abs(zone), north != 0);
+  const char* proj = srs.GetAttrValue("PROJECTION");
+  if (proj && std::string(proj) == SRS_PT_ORTHOGRAPHIC)
+    return Frame::enu({srs.GetNormProjParm(SRS_PP_LATITUDE_OF_ORIGIN, 0.0), srs.GetNormProjParm(SRS_PP_CENTRAL_MERIDIAN, 0.0), 0.0});
+  throw std::invalid_argument("CRS is neither UTM, WGS84 nor a pitlab ENU frame");
+}
+
+}  // namespace
+
+std::string crs_wkt(const Frame& frame) {
+  if (!frame.is_georeferenced()) return {};
+  char* wkt = nullptr;
+  srs_of(frame).exportToWkt(&wkt);
+  std::string out = wkt ? wkt : "";
+  CPLFree(wkt);
+  return out;
+}
+
+Raster read_geotiff(const fs::path& path, const RasterReadOptions& options) {
+  init_gdal();
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError({file}, "no such file");
+  CPLErrorReset();
+  Dataset ds(GDALDataset::Open(file.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+  if (!ds) throw InputError({file}, fmt::format("not a readable raster: {}", CPLGetLastErrorMsg()));
+  if (ds->GetRasterCount() < 1) throw InputError({file}, "raster has no bands");
+  Raster r;
+  r.width = ds->GetRasterXSize();
+  r.height = ds->GetRasterYSize();
+  double gt[6];
+  if (ds->GetGeoTransform(gt) != CE_None) {
+    if (!options.allow_missing_crs) throw InputError({file}, "raster has no geotransform");
+  } else {
+    if (gt[2] != 0.0 || gt[4] != 0.0) throw InputError({file}, "rotated geotransforms are not supported");
+    r.transform = {gt[0], gt[3], gt[1], gt[5]};
+  }
+  const char* stored = ds->GetMetadataItem(kFrameKey);
+  const OGRSpatialReference* srs = ds->GetSpatialRef();
+  try {
+    if (stored) r.frame = Frame::parse(stored);
+    else if (srs && !srs->IsEmpty()) r.frame = frame_of(*srs);
+    else if (!options.allow_missing_crs)
+      throw InputError({file}, "GeoTIFF has no CRS (pixel positions cannot be placed on the ground)");
+  } catch (const std::invalid_argument& e) {
+    throw InputError({file, 0, 0, "CRS"}, e.what());
+  }
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  r.values.resize(static_cast<std::size_t>(r.width) * r.height);
+  if (band->RasterIO(GF_Read, 0, 0, r.width, r.height, r.values.data(), r.width, r.height, GDT_Float64, 0, 0) != CE_None)
+    throw InputError({file}, fmt::format("cannot read band 1: {}", CPLGetLastErrorMsg()));
+  int has_nodata = 0;
+  const double nodata = band->GetNoDataValue(&has_nodata);
+  if (has_nodata && !std::isnan(nodata))
+    for (double& v : r.values)
+      if (v == nodata) v = std::nan("");
+  return r;
+}
+
+void write_geotiff(const fs::path& path, const Raster& r) {
+  init_gdal();
+  const std::string file = path.string();
+  if (r.width <= 0 || r.height <= 0 || r.values.size() != static_cast<std::size_t>(r.width) * r.height)
+    throw Error(fmt::format("{}: raster size {}x{} does not match its {} values", file, r.width, r.height, r.values.size()));
+  const OGRSpatialReference srs = srs_of(r.frame);
+  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
+  if (!driver) throw Error("GDAL has no GTiff driver");
+  AtomicOutput out(path);
+  const char* create_options[] = {"COMPRESS=DEFLATE", "PREDICTOR=3", "TILED=YES", nullptr};
+  {
+    CPLErrorReset();
+    Dataset ds(driver->Create(out.temp_path().c_str(), r.width, r.height, 1, GDT_Float64,
+                              const_cast<char**>(create_options)));
+    if (!ds) throw Error(fmt::format("{}: cannot create: {}", file, CPLGetLastErrorMsg()));
+    double gt[6] = {r.transform.origin_x, r.transform.cell_width, 0.0, r.transform.origin_y, 0.0, r.transform.cell_height};
+    ds->SetGeoTransform(gt);
+    if (r.frame.is_georeferenced()) {
+      ds->SetSpatialRef(&srs);
+      ds->SetMetadataItem(kFrameKey, r.frame.to_string().c_str());
+    }
+    GDALRasterBand* band = ds->GetRasterBand(1);
+    band->SetNoDataValue(std::nan(""));
+    if (band->RasterIO(GF_Write, 0, 0, r.width, r.height, const_cast<double*>(r.values.data()), r.width, r.height,
+                       GDT_Float64, 0, 0) != CE_None)
+      throw Error(fmt::format("{}: write failed: {}", file, CPLGetLastErrorMsg()));
+  }  // closing the dataset flushes it
+  out.commit();
+}
+
+}  // namespace pitlab

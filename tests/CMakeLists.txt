@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per library folder; ctest names are "<folder>/<Suite>.<Test>" and carry a label
+# (unit: fast, no external programs; integration: runs the pitlab executable).
+function(pitlab_add_test_exe name label)
+  add_executable(${name}_tests ${ARGN})
+  target_link_libraries(${name}_tests PRIVATE pitlab_warnings GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name}_tests PRIVATE PITLAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name}_tests TEST_PREFIX "${name}/" PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+pitlab_add_test_exe(core unit
+  core/camera_test.cpp
+  core/config_test.cpp
+  core/csv_io_test.cpp
+  core/frame_test.cpp
+  core/helpers_test.cpp
+  core/ply_test.cpp
+  core/polygon_test.cpp
+  core/raster_io_test.cpp
+  core/test_util.cpp
+)
+target_link_libraries(core_tests PRIVATE pitlab::core opencv_core opencv_calib3d GDAL::GDAL ${GeographicLib_LIBRARIES})
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+target_include_directories(core_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
+
+pitlab_add_test_exe(cli integration cli/cli_test.cpp core/test_util.cpp)
+target_link_libraries(cli_tests PRIVATE pitlab::core)
+target_compile_definitions(cli_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>")
+add_dependencies(cli_tests pitlab)

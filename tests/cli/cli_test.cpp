@@ -1,0 +1,114 @@
+// The pitlab executable: exit codes (0 ok, 1 runtime error, 2 usage), one-line errors that name the
+// file and place, and no output left behind on failure.
+#include <cstdio>
+#include <cstdlib>
+#include <sys/wait.h>
+
+#include "../core/test_util.hpp"
+#include "pitlab/core/cloud_io.hpp"
+
+namespace pitlab {
+namespace {
+using test::TempDir;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result pitlab(const TempDir& dir, const std::string& args) {
+  const auto out = dir / ".stdout", err = dir / ".stderr";
+  const std::string cmd = std::string(PITLAB_EXE) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, test::read_file(out), test::read_file(err)};
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+// One line on stderr, naming what it must name.
+void expect_one_line_error(const Result& r, std::initializer_list<std::string> parts) {
+  EXPECT_EQ(r.code, 1) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "not one line: " << r.err;
+  for (const auto& p : parts) EXPECT_THAT(r.err, ::testing::HasSubstr(p));
+}
+
+TEST(Cli, HelpVersionAndUsageErrors) {
+  TempDir dir;
+  EXPECT_EQ(pitlab(dir, "--help").code, 0);
+  const Result v = pitlab(dir, "--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_THAT(v.out, ::testing::HasSubstr("pitlab 0."));
+  EXPECT_EQ(pitlab(dir, "").code, 2);
+  EXPECT_EQ(pitlab(dir, "frobnicate").code, 2);
+  EXPECT_EQ(pitlab(dir, "info").code, 2);  // missing FILE
+  EXPECT_EQ(pitlab(dir, "--log-level loud info x.ply").code, 2);
+}
+
+TEST(Cli, InfoOnCloudCompareFile) {
+  TempDir dir;
+  const Result r = pitlab(dir, "info " + test::data_path("cc_binary.ply").string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("points: 500"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("PLY binary_little_endian"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("colours"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("field:  scalar_Scalar_field (float) [0, 249.5]"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("frame:  unknown"));
+}
+
+TEST(Cli, ConvertBetweenFormatsAndFrames) {
+  TempDir dir;
+  PointCloud c;
+  c.frame = Frame::enu({39.13, 27.58, 250.0});
+  c.positions = {{0, 0, 0}, {100, 200, 10}};
+  write_cloud(dir / "in.ply", c);
+  Result r = pitlab(dir, "convert " + (dir / "in.ply").string() + " " + (dir / "out.csv").string() + " --to UTM35N");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointCloud u = read_cloud(dir / "out.csv");
+  EXPECT_EQ(u.frame, Frame::utm(35, true));
+  EXPECT_NEAR(u.positions[0].z(), 250.0, 1e-6);  // ellipsoidal height of the anchor
+  r = pitlab(dir, "convert " + (dir / "out.csv").string() + " " + (dir / "back.ply").string() +
+                      " --ascii --to 'ENU(39.13,27.58,250)'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointCloud b = read_cloud(dir / "back.ply");
+  EXPECT_LT((b.positions[1] - c.positions[1]).norm(), 1e-6);
+  const Result info = pitlab(dir, "info " + (dir / "back.ply").string());
+  EXPECT_THAT(info.out, ::testing::HasSubstr("frame:  ENU(39.13,27.58,250)"));
+}
+
+TEST(CliBadInput, EachFailsWithOneLineAndLeavesNoOutput) {
+  TempDir dir;
+  expect_one_line_error(pitlab(dir, "info " + (dir / "missing.ply").string()), {"missing.ply", "no such file"});
+
+  test::write_file(dir / "trunc.ply",
+                   "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\nproperty float y\n"
+                   "property float z\nend_header\n" + std::string(50, '\0'));
+  expect_one_line_error(pitlab(dir, "convert " + (dir / "trunc.ply").string() + " " + (dir / "o1.ply").string()),
+                        {"trunc.ply", "4 of the 10 vertices"});
+
+  test::write_file(dir / "bad.csv", "x,y,z\n1,2,3\n4,x5,6\n");
+  expect_one_line_error(pitlab(dir, "convert " + (dir / "bad.csv").string() + " " + (dir / "o2.ply").string()),
+                        {"bad.csv:3:3", "'x5' is not a number"});
+
+  test::write_file(dir / "nan.csv", "x,y,z\n1,2,3\n4,nan,6\n");
+  expect_one_line_error(pitlab(dir, "convert " + (dir / "nan.csv").string() + " " + (dir / "o3.ply").string()),
+                        {"nan.csv:3", "NaN"});
+  EXPECT_EQ(pitlab(dir, "convert --drop-invalid " + (dir / "nan.csv").string() + " " + (dir / "o4.ply").string()).code, 0);
+
+  expect_one_line_error(pitlab(dir, "convert " + (dir / "nan.csv").string() + " " + (dir / "o5.ply").string() + " --to Mars"),
+                        {"--to", "unknown frame 'Mars'"});
+  expect_one_line_error(pitlab(dir, "info --frame 'ENU(1,2)' " + (dir / "nan.csv").string()), {"--frame"});
+
+  test::write_file(dir / "gcp.csv", "id,role,x,y,z,sx,sy,sz\nA,control,1,2,3,0,0,0\nA,check,1,2,3,0,0,0\n");
+  expect_one_line_error(pitlab(dir, "info " + (dir / "gcp.csv").string()), {"gcp.csv:3:1", "duplicate id 'A'"});
+
+  test::write_file(dir / "nocrs.tif", "II*\0");
+  expect_one_line_error(pitlab(dir, "info " + (dir / "nocrs.tif").string()), {"nocrs.tif"});
+
+  // Nothing but the inputs (and the one successful output) is in the directory.
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"bad.csv", "gcp.csv", "nan.csv", "nocrs.tif", "o4.ply", "trunc.ply"}));
+}
+
+}  // namespace
+}  // namespace pitlab

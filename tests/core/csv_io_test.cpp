@@ -1,0 +1,145 @@
+// CSV/XYZ clouds, GCP lists and polygon masks: round trips and bad input.
+#include <cmath>
+
+#include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/polygon_io.hpp"
+#include "test_util.hpp"
+
+namespace pitlab {
+namespace {
+using test::TempDir;
+
+TEST(CsvCloud, RoundTripWithAttributes) {
+  TempDir dir;
+  PointCloud c;
+  c.frame = Frame::utm(35, true);
+  c.positions = {{500000.125, 4330000.5, 210.25}, {500001.0, 4330001.0, 211.0}};
+  c.normals = {{0, 0, 1}, {0.6f, 0, 0.8f}};
+  c.colors = {{1, 2, 3}, {250, 251, 252}};
+  c.fields.push_back({"sigma_m", {0.01, 0.1 / 3.0}, ValueType::Float64});
+  write_cloud(dir / "c.csv", c);
+  const PointCloud r = read_cloud(dir / "c.csv");
+  EXPECT_EQ(r.frame, c.frame);
+  EXPECT_EQ(r.positions, c.positions);
+  EXPECT_EQ(r.normals, c.normals);
+  EXPECT_EQ(r.colors, c.colors);
+  ASSERT_NE(r.field("sigma_m"), nullptr);
+  EXPECT_EQ(r.field("sigma_m")->values, c.fields[0].values);  // shortest round-trip formatting
+  write_cloud(dir / "c.xyz", c);
+  EXPECT_EQ(read_cloud(dir / "c.xyz").positions, c.positions);
+}
+
+TEST(CsvCloud, HeaderlessXyzAndCloudCompareHeader) {
+  TempDir dir;
+  test::write_file(dir / "a.xyz", "1 2 3 7\n4 5 6 8\n");
+  PointCloud a = read_cloud(dir / "a.xyz");
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_NE(a.field("field3"), nullptr);
+  EXPECT_EQ(a.field("field3")->values, (std::vector<double>{7, 8}));
+  test::write_file(dir / "b.txt", "//X,Y,Z,Intensity\n1,2,3,0.5\n");
+  PointCloud b = read_cloud(dir / "b.txt");
+  ASSERT_NE(b.field("intensity"), nullptr);
+  EXPECT_EQ(b.positions[0], Eigen::Vector3d(1, 2, 3));
+}
+
+TEST(CsvCloud, NonNumericFieldNamesLine) {
+  TempDir dir;
+  test::write_file(dir / "c.csv", "x,y,z\n1,2,3\n# comment\n4,abc,6\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "c.csv"), "c.csv:4:3", "column 'y'", "'abc' is not a number");
+}
+
+TEST(CsvCloud, NanCoordinateRejectedUnlessDropped) {
+  TempDir dir;
+  test::write_file(dir / "c.csv", "x,y,z\n1,2,3\nnan,2,3\n4,5,inf\n7,8,9\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "c.csv"), "c.csv:3", "NaN or infinite");
+  CloudReadOptions o;
+  o.drop_invalid = true;
+  EXPECT_EQ(read_cloud(dir / "c.csv", o).size(), 2u);
+}
+
+TEST(CsvCloud, WrongFieldCountAndMissingColumns) {
+  TempDir dir;
+  test::write_file(dir / "c.csv", "x,y,z\n1,2,3\n4,5\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "c.csv"), "c.csv:3", "expected 3 fields, found 2");
+  test::write_file(dir / "d.csv", "x,y,h\n1,2,3\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "d.csv"), "d.csv:1", "x, y and z");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "d.las"), "d.las", "unknown point-cloud extension");
+}
+
+TEST(GcpCsv, RoundTrip) {
+  TempDir dir;
+  GcpSet s;
+  s.frame = Frame::utm(35, true);
+  s.points.push_back({"G1", GcpRole::Control, {500000.0, 4330000.0, 200.0}, {0.025, 0.025, 0.05}});
+  s.points.push_back({"C7", GcpRole::Check, {500100.5, 4330050.25, 201.125}, {0.02, 0.03, 0.05}});
+  write_gcp_csv(dir / "g.csv", s);
+  const GcpSet r = read_gcp_csv(dir / "g.csv");
+  EXPECT_EQ(r.frame, s.frame);
+  ASSERT_EQ(r.points.size(), 2u);
+  EXPECT_EQ(r.points[1].id, "C7");
+  EXPECT_EQ(r.points[1].role, GcpRole::Check);
+  EXPECT_EQ(r.points[1].position, s.points[1].position);
+  EXPECT_EQ(r.points[1].sigma_m, s.points[1].sigma_m);
+  EXPECT_EQ(r.with_role(GcpRole::Control).size(), 1u);
+  EXPECT_NE(r.find("G1"), nullptr);
+}
+
+TEST(GcpCsv, BadInput) {
+  TempDir dir;
+  const std::string header = "id,role,x,y,z,sx,sy,sz\n";
+  test::write_file(dir / "dup.csv", header + "A,control,1,2,3,0.02,0.02,0.05\nB,check,1,2,3,0.02,0.02,0.05\nA,check,4,5,6,0.02,0.02,0.05\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "dup.csv"), "dup.csv:4:1", "duplicate id 'A' (first on line 2)");
+  test::write_file(dir / "role.csv", header + "A,tie,1,2,3,0.02,0.02,0.05\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "role.csv"), "role.csv:2:3", "role 'tie'");
+  test::write_file(dir / "nan.csv", header + "A,control,1,nan,3,0.02,0.02,0.05\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "nan.csv"), "nan.csv:2", "column 'y'", "NaN");
+  test::write_file(dir / "sig.csv", header + "A,control,1,2,3,0.02,-0.02,0.05\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "sig.csv"), "sig.csv:2", "column 'sy'", ">= 0");
+  test::write_file(dir / "hdr.csv", "id,x,y,z\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "hdr.csv"), "hdr.csv:1", "header must be");
+  test::write_file(dir / "frame.csv", "# frame: Lambert93\n" + header);
+  PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "frame.csv"), "frame.csv", "unknown frame");
+}
+
+TEST(PolygonIo, CsvAndGeoJsonAgree) {
+  TempDir dir;
+  Polygon p;
+  p.frame = Frame::enu({39.13, 27.58, 250.0});
+  p.outer = {{0, 0}, {100, 0}, {100, 50}, {0, 50}};
+  p.holes = {{{10, 10}, {20, 10}, {20, 20}, {10, 20}}};
+  write_polygon_csv(dir / "p.csv", p);
+  write_polygon_geojson(dir / "p.geojson", p);
+  for (const char* name : {"p.csv", "p.geojson"}) {
+    const Polygon r = read_polygon(dir / name);
+    EXPECT_EQ(r.frame, p.frame) << name;
+    EXPECT_EQ(r.outer, p.outer) << name;
+    ASSERT_EQ(r.holes.size(), 1u) << name;
+    EXPECT_DOUBLE_EQ(r.area(), 5000.0 - 100.0) << name;
+  }
+}
+
+TEST(PolygonIo, GeoJsonFeatureCollectionInWgs84) {
+  TempDir dir;
+  test::write_file(dir / "m.geojson", R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},
+    "geometry":{"type":"Polygon","coordinates":[[[27.5,39.1],[27.6,39.1],[27.6,39.2],[27.5,39.1]]]}}]})");
+  const Polygon r = read_polygon(dir / "m.geojson");
+  EXPECT_EQ(r.frame, Frame::wgs84());  // RFC 7946 default
+  EXPECT_EQ(r.outer.size(), 3u);       // closing vertex removed
+}
+
+TEST(PolygonIo, BadInput) {
+  TempDir dir;
+  test::write_file(dir / "bow.csv", "x,y\n0,0\n10,10\n10,0\n0,10\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "bow.csv"), "bow.csv", "self-intersecting");
+  test::write_file(dir / "two.csv", "x,y\n0,0\n10,10\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "two.csv"), "two.csv", "at least 3");
+  test::write_file(dir / "bad.geojson", R"({"type":"Polygon","coordinates":[[[0,0],[1,0],)");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "bad.geojson"), "bad.geojson", "malformed JSON");
+  test::write_file(dir / "pt.geojson", R"({"type":"Point","coordinates":[0,0]})");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "pt.geojson"), "pt.geojson", "expected a GeoJSON Polygon");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "missing.geojson"), "missing.geojson", "no such file");
+}
+
+}  // namespace
+}  // namespace pitlab

@@ -1,0 +1,131 @@
+// Frame conversions against published reference values.
+#include <GeographicLib/LocalCartesian.hpp>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/frame.hpp"
+
+namespace pitlab {
+namespace {
+
+double dms(double d, double m, double s) { return d + m / 60.0 + s / 3600.0; }
+
+// EPSG Guidance Note 7-2 (IOGP 373-7-2), method 9602 "Geographic/geocentric conversions" worked
+// example (WGS 84): 53°48'33.820"N 2°07'46.380"E h = 73.000 m <-> X 3771793.968 Y 140253.342
+// Z 5124304.349 m. Geodetic values are published to 0.001" (up to 0.0005" = 1.5 cm of rounding),
+// geocentric ones to 1 mm.
+const Geodetic kEpsgPoint{dms(53, 48, 33.820), dms(2, 7, 46.380), 73.0};
+const Eigen::Vector3d kEpsgEcef(3771793.968, 140253.342, 5124304.349);
+constexpr double kArcsecRounding_m = 0.016;  // 0.0005" of latitude is 1.5 cm
+constexpr double kMmRounding_m = 0.0006;     // half a unit of the last published digit, plus margin
+
+TEST(Frame, GeocentricMatchesEpsgExample) {
+  EXPECT_LT((ecef_from_geodetic(kEpsgPoint) - kEpsgEcef).norm(), kArcsecRounding_m);
+  const Geodetic g = geodetic_from_ecef(kEpsgEcef);
+  EXPECT_NEAR(g.lat_deg, kEpsgPoint.lat_deg, 0.0005 / 3600.0 + 1e-9);
+  EXPECT_NEAR(g.lon_deg, kEpsgPoint.lon_deg, 0.0005 / 3600.0 + 1e-9);
+  EXPECT_NEAR(g.h_m, 73.0, kMmRounding_m);
+}
+
+// EPSG GN 7-2, method 9836 "Geocentric/topocentric conversions" example: topocentric origin
+// 55°N 5°E h0 = 200 m (X0 3652755.3058, Y0 319574.6799, Z0 5201547.3536); the point above gives
+// U = -189013.869, V = -128642.040, W = -4220.171 m (U east, V north, W up).
+TEST(Frame, LocalEnuMatchesEpsgTopocentricExample) {
+  const LocalEnu enu({55.0, 5.0, 200.0});
+  EXPECT_LT((ecef_from_geodetic({55.0, 5.0, 200.0}) - Eigen::Vector3d(3652755.3058, 319574.6799, 5201547.3536)).norm(), 1e-4);
+  const Eigen::Vector3d uvw = enu.enu_from_ecef(kEpsgEcef);
+  EXPECT_NEAR(uvw.x(), -189013.869, kMmRounding_m);
+  EXPECT_NEAR(uvw.y(), -128642.040, kMmRounding_m);
+  EXPECT_NEAR(uvw.z(), -4220.171, kMmRounding_m);
+}
+
+// GeoConvert(1) manual (GeographicLib 2.1): "33.3 44.4" and "38n 444140.54 3684706.36" are the
+// same position; UTM published to 1 cm.
+TEST(Frame, UtmMatchesGeoConvertManual) {
+  const UtmCoordinate u = utm_from_geodetic({33.3, 44.4, 0.0});
+  EXPECT_EQ(u.zone, 38);
+  EXPECT_TRUE(u.north);
+  EXPECT_NEAR(u.easting_m, 444140.54, 0.006);
+  EXPECT_NEAR(u.northing_m, 3684706.36, 0.006);
+  const Geodetic g = geodetic_from_utm({38, true, 444140.54, 3684706.36}, 0.0);
+  EXPECT_NEAR(g.lat_deg, 33.3, 1e-7);  // 1e-7 deg = 1.1 cm, the published resolution
+  EXPECT_NEAR(g.lon_deg, 44.4, 1e-7);
+  EXPECT_EQ(Frame::utm_for({33.3, 44.4, 0.0}), Frame::utm(38, true));
+}
+
+// A second implementation: GeographicLib::LocalCartesian, which the issue names as the reference
+// for local ENU.
+TEST(Frame, LocalEnuAgreesWithLocalCartesian) {
+  const Geodetic anchor{39.13, 27.58, 250.0};
+  const LocalEnu enu(anchor);
+  const GeographicLib::LocalCartesian lc(anchor.lat_deg, anchor.lon_deg, anchor.h_m);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> dlat(-0.01, 0.01), dh(-200.0, 500.0);
+  for (int i = 0; i < 200; ++i) {
+    const Geodetic g{anchor.lat_deg + dlat(rng), anchor.lon_deg + dlat(rng), anchor.h_m + dh(rng)};
+    Eigen::Vector3d expected;
+    lc.Forward(g.lat_deg, g.lon_deg, g.h_m, expected.x(), expected.y(), expected.z());
+    EXPECT_LT((enu.enu_from_geodetic(g) - expected).norm(), 1e-8);
+  }
+}
+
+// Round trips inside a 2 km site. ENU -> ECEF -> ENU must lose less than 1e-9 m (the issue's bound;
+// float64 ECEF coordinates near 6.4e6 m resolve 0.9 nm). Through geodetic degrees the floor is
+// higher: one ulp of a latitude near 39 degrees is 7e-15 deg = 0.8 nm on the ground, and
+// GeographicLib's Geocentric::Reverse adds a few nm, so that round trip is held to 5 nm.
+TEST(Frame, EnuRoundTripsBelowOneNanometre) {
+  const LocalEnu enu({39.13, 27.58, 250.0});
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> d(-1000.0, 1000.0), h(-300.0, 300.0);
+  double worst_ecef = 0.0, worst_geodetic = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector3d p(d(rng), d(rng), h(rng));
+    worst_ecef = std::max(worst_ecef, (enu.enu_from_ecef(enu.ecef_from_enu(p)) - p).norm());
+    worst_geodetic = std::max(worst_geodetic, (enu.enu_from_geodetic(enu.geodetic_from_enu(p)) - p).norm());
+  }
+  EXPECT_LT(worst_ecef, 1e-9);
+  EXPECT_LT(worst_geodetic, 5e-9);
+}
+
+TEST(Frame, ConverterChainsThroughEcef) {
+  const Frame enu = Frame::enu({39.13, 27.58, 250.0});
+  const Frame utm = Frame::utm_for({39.13, 27.58, 0.0});
+  EXPECT_EQ(utm, Frame::utm(35, true));
+  const FrameConverter to_utm(enu, utm), back(utm, enu);
+  // The anchor itself maps to the UTM coordinates of the anchor, at the anchor's height.
+  const UtmCoordinate a = utm_from_geodetic({39.13, 27.58, 0.0}, 35);
+  const Eigen::Vector3d anchor_utm = to_utm(Eigen::Vector3d::Zero());
+  EXPECT_NEAR(anchor_utm.x(), a.easting_m, 1e-6);
+  EXPECT_NEAR(anchor_utm.y(), a.northing_m, 1e-6);
+  EXPECT_NEAR(anchor_utm.z(), 250.0, 1e-6);
+  const Eigen::Vector3d p(512.3, -233.1, 41.7);
+  EXPECT_LT((back(to_utm(p)) - p).norm(), 1e-6);  // UTM series are good to ~5 nm (Karney 2011)
+  // WGS84 frame stores x = longitude, y = latitude.
+  const Eigen::Vector3d ll = FrameConverter(enu, Frame::wgs84())(Eigen::Vector3d::Zero());
+  EXPECT_NEAR(ll.x(), 27.58, 1e-12);
+  EXPECT_NEAR(ll.y(), 39.13, 1e-12);
+  EXPECT_THROW(FrameConverter(Frame::unknown(), enu), Error);
+  EXPECT_TRUE(FrameConverter(Frame::unknown(), Frame::unknown()).is_identity());
+}
+
+TEST(Frame, ParseAndPrint) {
+  for (const Frame& f : {Frame::enu({39.13, 27.58, 250.5}), Frame::ecef(), Frame::wgs84(), Frame::utm(35, true),
+                         Frame::utm(60, false), Frame::unknown()})
+    EXPECT_EQ(Frame::parse(f.to_string()), f) << f.to_string();
+  EXPECT_EQ(Frame::parse("EPSG:32635"), Frame::utm(35, true));
+  EXPECT_EQ(Frame::parse("epsg:32733"), Frame::utm(33, false));
+  EXPECT_EQ(Frame::parse("UTM 35 N"), Frame::utm(35, true));
+  EXPECT_EQ(Frame::parse("EPSG:4978"), Frame::ecef());
+  EXPECT_EQ(Frame::utm(35, true).epsg(), 32635);
+  EXPECT_EQ(Frame::utm(35, false).epsg(), 32735);
+  EXPECT_THROW(Frame::parse("UTM61N"), std::invalid_argument);
+  EXPECT_THROW(Frame::parse("ENU(91,0,0)"), std::invalid_argument);
+  EXPECT_THROW(Frame::parse("ENU(1,2)"), std::invalid_argument);
+  EXPECT_THROW(Frame::parse("ENU(a,2,3)"), std::invalid_argument);
+  EXPECT_THROW(Frame::parse("Lambert93"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pitlab

@@ -4,6 +4,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <filesystem>
 #include <random>
 #include <unistd.h>
@@ -85,8 +87,38 @@ void BM_FreadSameFile(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * buf.size()));
 }
 
+// Page-cache read speed proper: the file in 1 MiB reads into one reused buffer (what `cat` does).
+void BM_FreadChunked(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const fs::path& file = input_file(n, state.range(1) != 0);
+  std::vector<char> buf(1 << 20);
+  for (auto _ : state) {
+    std::FILE* f = std::fopen(file.c_str(), "rb");
+    while (std::fread(buf.data(), 1, buf.size(), f) == buf.size()) benchmark::ClobberMemory();
+    std::fclose(f);
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * fs::file_size(file)));
+}
+
+// The same with a freshly allocated buffer per read, as any reader producing a new cloud must do:
+// includes the first-touch page faults of the destination memory.
+void BM_FreadFreshBuffer(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const fs::path& file = input_file(n, state.range(1) != 0);
+  const std::size_t size = fs::file_size(file);
+  for (auto _ : state) {
+    std::unique_ptr<char[]> buf(new char[size]);
+    std::FILE* f = std::fopen(file.c_str(), "rb");
+    benchmark::DoNotOptimize(std::fread(buf.get(), 1, size, f));
+    std::fclose(f);
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * size));
+}
+
 #define PITLAB_IO_ARGS ->Args({1000000, 0})->Args({1000000, 1})->Args({20000000, 0})->Args({20000000, 1})->Unit(benchmark::kMillisecond)->UseRealTime()
 BENCHMARK(BM_FreadSameFile) PITLAB_IO_ARGS;
+BENCHMARK(BM_FreadFreshBuffer) PITLAB_IO_ARGS;
+BENCHMARK(BM_FreadChunked) PITLAB_IO_ARGS;
 BENCHMARK(BM_PlyRead) PITLAB_IO_ARGS;
 BENCHMARK(BM_PlyWrite) PITLAB_IO_ARGS;
 

@@ -1,6 +1,7 @@
 #include "pitlab/core/ply.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 
 #include <array>
@@ -22,7 +23,9 @@ namespace pitlab {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr std::size_t kChunkRecords = 1 << 16;  // records decoded per pass: ~1.5-4 MB buffers
+// Records decoded per pass: 8192 records of up to ~50 bytes keep the staging buffer in L2 cache and
+// small enough that its first-touch page faults do not matter.
+constexpr std::size_t kChunkRecords = 1 << 13;
 constexpr const char* kFrameComment = "pitlab_frame ";
 
 struct FileCloser {
@@ -250,6 +253,22 @@ int axis_of(std::string_view name, std::array<std::string_view, 3> names) {
   return -1;
 }
 
+// Sizes an attribute array for n points, asking the kernel for transparent huge pages first: the
+// first touch of fresh memory costs one page fault per 4 KiB page otherwise, which dominates reading
+// a large cloud on virtual machines (measured here: ~20 us per fault, 2.3 s for 20M points).
+template <class T>
+void allocate(std::vector<T>& v, std::size_t n) {
+  v.reserve(n);
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = 2u << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t last = (begin + n * sizeof(T)) & ~(kHuge - 1);
+  if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#endif
+  v.resize(n);
+}
+
 // Decides where each vertex property goes; adds scalar fields to `cloud`.
 std::vector<Slot> plan_slots(const PlyElement& vertex, PointCloud& cloud, const std::string& file) {
   std::vector<Slot> slots;
@@ -291,10 +310,10 @@ std::vector<Slot> plan_slots(const PlyElement& vertex, PointCloud& cloud, const 
   const bool has_normals = demote(Target::Normal, nrm_seen);
   const bool has_colors = demote(Target::Color, col_seen);
   const std::size_t n = vertex.count;
-  cloud.positions.resize(n);
-  if (has_normals) cloud.normals.resize(n);
-  if (has_colors) cloud.colors.resize(n);
-  for (auto& f : cloud.fields) f.values.resize(n);
+  allocate(cloud.positions, n);
+  if (has_normals) allocate(cloud.normals, n);
+  if (has_colors) allocate(cloud.colors, n);
+  for (auto& f : cloud.fields) allocate(f.values, n);
   return slots;
 }
 

@@ -3,6 +3,7 @@ add_executable(pitlab
   main.cpp
   cmd_convert.cpp
   cmd_info.cpp
+  cmd_scene.cpp
   options.cpp
 )
 target_link_libraries(pitlab PRIVATE pitlab_warnings pitlab::core pitlab::scenes pitlab::sim pitlab::estimators

@@ -26,5 +26,6 @@ Frame frame_option(const std::string& text, const char* option);
 // Defined in the cmd_*.cpp files; listed once in main.cpp.
 Runner add_info(CLI::App& app);
 Runner add_convert(CLI::App& app);
+Runner add_scene(CLI::App& app);
 
 }  // namespace pitlab::cli

@@ -18,6 +18,7 @@ namespace {
 constexpr pitlab::cli::Command kCommands[] = {
     {"info", pitlab::cli::add_info},
     {"convert", pitlab::cli::add_convert},
+    {"scene", pitlab::cli::add_scene},
 };
 
 }  // namespace

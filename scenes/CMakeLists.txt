@@ -1,4 +1,11 @@
-# scenes: see README.md. No sources yet: an INTERFACE target until the first one lands.
-add_library(pitlab_scenes INTERFACE)
+# scenes: procedural ground-truth worlds, their exact volumes, targets and truth files.
+add_library(pitlab_scenes STATIC
+  src/mesh_builder.cpp
+  src/pool.cpp
+  src/scene.cpp
+  src/surface.cpp
+  src/targets.cpp
+)
 add_library(pitlab::scenes ALIAS pitlab_scenes)
-target_link_libraries(pitlab_scenes INTERFACE pitlab::core)
+target_include_directories(pitlab_scenes PUBLIC include)
+target_link_libraries(pitlab_scenes PUBLIC pitlab::core nlohmann_json::nlohmann_json PRIVATE pitlab_warnings TBB::tbb)

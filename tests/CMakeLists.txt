@@ -25,7 +25,10 @@ target_link_libraries(core_tests PRIVATE pitlab::core opencv_core opencv_calib3d
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 target_include_directories(core_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 
+pitlab_add_test_exe(scenes unit scenes/pool_test.cpp core/test_util.cpp)
+target_link_libraries(scenes_tests PRIVATE pitlab::scenes)
+
 pitlab_add_test_exe(cli integration cli/cli_test.cpp core/test_util.cpp)
 target_link_libraries(cli_tests PRIVATE pitlab::core)
-target_compile_definitions(cli_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>")
+target_compile_definitions(cli_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>" PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests pitlab)

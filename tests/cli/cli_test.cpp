@@ -110,5 +110,26 @@ TEST(CliBadInput, EachFailsWithOneLineAndLeavesNoOutput) {
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"bad.csv", "gcp.csv", "nan.csv", "nocrs.tif", "o4.ply", "trunc.ply"}));
 }
 
+TEST(Cli, SceneBuildWritesTruthFiles) {
+  TempDir dir;
+  const std::string scene = std::string(PITLAB_SOURCE_DIR) + "/scenes/pool.yaml";
+  const Result r = pitlab(dir, "scene build " + scene + " -o " + (dir / "pool").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("pool_below_deck = 500.000000 m^3"));  // 25 x 12.5 x (1.2 + 2.0) / 2
+  for (const char* f : {"truth.json", "mesh.ply", "dsm.tif", "mask.geojson", "targets.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "pool" / f)) << f;
+  const Result info = pitlab(dir, "info " + (dir / "pool" / "dsm.tif").string());
+  EXPECT_THAT(info.out, ::testing::HasSubstr("350 x 225 cells"));
+}
+
+TEST(CliBadInput, BadSceneWritesNothing) {
+  TempDir dir;
+  test::write_file(dir / "bad.yaml", "name: p\nanchor: {lat_deg: 47, lon_deg: 19, h_m: 100}\npool:\n  length_m: 25\n  colour: blue\n");
+  expect_one_line_error(pitlab(dir, "scene build " + (dir / "bad.yaml").string() + " -o " + (dir / "out").string()),
+                        {"bad.yaml:5:3", "pool.colour", "unknown key"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  expect_one_line_error(pitlab(dir, "scene info " + (dir / "none.yaml").string()), {"none.yaml", "no such file"});
+}
+
 }  // namespace
 }  // namespace pitlab

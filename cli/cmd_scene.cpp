@@ -1,0 +1,46 @@
+// pitlab scene build SCENE.yaml -o DIR | pitlab scene info SCENE.yaml
+#include <spdlog/spdlog.h>
+
+#include <fmt/format.h>
+#include <memory>
+
+#include "command.hpp"
+#include "pitlab/scenes/scene.hpp"
+
+namespace pitlab::cli {
+namespace {
+
+void print_summary(const scenes::BuiltScene& s) {
+  fmt::print("scene:   {} ({}), seed {}\nframe:   {}\n", s.spec.name, s.spec.kind, s.spec.seed, s.frame.to_string());
+  fmt::print("extent:  {:.1f} m^2, mesh {} triangles (closed solid)\n", s.extent.area(), s.triangles);
+  for (const auto& v : s.volumes)
+    fmt::print("volume:  {} = {:.6f} m^3 (closed form {:.6f} m^3)\n", v.name, v.mesh_m3, v.closed_form_m3);
+  fmt::print("targets: {} control, {} check\n", s.targets.with_role(GcpRole::Control).size(),
+             s.targets.with_role(GcpRole::Check).size());
+}
+
+}  // namespace
+
+Runner add_scene(CLI::App& app) {
+  auto* sub = app.add_subcommand("scene", "build ground-truth scenes and their truth files");
+  sub->require_subcommand(1, 1);
+  auto path = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto* build = sub->add_subcommand("build", "write mesh.ply, truth.json, dsm.tif, mask.geojson, targets.csv");
+  build->add_option("SCENE", *path, "scene YAML, e.g. scenes/pool.yaml")->required();
+  build->add_option("-o,--output", *out, "output directory")->required();
+  auto* info = sub->add_subcommand("info", "summarise a scene (volumes, targets) without writing anything");
+  info->add_option("SCENE", *path, "scene YAML")->required();
+  return [path, out, build]() {
+    const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(*path));
+    print_summary(s);
+    if (build->parsed()) {
+      const auto files = scenes::write_scene(s, *out);
+      fmt::print("wrote:   {}\n         {}\n         {}\n         {}\n         {}\n", files.truth.string(),
+                 files.mesh.string(), files.dsm.string(), files.mask.string(), files.targets.string());
+    }
+    return 0;
+  };
+}
+
+}  // namespace pitlab::cli

@@ -1,0 +1,83 @@
+// Scenes: a YAML description -> a ground-truth world (closed surface mesh in local ENU, exact
+// volumes, targets, mask polygon) -> files (mesh PLY, truth.json, DSM GeoTIFF, mask, GCP truth).
+//
+// Scene YAML (unknown keys are errors):
+//   name: pool
+//   seed: 1
+//   anchor: {lat_deg: 47.4979, lon_deg: 19.0402, h_m: 110.0}   # WGS84 origin of the ENU frame
+//   pool: {...}            # the scene kind and its options (pool.hpp); exactly one kind
+//   targets: {...}         # targets.hpp
+//   sun: {azimuth_deg: 135, elevation_deg: 50}
+//   dsm_resolution_m: 0.1
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/frame.hpp"
+#include "pitlab/core/gcp.hpp"
+#include "pitlab/core/mesh.hpp"
+#include "pitlab/core/polygon.hpp"
+#include "pitlab/scenes/pool.hpp"
+#include "pitlab/scenes/targets.hpp"
+
+namespace pitlab::scenes {
+
+struct Sun {
+  double azimuth_deg = 135.0;   // clockwise from north
+  double elevation_deg = 50.0;  // above the horizon
+};
+
+struct SceneSpec {
+  std::string file;  // the YAML it came from, for messages and reports
+  std::string name;
+  std::uint64_t seed = 1;
+  Geodetic anchor;
+  std::string kind;  // "pool"
+  PoolOptions pool;
+  TargetOptions targets;
+  Sun sun;
+  double dsm_resolution_m = 0.1;
+  YAML::Node yaml;  // the file as read, echoed into truth.json
+};
+
+// Reads and validates a scene file; every problem is an InputError naming file:line:column.
+SceneSpec load_scene(const std::filesystem::path& path);
+
+// One exactly known volume and how it was obtained.
+struct TruthVolume {
+  std::string name;         // e.g. "pool_below_deck"
+  double mesh_m3 = 0.0;     // from the mesh by the divergence theorem
+  double closed_form_m3 = 0.0;  // from the shape's formula (an independent check)
+  std::string definition;   // what the volume is, in words
+};
+
+struct BuiltScene {
+  SceneSpec spec;
+  Frame frame;                      // ENU at the anchor
+  FramedMesh ground;                // closed solid; its top is the surface
+  Polygon extent;                   // the scene's area
+  Polygon mask;                     // the volume mask (pool basin outline)
+  std::vector<TruthVolume> volumes;
+  GcpSet targets;                   // true target centres, sigma 0
+  std::size_t triangles = 0;
+};
+
+BuiltScene build_scene(const SceneSpec& spec);
+
+struct SceneFiles {
+  std::filesystem::path mesh, truth, dsm, mask, targets;
+};
+// Writes mesh.ply, truth.json, dsm.tif, mask.geojson and targets.csv into `dir` (each atomically).
+SceneFiles write_scene(const BuiltScene& scene, const std::filesystem::path& dir);
+
+// The truth.json document (schema "pitlab.scene_truth", version 1): frame, anchor, extent,
+// volumes, targets in ENU, ECEF, WGS84 and UTM, and the scene config as read.
+nlohmann::json truth_json(const BuiltScene& scene);
+
+}  // namespace pitlab::scenes

@@ -1,0 +1,43 @@
+// Queries on a scene's true surface mesh: exact enclosed volume, the highest surface at (x, y) and
+// the 2.5D DSM derived from it. All coordinates are in the mesh's frame (local ENU metres).
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "pitlab/core/mesh.hpp"
+#include "pitlab/core/raster.hpp"
+
+namespace pitlab::scenes {
+
+// Checks a solid mesh: triangles only, closed (every edge on two faces), consistently oriented
+// outwards, no self-intersection. Returns the first problem, empty if none.
+std::string solid_problem(const Mesh& mesh);
+
+// Volume enclosed by a closed, outward-oriented triangle mesh by the divergence theorem (sum of signed
+// tetrahedra from the origin; CGAL::Polygon_mesh_processing::volume). Units: m^3.
+double enclosed_volume(const Mesh& mesh);
+
+// Vertical ray casting against a mesh (CGAL AABB tree): the highest surface point at each (x, y).
+class SurfaceSampler {
+ public:
+  explicit SurfaceSampler(const Mesh& mesh);  // keeps a reference: the mesh must outlive the sampler
+  ~SurfaceSampler();
+  SurfaceSampler(const SurfaceSampler&) = delete;
+  SurfaceSampler& operator=(const SurfaceSampler&) = delete;
+
+  // Height of the highest surface above (x, y); nullopt outside the mesh. On a vertical wall the top
+  // of the wall is returned.
+  std::optional<double> height(double x, double y) const;
+
+  // The DSM on a grid: each cell holds the height at its centre (NaN where there is no surface).
+  // Parallel over rows.
+  Raster dsm(const GeoTransform& grid, int width, int height, const Frame& frame) const;
+
+ private:
+  struct Tree;
+  std::unique_ptr<Tree> tree_;
+  double top_z_ = 0.0;
+};
+
+}  // namespace pitlab::scenes

@@ -1,0 +1,44 @@
+// Ground targets: GCP and check-point layouts placed on a scene's surface, with their true centres.
+// Each target is a flat black/white checkerboard disc of diameter `size_m` whose centre is the
+// surveyed point (the centre of the checkerboard's middle cross).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/gcp.hpp"
+#include "pitlab/core/polygon.hpp"
+#include "pitlab/scenes/surface.hpp"
+
+namespace pitlab::scenes {
+
+enum class TargetLayout { Perimeter, PerimeterCentre, Grid, Random };
+
+struct TargetOptions {
+  TargetLayout layout = TargetLayout::Perimeter;
+  int count = 8;            // targets in total
+  int check_count = 3;      // of which check points, spread evenly through the layout order
+  double size_m = 1.0;      // disc diameter
+  double min_spacing_m = 5.0;  // Random layout: minimum distance between centres
+  Location where;              // the YAML node it was read from, for placement errors
+};
+
+TargetOptions parse_targets(const ConfigNode& node);
+
+// Where targets may go: inside `allowed` (holes excluded) with the whole disc on it, and the
+// ring along which Perimeter layouts are spread (a closed polyline, e.g. the middle of a pool deck).
+struct TargetSite {
+  Polygon allowed;
+  Ring perimeter;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+};
+
+// Places the targets and returns their true centres (sigma 0) with ids G1.. (control) and C1..
+// (check). Throws InputError located at `where` (the YAML targets node) when a target falls off
+// the allowed area or discs overlap; `seed` drives the Random layout.
+GcpSet place_targets(const TargetOptions& options, const TargetSite& site, const SurfaceSampler& surface,
+                     const Frame& frame, std::uint64_t seed, const Location& where);
+
+}  // namespace pitlab::scenes

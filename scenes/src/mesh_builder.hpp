@@ -1,0 +1,30 @@
+// Internal: builds a triangle Mesh from planar polygons, orienting each by the outward normal the
+// caller names, so that solids come out consistently oriented without hand-ordering vertices.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "pitlab/core/mesh.hpp"
+
+namespace pitlab::scenes {
+
+class MeshBuilder {
+ public:
+  using Index = Mesh::Vertex_index;
+  Index vertex(const Eigen::Vector3d& p) { return mesh_.add_vertex(MeshPoint(p.x(), p.y(), p.z())); }
+  // A convex planar polygon (>= 3 vertices in order around it), fan-triangulated from its first
+  // vertex, oriented so that its normal has a positive component along `outward`.
+  void polygon(std::vector<Index> v, const Eigen::Vector3d& outward);
+  Mesh take() { return std::move(mesh_); }
+
+ private:
+  Eigen::Vector3d point(Index i) const {
+    const auto& p = mesh_.point(i);
+    return {p.x(), p.y(), p.z()};
+  }
+  Mesh mesh_;
+};
+
+}  // namespace pitlab::scenes

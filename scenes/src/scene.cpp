@@ -1,0 +1,177 @@
+#include "pitlab/scenes/scene.hpp"
+
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+
+#include <cmath>
+#include <fmt/format.h>
+#include <sstream>
+
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/raster_io.hpp"
+#include "pitlab/core/version.hpp"
+#include "pitlab/scenes/surface.hpp"
+
+namespace pitlab::scenes {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+Geodetic parse_anchor(const ConfigNode& n) {
+  Geodetic g;
+  g.lat_deg = n.require<double>("lat_deg", Range::closed(-90, 90));
+  g.lon_deg = n.require<double>("lon_deg", Range::closed(-180, 180));
+  g.h_m = n.require<double>("h_m", Range::closed(-500, 9000));
+  n.finish();
+  return g;
+}
+
+json yaml_to_json(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map: {
+      json o = json::object();
+      for (const auto& kv : n) o[kv.first.as<std::string>()] = yaml_to_json(kv.second);
+      return o;
+    }
+    case YAML::NodeType::Sequence: {
+      json a = json::array();
+      for (const auto& v : n) a.push_back(yaml_to_json(v));
+      return a;
+    }
+    case YAML::NodeType::Scalar: {
+      const std::string s = n.Scalar();
+      char* end = nullptr;
+      const double d = std::strtod(s.c_str(), &end);
+      if (!s.empty() && end == s.c_str() + s.size()) return d;
+      if (s == "true" || s == "false") return s == "true";
+      return s;
+    }
+    default: return nullptr;
+  }
+}
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+}  // namespace
+
+SceneSpec load_scene(const fs::path& path) {
+  const ConfigNode root = ConfigNode::load(path);
+  SceneSpec s;
+  s.file = path.string();
+  s.yaml = root.yaml();
+  s.name = root.require<std::string>("name");
+  s.seed = root.get<std::uint64_t>("seed", 1);
+  s.anchor = parse_anchor(root.require_child("anchor"));
+  s.dsm_resolution_m = root.get("dsm_resolution_m", s.dsm_resolution_m, Range::closed(0.005, 100.0));
+  if (auto sun = root.child("sun")) {
+    s.sun.azimuth_deg = sun->get("azimuth_deg", s.sun.azimuth_deg, Range::half_open(0, 360));
+    s.sun.elevation_deg = sun->get("elevation_deg", s.sun.elevation_deg, Range::closed(1, 90));
+    sun->finish();
+  }
+  if (auto pool = root.child("pool")) {
+    s.kind = "pool";
+    s.pool = parse_pool(*pool);
+  } else {
+    throw root.error("scene has no kind: add a 'pool' section");
+  }
+  if (auto t = root.child("targets")) s.targets = parse_targets(*t);
+  else s.targets.where = root.location();
+  root.finish();
+  return s;
+}
+
+BuiltScene build_scene(const SceneSpec& spec) {
+  BuiltScene b;
+  b.spec = spec;
+  b.frame = Frame::enu(spec.anchor);
+  const PoolOptions& p = spec.pool;
+  b.ground = {b.frame, make_pool_solid(p)};
+  if (const std::string problem = solid_problem(b.ground.mesh); !problem.empty())
+    throw Error(fmt::format("{}: pool mesh is not a valid solid: {}", spec.file, problem));
+  b.triangles = b.ground.mesh.number_of_faces();
+  b.extent = pool_deck_outline(p, b.frame);
+  b.mask = pool_basin_outline(p, b.frame);
+
+  // The solid spans the deck extent from the deck plane z = 0 down to its base; the basin is
+  // what the box lacks.
+  const auto bbox = CGAL::Polygon_mesh_processing::bbox(b.ground.mesh);
+  const double box = (bbox.xmax() - bbox.xmin()) * (bbox.ymax() - bbox.ymin()) * (0.0 - bbox.zmin());
+  b.volumes.push_back({"pool_below_deck", box - enclosed_volume(b.ground.mesh), pool_volume_closed_form(p),
+                       "water volume of the empty basin up to the deck plane (z = 0), inside the basin outline (mask)"});
+
+  const SurfaceSampler surface(b.ground.mesh);
+  TargetSite site;
+  site.allowed = b.extent;
+  site.allowed.holes.push_back(b.mask.outer);  // no targets in the basin
+  // Perimeter layouts run along the middle of the deck; a centre target would sit on the basin
+  // floor, which place_targets rejects as off the allowed area.
+  const double ex = p.length_m / 2 + p.deck_width_m / 2, ey = p.width_m / 2 + p.deck_width_m / 2;
+  site.perimeter = {{-ex, -ey}, {ex, -ey}, {ex, ey}, {-ex, ey}};
+  site.centre = {0.0, 0.0};
+  b.targets = place_targets(spec.targets, site, surface, b.frame, spec.seed, spec.targets.where);
+  return b;
+}
+
+json truth_json(const BuiltScene& b) {
+  json j;
+  j["schema"] = "pitlab.scene_truth";
+  j["schema_version"] = 1;
+  j["pitlab_version"] = std::string(kVersion) + " (" + kGitRevision + ")";
+  j["scene"] = b.spec.name;
+  j["kind"] = b.spec.kind;
+  j["seed"] = b.spec.seed;
+  j["frame"] = b.frame.to_string();
+  const Frame utm = Frame::utm_for(b.spec.anchor);
+  j["utm_frame"] = utm.to_string();
+  j["anchor"] = {{"lat_deg", b.spec.anchor.lat_deg}, {"lon_deg", b.spec.anchor.lon_deg}, {"h_m", b.spec.anchor.h_m},
+                 {"ecef_m", vec(ecef_from_geodetic(b.spec.anchor))}};
+  json extent = json::array();
+  for (const auto& v : b.extent.outer) extent.push_back({v.x(), v.y()});
+  j["extent_enu_m"] = extent;
+  j["mesh"] = {{"file", "mesh.ply"}, {"triangles", b.triangles}, {"closed", true}};
+  json vols = json::array();
+  for (const auto& v : b.volumes)
+    vols.push_back({{"name", v.name},
+                    {"volume_m3", v.mesh_m3},
+                    {"closed_form_m3", v.closed_form_m3},
+                    {"relative_difference", (v.mesh_m3 - v.closed_form_m3) / v.closed_form_m3},
+                    {"definition", v.definition}});
+  j["volumes"] = vols;
+  const LocalEnu enu(b.spec.anchor);
+  const FrameConverter to_utm(b.frame, utm);
+  json targets = json::array();
+  for (const auto& g : b.targets.points) {
+    const Geodetic geo = enu.geodetic_from_enu(g.position);
+    targets.push_back({{"id", g.id},
+                       {"role", to_string(g.role)},
+                       {"size_m", b.spec.targets.size_m},
+                       {"enu_m", vec(g.position)},
+                       {"ecef_m", vec(enu.ecef_from_enu(g.position))},
+                       {"wgs84", {{"lat_deg", geo.lat_deg}, {"lon_deg", geo.lon_deg}, {"h_m", geo.h_m}}},
+                       {"utm_m", vec(to_utm(g.position))}});
+  }
+  j["targets"] = targets;
+  j["sun"] = {{"azimuth_deg", b.spec.sun.azimuth_deg}, {"elevation_deg", b.spec.sun.elevation_deg}};
+  j["config"] = yaml_to_json(b.spec.yaml);
+  return j;
+}
+
+SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
+  SceneFiles f{dir / "mesh.ply", dir / "truth.json", dir / "dsm.tif", dir / "mask.geojson", dir / "targets.csv"};
+  write_mesh_ply(f.mesh, b.ground);
+  const SurfaceSampler surface(b.ground.mesh);
+  const double res = b.spec.dsm_resolution_m;
+  Eigen::Vector2d lo = b.extent.outer[0], hi = lo;
+  for (const auto& v : b.extent.outer) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / res));
+  const int h = static_cast<int>(std::ceil((hi.y() - lo.y()) / res));
+  write_geotiff(f.dsm, surface.dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame));
+  write_polygon_geojson(f.mask, b.mask);
+  write_gcp_csv(f.targets, b.targets);
+  write_text_atomically(f.truth, truth_json(b).dump(2) + "\n");
+  return f;
+}
+
+}  // namespace pitlab::scenes

@@ -1,0 +1,147 @@
+#include "pitlab/scenes/targets.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "pitlab/core/rng.hpp"
+
+namespace pitlab::scenes {
+namespace {
+
+double distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+double distance_to_boundary(const Polygon& poly, const Eigen::Vector2d& p) {
+  double d = INFINITY;
+  auto ring = [&](const Ring& r) {
+    for (std::size_t i = 0; i < r.size(); ++i) d = std::min(d, distance_to_segment(p, r[i], r[(i + 1) % r.size()]));
+  };
+  ring(poly.outer);
+  for (const auto& h : poly.holes) ring(h);
+  return d;
+}
+
+bool disc_fits(const Polygon& allowed, const Eigen::Vector2d& c, double radius) {
+  return allowed.contains(c) && distance_to_boundary(allowed, c) >= radius;
+}
+
+std::vector<Eigen::Vector2d> along_ring(const Ring& ring, int n) {
+  std::vector<double> cumulative{0.0};
+  for (std::size_t i = 0; i < ring.size(); ++i)
+    cumulative.push_back(cumulative.back() + (ring[(i + 1) % ring.size()] - ring[i]).norm());
+  const double length = cumulative.back();
+  std::vector<Eigen::Vector2d> out;
+  for (int k = 0; k < n; ++k) {
+    const double s = length * k / n;
+    std::size_t i = 0;
+    while (i + 1 < ring.size() && cumulative[i + 1] <= s) ++i;
+    const double t = (s - cumulative[i]) / (cumulative[i + 1] - cumulative[i]);
+    out.push_back(ring[i] + t * (ring[(i + 1) % ring.size()] - ring[i]));
+  }
+  return out;
+}
+
+}  // namespace
+
+TargetOptions parse_targets(const ConfigNode& n) {
+  TargetOptions o;
+  const std::string layout = n.get<std::string>("layout", "perimeter");
+  if (layout == "perimeter") o.layout = TargetLayout::Perimeter;
+  else if (layout == "perimeter+centre") o.layout = TargetLayout::PerimeterCentre;
+  else if (layout == "grid") o.layout = TargetLayout::Grid;
+  else if (layout == "random") o.layout = TargetLayout::Random;
+  else throw n.error_at("layout", fmt::format("unknown layout '{}' (expected perimeter, perimeter+centre, grid or random)", layout));
+  o.count = n.get("count", o.count, Range::closed(1, 1000));
+  o.check_count = n.get("check_count", o.check_count, Range::closed(0, 1000));
+  if (o.check_count >= o.count)
+    throw n.error_at("check_count", fmt::format("check_count {} leaves no control points out of count {}", o.check_count, o.count));
+  o.size_m = n.get("size_m", o.size_m, Range::positive());
+  o.min_spacing_m = n.get("min_spacing_m", o.min_spacing_m, Range::positive());
+  o.where = n.location();
+  n.finish();
+  return o;
+}
+
+GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const SurfaceSampler& surface, const Frame& frame,
+                     std::uint64_t seed, const Location& where) {
+  auto error = [&](const char* field, const std::string& message) {
+    return InputError({where.file, where.line, where.column, fmt::format("key 'targets.{}'", field)}, message);
+  };
+  const double radius = o.size_m / 2;
+  std::vector<Eigen::Vector2d> centres;
+  switch (o.layout) {
+    case TargetLayout::Perimeter: centres = along_ring(site.perimeter, o.count); break;
+    case TargetLayout::PerimeterCentre:
+      centres = along_ring(site.perimeter, o.count - 1);
+      centres.push_back(site.centre);
+      break;
+    case TargetLayout::Grid: {
+      // The most nearly square grid of >= count cells over the allowed area's bounding box; cells
+      // whose centre cannot hold a disc are skipped, then the first `count` are kept.
+      Eigen::Vector2d lo = site.allowed.outer[0], hi = lo;
+      for (const auto& p : site.allowed.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      const Eigen::Vector2d size = hi - lo;
+      for (int k = 1; k < 64 && static_cast<int>(centres.size()) < o.count; ++k) {
+        centres.clear();
+        const int nx = std::max(1, static_cast<int>(std::ceil(std::sqrt(o.count * size.x() / size.y()))) + k - 1);
+        const int ny = std::max(1, static_cast<int>(std::ceil(static_cast<double>(o.count) / nx)) + k - 1);
+        for (int j = 0; j < ny; ++j)
+          for (int i = 0; i < nx; ++i) {
+            const Eigen::Vector2d c = lo + Eigen::Vector2d((i + 0.5) * size.x() / nx, (j + 0.5) * size.y() / ny);
+            if (disc_fits(site.allowed, c, radius)) centres.push_back(c);
+          }
+      }
+      if (static_cast<int>(centres.size()) > o.count) centres.resize(static_cast<std::size_t>(o.count));
+      break;
+    }
+    case TargetLayout::Random: {
+      Rng rng = make_rng(seed, "targets");
+      Eigen::Vector2d lo = site.allowed.outer[0], hi = lo;
+      for (const auto& p : site.allowed.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
+      for (int attempt = 0; attempt < 100000 && static_cast<int>(centres.size()) < o.count; ++attempt) {
+        const Eigen::Vector2d c(ux(rng), uy(rng));
+        if (!disc_fits(site.allowed, c, radius)) continue;
+        bool spaced = true;
+        for (const auto& q : centres) spaced = spaced && (q - c).norm() >= std::max(o.min_spacing_m, o.size_m);
+        if (spaced) centres.push_back(c);
+      }
+      break;
+    }
+  }
+  if (static_cast<int>(centres.size()) < o.count)
+    throw error("count", fmt::format("only {} of {} targets fit the allowed area with size_m {} and the layout's spacing",
+                                              centres.size(), o.count, o.size_m));
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    if (!disc_fits(site.allowed, centres[i], radius))
+      throw error("size_m", fmt::format("target {} at ({:.2f}, {:.2f}) does not fit on the allowed surface "
+                                                 "(its {} m disc leaves it or falls off the edge)",
+                                                 i + 1, centres[i].x(), centres[i].y(), o.size_m));
+    for (std::size_t j = 0; j < i; ++j)
+      if ((centres[i] - centres[j]).norm() < o.size_m)
+        throw error("count", fmt::format("targets {} and {} overlap ({:.2f} m apart, size_m {})", j + 1, i + 1,
+                                                  (centres[i] - centres[j]).norm(), o.size_m));
+  }
+  // Check points spread evenly through the layout order.
+  std::vector<bool> is_check(centres.size(), false);
+  for (int j = 0; j < o.check_count; ++j)
+    is_check[static_cast<std::size_t>((2 * j + 1) * o.count / (2 * o.check_count))] = true;
+  GcpSet set;
+  set.frame = frame;
+  int nc = 0, nk = 0;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const auto z = surface.height(centres[i].x(), centres[i].y());
+    if (!z) throw error("count", fmt::format("target {} is off the surface", i + 1));
+    Gcp g;
+    g.role = is_check[i] ? GcpRole::Check : GcpRole::Control;
+    g.id = is_check[i] ? fmt::format("C{}", ++nk) : fmt::format("G{}", ++nc);
+    g.position = {centres[i].x(), centres[i].y(), *z};
+    set.points.push_back(g);
+  }
+  return set;
+}
+
+}  // namespace pitlab::scenes

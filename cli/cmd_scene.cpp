@@ -36,8 +36,9 @@ Runner add_scene(CLI::App& app) {
     print_summary(s);
     if (build->parsed()) {
       const auto files = scenes::write_scene(s, *out);
-      fmt::print("wrote:   {}\n         {}\n         {}\n         {}\n         {}\n", files.truth.string(),
-                 files.mesh.string(), files.dsm.string(), files.mask.string(), files.targets.string());
+      fmt::print("wrote:   {}\n", files.truth.string());
+      for (const auto& p : {files.mesh, files.dsm, files.mask, files.targets, files.pov_include, files.pov_preview})
+        fmt::print("         {}\n", p.string());
     }
     return 0;
   };

@@ -2,6 +2,7 @@
 add_library(pitlab_scenes STATIC
   src/mesh_builder.cpp
   src/pool.cpp
+  src/povray.cpp
   src/scene.cpp
   src/surface.cpp
   src/targets.cpp

@@ -21,12 +21,17 @@ pitlab_add_test_exe(core unit
   core/raster_io_test.cpp
   core/test_util.cpp
 )
+find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
 target_link_libraries(core_tests PRIVATE pitlab::core opencv_core opencv_calib3d GDAL::GDAL ${GeographicLib_LIBRARIES})
-find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 target_include_directories(core_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 
 pitlab_add_test_exe(scenes unit scenes/pool_test.cpp core/test_util.cpp)
 target_link_libraries(scenes_tests PRIVATE pitlab::scenes)
+
+# Scene renders through the real povray binary (a few seconds): integration label.
+pitlab_add_test_exe(scenes_render integration scenes/render_test.cpp core/test_util.cpp)
+target_link_libraries(scenes_render_tests PRIVATE pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 pitlab_add_test_exe(cli integration cli/cli_test.cpp core/test_util.cpp)
 target_link_libraries(cli_tests PRIVATE pitlab::core)

@@ -7,16 +7,18 @@
 #include <vector>
 
 #include "pitlab/core/mesh.hpp"
+#include "pitlab/scenes/material.hpp"
 
 namespace pitlab::scenes {
 
 class MeshBuilder {
  public:
   using Index = Mesh::Vertex_index;
+  MeshBuilder() : material_(material_map(mesh_)) {}
   Index vertex(const Eigen::Vector3d& p) { return mesh_.add_vertex(MeshPoint(p.x(), p.y(), p.z())); }
   // A convex planar polygon (>= 3 vertices in order around it), fan-triangulated from its first
   // vertex, oriented so that its normal has a positive component along `outward`.
-  void polygon(std::vector<Index> v, const Eigen::Vector3d& outward);
+  void polygon(std::vector<Index> v, const Eigen::Vector3d& outward, Material material);
   Mesh take() { return std::move(mesh_); }
 
  private:
@@ -25,6 +27,7 @@ class MeshBuilder {
     return {p.x(), p.y(), p.z()};
   }
   Mesh mesh_;
+  Mesh::Property_map<Mesh::Face_index, Material> material_;
 };
 
 }  // namespace pitlab::scenes

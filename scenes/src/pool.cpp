@@ -48,19 +48,19 @@ Mesh make_pool_solid(const PoolOptions& o, double base_depth_m) {
   // Deck: the 3 x 3 grid of cells minus the centre one (the basin).
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      if (i != 1 || j != 1) b.polygon({top[i][j], top[i + 1][j], top[i + 1][j + 1], top[i][j + 1]}, up);
+      if (i != 1 || j != 1) b.polygon({top[i][j], top[i + 1][j], top[i + 1][j + 1], top[i][j + 1]}, up, Material::Deck);
   // Basin: outward normals of the solid point into the cavity.
-  b.polygon({floor[1][1], floor[2][1], floor[2][2], floor[1][2]}, up);
-  b.polygon({top[1][1], top[1][2], floor[1][2], floor[1][1]}, east);   // shallow end wall
-  b.polygon({top[2][1], top[2][2], floor[2][2], floor[2][1]}, west);   // deep end wall
-  b.polygon({top[1][1], top[2][1], floor[2][1], floor[1][1]}, north);  // south side wall
-  b.polygon({top[1][2], top[2][2], floor[2][2], floor[1][2]}, south);  // north side wall
+  b.polygon({floor[1][1], floor[2][1], floor[2][2], floor[1][2]}, up, Material::PoolTile);
+  b.polygon({top[1][1], top[1][2], floor[1][2], floor[1][1]}, east, Material::PoolTile);   // shallow end wall
+  b.polygon({top[2][1], top[2][2], floor[2][2], floor[2][1]}, west, Material::PoolTile);   // deep end wall
+  b.polygon({top[1][1], top[2][1], floor[2][1], floor[1][1]}, north, Material::PoolTile);  // south side wall
+  b.polygon({top[1][2], top[2][2], floor[2][2], floor[1][2]}, south, Material::PoolTile);  // north side wall
   // Skirts and base close the solid.
-  b.polygon({base[0][0], top[0][0], top[1][0], top[2][0], top[3][0], base[1][0]}, south);
-  b.polygon({base[0][1], top[0][3], top[1][3], top[2][3], top[3][3], base[1][1]}, north);
-  b.polygon({base[0][0], top[0][0], top[0][1], top[0][2], top[0][3], base[0][1]}, west);
-  b.polygon({base[1][0], top[3][0], top[3][1], top[3][2], top[3][3], base[1][1]}, east);
-  b.polygon({base[0][0], base[1][0], base[1][1], base[0][1]}, down);
+  b.polygon({base[0][0], top[0][0], top[1][0], top[2][0], top[3][0], base[1][0]}, south, Material::Hidden);
+  b.polygon({base[0][1], top[0][3], top[1][3], top[2][3], top[3][3], base[1][1]}, north, Material::Hidden);
+  b.polygon({base[0][0], top[0][0], top[0][1], top[0][2], top[0][3], base[0][1]}, west, Material::Hidden);
+  b.polygon({base[1][0], top[3][0], top[3][1], top[3][2], top[3][3], base[1][1]}, east, Material::Hidden);
+  b.polygon({base[0][0], base[1][0], base[1][1], base[0][1]}, down, Material::Hidden);
   return b.take();
 }
 

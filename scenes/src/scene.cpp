@@ -11,6 +11,7 @@
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
 #include "pitlab/core/version.hpp"
+#include "pitlab/scenes/povray.hpp"
 #include "pitlab/scenes/surface.hpp"
 
 namespace pitlab::scenes {
@@ -159,7 +160,9 @@ json truth_json(const BuiltScene& b) {
 }
 
 SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
-  SceneFiles f{dir / "mesh.ply", dir / "truth.json", dir / "dsm.tif", dir / "mask.geojson", dir / "targets.csv"};
+  const PovFiles pov = write_povray(b, dir);
+  SceneFiles f{dir / "mesh.ply", dir / "truth.json", dir / "dsm.tif", dir / "mask.geojson", dir / "targets.csv",
+               pov.include, pov.preview};
   write_mesh_ply(f.mesh, b.ground);
   const SurfaceSampler surface(b.ground.mesh);
   const double res = b.spec.dsm_resolution_m;

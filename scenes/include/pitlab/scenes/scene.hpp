@@ -71,9 +71,10 @@ struct BuiltScene {
 BuiltScene build_scene(const SceneSpec& spec);
 
 struct SceneFiles {
-  std::filesystem::path mesh, truth, dsm, mask, targets;
+  std::filesystem::path mesh, truth, dsm, mask, targets, pov_include, pov_preview;
 };
-// Writes mesh.ply, truth.json, dsm.tif, mask.geojson and targets.csv into `dir` (each atomically).
+// Writes mesh.ply, truth.json, dsm.tif, mask.geojson, targets.csv, and the POV-Ray files scene.inc
+// and preview.pov (povray.hpp) into `dir`, each atomically.
 SceneFiles write_scene(const BuiltScene& scene, const std::filesystem::path& dir);
 
 // The truth.json document (schema "pitlab.scene_truth", version 1): frame, anchor, extent,

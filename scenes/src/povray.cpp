@@ -1,0 +1,161 @@
+#include "pitlab/scenes/povray.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <numbers>
+
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/scenes/material.hpp"
+
+namespace pitlab::scenes {
+namespace fs = std::filesystem;
+namespace {
+
+// Textures are multi-scale on purpose: feature matchers need contrast at the GSD (0.01-0.1 m) and
+// at the scale of an image footprint, or a survey of the scene would fail for lack of texture.
+constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that feature matching works at survey GSDs.
+#declare PitlabConcretePigment = pigment {
+  average pigment_map {
+    [2 granite color_map { [0 rgb 0.42] [0.5 rgb 0.62] [1 rgb 0.80] } scale 0.08]
+    [1 bozo color_map { [0 rgb 0.50] [1 rgb 0.72] } scale 0.9]
+    [1 brick rgb 0.30, rgb 0.66 brick_size <1.5, 1.5, 1.5> mortar 0.02]
+  }
+}
+#declare PitlabCopingPigment = pigment {
+  average pigment_map {
+    [2 granite color_map { [0 rgb <0.70, 0.66, 0.58>] [1 rgb <0.92, 0.90, 0.84>] } scale 0.05]
+    [1 brick rgb <0.45, 0.42, 0.38>, rgb <0.85, 0.82, 0.76> brick_size <0.6, 0.6, 0.6> mortar 0.015]
+  }
+}
+#declare PitlabTilePigment = pigment {
+  average pigment_map {
+    [2 brick rgb <0.85, 0.90, 0.92>, rgb <0.20, 0.55, 0.75> brick_size <0.25, 0.25, 0.25> mortar 0.006]
+    [1 granite color_map { [0 rgb <0.15, 0.45, 0.65>] [1 rgb <0.55, 0.80, 0.90>] } scale 0.06]
+    [1 bozo color_map { [0 rgb <0.25, 0.50, 0.65>] [1 rgb <0.60, 0.80, 0.88>] } scale 1.2]
+  }
+}
+#declare PitlabGroundPigment = pigment {
+  average pigment_map {
+    [2 granite color_map { [0 rgb <0.30, 0.26, 0.20>] [0.5 rgb <0.52, 0.46, 0.36>] [1 rgb <0.72, 0.66, 0.55>] } scale 0.07]
+    [1 bozo color_map { [0 rgb <0.35, 0.32, 0.24>] [1 rgb <0.60, 0.55, 0.42>] } scale 1.5]
+    [1 crackle color_map { [0 rgb <0.25, 0.22, 0.18>] [1 rgb <0.65, 0.60, 0.50>] } scale 0.4]
+  }
+}
+#declare PitlabFinish = finish { diffuse 0.85 ambient 0.12 }
+)";
+
+const char* texture_name(Material m) {
+  switch (m) {
+    case Material::Deck: return "PitlabDeckTexture";
+    case Material::PoolTile: return "PitlabTileTexture";
+    case Material::Ground:
+    case Material::Hidden: return "PitlabGroundTexture";
+  }
+  return "PitlabGroundTexture";
+}
+
+std::string vec(const Eigen::Vector3d& enu) {
+  const Eigen::Vector3d p = pov_from_enu(enu);
+  return fmt::format("<{}, {}, {}>", p.x(), p.y(), p.z());
+}
+
+void append_mesh2(std::string& out, const Mesh& mesh, Material material) {
+  const auto [mat, has_materials] = mesh.property_map<Mesh::Face_index, Material>("f:material");
+  std::map<std::uint32_t, std::uint32_t> local;
+  std::vector<std::array<std::uint32_t, 3>> faces;
+  for (auto f : mesh.faces()) {
+    if ((has_materials ? mat[f] : Material::Ground) != material) continue;
+    std::array<std::uint32_t, 3> tri{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      tri[static_cast<std::size_t>(k++)] = local.try_emplace(v.idx(), static_cast<std::uint32_t>(local.size())).first->second;
+    faces.push_back(tri);
+  }
+  if (faces.empty()) return;
+  std::vector<std::uint32_t> order(local.size());
+  for (const auto& [global, l] : local) order[l] = global;
+  out += fmt::format("  mesh2 {{\n    vertex_vectors {{ {}", order.size());
+  for (std::uint32_t g : order) {
+    const auto& p = mesh.point(Mesh::Vertex_index(g));
+    out += ",\n      " + vec({p.x(), p.y(), p.z()});
+  }
+  out += fmt::format("\n    }}\n    face_indices {{ {}", faces.size());
+  for (const auto& t : faces) out += fmt::format(",\n      <{}, {}, {}>", t[0], t[1], t[2]);
+  out += fmt::format("\n    }}\n    texture {{ {} }}\n  }}\n", texture_name(material));
+}
+
+}  // namespace
+
+OrthoView ortho_view_of(const BuiltScene& s, double cell_m) {
+  Eigen::Vector2d lo = s.extent.outer[0], hi = lo;
+  for (const auto& v : s.extent.outer) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  OrthoView v;
+  v.width_px = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m));
+  v.height_px = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m));
+  v.width_m = v.width_px * cell_m;
+  v.height_m = v.height_px * cell_m;
+  v.centre = (lo + hi) / 2;
+  return v;
+}
+
+Eigen::Vector2d ortho_pixel(const OrthoView& v, const Eigen::Vector3d& enu) {
+  const double col = (enu.x() - (v.centre.x() - v.width_m / 2)) / v.width_m * v.width_px;
+  const double row = ((v.centre.y() + v.height_m / 2) - enu.y()) / v.height_m * v.height_px;
+  return {col - 0.5, row - 0.5};  // POV-Ray's pixel centres are at +0.5
+}
+
+std::string povray_scene(const BuiltScene& s) {
+  std::string out = fmt::format(
+      "// pitlab scene '{}' ({}), frame {}\n// Axes: ENU (e, n, u) is written as POV <e, u, n>; see scenes/povray.hpp.\n"
+      "#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 ambient_light rgb 1 }}\n\n",
+      s.spec.name, s.spec.kind, s.frame.to_string());
+  out += kTextures;
+  const auto& p = s.spec.pool;
+  const double cx = p.length_m / 2 + p.coping_width_m, cy = p.width_m / 2 + p.coping_width_m;
+  out += fmt::format(
+      "#declare PitlabDeckTexture = texture {{\n  pigment {{ object {{ box {{ <{}, -10, {}>, <{}, 10, {}> }}\n"
+      "    pigment {{ PitlabConcretePigment }} pigment {{ PitlabCopingPigment }} }} }}\n  finish {{ PitlabFinish }}\n}}\n",
+      -cx, -cy, cx, cy);
+  out += "#declare PitlabTileTexture = texture { pigment { PitlabTilePigment } finish { PitlabFinish } }\n";
+  out += "#declare PitlabGroundTexture = texture { pigment { PitlabGroundPigment } finish { PitlabFinish } }\n\n";
+  out += "#declare PitlabGround = union {\n";
+  for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden})
+    append_mesh2(out, s.ground.mesh, m);
+  out += "}\n\n";
+  // Targets: 2 mm thick discs with a 2 x 2 checkerboard whose centre cross is the surveyed point.
+  out += fmt::format(
+      "#declare PitlabTarget = cylinder {{ <0, 0, 0>, <0, 0.002, 0>, {}\n"
+      "  pigment {{ checker rgb 0.03, rgb 0.97 scale {} }} finish {{ diffuse 0.9 ambient 0.15 }} }}\n",
+      s.spec.targets.size_m / 2, s.spec.targets.size_m / 2);
+  out += "#declare PitlabTargets = union {\n";
+  for (const auto& g : s.targets.points)
+    out += fmt::format("  object {{ PitlabTarget translate {} }}  // {} ({})\n", vec(g.position), g.id, to_string(g.role));
+  out += "}\n\nobject { PitlabGround }\nobject { PitlabTargets }\n\n";
+  // The sun: a parallel light from the configured azimuth (clockwise from north) and elevation.
+  const double az = s.spec.sun.azimuth_deg * std::numbers::pi / 180, el = s.spec.sun.elevation_deg * std::numbers::pi / 180;
+  const Eigen::Vector3d sun_dir(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
+  out += fmt::format("light_source {{ {} rgb 1.0 parallel point_at <0, 0, 0> }}\n", vec(10000.0 * sun_dir));
+  out += "sky_sphere { pigment { gradient y color_map { [0 rgb <0.85, 0.88, 0.92>] [1 rgb <0.35, 0.52, 0.85>] } } }\n";
+  return out;
+}
+
+std::string povray_ortho_camera(const OrthoView& v, const std::string& include_file) {
+  return fmt::format(
+      "// Orthographic map view straight down: image right = east, image up = north.\n"
+      "// Render: povray +I<this file> +W{} +H{} +A0.1 +AM2 -D\n#include \"{}\"\n"
+      "camera {{\n  orthographic\n  location <{}, 1000, {}>\n  right <{}, 0, 0>\n  up <0, 0, {}>\n"
+      "  direction <0, -1, 0>\n}}\n",
+      v.width_px, v.height_px, include_file, v.centre.x(), v.centre.y(), v.width_m, v.height_m);
+}
+
+PovFiles write_povray(const BuiltScene& s, const fs::path& dir) {
+  PovFiles f{dir / "scene.inc", dir / "preview.pov"};
+  write_text_atomically(f.include, povray_scene(s));
+  OrthoView v = ortho_view_of(s, 0.05);
+  if (v.width_px > 4000 || v.height_px > 4000) v = ortho_view_of(s, std::max(v.width_m, v.height_m) / 4000);
+  write_text_atomically(f.preview, povray_ortho_camera(v, "scene.inc"));
+  return f;
+}
+
+}  // namespace pitlab::scenes

@@ -14,33 +14,32 @@ namespace {
 
 // Textures are multi-scale on purpose: feature matchers need contrast at the GSD (0.01-0.1 m) and
 // at the scale of an image footprint, or a survey of the scene would fail for lack of texture.
-constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that feature matching works at survey GSDs.
+constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that feature matching works at survey GSDs. Each is a sum
+// of noise patterns at the grain (cm), element (tile, slab) and blotch (m) scales, stretched by a
+// steep colour map so that the sum keeps its contrast.
+#declare PitlabFGrain = function { pigment { granite color_map { [0 rgb 0] [1 rgb 1] } scale 0.05 } }
+#declare PitlabFFine = function { pigment { granite color_map { [0 rgb 0] [1 rgb 1] } scale 0.015 } }
+#declare PitlabFBlotch = function { pigment { bozo color_map { [0 rgb 0] [1 rgb 1] } scale 0.6 } }
+#declare PitlabFSlab = function { pigment { cells color_map { [0 rgb 0] [1 rgb 1] } scale 1.25 } }
+#declare PitlabFTile = function { pigment { cells color_map { [0 rgb 0] [1 rgb 1] } scale 0.25 } }
+#declare PitlabFStone = function { pigment { crackle color_map { [0 rgb 0] [1 rgb 1] } scale 0.3 } }
 #declare PitlabConcretePigment = pigment {
-  average pigment_map {
-    [2 granite color_map { [0 rgb 0.42] [0.5 rgb 0.62] [1 rgb 0.80] } scale 0.08]
-    [1 bozo color_map { [0 rgb 0.50] [1 rgb 0.72] } scale 0.9]
-    [1 brick rgb 0.30, rgb 0.66 brick_size <1.5, 1.5, 1.5> mortar 0.02]
-  }
+  function { 0.45 * PitlabFGrain(x, y, z).gray + 0.3 * PitlabFFine(x, y, z).gray + 0.15 * PitlabFSlab(x, y, z).gray
+             + 0.1 * PitlabFBlotch(x, y, z).gray }
+  color_map { [0.3 rgb 0.15] [0.5 rgb 0.55] [0.7 rgb 0.95] }
 }
 #declare PitlabCopingPigment = pigment {
-  average pigment_map {
-    [2 granite color_map { [0 rgb <0.70, 0.66, 0.58>] [1 rgb <0.92, 0.90, 0.84>] } scale 0.05]
-    [1 brick rgb <0.45, 0.42, 0.38>, rgb <0.85, 0.82, 0.76> brick_size <0.6, 0.6, 0.6> mortar 0.015]
-  }
+  function { 0.45 * PitlabFGrain(x, y, z).gray + 0.25 * PitlabFFine(x, y, z).gray + 0.3 * PitlabFStone(x, y, z).gray }
+  color_map { [0.3 rgb <0.45, 0.40, 0.32>] [0.7 rgb <0.98, 0.96, 0.90>] }
 }
 #declare PitlabTilePigment = pigment {
-  average pigment_map {
-    [2 brick rgb <0.85, 0.90, 0.92>, rgb <0.20, 0.55, 0.75> brick_size <0.25, 0.25, 0.25> mortar 0.006]
-    [1 granite color_map { [0 rgb <0.15, 0.45, 0.65>] [1 rgb <0.55, 0.80, 0.90>] } scale 0.06]
-    [1 bozo color_map { [0 rgb <0.25, 0.50, 0.65>] [1 rgb <0.60, 0.80, 0.88>] } scale 1.2]
-  }
+  function { 0.55 * PitlabFTile(x, y, z).gray + 0.25 * PitlabFFine(x, y, z).gray + 0.2 * PitlabFBlotch(x, y, z).gray }
+  color_map { [0.15 rgb <0.05, 0.30, 0.50>] [0.5 rgb <0.30, 0.62, 0.80>] [0.85 rgb <0.85, 0.95, 0.98>] }
 }
 #declare PitlabGroundPigment = pigment {
-  average pigment_map {
-    [2 granite color_map { [0 rgb <0.30, 0.26, 0.20>] [0.5 rgb <0.52, 0.46, 0.36>] [1 rgb <0.72, 0.66, 0.55>] } scale 0.07]
-    [1 bozo color_map { [0 rgb <0.35, 0.32, 0.24>] [1 rgb <0.60, 0.55, 0.42>] } scale 1.5]
-    [1 crackle color_map { [0 rgb <0.25, 0.22, 0.18>] [1 rgb <0.65, 0.60, 0.50>] } scale 0.4]
-  }
+  function { 0.4 * PitlabFGrain(x, y, z).gray + 0.3 * PitlabFFine(x, y, z).gray + 0.2 * PitlabFStone(x, y, z).gray
+             + 0.1 * PitlabFBlotch(x, y, z).gray }
+  color_map { [0.3 rgb <0.15, 0.12, 0.08>] [0.5 rgb <0.50, 0.43, 0.32>] [0.7 rgb <0.90, 0.83, 0.68>] }
 }
 #declare PitlabFinish = finish { diffuse 0.85 ambient 0.12 }
 )";
@@ -143,7 +142,7 @@ std::string povray_scene(const BuiltScene& s) {
 std::string povray_ortho_camera(const OrthoView& v, const std::string& include_file) {
   return fmt::format(
       "// Orthographic map view straight down: image right = east, image up = north.\n"
-      "// Render: povray +I<this file> +W{} +H{} +A0.1 +AM2 -D\n#include \"{}\"\n"
+      "// Render: povray +I<this file> +W{} +H{} +A0.1 +AM2 -D\n#version 3.7;\n#include \"{}\"\n"
       "camera {{\n  orthographic\n  location <{}, 1000, {}>\n  right <{}, 0, 0>\n  up <0, 0, {}>\n"
       "  direction <0, -1, 0>\n}}\n",
       v.width_px, v.height_px, include_file, v.centre.x(), v.centre.y(), v.width_m, v.height_m);

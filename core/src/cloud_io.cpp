@@ -153,7 +153,11 @@ PointCloud read_csv_cloud(const fs::path& path, const CloudReadOptions& options)
 void write_csv_cloud(const fs::path& path, const PointCloud& cloud, bool header) {
   cloud.check();
   const char sep = header ? ',' : ' ';
-  fmt::memory_buffer buf;
+  AtomicOutput file(path);
+  std::FILE* f = std::fopen(file.temp_path().c_str(), "wb");
+  if (!f) throw Error(fmt::format("{}: cannot open for writing", path.string()));
+  bool ok = true;
+  fmt::memory_buffer buf;  // flushed every ~4 MB: the file is streamed, never held whole
   auto out = std::back_inserter(buf);
   fmt::format_to(out, "# frame: {}\n", cloud.frame.to_string());
   if (header) {
@@ -174,10 +178,16 @@ void write_csv_cloud(const fs::path& path, const PointCloud& cloud, bool header)
       const auto& c = cloud.colors[i];
       fmt::format_to(out, "{}{}{}{}{}{}", sep, c.r, sep, c.g, sep, c.b);
     }
-    for (const auto& f : cloud.fields) fmt::format_to(out, "{}{}", sep, f.values[i]);
+    for (const auto& fl : cloud.fields) fmt::format_to(out, "{}{}", sep, fl.values[i]);
     buf.push_back('\n');
+    if (buf.size() > (1u << 22)) {
+      ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
+      buf.clear();
+    }
   }
-  write_text_atomically(path, std::string_view(buf.data(), buf.size()));
+  ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
+  if (std::fclose(f) != 0 || !ok) throw Error(fmt::format("{}: write failed", path.string()));
+  file.commit();
 }
 
 void write_cloud(const fs::path& path, const PointCloud& cloud, const CloudWriteOptions& options) {

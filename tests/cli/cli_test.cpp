@@ -2,6 +2,7 @@
 // file and place, and no output left behind on failure.
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 #include <sys/wait.h>
 
 #include "../core/test_util.hpp"
@@ -108,6 +109,27 @@ TEST(CliBadInput, EachFailsWithOneLineAndLeavesNoOutput) {
 
   // Nothing but the inputs (and the one successful output) is in the directory.
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"bad.csv", "gcp.csv", "nan.csv", "nocrs.tif", "o4.ply", "trunc.ply"}));
+}
+
+// Cross-check with a peer: CloudCompare (Debian `cloudcompare`, installed by
+// `scripts/install-deps --peers`) must read pitlab's binary PLY back with colours and fields.
+TEST(Peer, CloudCompareReadsPitlabPly) {
+  if (std::system("command -v CloudCompare >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "CloudCompare not installed (scripts/install-deps --peers)";
+  TempDir dir;
+  ASSERT_EQ(pitlab(dir, "convert " + test::data_path("cc_binary.ply").string() + " " + (dir / "ours.ply").string()).code, 0);
+  const std::string cmd = "cd " + dir.path().string() +
+                          " && QT_QPA_PLATFORM=offscreen CloudCompare -SILENT -AUTO_SAVE OFF -O ours.ply -C_EXPORT_FMT ASC"
+                          " -SAVE_CLOUDS FILE back.asc >cc.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_file(dir / "cc.log");
+  std::istringstream in(test::read_file(dir / "back.asc"));
+  double x, y, z, r, g, b, s;
+  ASSERT_TRUE(in >> x >> y >> z >> r >> g >> b >> s);
+  // First line of cc_in.txt: 1.3436 4.2372 1.0320 33 211 128 0.00 (float32 in the PLY).
+  EXPECT_NEAR(x, 1.3436, 1e-6);
+  EXPECT_NEAR(z, 1.0320, 1e-6);
+  EXPECT_EQ(g, 211);
+  EXPECT_EQ(s, 0.0);
 }
 
 TEST(Cli, SceneBuildWritesTruthFiles) {

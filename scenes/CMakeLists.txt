@@ -1,6 +1,7 @@
 # scenes: procedural ground-truth worlds, their exact volumes, targets and truth files.
 add_library(pitlab_scenes STATIC
   src/mesh_builder.cpp
+  src/open_pit.cpp
   src/pool.cpp
   src/povray.cpp
   src/scene.cpp

@@ -41,13 +41,30 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
              + 0.1 * PitlabFBlotch(x, y, z).gray }
   color_map { [0.3 rgb <0.15, 0.12, 0.08>] [0.5 rgb <0.50, 0.43, 0.32>] [0.7 rgb <0.90, 0.83, 0.68>] }
 }
+// Bench faces: horizontal strata (bands 0.3-2 m thick, slightly wavy) over rock grain.
+#declare PitlabFStrata = function { pigment { gradient y turbulence 0.15 color_map { [0 rgb 0] [0.3 rgb 0.8] [0.45 rgb 0.35]
+  [0.7 rgb 1] [1 rgb 0] } scale 2.2 } }
+#declare PitlabFacePigment = pigment {
+  function { 0.4 * PitlabFStrata(x, y, z).gray + 0.35 * PitlabFGrain(x, y, z).gray + 0.25 * PitlabFFine(x, y, z).gray }
+  color_map { [0.25 rgb <0.30, 0.22, 0.16>] [0.5 rgb <0.62, 0.50, 0.38>] [0.75 rgb <0.88, 0.80, 0.66>] }
+}
+#declare PitlabBermPigment = pigment {
+  function { 0.45 * PitlabFGrain(x, y, z).gray + 0.35 * PitlabFFine(x, y, z).gray + 0.2 * PitlabFStone(x, y, z).gray }
+  color_map { [0.3 rgb <0.30, 0.28, 0.24>] [0.5 rgb <0.58, 0.55, 0.48>] [0.7 rgb <0.90, 0.87, 0.80>] }
+}
 #declare PitlabFinish = finish { diffuse 0.85 ambient 0.12 }
+#declare PitlabTileTexture = texture { pigment { PitlabTilePigment } finish { PitlabFinish } }
+#declare PitlabGroundTexture = texture { pigment { PitlabGroundPigment } finish { PitlabFinish } }
+#declare PitlabFaceTexture = texture { pigment { PitlabFacePigment } finish { PitlabFinish } }
+#declare PitlabBermTexture = texture { pigment { PitlabBermPigment } finish { PitlabFinish } }
 )";
 
 const char* texture_name(Material m) {
   switch (m) {
     case Material::Deck: return "PitlabDeckTexture";
     case Material::PoolTile: return "PitlabTileTexture";
+    case Material::BenchFace: return "PitlabFaceTexture";
+    case Material::Berm: return "PitlabBermTexture";
     case Material::Ground:
     case Material::Hidden: return "PitlabGroundTexture";
   }
@@ -110,16 +127,19 @@ std::string povray_scene(const BuiltScene& s) {
       "#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 ambient_light rgb 1 }}\n\n",
       s.spec.name, s.spec.kind, s.frame.to_string());
   out += kTextures;
-  const auto& p = s.spec.pool;
-  const double cx = p.length_m / 2 + p.coping_width_m, cy = p.width_m / 2 + p.coping_width_m;
-  out += fmt::format(
-      "#declare PitlabDeckTexture = texture {{\n  pigment {{ object {{ box {{ <{}, -10, {}>, <{}, 10, {}> }}\n"
-      "    pigment {{ PitlabConcretePigment }} pigment {{ PitlabCopingPigment }} }} }}\n  finish {{ PitlabFinish }}\n}}\n",
-      -cx, -cy, cx, cy);
-  out += "#declare PitlabTileTexture = texture { pigment { PitlabTilePigment } finish { PitlabFinish } }\n";
-  out += "#declare PitlabGroundTexture = texture { pigment { PitlabGroundPigment } finish { PitlabFinish } }\n\n";
-  out += "#declare PitlabGround = union {\n";
-  for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden})
+  if (s.spec.kind == "pool") {
+    // The coping: a stone band of coping_width_m around the basin edge, drawn on the deck.
+    const auto& p = s.spec.pool;
+    const double cx = p.length_m / 2 + p.coping_width_m, cy = p.width_m / 2 + p.coping_width_m;
+    out += fmt::format(
+        "#declare PitlabDeckTexture = texture {{\n  pigment {{ object {{ box {{ <{}, -10, {}>, <{}, 10, {}> }}\n"
+        "    pigment {{ PitlabConcretePigment }} pigment {{ PitlabCopingPigment }} }} }}\n  finish {{ PitlabFinish }}\n}}\n",
+        -cx, -cy, cx, cy);
+  } else {
+    out += "#declare PitlabDeckTexture = texture { pigment { PitlabConcretePigment } finish { PitlabFinish } }\n";
+  }
+  out += "\n#declare PitlabGround = union {\n";
+  for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden, Material::BenchFace, Material::Berm})
     append_mesh2(out, s.ground.mesh, m);
   out += "}\n\n";
   // Targets: 2 mm thick discs with a 2 x 2 checkerboard whose centre cross is the surveyed point.

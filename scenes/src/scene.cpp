@@ -65,7 +65,9 @@ SceneSpec load_scene(const fs::path& path) {
   s.name = root.require<std::string>("name");
   s.seed = root.get<std::uint64_t>("seed", 1);
   s.anchor = parse_anchor(root.require_child("anchor"));
-  s.dsm_resolution_m = root.get("dsm_resolution_m", s.dsm_resolution_m, Range::closed(0.005, 100.0));
+  const bool has_pool = root.has("pool"), has_pit = root.has("open_pit");
+  if (has_pool && has_pit) throw root.error_at("open_pit", "a scene has one kind: pool or open_pit, not both");
+  s.dsm_resolution_m = root.get("dsm_resolution_m", has_pit ? 0.5 : 0.1, Range::closed(0.005, 100.0));
   if (auto sun = root.child("sun")) {
     s.sun.azimuth_deg = sun->get("azimuth_deg", s.sun.azimuth_deg, Range::half_open(0, 360));
     s.sun.elevation_deg = sun->get("elevation_deg", s.sun.elevation_deg, Range::closed(1, 90));
@@ -74,8 +76,21 @@ SceneSpec load_scene(const fs::path& path) {
   if (auto pool = root.child("pool")) {
     s.kind = "pool";
     s.pool = parse_pool(*pool);
+  } else if (auto pit = root.child("open_pit")) {
+    s.kind = "open_pit";
+    s.open_pit = parse_open_pit(*pit);
   } else {
-    throw root.error("scene has no kind: add a 'pool' section");
+    throw root.error("scene has no kind: add a 'pool' or an 'open_pit' section");
+  }
+  {
+    // Refuse DSMs that would not fit in memory before any work is done.
+    const double w = has_pit ? s.open_pit.extent_max_x_m - s.open_pit.extent_min_x_m : s.pool.length_m + 2 * s.pool.deck_width_m;
+    const double h = has_pit ? s.open_pit.extent_max_y_m - s.open_pit.extent_min_y_m : s.pool.width_m + 2 * s.pool.deck_width_m;
+    const double cells = std::ceil(w / s.dsm_resolution_m) * std::ceil(h / s.dsm_resolution_m);
+    if (cells > 1e8)
+      throw root.error_at("dsm_resolution_m", fmt::format("a {} m DSM of this extent would have {:.0f} cells (more than 1e8, "
+                                                          "{:.1f} GB); choose a coarser resolution",
+                                                          s.dsm_resolution_m, cells, cells * 8 / 1e9));
   }
   if (auto t = root.child("targets")) s.targets = parse_targets(*t);
   else s.targets.where = root.location();
@@ -83,15 +98,11 @@ SceneSpec load_scene(const fs::path& path) {
   return s;
 }
 
-BuiltScene build_scene(const SceneSpec& spec) {
-  BuiltScene b;
-  b.spec = spec;
-  b.frame = Frame::enu(spec.anchor);
-  const PoolOptions& p = spec.pool;
+namespace {
+
+void build_pool(BuiltScene& b, TargetSite& site) {
+  const PoolOptions& p = b.spec.pool;
   b.ground = {b.frame, make_pool_solid(p)};
-  if (const std::string problem = solid_problem(b.ground.mesh); !problem.empty())
-    throw Error(fmt::format("{}: pool mesh is not a valid solid: {}", spec.file, problem));
-  b.triangles = b.ground.mesh.number_of_faces();
   b.extent = pool_deck_outline(p, b.frame);
   b.mask = pool_basin_outline(p, b.frame);
 
@@ -102,15 +113,50 @@ BuiltScene build_scene(const SceneSpec& spec) {
   b.volumes.push_back({"pool_below_deck", box - enclosed_volume(b.ground.mesh), pool_volume_closed_form(p),
                        "water volume of the empty basin up to the deck plane (z = 0), inside the basin outline (mask)"});
 
-  const SurfaceSampler surface(b.ground.mesh);
-  TargetSite site;
-  site.allowed = b.extent;
-  site.allowed.holes.push_back(b.mask.outer);  // no targets in the basin
+  site.allowed = {b.extent};
+  site.allowed[0].holes.push_back(b.mask.outer);  // no targets in the basin
   // Perimeter layouts run along the middle of the deck; a centre target would sit on the basin
   // floor, which place_targets rejects as off the allowed area.
   const double ex = p.length_m / 2 + p.deck_width_m / 2, ey = p.width_m / 2 + p.deck_width_m / 2;
   site.perimeter = {{-ex, -ey}, {ex, -ey}, {ex, ey}, {-ex, ey}};
   site.centre = {0.0, 0.0};
+}
+
+void build_open_pit(BuiltScene& b, TargetSite& site) {
+  const OpenPitOptions& o = b.spec.open_pit;
+  b.ground = {b.frame, make_open_pit_solid(o, b.spec.seed)};
+  b.extent = open_pit_extent(o, b.frame);
+  b.mask = open_pit_crest(o, b.frame);
+  b.volumes.push_back({"pit_below_crest", enclosed_volume(open_pit_cavity(o)), open_pit_volume_closed_form(o),
+                       "volume of the pit below the crest plane z = 0, inside the crest outline (mask)"});
+  for (int k = 1; k <= o.benches; ++k)
+    b.volumes.push_back({fmt::format("bench_{}", k), enclosed_volume(open_pit_bench_slice(o, k)),
+                         bench_volume_closed_form(o, k),
+                         fmt::format("pit volume between the bottom and top of bench {}'s face (bench 1 is the lowest)", k)});
+  // Targets on natural ground outside the crest, or on the pit floor; never on faces or berms.
+  Polygon outside = b.extent;
+  outside.holes.push_back(b.mask.outer);
+  Polygon floor;
+  floor.frame = b.frame;
+  floor.outer = o.floor;
+  site.allowed = {outside, floor};
+  site.perimeter = offset_convex(o.floor, bench_levels(o).back().offset_top_m + o.ground.apron_m / 2);
+  for (const auto& p : o.floor) site.centre += p / static_cast<double>(o.floor.size());
+}
+
+}  // namespace
+
+BuiltScene build_scene(const SceneSpec& spec) {
+  BuiltScene b;
+  b.spec = spec;
+  b.frame = Frame::enu(spec.anchor);
+  TargetSite site;
+  if (spec.kind == "pool") build_pool(b, site);
+  else build_open_pit(b, site);
+  if (const std::string problem = solid_problem(b.ground.mesh); !problem.empty())
+    throw Error(fmt::format("{}: {} mesh is not a valid solid: {}", spec.file, spec.kind, problem));
+  b.triangles = b.ground.mesh.number_of_faces();
+  const SurfaceSampler surface(b.ground.mesh);
   b.targets = place_targets(spec.targets, site, surface, b.frame, spec.seed, spec.targets.where);
   return b;
 }

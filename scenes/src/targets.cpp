@@ -24,8 +24,16 @@ double distance_to_boundary(const Polygon& poly, const Eigen::Vector2d& p) {
   return d;
 }
 
-bool disc_fits(const Polygon& allowed, const Eigen::Vector2d& c, double radius) {
-  return allowed.contains(c) && distance_to_boundary(allowed, c) >= radius;
+bool disc_fits(const std::vector<Polygon>& allowed, const Eigen::Vector2d& c, double radius) {
+  for (const auto& a : allowed)
+    if (a.contains(c) && distance_to_boundary(a, c) >= radius) return true;
+  return false;
+}
+
+void bounding_box(const std::vector<Polygon>& polys, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+  lo = polys.at(0).outer.at(0), hi = lo;
+  for (const auto& poly : polys)
+    for (const auto& p : poly.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
 }
 
 std::vector<Eigen::Vector2d> along_ring(const Ring& ring, int n) {
@@ -81,8 +89,8 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
     case TargetLayout::Grid: {
       // The most nearly square grid of >= count cells over the allowed area's bounding box; cells
       // whose centre cannot hold a disc are skipped, then the first `count` are kept.
-      Eigen::Vector2d lo = site.allowed.outer[0], hi = lo;
-      for (const auto& p : site.allowed.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      Eigen::Vector2d lo, hi;
+      bounding_box(site.allowed, lo, hi);
       const Eigen::Vector2d size = hi - lo;
       for (int k = 1; k < 64 && static_cast<int>(centres.size()) < o.count; ++k) {
         centres.clear();
@@ -99,8 +107,8 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
     }
     case TargetLayout::Random: {
       Rng rng = make_rng(seed, "targets");
-      Eigen::Vector2d lo = site.allowed.outer[0], hi = lo;
-      for (const auto& p : site.allowed.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+      Eigen::Vector2d lo, hi;
+      bounding_box(site.allowed, lo, hi);
       std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
       for (int attempt = 0; attempt < 100000 && static_cast<int>(centres.size()) < o.count; ++attempt) {
         const Eigen::Vector2d c(ux(rng), uy(rng));

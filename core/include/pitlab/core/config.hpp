@@ -59,6 +59,10 @@ class ConfigNode {
   // Lists of scalars.
   template <class T>
   std::vector<T> list(std::string_view key, const Range& range = {}) const;
+  // Lists of lists of scalars, e.g. polygon vertices [[x, y], ...]; each inner list must have
+  // `width` entries (0 = any).
+  template <class T>
+  std::vector<std::vector<T>> table(std::string_view key, std::size_t width = 0, const Range& range = {}) const;
   // Nested mappings and lists of mappings; each child must itself be finished.
   std::optional<ConfigNode> child(std::string_view key) const;
   ConfigNode require_child(std::string_view key) const;
@@ -120,6 +124,31 @@ std::vector<T> ConfigNode::list(std::string_view key, const Range& range) const 
         throw InputError(where, bad + " (got " + item.Scalar() + ")");
     }
     out.push_back(std::move(x));
+  }
+  return out;
+}
+
+template <class T>
+std::vector<std::vector<T>> ConfigNode::table(std::string_view key, std::size_t width, const Range& range) const {
+  const YAML::Node v = value(key);
+  if (!v.IsSequence()) throw InputError(location_of(key), "expected a list of lists");
+  std::vector<std::vector<T>> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const YAML::Node row = v[i];
+    Location where{*file_, static_cast<std::size_t>(row.Mark().line + 1), static_cast<std::size_t>(row.Mark().column + 1),
+                   "key '" + key_path(key) + "[" + std::to_string(i) + "]'"};
+    if (!row.IsSequence() || (width && row.size() != width))
+      throw InputError(where, width ? "expected a list of " + std::to_string(width) + " values" : "expected a list");
+    std::vector<T> r;
+    for (std::size_t j = 0; j < row.size(); ++j) {
+      T x = convert_scalar<T>(row[j], where);
+      if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+        if (auto bad = range.violation(static_cast<double>(x)); !bad.empty())
+          throw InputError(where, bad + " (got " + row[j].Scalar() + ")");
+      }
+      r.push_back(std::move(x));
+    }
+    out.push_back(std::move(r));
   }
   return out;
 }

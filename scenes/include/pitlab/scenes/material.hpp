@@ -13,6 +13,8 @@ enum class Material : std::uint8_t {
   Deck,        // pool surround: concrete slabs, with the coping band near the basin edge
   PoolTile,    // basin walls and floor: glazed tiles with grout lines
   Hidden,      // skirts and base that close the solid; never seen from the air
+  BenchFace,   // pit faces: rock with horizontal strata
+  Berm,        // pit berms and floor: compacted gravel
 };
 
 inline Mesh::Property_map<Mesh::Face_index, Material> material_map(Mesh& mesh) {

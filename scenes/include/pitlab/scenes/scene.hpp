@@ -5,7 +5,8 @@
 //   name: pool
 //   seed: 1
 //   anchor: {lat_deg: 47.4979, lon_deg: 19.0402, h_m: 110.0}   # WGS84 origin of the ENU frame
-//   pool: {...}            # the scene kind and its options (pool.hpp); exactly one kind
+//   pool: {...}            # the scene kind and its options: pool (pool.hpp) or open_pit
+//                          # (open_pit.hpp); exactly one
 //   targets: {...}         # targets.hpp
 //   sun: {azimuth_deg: 135, elevation_deg: 50}
 //   dsm_resolution_m: 0.1
@@ -23,6 +24,7 @@
 #include "pitlab/core/gcp.hpp"
 #include "pitlab/core/mesh.hpp"
 #include "pitlab/core/polygon.hpp"
+#include "pitlab/scenes/open_pit.hpp"
 #include "pitlab/scenes/pool.hpp"
 #include "pitlab/scenes/targets.hpp"
 
@@ -38,11 +40,12 @@ struct SceneSpec {
   std::string name;
   std::uint64_t seed = 1;
   Geodetic anchor;
-  std::string kind;  // "pool"
+  std::string kind;  // "pool" or "open_pit"
   PoolOptions pool;
+  OpenPitOptions open_pit;
   TargetOptions targets;
   Sun sun;
-  double dsm_resolution_m = 0.1;
+  double dsm_resolution_m = 0.1;  // default 0.1 m for a pool, 0.5 m for an open pit
   YAML::Node yaml;  // the file as read, echoed into truth.json
 };
 
@@ -62,7 +65,7 @@ struct BuiltScene {
   Frame frame;                      // ENU at the anchor
   FramedMesh ground;                // closed solid; its top is the surface
   Polygon extent;                   // the scene's area
-  Polygon mask;                     // the volume mask (pool basin outline)
+  Polygon mask;                     // the volume mask (pool basin outline, pit crest = mine contour)
   std::vector<TruthVolume> volumes;
   GcpSet targets;                   // true target centres, sigma 0
   std::size_t triangles = 0;

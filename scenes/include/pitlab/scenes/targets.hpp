@@ -30,7 +30,7 @@ TargetOptions parse_targets(const ConfigNode& node);
 // Where targets may go: inside `allowed` (holes excluded) with the whole disc on it, and the
 // ring along which Perimeter layouts are spread (a closed polyline, e.g. the middle of a pool deck).
 struct TargetSite {
-  Polygon allowed;
+  std::vector<Polygon> allowed;  // a disc must lie wholly inside one of them
   Ring perimeter;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
 };

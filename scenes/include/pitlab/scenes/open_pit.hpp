@@ -1,0 +1,74 @@
+// The terraced open-pit scene: a pit of N benches (face + berm) on a convex floor outline, cut into
+// gently undulating natural ground (seed 000_be59827f543a9206.txt: the quarry whose yearly
+// excavation is measured by DEM of difference).
+//
+// Geometry in local ENU metres. The crest (top edge of the pit) is at z = 0, the reference plane of
+// the pit volume; the floor at z = -benches * bench_height_m. Each bench rises bench_height_m on a
+// planar face at face_angle_deg, and every bench but the top one ends in a flat berm of
+// berm_width_m. Bench outlines are mitred offsets of the floor polygon (edges moved outwards in
+// parallel), so all faces are exactly planar and the volume has a closed form (open_pit_volume).
+// Outside the crest the natural ground undulates (a seeded sum of plane waves) with an amplitude
+// that tapers to zero over `apron_m`, so the crest stays exactly at z = 0.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/mesh.hpp"
+#include "pitlab/core/polygon.hpp"
+
+namespace pitlab::scenes {
+
+struct GroundOptions {
+  double amplitude_m = 2.0;      // peak height of the undulation far from the pit
+  double wavelength_m = 180.0;   // dominant horizontal wavelength
+  double apron_m = 25.0;         // flat-to-undulating transition width outside the crest
+  double grid_m = 10.0;          // spacing of ground mesh vertices
+};
+
+struct OpenPitOptions {
+  Ring floor;                    // convex floor outline, counter-clockwise, ENU metres
+  int benches = 6;
+  double bench_height_m = 10.0;
+  double face_angle_deg = 65.0;  // from horizontal
+  double berm_width_m = 8.0;
+  double extent_min_x_m = -400, extent_min_y_m = -400, extent_max_x_m = 400, extent_max_y_m = 400;
+  GroundOptions ground;
+};
+
+OpenPitOptions parse_open_pit(const ConfigNode& node);  // throws InputError naming the field
+
+// Mitred outward offset of a convex counter-clockwise polygon by distance d (every edge moved
+// outwards by d, corners extended): the outline of the pit at offset d from the floor.
+Ring offset_convex(const Ring& polygon, double d);
+
+// Horizontal offset from the floor outline at the bottom and top of bench k (1-based) face.
+struct BenchLevels {
+  double z_bottom_m, z_top_m, offset_bottom_m, offset_top_m;
+};
+std::vector<BenchLevels> bench_levels(const OpenPitOptions& o);
+
+// Closed-form volume of bench k's slice of the pit (the frustum between its face's bottom and top
+// outlines), by the Steiner-type area formula of a mitred offset of a convex polygon,
+//   A(d) = A0 + P0 d + K d^2,  K = sum over corners of cot(interior angle / 2),
+// integrated over the face height with d linear in z:
+//   V = H [A0 + P0 (da + db) / 2 + K (da^2 + da db + db^2) / 3].
+double bench_volume_closed_form(const OpenPitOptions& o, int bench);
+// Sum over benches: the pit's volume below the crest plane z = 0. m^3.
+double open_pit_volume_closed_form(const OpenPitOptions& o);
+
+// The pit cavity as a closed mesh (floor, faces and berms, capped at z = 0), and bench k's slice
+// as a closed frustum mesh, for checking the closed forms by the divergence theorem.
+Mesh open_pit_cavity(const OpenPitOptions& o);
+Mesh open_pit_bench_slice(const OpenPitOptions& o, int bench);
+
+// The ground as a closed solid: pit surface, natural ground out to the extent, skirts and a base.
+Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed);
+// Natural ground height at (x, y) before tapering (the seeded undulation), m.
+double natural_ground_height(const GroundOptions& g, std::uint64_t seed, double x, double y);
+
+Polygon open_pit_crest(const OpenPitOptions& o, const Frame& frame);  // the mine contour (mask)
+Polygon open_pit_extent(const OpenPitOptions& o, const Frame& frame);
+
+}  // namespace pitlab::scenes

@@ -1,0 +1,21 @@
+# A terraced open pit (seed 000_be59827f543a9206.txt's quarry; seed 002_3ed566cfbf11e0e8.txt's
+# lignite mine has benches of similar size). Lengths in metres, angles in degrees.
+name: open_pit
+seed: 7
+# A real mining latitude (western Anatolia), ellipsoidal height of the crest plane.
+anchor: {lat_deg: 39.13, lon_deg: 27.58, h_m: 250.0}
+open_pit:
+  outline: {shape: ellipse, semi_axis_x_m: 90.0, semi_axis_y_m: 55.0, sides: 28, rotation_deg: 20.0}
+  benches: 6
+  bench_height_m: 10.0
+  face_angle_deg: 65.0
+  berm_width_m: 8.0
+  extent_m: [-400.0, -350.0, 400.0, 350.0]
+  ground: {amplitude_m: 3.0, wavelength_m: 220.0, apron_m: 25.0, grid_m: 10.0}
+targets:
+  layout: perimeter+centre   # around the crest, plus one on the pit floor
+  count: 10
+  check_count: 4
+  size_m: 1.0
+sun: {azimuth_deg: 150.0, elevation_deg: 45.0}
+dsm_resolution_m: 0.5

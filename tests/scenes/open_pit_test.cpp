@@ -1,0 +1,179 @@
+// The open-pit scene against closed forms that do not use the mesh: frustum volumes of a square
+// pit, the Steiner-type area formula for other outlines (checked against the mesh by the divergence
+// theorem), and the pit surface height from the support-function definition of mitred offsets.
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/scenes/open_pit.hpp"
+#include "pitlab/scenes/scene.hpp"
+#include "pitlab/scenes/surface.hpp"
+
+namespace pitlab::scenes {
+namespace {
+using test::TempDir;
+
+constexpr double kVolumeRelTol = 1e-9;  // the bound; planar meshes agree to rounding
+constexpr double kHeightTol_m = 1e-6;   // the bound for DSM samples
+
+OpenPitOptions square_pit(double side) {
+  OpenPitOptions o;
+  o.floor = {{-side / 2, -side / 2}, {side / 2, -side / 2}, {side / 2, side / 2}, {-side / 2, side / 2}};
+  o.benches = 4;
+  o.bench_height_m = 12.0;
+  o.face_angle_deg = 60.0;
+  o.berm_width_m = 6.0;
+  return o;
+}
+
+OpenPitOptions elliptic_pit() {
+  OpenPitOptions o;
+  for (int i = 0; i < 28; ++i) {
+    const double t = 2 * std::numbers::pi * i / 28;
+    o.floor.emplace_back(90 * std::cos(t) * std::cos(0.35) - 55 * std::sin(t) * std::sin(0.35),
+                         90 * std::cos(t) * std::sin(0.35) + 55 * std::sin(t) * std::cos(0.35));
+  }
+  return o;
+}
+
+TEST(OpenPit, OffsetOfASquareIsTheLargerSquare) {
+  const Ring r = offset_convex({{0, 0}, {2, 0}, {2, 2}, {0, 2}}, 1.0);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_NEAR((r[0] - Eigen::Vector2d(-1, -1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((r[2] - Eigen::Vector2d(3, 3)).norm(), 0.0, 1e-12);
+}
+
+// A square pit's benches are frusta of similar squares: V = H (a^2 + ab + b^2) / 3 with a and b
+// the bottom and top sides (the prismatoid formula, independent of the offset-area formula).
+TEST(OpenPit, SquareBenchVolumesAreFrusta) {
+  const OpenPitOptions o = square_pit(60.0);
+  const double run = o.bench_height_m / std::tan(o.face_angle_deg * std::numbers::pi / 180);
+  double total = 0.0;
+  for (int k = 1; k <= o.benches; ++k) {
+    const double a = 60.0 + 2 * (k - 1) * (run + o.berm_width_m), b = a + 2 * run;
+    const double frustum = o.bench_height_m * (a * a + a * b + b * b) / 3;
+    EXPECT_NEAR(bench_volume_closed_form(o, k) / frustum, 1.0, kVolumeRelTol) << "bench " << k;
+    EXPECT_NEAR(enclosed_volume(open_pit_bench_slice(o, k)) / frustum, 1.0, kVolumeRelTol) << "bench " << k;
+    total += frustum;
+  }
+  EXPECT_NEAR(enclosed_volume(open_pit_cavity(o)) / total, 1.0, kVolumeRelTol);
+}
+
+TEST(OpenPit, EllipticPitMeshVolumesEqualClosedForm) {
+  const OpenPitOptions o = elliptic_pit();
+  for (int k = 1; k <= o.benches; ++k)
+    EXPECT_NEAR(enclosed_volume(open_pit_bench_slice(o, k)) / bench_volume_closed_form(o, k), 1.0, kVolumeRelTol) << k;
+  EXPECT_NEAR(enclosed_volume(open_pit_cavity(o)) / open_pit_volume_closed_form(o), 1.0, kVolumeRelTol);
+  EXPECT_EQ(solid_problem(open_pit_cavity(o)), "");
+}
+
+// Height of the pit surface from its definition: the offset of p from the floor outline is the
+// largest signed distance of p to an edge line (the support function of mitred offsets).
+double pit_height(const OpenPitOptions& o, const Eigen::Vector2d& p) {
+  double d = -INFINITY;
+  for (std::size_t i = 0; i < o.floor.size(); ++i) {
+    const Eigen::Vector2d e = o.floor[(i + 1) % o.floor.size()] - o.floor[i];
+    d = std::max(d, Eigen::Vector2d(e.y(), -e.x()).normalized().dot(p - o.floor[i]));
+  }
+  const double run = o.bench_height_m / std::tan(o.face_angle_deg * std::numbers::pi / 180);
+  const double z_floor = -o.benches * o.bench_height_m;
+  if (d <= 0) return z_floor;
+  for (int k = 0; k < o.benches; ++k) {
+    const double bottom = k * (run + o.berm_width_m);
+    if (d <= bottom + run) return z_floor + k * o.bench_height_m + (d - bottom) * o.bench_height_m / run;
+    if (k + 1 < o.benches && d <= bottom + run + o.berm_width_m) return z_floor + (k + 1) * o.bench_height_m;
+  }
+  return NAN;  // outside the crest
+}
+
+TEST(OpenPit, SolidIsValidAndDsmMatchesThePitSurface) {
+  const OpenPitOptions o = elliptic_pit();
+  const Mesh m = make_open_pit_solid(o, 3);
+  EXPECT_EQ(solid_problem(m), "");
+  const SurfaceSampler s(m);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-200, 200);
+  int inside = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector2d p(u(rng), u(rng));
+    const double truth = pit_height(o, p);
+    const auto z = s.height(p.x(), p.y());
+    ASSERT_TRUE(z.has_value());
+    if (std::isnan(truth)) {
+      EXPECT_LE(std::abs(*z), o.ground.amplitude_m + 1e-9);  // natural ground, tapered
+      continue;
+    }
+    ++inside;
+    EXPECT_NEAR(*z, truth, kHeightTol_m) << p.transpose();
+  }
+  EXPECT_GT(inside, 500);
+  // The crest is exactly at z = 0, and the natural ground meets it without a step: 0.1 m outside,
+  // the tapered undulation (amplitude 2 m, smoothstep over the 25 m apron, interpolated on the
+  // 10 m ground grid) is a few centimetres at most.
+  for (const auto& c : open_pit_crest(o, Frame()).outer) {
+    EXPECT_NEAR(*s.height(c.x(), c.y()), 0.0, kHeightTol_m);
+    const Eigen::Vector2d out = c + 0.1 * c.normalized();
+    EXPECT_NEAR(*s.height(out.x(), out.y()), 0.0, 0.05);
+  }
+}
+
+TEST(OpenPit, OneKilometrePitHasBoundedTriangleCount) {
+  OpenPitOptions o = elliptic_pit();
+  o.extent_min_x_m = o.extent_min_y_m = -500;
+  o.extent_max_x_m = o.extent_max_y_m = 500;
+  const Mesh m = make_open_pit_solid(o, 1);
+  EXPECT_EQ(solid_problem(m), "");
+  // 10 m ground grid over 1 km^2 (~2 x 10^4 triangles) plus the pit and the skirts.
+  EXPECT_LT(m.number_of_faces(), 30000u);
+  RecordProperty("triangles_1km", std::to_string(m.number_of_faces()));
+}
+
+std::string pit_yaml(const std::string& pit, const std::string& extra = "") {
+  return "name: p\nseed: 2\nanchor: {lat_deg: 39.13, lon_deg: 27.58, h_m: 250}\nopen_pit:\n"
+         "  outline: {shape: ellipse, semi_axis_x_m: 90, semi_axis_y_m: 55, sides: 28}\n" + pit + extra;
+}
+
+TEST(OpenPitScene, BuildsWithTargetsOutsideTheCrestAndOnTheFloor) {
+  TempDir dir;
+  test::write_file(dir / "p.yaml", pit_yaml("  extent_m: [-400, -350, 400, 350]\n",
+                                            "targets: {layout: perimeter+centre, count: 9, check_count: 3}\n"));
+  const BuiltScene b = build_scene(load_scene(dir / "p.yaml"));
+  ASSERT_EQ(b.volumes.size(), 7u);  // the pit and its 6 benches
+  for (const auto& v : b.volumes) EXPECT_NEAR(v.mesh_m3 / v.closed_form_m3, 1.0, kVolumeRelTol) << v.name;
+  ASSERT_EQ(b.targets.points.size(), 9u);
+  const Gcp& centre = b.targets.points.back();
+  EXPECT_NEAR(centre.position.z(), -60.0, 1e-9);  // on the floor, 6 x 10 m down
+  for (std::size_t i = 0; i + 1 < b.targets.points.size(); ++i)
+    EXPECT_FALSE(b.mask.contains(b.targets.points[i].position.head<2>())) << b.targets.points[i].id;
+}
+
+TEST(OpenPitSceneBadInput, EachErrorNamesTheField) {
+  TempDir dir;
+  auto expect = [&](const std::string& yaml, std::initializer_list<std::string> parts) {
+    test::write_file(dir / "p.yaml", yaml);
+    try {
+      build_scene(load_scene(dir / "p.yaml"));
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const InputError& e) {
+      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
+    }
+  };
+  // Semi-axis 90 m; each bench adds 10 / tan(65 deg) + 8 = 12.66 m: bench 5's berm reaches 153 m,
+  // the crest 158 m and its 25 m apron 183 m from the centre.
+  expect(pit_yaml("  extent_m: [-150, -150, 150, 150]\n"), {"open_pit.extent_m", "bench 5", "does not fit"});
+  expect(pit_yaml("  extent_m: [-175, -175, 175, 175]\n"), {"open_pit.extent_m", "bench 6", "apron"});
+  expect(pit_yaml("  face_angle_deg: 90\n"), {"open_pit.face_angle_deg", "must be <= 89"});
+  expect(pit_yaml("  bench_height_m: -10\n"), {"open_pit.bench_height_m", "must be > 0"});
+  expect(pit_yaml("  extent_m: [1, 2, 3]\n"), {"open_pit.extent_m"});
+  expect("name: p\nanchor: {lat_deg: 39, lon_deg: 27, h_m: 0}\nopen_pit:\n"
+         "  outline: {shape: polygon, vertices_m: [[0, 0], [100, 0], [50, 10], [100, 100], [0, 100]]}\n",
+         {"open_pit.outline.vertices_m", "convex"});
+  expect("name: p\nanchor: {lat_deg: 39, lon_deg: 27, h_m: 0}\nopen_pit:\n  outline: {shape: star}\n",
+         {"open_pit.outline.shape", "unknown outline shape"});
+  expect(pit_yaml("", "dsm_resolution_m: 0.01\n"), {"dsm_resolution_m", "cells"});
+  expect(pit_yaml("", "pool: {}\n"), {"one kind"});
+}
+
+}  // namespace
+}  // namespace pitlab::scenes

@@ -17,6 +17,15 @@ void print_summary(const scenes::BuiltScene& s) {
     fmt::print("volume:  {} = {:.6f} m^3 (closed form {:.6f} m^3)\n", v.name, v.mesh_m3, v.closed_form_m3);
   fmt::print("targets: {} control, {} check\n", s.targets.with_role(GcpRole::Control).size(),
              s.targets.with_role(GcpRole::Check).size());
+  for (std::size_t e = 1; e < s.epochs.size(); ++e) {
+    const auto& t = s.epochs[e];
+    fmt::print("epoch:   {}: excavated {:.3f} m^3, deposited {:.3f} m^3, net {:+.3f} m^3", t.name, t.excavated_m3,
+               t.deposited_m3, t.net_m3);
+    for (const auto& ed : t.edits)
+      if (ed.type == "landslide")
+        fmt::print(", landslide of {:.3f} m^3 moved {:.2f} m", ed.volume_m3, ed.displacement_m.norm());
+    fmt::print("\n");
+  }
 }
 
 }  // namespace

@@ -19,3 +19,15 @@ targets:
   size_m: 1.0
 sun: {azimuth_deg: 150.0, elevation_deg: 45.0}
 dsm_resolution_m: 0.5
+# Later survey epochs, cumulative. Footprints are rectangles on the pit floor (ENU metres), here
+# along the floor's axes (rotated 20 degrees like the outline).
+epochs:
+  - name: epoch_1
+    edits:
+      - {type: cut, centre_m: [-47.0, -17.1], size_m: [30.0, 20.0], rotation_deg: 20.0, depth_m: 5.0, wall_angle_deg: 60.0}
+      - {type: spoil_heap, centre_m: [42.3, 15.4], size_m: [25.0, 18.0], rotation_deg: 20.0, height_m: 5.0, repose_angle_deg: 35.0}
+  - name: epoch_2
+    edits:
+      # A block at the toe of the north-west faces slides 3.5 m towards the pit centre.
+      - {type: landslide, centre_m: [-12.0, 32.9], size_m: [16.0, 10.0], rotation_deg: 20.0, height_m: 3.0,
+         repose_angle_deg: 38.0, displacement_m: [1.2, -3.29]}

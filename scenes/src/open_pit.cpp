@@ -89,7 +89,7 @@ struct PitRings {
   std::vector<Material> band;  // material of the band between ring i and ring i+1
 };
 
-PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign) {
+PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign, bool with_floor = true) {
   PitRings pr;
   const auto levels = bench_levels(o);
   auto ring = [&](double d, double z) {
@@ -98,7 +98,7 @@ PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign) {
     pr.rings.push_back(v);
   };
   ring(0.0, levels[0].z_bottom_m);
-  b.polygon(pr.rings[0], {0, 0, sign}, Material::Berm);  // the floor
+  if (with_floor) b.polygon(pr.rings[0], {0, 0, sign}, Material::Berm);  // the floor
   const std::size_t n = o.floor.size();
   auto band = [&](const std::vector<MeshBuilder::Index>& lo, const std::vector<MeshBuilder::Index>& hi, bool face) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -180,8 +180,10 @@ std::vector<BenchLevels> bench_levels(const OpenPitOptions& o) {
   return out;
 }
 
-double bench_volume_closed_form(const OpenPitOptions& o, int bench) {
-  const Ring& r = o.floor;
+namespace {
+// Volume between the mitred offsets of a convex polygon at da and db over a height h, with the
+// offset linear in height: h [A0 + P0 (da + db) / 2 + K (da^2 + da db + db^2) / 3].
+double offset_frustum_volume(const Ring& r, double da, double db, double h) {
   const double a0 = signed_area(r);
   double p0 = 0.0, k = 0.0;
   for (std::size_t i = 0; i < r.size(); ++i) {
@@ -189,9 +191,53 @@ double bench_volume_closed_form(const OpenPitOptions& o, int bench) {
     const Eigen::Vector2d n0 = edge_normal(r, (i + r.size() - 1) % r.size()), n1 = edge_normal(r, i);
     k += std::abs(cross2(n0, n1)) / (1.0 + n0.dot(n1));  // tan(turning angle / 2) = cot(interior / 2)
   }
+  return h * (a0 + p0 * (da + db) / 2 + k * (da * da + da * db + db * db) / 3);
+}
+}  // namespace
+
+double bench_volume_closed_form(const OpenPitOptions& o, int bench) {
   const BenchLevels l = bench_levels(o)[static_cast<std::size_t>(bench - 1)];
-  const double da = l.offset_bottom_m, db = l.offset_top_m;
-  return o.bench_height_m * (a0 + p0 * (da + db) / 2 + k * (da * da + da * db + db * db) / 3);
+  return offset_frustum_volume(o.floor, l.offset_bottom_m, l.offset_top_m, o.bench_height_m);
+}
+
+Ring feature_inner(const FloorFeature& f) {
+  return offset_convex(f.footprint, -std::abs(f.dz_m) / std::tan(f.side_angle_deg * kPi / 180));
+}
+
+double feature_volume_closed_form(const FloorFeature& f) {
+  const double s = std::abs(f.dz_m) / std::tan(f.side_angle_deg * kPi / 180);
+  return offset_frustum_volume(f.footprint, 0.0, -s, std::abs(f.dz_m));
+}
+
+Mesh feature_mesh(const FloorFeature& f, double floor_z) {
+  MeshBuilder b;
+  std::vector<MeshBuilder::Index> outer, inner;
+  for (const auto& p : f.footprint) outer.push_back(b.vertex({p.x(), p.y(), floor_z}));
+  for (const auto& p : feature_inner(f)) inner.push_back(b.vertex({p.x(), p.y(), floor_z + f.dz_m}));
+  const double up = f.dz_m > 0 ? 1.0 : -1.0;  // the inner face is the top of a heap, the bottom of a cut
+  b.polygon(outer, {0, 0, -up}, Material::Hidden);
+  b.polygon(inner, {0, 0, up}, Material::Hidden);
+  const std::size_t n = outer.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d nn = edge_normal(f.footprint, i);
+    b.polygon({outer[i], outer[(i + 1) % n], inner[(i + 1) % n], inner[i]}, {nn.x(), nn.y(), up}, Material::Hidden);
+  }
+  return b.take();
+}
+
+std::string feature_problem(const FloorFeature& f, const OpenPitOptions& o, double margin_m) {
+  if (f.footprint.size() < 3) return "its footprint needs at least 3 vertices";
+  if (f.dz_m == 0.0) return "its height or depth is zero";
+  for (const auto& p : f.footprint)
+    if (!inside_convex(o.floor, p) || distance_to_ring(o.floor, p) < margin_m)
+      return fmt::format("its footprint leaves the pit floor (every vertex must be inside it, {} m from its edge)", margin_m);
+  const Ring in = feature_inner(f);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector2d e0 = f.footprint[(i + 1) % in.size()] - f.footprint[i], e1 = in[(i + 1) % in.size()] - in[i];
+    if (e0.dot(e1) <= 0 || e1.norm() < 0.05)
+      return "its side slopes meet before its full height: lower the height/depth or steepen the side angle";
+  }
+  return {};
 }
 
 double open_pit_volume_closed_form(const OpenPitOptions& o) {
@@ -239,9 +285,62 @@ double natural_ground_height(const GroundOptions& g, std::uint64_t seed, double 
   return g.amplitude_m * z / total;
 }
 
-Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed) {
+namespace {
+
+// The pit floor with its features: a constrained Delaunay triangulation whose constraints are the
+// floor outline and each feature's outer and inner outlines and hip edges, so that every triangle
+// lies in one planar piece.
+void add_floor(MeshBuilder& b, const OpenPitOptions& o, const std::vector<MeshBuilder::Index>& floor_ring,
+               const std::vector<FloorFeature>& features) {
+  if (features.empty()) {
+    b.polygon(floor_ring, {0, 0, 1}, Material::Berm);
+    return;
+  }
+  using K = MeshKernel;
+  using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
+  using Fb = CGAL::Constrained_triangulation_face_base_2<K>;
+  using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, CGAL::Triangulation_data_structure_2<Vb, Fb>, CGAL::Exact_predicates_tag>;
+  const double floor_z = bench_levels(o).front().z_bottom_m;
+  Cdt cdt;
+  auto ring = [&](const Ring& r, const std::vector<int>& ids) {
+    std::vector<Cdt::Vertex_handle> h;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      h.push_back(cdt.insert(K::Point_2(r[i].x(), r[i].y())));
+      h.back()->info() = ids[i];
+    }
+    for (std::size_t i = 0; i < h.size(); ++i) cdt.insert_constraint(h[i], h[(i + 1) % h.size()]);
+    return h;
+  };
+  std::vector<int> ids;
+  for (auto v : floor_ring) ids.push_back(static_cast<int>(v));
+  ring(o.floor, ids);
+  for (const auto& f : features) {
+    std::vector<int> outer_ids, inner_ids;
+    const Ring inner = feature_inner(f);
+    for (const auto& p : f.footprint) outer_ids.push_back(static_cast<int>(b.vertex({p.x(), p.y(), floor_z})));
+    for (const auto& p : inner) inner_ids.push_back(static_cast<int>(b.vertex({p.x(), p.y(), floor_z + f.dz_m})));
+    const auto ho = ring(f.footprint, outer_ids), hi = ring(inner, inner_ids);
+    for (std::size_t i = 0; i < ho.size(); ++i) cdt.insert_constraint(ho[i], hi[i]);  // hips
+  }
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    const K::Point_2 c = CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
+    const Eigen::Vector2d cc(c.x(), c.y());
+    if (!inside_convex(o.floor, cc)) continue;
+    Material m = Material::Berm;
+    for (const auto& feat : features)
+      if (inside_convex(feat.footprint, cc)) m = feat.dz_m > 0 ? Material::Spoil : Material::BenchFace;
+    std::vector<MeshBuilder::Index> tri;
+    for (int k = 0; k < 3; ++k) tri.push_back(MeshBuilder::Index(static_cast<std::uint32_t>(f->vertex(k)->info())));
+    b.polygon(tri, {0, 0, 1}, m);
+  }
+}
+
+}  // namespace
+
+Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features) {
   MeshBuilder b;
-  const PitRings pr = add_pit_surface(b, o, 1.0);
+  const PitRings pr = add_pit_surface(b, o, 1.0, false);
+  add_floor(b, o, pr.rings[0], features);
   const std::vector<MeshBuilder::Index>& crest = pr.rings.back();
   const Ring crest_xy = offset_convex(o.floor, bench_levels(o).back().offset_top_m);
 
@@ -320,6 +419,22 @@ Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed) {
   const MeshBuilder::Index centre = b.vertex({(x0 + x1) / 2, (y0 + y1) / 2, zb});
   for (std::size_t i = 0; i < bottom.size(); ++i) b.polygon({centre, bottom[(i + 1) % bottom.size()], bottom[i]}, {0, 0, -1}, Material::Hidden);
   return b.take();
+}
+
+double distance_to_convex(const Ring& polygon, const Eigen::Vector2d& p) {
+  return inside_convex(polygon, p) ? 0.0 : distance_to_ring(polygon, p);
+}
+
+bool convex_apart(const Ring& a, const Ring& b, double gap_m) {
+  for (const Ring* r : {&a, &b})
+    for (std::size_t i = 0; i < r->size(); ++i) {
+      const Eigen::Vector2d n = edge_normal(*r, i);
+      double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+      for (const auto& p : a) amin = std::min(amin, n.dot(p)), amax = std::max(amax, n.dot(p));
+      for (const auto& p : b) bmin = std::min(bmin, n.dot(p)), bmax = std::max(bmax, n.dot(p));
+      if (amax + gap_m <= bmin || bmax + gap_m <= amin) return true;
+    }
+  return false;
 }
 
 Polygon open_pit_crest(const OpenPitOptions& o, const Frame& frame) {

@@ -57,6 +57,11 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
 #declare PitlabGroundTexture = texture { pigment { PitlabGroundPigment } finish { PitlabFinish } }
 #declare PitlabFaceTexture = texture { pigment { PitlabFacePigment } finish { PitlabFinish } }
 #declare PitlabBermTexture = texture { pigment { PitlabBermPigment } finish { PitlabFinish } }
+#declare PitlabSpoilPigment = pigment {
+  function { 0.5 * PitlabFStone(x, y, z).gray + 0.3 * PitlabFGrain(x, y, z).gray + 0.2 * PitlabFFine(x, y, z).gray }
+  color_map { [0.3 rgb <0.18, 0.15, 0.12>] [0.5 rgb <0.42, 0.36, 0.28>] [0.7 rgb <0.75, 0.68, 0.55>] }
+}
+#declare PitlabSpoilTexture = texture { pigment { PitlabSpoilPigment } finish { PitlabFinish } }
 )";
 
 const char* texture_name(Material m) {
@@ -65,6 +70,7 @@ const char* texture_name(Material m) {
     case Material::PoolTile: return "PitlabTileTexture";
     case Material::BenchFace: return "PitlabFaceTexture";
     case Material::Berm: return "PitlabBermTexture";
+    case Material::Spoil: return "PitlabSpoilTexture";
     case Material::Ground:
     case Material::Hidden: return "PitlabGroundTexture";
   }
@@ -121,7 +127,9 @@ Eigen::Vector2d ortho_pixel(const OrthoView& v, const Eigen::Vector3d& enu) {
   return {col - 0.5, row - 0.5};  // POV-Ray's pixel centres are at +0.5
 }
 
-std::string povray_scene(const BuiltScene& s) {
+std::string povray_scene(const BuiltScene& s) { return povray_scene(s, s.ground.mesh); }
+
+std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
   std::string out = fmt::format(
       "// pitlab scene '{}' ({}), frame {}\n// Axes: ENU (e, n, u) is written as POV <e, u, n>; see scenes/povray.hpp.\n"
       "#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 ambient_light rgb 1 }}\n\n",
@@ -139,8 +147,9 @@ std::string povray_scene(const BuiltScene& s) {
     out += "#declare PitlabDeckTexture = texture { pigment { PitlabConcretePigment } finish { PitlabFinish } }\n";
   }
   out += "\n#declare PitlabGround = union {\n";
-  for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden, Material::BenchFace, Material::Berm})
-    append_mesh2(out, s.ground.mesh, m);
+  for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden, Material::BenchFace, Material::Berm,
+                     Material::Spoil})
+    append_mesh2(out, ground, m);
   out += "}\n\n";
   // Targets: 2 mm thick discs with a 2 x 2 checkerboard whose centre cross is the surveyed point.
   out += fmt::format(
@@ -168,12 +177,16 @@ std::string povray_ortho_camera(const OrthoView& v, const std::string& include_f
       v.width_px, v.height_px, include_file, v.centre.x(), v.centre.y(), v.width_m, v.height_m);
 }
 
+std::string povray_preview(const BuiltScene& s) {
+  OrthoView v = ortho_view_of(s, 0.05);
+  if (v.width_px > 4000 || v.height_px > 4000) v = ortho_view_of(s, std::max(v.width_m, v.height_m) / 4000);
+  return povray_ortho_camera(v, "scene.inc");
+}
+
 PovFiles write_povray(const BuiltScene& s, const fs::path& dir) {
   PovFiles f{dir / "scene.inc", dir / "preview.pov"};
   write_text_atomically(f.include, povray_scene(s));
-  OrthoView v = ortho_view_of(s, 0.05);
-  if (v.width_px > 4000 || v.height_px > 4000) v = ortho_view_of(s, std::max(v.width_m, v.height_m) / 4000);
-  write_text_atomically(f.preview, povray_ortho_camera(v, "scene.inc"));
+  write_text_atomically(f.preview, povray_preview(s));
   return f;
 }
 

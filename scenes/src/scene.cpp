@@ -3,6 +3,7 @@
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 
 #include <cmath>
+#include <numbers>
 #include <fmt/format.h>
 #include <sstream>
 
@@ -55,6 +56,51 @@ json yaml_to_json(const YAML::Node& n) {
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+Ring rectangle_footprint(const ConfigNode& n) {
+  const auto c = n.list<double>("centre_m");
+  const auto size = n.list<double>("size_m", Range::positive());
+  if (c.size() != 2) throw n.error_at("centre_m", "centre_m must be [x, y]");
+  if (size.size() != 2) throw n.error_at("size_m", "size_m must be [length, width]");
+  const double rot = n.get("rotation_deg", 0.0, Range::closed(-360, 360)) * std::numbers::pi / 180;
+  Ring r;
+  for (const auto& [u, v] : {std::pair{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}}) {
+    const double x = u * size[0], y = v * size[1];
+    r.emplace_back(c[0] + std::cos(rot) * x - std::sin(rot) * y, c[1] + std::sin(rot) * x + std::cos(rot) * y);
+  }
+  return r;
+}
+
+EditSpec parse_edit(const ConfigNode& n, const OpenPitOptions& pit) {
+  EditSpec e;
+  e.where = n.location();
+  e.type = n.require<std::string>("type");
+  e.feature.name = n.path() + " (" + e.type + ")";
+  if (e.type == "cut") {
+    if (n.has("footprint")) {
+      if (n.require<std::string>("footprint") != "floor")
+        throw n.error_at("footprint", "footprint must be 'floor' (or give centre_m and size_m)");
+      e.feature.footprint = offset_convex(pit.floor, -n.get("inset_m", 5.0, Range::positive()));
+    } else {
+      e.feature.footprint = rectangle_footprint(n);
+    }
+    e.feature.dz_m = -n.require<double>("depth_m", Range::positive());
+    e.feature.side_angle_deg = n.get("wall_angle_deg", 65.0, Range{0.0, 89.0, true, false});
+  } else if (e.type == "spoil_heap" || e.type == "landslide") {
+    e.feature.footprint = rectangle_footprint(n);
+    e.feature.dz_m = n.require<double>("height_m", Range::positive());
+    e.feature.side_angle_deg = n.get("repose_angle_deg", e.type == "landslide" ? 38.0 : 35.0, Range{0.0, 89.0, true, false});
+    if (e.type == "landslide") {
+      const auto d = n.list<double>("displacement_m");
+      if (d.size() != 2) throw n.error_at("displacement_m", "displacement_m must be [east, north] (a horizontal slide)");
+      e.displacement_m = {d[0], d[1]};
+    }
+  } else {
+    throw n.error_at("type", fmt::format("unknown edit type '{}' (expected cut, spoil_heap or landslide)", e.type));
+  }
+  n.finish();
+  return e;
+}
+
 }  // namespace
 
 SceneSpec load_scene(const fs::path& path) {
@@ -91,6 +137,16 @@ SceneSpec load_scene(const fs::path& path) {
       throw root.error_at("dsm_resolution_m", fmt::format("a {} m DSM of this extent would have {:.0f} cells (more than 1e8, "
                                                           "{:.1f} GB); choose a coarser resolution",
                                                           s.dsm_resolution_m, cells, cells * 8 / 1e9));
+  }
+  if (root.has("epochs")) {
+    if (s.kind != "open_pit") throw root.error_at("epochs", "later epochs are defined for open_pit scenes only");
+    for (const ConfigNode& en : root.children("epochs")) {
+      EpochSpec e;
+      e.name = en.require<std::string>("name");
+      for (const ConfigNode& ed : en.children("edits")) e.edits.push_back(parse_edit(ed, s.open_pit));
+      en.finish();
+      s.epochs.push_back(std::move(e));
+    }
   }
   if (auto t = root.child("targets")) s.targets = parse_targets(*t);
   else s.targets.where = root.location();
@@ -144,6 +200,79 @@ void build_open_pit(BuiltScene& b, TargetSite& site) {
   for (const auto& p : o.floor) site.centre += p / static_cast<double>(o.floor.size());
 }
 
+// The floor features present in epoch e (0 = the scene itself), each tagged with its edit.
+std::vector<std::pair<FloorFeature, const EditSpec*>> features_at(const SceneSpec& spec, std::size_t e) {
+  std::vector<std::pair<FloorFeature, const EditSpec*>> out;
+  for (std::size_t j = 0; j < spec.epochs.size(); ++j)
+    for (const EditSpec& ed : spec.epochs[j].edits) {
+      const bool happened = j + 1 <= e;
+      if (ed.type != "landslide" && !happened) continue;
+      FloorFeature f = ed.feature;
+      if (ed.type == "landslide" && happened)
+        for (auto& p : f.footprint) p += ed.displacement_m;
+      out.emplace_back(std::move(f), &ed);
+    }
+  return out;
+}
+
+InputError edit_error(const EditSpec& ed, const std::string& message) {
+  return InputError({ed.where.file, ed.where.line, ed.where.column, "key '" + ed.feature.name.substr(0, ed.feature.name.find(' ')) + "'"},
+                    message);
+}
+
+void build_epochs(BuiltScene& b) {
+  const SceneSpec& spec = b.spec;
+  const OpenPitOptions& o = spec.open_pit;
+  constexpr double kFloorMargin_m = 1.0, kGap_m = 0.5;
+  std::vector<Mesh> solids;
+  for (std::size_t e = 0; e <= spec.epochs.size(); ++e) {
+    const auto active = features_at(spec, e);
+    std::vector<FloorFeature> features;
+    for (std::size_t i = 0; i < active.size(); ++i) {
+      const auto& [f, ed] = active[i];
+      if (const std::string p = feature_problem(f, o, kFloorMargin_m); !p.empty())
+        throw edit_error(*ed, fmt::format("{}{}", e > 0 && ed->type == "landslide" ? "after sliding, " : "", p));
+      for (std::size_t j = 0; j < i; ++j)
+        if (!convex_apart(f.footprint, active[j].first.footprint, kGap_m))
+          throw edit_error(*ed, fmt::format("overlaps {} in epoch {} (features must be {} m apart)", active[j].first.name,
+                                            e, kGap_m));
+      features.push_back(f);
+    }
+    solids.push_back(make_open_pit_solid(o, spec.seed, features));
+    if (const std::string p = solid_problem(solids.back()); !p.empty())
+      throw Error(fmt::format("{}: epoch {} mesh is not a valid solid: {}", spec.file, e, p));
+  }
+  b.ground.mesh = solids[0];
+  for (std::size_t e = 0; e < solids.size(); ++e) {
+    EpochTruth t;
+    t.name = e == 0 ? "epoch_0" : spec.epochs[e - 1].name;
+    t.ground = {b.frame, solids[e]};
+    if (e > 0) {
+      for (const EditSpec& ed : spec.epochs[e - 1].edits) {
+        const double v = feature_volume_closed_form(ed.feature);
+        if (ed.type == "cut") t.excavated_m3 += v;
+        if (ed.type == "spoil_heap") t.deposited_m3 += v;
+        t.edits.push_back({ed.type, ed.feature.name, v, ed.displacement_m, ed.feature.footprint});
+      }
+      t.net_m3 = t.deposited_m3 - t.excavated_m3;
+      t.net_from_mesh_m3 = enclosed_volume(solids[e]) - enclosed_volume(solids[e - 1]);
+    }
+    b.epochs.push_back(std::move(t));
+  }
+}
+
+// Targets stay put across epochs: none may sit on a feature in any epoch.
+void check_targets_clear_of_edits(const BuiltScene& b) {
+  const double radius = b.spec.targets.size_m / 2;
+  for (std::size_t e = 0; e <= b.spec.epochs.size(); ++e)
+    for (const auto& [f, ed] : features_at(b.spec, e))
+      for (const auto& g : b.targets.points)
+        if (distance_to_convex(f.footprint, g.position.head<2>()) < radius)
+          throw edit_error(*ed, fmt::format("target {} at ({:.1f}, {:.1f}) lies on this {} in epoch {}; move the edit or "
+                                            "the targets",
+                                            g.id, g.position.x(), g.position.y(), ed->type, e));
+}
+
 }  // namespace
 
 BuiltScene build_scene(const SceneSpec& spec) {
@@ -155,9 +284,11 @@ BuiltScene build_scene(const SceneSpec& spec) {
   else build_open_pit(b, site);
   if (const std::string problem = solid_problem(b.ground.mesh); !problem.empty())
     throw Error(fmt::format("{}: {} mesh is not a valid solid: {}", spec.file, spec.kind, problem));
+  if (!spec.epochs.empty()) build_epochs(b);  // b.ground becomes epoch 0 (landslide blocks in place)
   b.triangles = b.ground.mesh.number_of_faces();
   const SurfaceSampler surface(b.ground.mesh);
   b.targets = place_targets(spec.targets, site, surface, b.frame, spec.seed, spec.targets.where);
+  if (!spec.epochs.empty()) check_targets_clear_of_edits(b);
   return b;
 }
 
@@ -200,6 +331,35 @@ json truth_json(const BuiltScene& b) {
                        {"utm_m", vec(to_utm(g.position))}});
   }
   j["targets"] = targets;
+  json epochs = json::array();
+  const double bare_pit = b.volumes.empty() ? 0.0 : b.volumes[0].closed_form_m3;
+  double change_from_bare = 0.0;
+  for (std::size_t e = 0; e < b.epochs.size(); ++e) {
+    const EpochTruth& t = b.epochs[e];
+    if (e == 0)
+      for (const auto& ep : b.spec.epochs)
+        for (const auto& ed : ep.edits)
+          if (ed.type == "landslide") change_from_bare += feature_volume_closed_form(ed.feature);
+    change_from_bare += t.net_m3;
+    json edits = json::array();
+    for (const auto& ed : t.edits) {
+      json fp = json::array();
+      for (const auto& p : ed.footprint) fp.push_back({p.x(), p.y()});
+      edits.push_back({{"type", ed.type}, {"name", ed.name}, {"volume_m3", ed.volume_m3},
+                       {"displacement_enu_m", {ed.displacement_m.x(), ed.displacement_m.y(), 0.0}},
+                       {"footprint_enu_m", fp}});
+    }
+    epochs.push_back({{"name", t.name},
+                      {"mesh", e == 0 ? "mesh.ply" : "epochs/" + t.name + "/mesh.ply"},
+                      {"dsm", e == 0 ? "dsm.tif" : "epochs/" + t.name + "/dsm.tif"},
+                      {"excavated_m3", t.excavated_m3},
+                      {"deposited_m3", t.deposited_m3},
+                      {"net_change_m3", t.net_m3},
+                      {"net_change_from_mesh_m3", t.net_from_mesh_m3},
+                      {"pit_below_crest_m3", bare_pit - change_from_bare},
+                      {"edits", edits}});
+  }
+  if (!epochs.empty()) j["epochs"] = epochs;
   j["sun"] = {{"azimuth_deg", b.spec.sun.azimuth_deg}, {"elevation_deg", b.spec.sun.elevation_deg}};
   j["config"] = yaml_to_json(b.spec.yaml);
   return j;
@@ -219,6 +379,13 @@ SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
   write_geotiff(f.dsm, surface.dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame));
   write_polygon_geojson(f.mask, b.mask);
   write_gcp_csv(f.targets, b.targets);
+  for (std::size_t e = 1; e < b.epochs.size(); ++e) {
+    const fs::path d = dir / "epochs" / b.epochs[e].name;
+    write_mesh_ply(d / "mesh.ply", b.epochs[e].ground);
+    write_geotiff(d / "dsm.tif", SurfaceSampler(b.epochs[e].ground.mesh).dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame));
+    write_text_atomically(d / "scene.inc", povray_scene(b, b.epochs[e].ground.mesh));
+    write_text_atomically(d / "preview.pov", povray_preview(b));
+  }
   write_text_atomically(f.truth, truth_json(b).dump(2) + "\n");
   return f;
 }

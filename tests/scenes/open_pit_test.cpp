@@ -148,6 +148,94 @@ TEST(OpenPitScene, BuildsWithTargetsOutsideTheCrestAndOnTheFloor) {
     EXPECT_FALSE(b.mask.contains(b.targets.points[i].position.head<2>())) << b.targets.points[i].id;
 }
 
+// A rectangular frustum is a prismatoid: V = h (A_bottom + 4 A_mid + A_top) / 6, independent of
+// the offset-area formula that feature_volume_closed_form uses.
+TEST(FloorFeature, VolumesArePrismatoids) {
+  for (const double dz : {5.0, -4.0}) {
+    FloorFeature f;
+    f.footprint = {{0, 0}, {30, 0}, {30, 20}, {0, 20}};
+    f.dz_m = dz;
+    f.side_angle_deg = 40.0;
+    const double s = std::abs(dz) / std::tan(40.0 * std::numbers::pi / 180);
+    const double a_out = 30 * 20, a_in = (30 - 2 * s) * (20 - 2 * s), a_mid = (30 - s) * (20 - s);
+    const double prismatoid = std::abs(dz) * (a_out + 4 * a_mid + a_in) / 6;
+    EXPECT_NEAR(feature_volume_closed_form(f) / prismatoid, 1.0, kVolumeRelTol);
+    const Mesh m = feature_mesh(f, -60.0);
+    EXPECT_EQ(solid_problem(m), "");
+    EXPECT_NEAR(enclosed_volume(m) / prismatoid, 1.0, kVolumeRelTol);
+  }
+}
+
+const char* kEpochs = R"(epochs:
+  - name: e1
+    edits:
+      - {type: cut, centre_m: [-45, 0], size_m: [30, 20], depth_m: 5, wall_angle_deg: 60}
+      - {type: spoil_heap, centre_m: [45, 0], size_m: [25, 18], height_m: 5, repose_angle_deg: 35}
+  - name: e2
+    edits:
+      - {type: landslide, centre_m: [0, 35], size_m: [16, 10], height_m: 3, repose_angle_deg: 38, displacement_m: [0, -3.5]}
+)";
+
+TEST(OpenPitEpochs, ChangesAreExactAndVisibleInTheDsm) {
+  TempDir dir;
+  test::write_file(dir / "p.yaml", pit_yaml("  extent_m: [-400, -350, 400, 350]\n", kEpochs));
+  const BuiltScene b = build_scene(load_scene(dir / "p.yaml"));
+  ASSERT_EQ(b.epochs.size(), 3u);
+  const double s_cut = 5 / std::tan(60 * std::numbers::pi / 180), s_heap = 5 / std::tan(35 * std::numbers::pi / 180);
+  const double cut = 5 * (600 + 4 * (30 - s_cut) * (20 - s_cut) + (30 - 2 * s_cut) * (20 - 2 * s_cut)) / 6;
+  const double heap = 5 * (450 + 4 * (25 - s_heap) * (18 - s_heap) + (25 - 2 * s_heap) * (18 - 2 * s_heap)) / 6;
+  const EpochTruth& e1 = b.epochs[1];
+  EXPECT_NEAR(e1.excavated_m3 / cut, 1.0, kVolumeRelTol);
+  EXPECT_NEAR(e1.deposited_m3 / heap, 1.0, kVolumeRelTol);
+  // The whole solids' volumes (~1e8 m^3) change by exactly the edits; their difference carries
+  // the rounding of the two sums (~1e-8 m^3).
+  EXPECT_NEAR(e1.net_from_mesh_m3, heap - cut, 1e-5);
+  EXPECT_NEAR(b.epochs[2].net_from_mesh_m3, 0.0, 1e-5);  // a landslide moves volume
+  ASSERT_EQ(b.epochs[2].edits.size(), 1u);
+  EXPECT_EQ(b.epochs[2].edits[0].displacement_m, Eigen::Vector2d(0, -3.5));
+
+  const double floor = -60.0;
+  const SurfaceSampler s0(b.epochs[0].ground.mesh), s1(b.epochs[1].ground.mesh), s2(b.epochs[2].ground.mesh);
+  EXPECT_NEAR(*s0.height(-45, 0), floor, kHeightTol_m);
+  EXPECT_NEAR(*s1.height(-45, 0), floor - 5, kHeightTol_m);   // cut bottom
+  EXPECT_NEAR(*s1.height(45, 0), floor + 5, kHeightTol_m);    // heap top
+  EXPECT_NEAR(*s1.height(0, 35), floor + 3, kHeightTol_m);    // landslide block before sliding
+  EXPECT_NEAR(*s2.height(0, 35 - 3.5), floor + 3, kHeightTol_m);
+  EXPECT_NEAR(*s2.height(0, 35 + 4.5), floor, kHeightTol_m);  // the block's old back edge is bare floor now
+  EXPECT_NEAR(*s1.height(0, 35 + 4.5), floor + (5 - 4.5) * std::tan(38 * std::numbers::pi / 180), kHeightTol_m);
+
+  const auto truth = truth_json(b);
+  ASSERT_EQ(truth["epochs"].size(), 3u);
+  EXPECT_NEAR(truth["epochs"][1]["pit_below_crest_m3"].get<double>() - truth["epochs"][0]["pit_below_crest_m3"].get<double>(),
+              cut - heap, 1e-6);
+}
+
+TEST(OpenPitEpochsBadInput, EachErrorNamesTheEdit) {
+  TempDir dir;
+  auto expect = [&](const std::string& epochs, std::initializer_list<std::string> parts) {
+    test::write_file(dir / "p.yaml", pit_yaml("", epochs));
+    try {
+      build_scene(load_scene(dir / "p.yaml"));
+      ADD_FAILURE() << "accepted: " << epochs;
+    } catch (const InputError& e) {
+      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
+    }
+  };
+  const std::string head = "epochs:\n  - name: e1\n    edits:\n";
+  expect(head + "      - {type: cut, centre_m: [80, 0], size_m: [30, 20], depth_m: 5}\n", {"epochs[0].edits[0]", "leaves the pit floor"});
+  expect(head + "      - {type: cut, centre_m: [0, 10], size_m: [10, 10], depth_m: 5}\n"
+                "      - {type: spoil_heap, centre_m: [5, 10], size_m: [10, 10], height_m: 2}\n",
+         {"epochs[0].edits[1]", "overlaps"});
+  expect(head + "      - {type: spoil_heap, centre_m: [0, 0], size_m: [10, 10], height_m: 2}\n"
+                "targets: {layout: perimeter+centre, count: 8, check_count: 2}\n",
+         {"target G", "lies on this spoil_heap"});
+  expect(head + "      - {type: spoil_heap, centre_m: [30, 0], size_m: [10, 10], height_m: 9}\n", {"side slopes meet"});
+  expect(head + "      - {type: landslide, centre_m: [30, 20], size_m: [10, 8], height_m: 2, displacement_m: [0, 40]}\n",
+         {"epochs[0].edits[0]", "after sliding"});
+  expect(head + "      - {type: fill, centre_m: [30, 0], size_m: [10, 10], height_m: 2}\n", {"epochs[0].edits[0].type", "unknown edit type"});
+  expect(head + "      - {type: cut, centre_m: [30, 0], size_m: [10, 10], depth_m: 2, colour: red}\n", {"epochs[0].edits[0].colour", "unknown key"});
+}
+
 TEST(OpenPitSceneBadInput, EachErrorNamesTheField) {
   TempDir dir;
   auto expect = [&](const std::string& yaml, std::initializer_list<std::string> parts) {

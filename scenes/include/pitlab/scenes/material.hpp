@@ -15,6 +15,7 @@ enum class Material : std::uint8_t {
   Hidden,      // skirts and base that close the solid; never seen from the air
   BenchFace,   // pit faces: rock with horizontal strata
   Berm,        // pit berms and floor: compacted gravel
+  Spoil,       // dumped or slid material: loose, darker, coarse
 };
 
 inline Mesh::Property_map<Mesh::Face_index, Material> material_map(Mesh& mesh) {

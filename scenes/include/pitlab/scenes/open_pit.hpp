@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "pitlab/core/config.hpp"
@@ -63,10 +64,35 @@ double open_pit_volume_closed_form(const OpenPitOptions& o);
 Mesh open_pit_cavity(const OpenPitOptions& o);
 Mesh open_pit_bench_slice(const OpenPitOptions& o, int bench);
 
+// A frustum on (spoil heap, landslide block) or cut into (excavation) the flat pit floor. Its
+// footprint is a convex polygon at floor level; its other face is the mitred inset of the footprint
+// by |dz_m| / tan(side_angle_deg), at floor level + dz_m. All faces are planar.
+struct FloorFeature {
+  std::string name;     // e.g. "epochs[1].edits[0] (cut)"
+  Ring footprint;       // convex, counter-clockwise, ENU metres
+  double dz_m = 0.0;    // > 0: deposit of this height; < 0: excavation of this depth
+  double side_angle_deg = 35.0;
+};
+Ring feature_inner(const FloorFeature& f);
+// The feature's volume (unsigned) by the same offset-area formula as the benches, with the offset
+// running from 0 to -|dz| / tan(angle): V = |dz| [A0 - P0 s / 2 + K s^2 / 3], s = |dz| / tan(angle).
+double feature_volume_closed_form(const FloorFeature& f);
+// The feature as a closed frustum mesh, for checking the closed form.
+Mesh feature_mesh(const FloorFeature& f, double floor_z);
+// Empty when the feature fits on the floor: inside the floor outline with `margin_m` to spare, and
+// an inset that does not collapse. Otherwise the reason.
+std::string feature_problem(const FloorFeature& f, const OpenPitOptions& o, double margin_m);
+
 // The ground as a closed solid: pit surface, natural ground out to the extent, skirts and a base.
-Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed);
+// Floor features (pairwise disjoint, each passing feature_problem) are built into the floor.
+Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features = {});
 // Natural ground height at (x, y) before tapering (the seeded undulation), m.
 double natural_ground_height(const GroundOptions& g, std::uint64_t seed, double x, double y);
+
+// Distance from p to a convex counter-clockwise polygon (0 inside it), and whether two such
+// polygons are at least `gap_m` apart (separating-axis test).
+double distance_to_convex(const Ring& polygon, const Eigen::Vector2d& p);
+bool convex_apart(const Ring& a, const Ring& b, double gap_m);
 
 Polygon open_pit_crest(const OpenPitOptions& o, const Frame& frame);  // the mine contour (mask)
 Polygon open_pit_extent(const OpenPitOptions& o, const Frame& frame);

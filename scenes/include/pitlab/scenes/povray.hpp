@@ -40,7 +40,10 @@ Eigen::Vector2d ortho_pixel(const OrthoView& view, const Eigen::Vector3d& enu);
 
 // The text of scene.inc and of an orthographic camera file that includes it.
 std::string povray_scene(const BuiltScene& scene);
+std::string povray_scene(const BuiltScene& scene, const Mesh& ground);  // another epoch's ground
 std::string povray_ortho_camera(const OrthoView& view, const std::string& include_file);
+// The map view of a whole scene (0.05 m/px, coarser when that would exceed 4000 px) on "scene.inc".
+std::string povray_preview(const BuiltScene& scene);
 
 struct PovFiles {
   std::filesystem::path include, preview;

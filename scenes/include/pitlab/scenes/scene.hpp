@@ -35,6 +35,25 @@ struct Sun {
   double elevation_deg = 50.0;  // above the horizon
 };
 
+// A change between survey epochs, on the open-pit floor (open_pit.hpp FloorFeature):
+//   cut         excavation: a frustum of depth_m with walls at wall_angle_deg, cut into the floor
+//   spoil_heap  deposition: a frustum of height_m with sides at repose_angle_deg, on the floor
+//   landslide   a block (a spoil-heap frustum present from the first epoch) that slides rigidly
+//               by displacement_m (horizontal; seed 002 reports 3.3-4.0 m) in this epoch
+// Footprints are rectangles (centre_m, size_m, rotation_deg), or for a cut `footprint: floor` with
+// inset_m (deepening the whole floor by one bench).
+struct EditSpec {
+  std::string type;  // "cut", "spoil_heap", "landslide"
+  FloorFeature feature;
+  Eigen::Vector2d displacement_m = Eigen::Vector2d::Zero();  // landslide only
+  Location where;
+};
+
+struct EpochSpec {
+  std::string name;
+  std::vector<EditSpec> edits;
+};
+
 struct SceneSpec {
   std::string file;  // the YAML it came from, for messages and reports
   std::string name;
@@ -44,6 +63,7 @@ struct SceneSpec {
   PoolOptions pool;
   OpenPitOptions open_pit;
   TargetOptions targets;
+  std::vector<EpochSpec> epochs;  // later epochs, cumulative, in survey order (open pit only)
   Sun sun;
   double dsm_resolution_m = 0.1;  // default 0.1 m for a pool, 0.5 m for an open pit
   YAML::Node yaml;  // the file as read, echoed into truth.json
@@ -60,6 +80,24 @@ struct TruthVolume {
   std::string definition;   // what the volume is, in words
 };
 
+// One survey epoch: its ground and the exact changes since the previous epoch. Epoch 0 is the
+// scene itself (with any landslide blocks at their starting positions).
+struct EpochTruth {
+  std::string name;
+  FramedMesh ground;
+  double excavated_m3 = 0.0;  // sum of this epoch's cuts (closed form)
+  double deposited_m3 = 0.0;  // sum of this epoch's spoil heaps (closed form)
+  double net_m3 = 0.0;        // deposited - excavated; a landslide moves volume without changing it
+  double net_from_mesh_m3 = 0.0;  // the same from the two solids' enclosed volumes
+  struct Edit {
+    std::string type, name;
+    double volume_m3;
+    Eigen::Vector2d displacement_m;
+    Ring footprint;  // where it acts (for a landslide: its starting footprint)
+  };
+  std::vector<Edit> edits;
+};
+
 struct BuiltScene {
   SceneSpec spec;
   Frame frame;                      // ENU at the anchor
@@ -69,6 +107,7 @@ struct BuiltScene {
   std::vector<TruthVolume> volumes;
   GcpSet targets;                   // true target centres, sigma 0
   std::size_t triangles = 0;
+  std::vector<EpochTruth> epochs;   // epochs[0] is `ground`'s epoch; empty for single-epoch scenes
 };
 
 BuiltScene build_scene(const SceneSpec& spec);
@@ -77,7 +116,8 @@ struct SceneFiles {
   std::filesystem::path mesh, truth, dsm, mask, targets, pov_include, pov_preview;
 };
 // Writes mesh.ply, truth.json, dsm.tif, mask.geojson, targets.csv, and the POV-Ray files scene.inc
-// and preview.pov (povray.hpp) into `dir`, each atomically.
+// and preview.pov (povray.hpp) into `dir`, each atomically; later epochs go to
+// dir/epochs/<name>/ (mesh.ply, dsm.tif, scene.inc).
 SceneFiles write_scene(const BuiltScene& scene, const std::filesystem::path& dir);
 
 // The truth.json document (schema "pitlab.scene_truth", version 1): frame, anchor, extent,

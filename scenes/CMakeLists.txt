@@ -4,6 +4,7 @@ add_library(pitlab_scenes STATIC
   src/open_pit.cpp
   src/pool.cpp
   src/povray.cpp
+  src/rock_face.cpp
   src/scene.cpp
   src/surface.cpp
   src/targets.cpp

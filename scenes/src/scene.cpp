@@ -111,8 +111,9 @@ SceneSpec load_scene(const fs::path& path) {
   s.name = root.require<std::string>("name");
   s.seed = root.get<std::uint64_t>("seed", 1);
   s.anchor = parse_anchor(root.require_child("anchor"));
-  const bool has_pool = root.has("pool"), has_pit = root.has("open_pit");
-  if (has_pool && has_pit) throw root.error_at("open_pit", "a scene has one kind: pool or open_pit, not both");
+  const bool has_pool = root.has("pool"), has_pit = root.has("open_pit"), has_face = root.has("rock_face");
+  if (int(has_pool) + int(has_pit) + int(has_face) > 1)
+    throw root.error("a scene has one kind: pool, open_pit or rock_face");
   s.dsm_resolution_m = root.get("dsm_resolution_m", has_pit ? 0.5 : 0.1, Range::closed(0.005, 100.0));
   if (auto sun = root.child("sun")) {
     s.sun.azimuth_deg = sun->get("azimuth_deg", s.sun.azimuth_deg, Range::half_open(0, 360));
@@ -125,13 +126,20 @@ SceneSpec load_scene(const fs::path& path) {
   } else if (auto pit = root.child("open_pit")) {
     s.kind = "open_pit";
     s.open_pit = parse_open_pit(*pit);
+  } else if (auto face = root.child("rock_face")) {
+    s.kind = "rock_face";
+    s.rock_face = parse_rock_face(*face);
   } else {
-    throw root.error("scene has no kind: add a 'pool' or an 'open_pit' section");
+    throw root.error("scene has no kind: add a 'pool', 'open_pit' or 'rock_face' section");
   }
   {
     // Refuse DSMs that would not fit in memory before any work is done.
-    const double w = has_pit ? s.open_pit.extent_max_x_m - s.open_pit.extent_min_x_m : s.pool.length_m + 2 * s.pool.deck_width_m;
-    const double h = has_pit ? s.open_pit.extent_max_y_m - s.open_pit.extent_min_y_m : s.pool.width_m + 2 * s.pool.deck_width_m;
+    const auto& f = s.rock_face;
+    const double face_size = f.length_m + f.floor_depth_m + f.top_depth_m + f.height_m;  // bounds any rotation
+    const double w = has_pit ? s.open_pit.extent_max_x_m - s.open_pit.extent_min_x_m
+                     : has_face ? face_size : s.pool.length_m + 2 * s.pool.deck_width_m;
+    const double h = has_pit ? s.open_pit.extent_max_y_m - s.open_pit.extent_min_y_m
+                     : has_face ? face_size : s.pool.width_m + 2 * s.pool.deck_width_m;
     const double cells = std::ceil(w / s.dsm_resolution_m) * std::ceil(h / s.dsm_resolution_m);
     if (cells > 1e8)
       throw root.error_at("dsm_resolution_m", fmt::format("a {} m DSM of this extent would have {:.0f} cells (more than 1e8, "
@@ -273,6 +281,20 @@ void check_targets_clear_of_edits(const BuiltScene& b) {
                                             g.id, g.position.x(), g.position.y(), ed->type, e));
 }
 
+void build_rock_face(BuiltScene& b, TargetSite& site) {
+  RockFace rf = make_rock_face(b.spec.rock_face, b.spec.seed);
+  b.ground = {b.frame, std::move(rf.solid)};
+  b.extent = rf.extent;
+  b.extent.frame = b.frame;
+  b.mask = b.extent;
+  b.facets = std::move(rf.facets);
+  rf.floor_area.frame = rf.top_area.frame = b.frame;
+  site.allowed = {rf.floor_area, rf.top_area};
+  site.perimeter = rf.floor_area.outer;
+  site.centre = Eigen::Vector2d::Zero();
+  for (const auto& p : rf.floor_area.outer) site.centre += p / 4.0;
+}
+
 }  // namespace
 
 BuiltScene build_scene(const SceneSpec& spec) {
@@ -281,7 +303,8 @@ BuiltScene build_scene(const SceneSpec& spec) {
   b.frame = Frame::enu(spec.anchor);
   TargetSite site;
   if (spec.kind == "pool") build_pool(b, site);
-  else build_open_pit(b, site);
+  else if (spec.kind == "open_pit") build_open_pit(b, site);
+  else build_rock_face(b, site);
   if (const std::string problem = solid_problem(b.ground.mesh); !problem.empty())
     throw Error(fmt::format("{}: {} mesh is not a valid solid: {}", spec.file, spec.kind, problem));
   if (!spec.epochs.empty()) build_epochs(b);  // b.ground becomes epoch 0 (landslide blocks in place)
@@ -360,6 +383,21 @@ json truth_json(const BuiltScene& b) {
                       {"edits", edits}});
   }
   if (!epochs.empty()) j["epochs"] = epochs;
+  if (!b.facets.empty()) {
+    json sets = json::array(), facets = json::array();
+    for (const auto& s : b.spec.rock_face.joint_sets)
+      sets.push_back({{"dip_direction_deg", s.dip_direction_deg}, {"dip_deg", s.dip_deg},
+                      {"strike_deg", std::fmod(s.dip_direction_deg + 270.0, 360.0)}});
+    for (const auto& f : b.facets) {
+      const JointSet o = orientation_of(f.normal);
+      facets.push_back({{"id", f.id}, {"joint_set", f.joint_set}, {"dip_direction_deg", o.dip_direction_deg},
+                        {"dip_deg", o.dip_deg}, {"normal_enu", vec(f.normal)}, {"point_enu_m", vec(f.point)},
+                        {"area_m2", f.area_m2}});
+    }
+    j["joint_sets"] = sets;
+    j["facets"] = facets;
+    j["facet_labels"] = "mesh face property f:facet (not in mesh.ply): facet id, -1 on creases";
+  }
   j["sun"] = {{"azimuth_deg", b.spec.sun.azimuth_deg}, {"elevation_deg", b.spec.sun.elevation_deg}};
   j["config"] = yaml_to_json(b.spec.yaml);
   return j;

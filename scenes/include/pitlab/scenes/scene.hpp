@@ -5,8 +5,8 @@
 //   name: pool
 //   seed: 1
 //   anchor: {lat_deg: 47.4979, lon_deg: 19.0402, h_m: 110.0}   # WGS84 origin of the ENU frame
-//   pool: {...}            # the scene kind and its options: pool (pool.hpp) or open_pit
-//                          # (open_pit.hpp); exactly one
+//   pool: {...}            # the scene kind and its options: pool (pool.hpp), open_pit
+//                          # (open_pit.hpp) or rock_face (rock_face.hpp); exactly one
 //   targets: {...}         # targets.hpp
 //   sun: {azimuth_deg: 135, elevation_deg: 50}
 //   dsm_resolution_m: 0.1
@@ -26,6 +26,7 @@
 #include "pitlab/core/polygon.hpp"
 #include "pitlab/scenes/open_pit.hpp"
 #include "pitlab/scenes/pool.hpp"
+#include "pitlab/scenes/rock_face.hpp"
 #include "pitlab/scenes/targets.hpp"
 
 namespace pitlab::scenes {
@@ -59,9 +60,10 @@ struct SceneSpec {
   std::string name;
   std::uint64_t seed = 1;
   Geodetic anchor;
-  std::string kind;  // "pool" or "open_pit"
+  std::string kind;  // "pool", "open_pit" or "rock_face"
   PoolOptions pool;
   OpenPitOptions open_pit;
+  RockFaceOptions rock_face;
   TargetOptions targets;
   std::vector<EpochSpec> epochs;  // later epochs, cumulative, in survey order (open pit only)
   Sun sun;
@@ -108,6 +110,7 @@ struct BuiltScene {
   GcpSet targets;                   // true target centres, sigma 0
   std::size_t triangles = 0;
   std::vector<EpochTruth> epochs;   // epochs[0] is `ground`'s epoch; empty for single-epoch scenes
+  std::vector<Facet> facets;        // rock face: the planar facets and their joint sets
 };
 
 BuiltScene build_scene(const SceneSpec& spec);

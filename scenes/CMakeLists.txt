@@ -6,6 +6,7 @@ add_library(pitlab_scenes STATIC
   src/povray.cpp
   src/rock_face.cpp
   src/scene.cpp
+  src/sun.cpp
   src/surface.cpp
   src/targets.cpp
 )

@@ -17,7 +17,7 @@ targets:
   count: 10
   check_count: 4
   size_m: 1.0
-sun: {azimuth_deg: 150.0, elevation_deg: 45.0}
+sun: {utc: "2024-09-15T08:00:00Z"}   # mid-morning local time; computed at the anchor (scenes/sun.hpp)
 dsm_resolution_m: 0.5
 # Later survey epochs, cumulative. Footprints are rectangles on the pit floor (ENU metres), here
 # along the floor's axes (rotated 20 degrees like the outline).

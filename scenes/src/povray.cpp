@@ -1,5 +1,7 @@
 #include "pitlab/scenes/povray.hpp"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
@@ -7,6 +9,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/scenes/material.hpp"
+#include "pitlab/scenes/surface.hpp"
 
 namespace pitlab::scenes {
 namespace fs = std::filesystem;
@@ -156,9 +159,22 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
       "#declare PitlabTarget = cylinder {{ <0, 0, 0>, <0, 0.002, 0>, {}\n"
       "  pigment {{ checker rgb 0.03, rgb 0.97 scale {} }} finish {{ diffuse 0.9 ambient 0.15 }} }}\n",
       s.spec.targets.size_m / 2, s.spec.targets.size_m / 2);
+  // Each disc lies in the local tangent plane of the ground (from heights 0.5 m around its centre),
+  // so that it is neither buried in nor floating above sloping ground.
   out += "#declare PitlabTargets = union {\n";
-  for (const auto& g : s.targets.points)
-    out += fmt::format("  object {{ PitlabTarget translate {} }}  // {} ({})\n", vec(g.position), g.id, to_string(g.role));
+  const SurfaceSampler surface(ground);
+  for (const auto& g : s.targets.points) {
+    const double x = g.position.x(), y = g.position.y(), r = 0.5;
+    const auto hx0 = surface.height(x - r, y), hx1 = surface.height(x + r, y);
+    const auto hy0 = surface.height(x, y - r), hy1 = surface.height(x, y + r);
+    Eigen::Vector3d n(0, 0, 1);
+    if (hx0 && hx1 && hy0 && hy1) n = Eigen::Vector3d(-(*hx1 - *hx0) / (2 * r), -(*hy1 - *hy0) / (2 * r), 1.0).normalized();
+    const Eigen::Vector3d t1 = Eigen::Vector3d::UnitY().cross(n).normalized(), t2 = n.cross(t1);
+    // POV's matrix maps local (x, y, z) to x * row1 + y * row2 + z * row3 + row4; local y is the axis.
+    const Eigen::Vector3d a = pov_from_enu(t1), b = pov_from_enu(n), c = pov_from_enu(t2), p = pov_from_enu(g.position);
+    out += fmt::format("  object {{ PitlabTarget matrix <{}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}> }}  // {} ({})\n", a.x(),
+                       a.y(), a.z(), b.x(), b.y(), b.z(), c.x(), c.y(), c.z(), p.x(), p.y(), p.z(), g.id, to_string(g.role));
+  }
   out += "}\n\nobject { PitlabGround }\nobject { PitlabTargets }\n\n";
   // The sun: a parallel light from the configured azimuth (clockwise from north) and elevation.
   const double az = s.spec.sun.azimuth_deg * std::numbers::pi / 180, el = s.spec.sun.elevation_deg * std::numbers::pi / 180;

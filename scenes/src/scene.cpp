@@ -13,6 +13,7 @@
 #include "pitlab/core/raster_io.hpp"
 #include "pitlab/core/version.hpp"
 #include "pitlab/scenes/povray.hpp"
+#include "pitlab/scenes/sun.hpp"
 #include "pitlab/scenes/surface.hpp"
 
 namespace pitlab::scenes {
@@ -116,8 +117,25 @@ SceneSpec load_scene(const fs::path& path) {
     throw root.error("a scene has one kind: pool, open_pit or rock_face");
   s.dsm_resolution_m = root.get("dsm_resolution_m", has_pit ? 0.5 : 0.1, Range::closed(0.005, 100.0));
   if (auto sun = root.child("sun")) {
-    s.sun.azimuth_deg = sun->get("azimuth_deg", s.sun.azimuth_deg, Range::half_open(0, 360));
-    s.sun.elevation_deg = sun->get("elevation_deg", s.sun.elevation_deg, Range::closed(1, 90));
+    if (sun->has("utc")) {
+      if (sun->has("azimuth_deg") || sun->has("elevation_deg"))
+        throw sun->error_at("utc", "give either utc or azimuth_deg/elevation_deg, not both");
+      UtcTime t;
+      try {
+        t = parse_utc(sun->require<std::string>("utc"));
+      } catch (const std::invalid_argument& e) {
+        throw sun->error_at("utc", e.what());
+      }
+      const SunHorizontal p = sun_position(t, s.anchor.lat_deg, s.anchor.lon_deg);
+      if (p.elevation_deg < 1.0)
+        throw sun->error_at("utc", fmt::format("the sun is {:.1f} degrees above the horizon then: the scene would be dark",
+                                               p.elevation_deg));
+      s.sun = {p.azimuth_deg, p.elevation_deg};
+      s.sun_utc = sun->require<std::string>("utc");
+    } else {
+      s.sun.azimuth_deg = sun->get("azimuth_deg", s.sun.azimuth_deg, Range::half_open(0, 360));
+      s.sun.elevation_deg = sun->get("elevation_deg", s.sun.elevation_deg, Range::closed(1, 90));
+    }
     sun->finish();
   }
   if (auto pool = root.child("pool")) {
@@ -399,6 +417,7 @@ json truth_json(const BuiltScene& b) {
     j["facet_labels"] = "mesh face property f:facet (not in mesh.ply): facet id, -1 on creases";
   }
   j["sun"] = {{"azimuth_deg", b.spec.sun.azimuth_deg}, {"elevation_deg", b.spec.sun.elevation_deg}};
+  if (!b.spec.sun_utc.empty()) j["sun"]["utc"] = b.spec.sun_utc;
   j["config"] = yaml_to_json(b.spec.yaml);
   return j;
 }

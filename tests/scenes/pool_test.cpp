@@ -124,6 +124,9 @@ TEST(PoolSceneBadInput, EachErrorNamesTheField) {
   expect(scene_yaml("  length_m: 25\n", "targets: {count: 3, check_count: 3}\n"), {"targets.check_count"});
   expect("name: t\nanchor: {lat_deg: 95, lon_deg: 0, h_m: 0}\npool: {}\n", {"anchor.lat_deg", "must be <= 90"});
   expect("name: t\nanchor: {lat_deg: 45, lon_deg: 0, h_m: 0}\n", {"no kind"});
+  expect(scene_yaml("  length_m: 25\n", "sun: {utc: \"2024-06-21T22:00:00Z\"}\n"), {"sun.utc", "dark"});
+  expect(scene_yaml("  length_m: 25\n", "sun: {utc: \"2024-06-21T10:00:00Z\", elevation_deg: 40}\n"), {"sun.utc", "not both"});
+  expect(scene_yaml("  length_m: 25\n", "sun: {utc: \"tomorrow\"}\n"), {"sun.utc", "not a UTC time"});
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 //   pool: {...}            # the scene kind and its options: pool (pool.hpp), open_pit
 //                          # (open_pit.hpp) or rock_face (rock_face.hpp); exactly one
 //   targets: {...}         # targets.hpp
-//   sun: {azimuth_deg: 135, elevation_deg: 50}
+//   sun: {azimuth_deg: 135, elevation_deg: 50}   # or {utc: 2024-06-21T09:30:00Z} at the anchor
 //   dsm_resolution_m: 0.1
 #pragma once
 
@@ -67,6 +67,7 @@ struct SceneSpec {
   TargetOptions targets;
   std::vector<EpochSpec> epochs;  // later epochs, cumulative, in survey order (open pit only)
   Sun sun;
+  std::string sun_utc;  // when the sun was given as a UTC time (sun.hpp) rather than angles
   double dsm_resolution_m = 0.1;  // default 0.1 m for a pool, 0.5 m for an open pit
   YAML::Node yaml;  // the file as read, echoed into truth.json
 };

@@ -1,0 +1,69 @@
+#include "pitlab/scenes/sun.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+
+namespace pitlab::scenes {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180;
+double wrap360(double a) { return std::fmod(std::fmod(a, 360.0) + 360.0, 360.0); }
+}  // namespace
+
+UtcTime parse_utc(const std::string& s) {
+  UtcTime t;
+  char tee = 0;
+  int n = 0;
+  const int got = std::sscanf(s.c_str(), "%4d-%2d-%2d%c%2d:%2d%n", &t.year, &t.month, &t.day, &tee, &t.hour, &t.minute, &n);
+  if (got < 6 || (tee != 'T' && tee != ' ')) throw std::invalid_argument("'" + s + "' is not a UTC time like 2024-06-21T10:30:00Z");
+  std::string rest = s.substr(static_cast<std::size_t>(n));
+  if (!rest.empty() && rest[0] == ':') {
+    char* end = nullptr;
+    t.second = std::strtod(rest.c_str() + 1, &end);
+    rest = end;
+  }
+  if (!(rest.empty() || rest == "Z")) throw std::invalid_argument("'" + s + "': only UTC times (ending in Z) are accepted");
+  if (t.month < 1 || t.month > 12 || t.day < 1 || t.day > 31 || t.hour > 23 || t.minute > 59 || t.second >= 61)
+    throw std::invalid_argument("'" + s + "' has a field out of range");
+  return t;
+}
+
+double julian_day(const UtcTime& t) {
+  int y = t.year, m = t.month;
+  if (m <= 2) y -= 1, m += 12;
+  const int a = y / 100, b = 2 - a + a / 4;
+  const double day = t.day + (t.hour + (t.minute + t.second / 60.0) / 60.0) / 24.0;
+  return std::floor(365.25 * (y + 4716)) + std::floor(30.6001 * (m + 1)) + day + b - 1524.5;
+}
+
+SunEquatorial sun_equatorial(double jd) {
+  const double T = (jd - 2451545.0) / 36525.0;                                   // eq. 25.1
+  const double L0 = wrap360(280.46646 + T * (36000.76983 + T * 0.0003032));      // 25.2
+  const double M = wrap360(357.52911 + T * (35999.05029 - T * 0.0001537));       // 25.3
+  const double C = (1.914602 - T * (0.004817 + T * 0.000014)) * std::sin(M * kDeg) +
+                   (0.019993 - T * 0.000101) * std::sin(2 * M * kDeg) + 0.000289 * std::sin(3 * M * kDeg);
+  const double omega = 125.04 - 1934.136 * T;
+  const double lambda = L0 + C - 0.00569 - 0.00478 * std::sin(omega * kDeg);   // apparent longitude
+  const double eps0 = 23.0 + (26.0 + (21.448 - T * (46.815 + T * (0.00059 - T * 0.001813))) / 60.0) / 60.0;  // 22.2
+  const double eps = eps0 + 0.00256 * std::cos(omega * kDeg);                   // 25.8
+  const double ra = std::atan2(std::cos(eps * kDeg) * std::sin(lambda * kDeg), std::cos(lambda * kDeg)) / kDeg;
+  const double dec = std::asin(std::sin(eps * kDeg) * std::sin(lambda * kDeg)) / kDeg;
+  return {wrap360(ra), dec};
+}
+
+SunHorizontal sun_position(const UtcTime& t, double lat_deg, double lon_deg) {
+  const double jd = julian_day(t);
+  const SunEquatorial eq = sun_equatorial(jd);
+  const double T = (jd - 2451545.0) / 36525.0;
+  // Greenwich mean sidereal time, Meeus eq. 12.4 (degrees).
+  const double gmst = wrap360(280.46061837 + 360.98564736629 * (jd - 2451545.0) + T * T * (0.000387933 - T / 38710000.0));
+  const double h = (gmst + lon_deg - eq.right_ascension_deg) * kDeg;  // local hour angle
+  const double phi = lat_deg * kDeg, dec = eq.declination_deg * kDeg;
+  const double elevation = std::asin(std::sin(phi) * std::sin(dec) + std::cos(phi) * std::cos(dec) * std::cos(h));
+  // Azimuth from north, clockwise (Meeus eq. 13.5 measures from south; shifted by 180 degrees).
+  const double az_south = std::atan2(std::sin(h), std::cos(h) * std::sin(phi) - std::tan(dec) * std::cos(phi));
+  return {wrap360(az_south / kDeg + 180.0), elevation / kDeg};
+}
+
+}  // namespace pitlab::scenes

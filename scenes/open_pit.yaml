@@ -31,3 +31,6 @@ epochs:
       # A block at the toe of the north-west faces slides 3.5 m towards the pit centre.
       - {type: landslide, centre_m: [-12.0, 32.9], size_m: [16.0, 10.0], rotation_deg: 20.0, height_m: 3.0,
          repose_angle_deg: 38.0, displacement_m: [1.2, -3.29]}
+      # Benches 2 to 4 are cut back 2.5 m along the faces looking east-south-east (the outline has
+      # 13-degree corners, so the cut ends taper along the neighbouring faces).
+      - {type: bench_cut, benches: [2, 4], azimuth_from_deg: 90.0, azimuth_to_deg: 150.0, depth_m: 2.5}

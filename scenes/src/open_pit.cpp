@@ -89,12 +89,35 @@ struct PitRings {
   std::vector<Material> band;  // material of the band between ring i and ring i+1
 };
 
-PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign, bool with_floor = true) {
+// Per ring (0 = floor, 2k + 1 = top of face k, 2k + 2 = bottom of face k + 1) and per outline edge,
+// the extra outward offset from bench cuts; face k (0-based) spans rings 2k and 2k + 1.
+std::vector<std::vector<double>> cut_offsets(const OpenPitOptions& o, const std::vector<BenchCut>& cuts) {
+  std::vector<std::vector<double>> extra(static_cast<std::size_t>(2 * o.benches), std::vector<double>(o.floor.size(), 0.0));
+  for (const auto& c : cuts)
+    for (int k = c.first_bench - 1; k <= c.last_bench - 1; ++k)
+      for (std::size_t i = 0; i < o.floor.size(); ++i)
+        if (c.edges[i]) extra[static_cast<std::size_t>(2 * k)][i] += c.depth_m, extra[static_cast<std::size_t>(2 * k + 1)][i] += c.depth_m;
+  return extra;
+}
+
+// Ring r's outline: the nominal offset plus any cut offsets.
+Ring ring_outline(const OpenPitOptions& o, const std::vector<std::vector<double>>& extra, std::size_t r) {
+  const auto levels = bench_levels(o);
+  const std::size_t k = r / 2;
+  const double d = r == 0 ? 0.0 : r % 2 == 1 ? levels[k].offset_top_m : levels[k - 1].offset_top_m + o.berm_width_m;
+  std::vector<double> per_edge(o.floor.size(), d);
+  for (std::size_t i = 0; i < per_edge.size(); ++i) per_edge[i] += extra[r][i];
+  return offset_per_edge(o.floor, per_edge);
+}
+
+PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign, bool with_floor = true,
+                         const std::vector<BenchCut>& cuts = {}) {
   PitRings pr;
   const auto levels = bench_levels(o);
-  auto ring = [&](double d, double z) {
+  const auto extra = cut_offsets(o, cuts);
+  auto ring = [&](double, double z) {
     std::vector<MeshBuilder::Index> v;
-    for (const auto& p : offset_convex(o.floor, d)) v.push_back(b.vertex({p.x(), p.y(), z}));
+    for (const auto& p : ring_outline(o, extra, pr.rings.size())) v.push_back(b.vertex({p.x(), p.y(), z}));
     pr.rings.push_back(v);
   };
   ring(0.0, levels[0].z_bottom_m);
@@ -156,6 +179,32 @@ OpenPitOptions parse_open_pit(const ConfigNode& n) {
   return o;
 }
 
+Ring offset_per_edge(const Ring& r, const std::vector<double>& d) {
+  Ring out;
+  const std::size_t n = r.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    // Intersection of edge i-1 and edge i moved outwards by their offsets.
+    const std::size_t h = (i + n - 1) % n;
+    const Eigen::Vector2d n0 = edge_normal(r, h), n1 = edge_normal(r, i);
+    Eigen::Matrix2d m;
+    m << n0.x(), n0.y(), n1.x(), n1.y();
+    const Eigen::Vector2d rhs(n0.dot(r[i]) + d[h], n1.dot(r[i]) + d[i]);
+    out.push_back(m.inverse() * rhs);
+  }
+  return out;
+}
+
+std::vector<bool> edges_facing(const Ring& r, double from_deg, double to_deg) {
+  std::vector<bool> out(r.size());
+  const double span = std::fmod(to_deg - from_deg + 360.0, 360.0);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const Eigen::Vector2d n = edge_normal(r, i);
+    const double az = std::fmod(std::atan2(n.x(), n.y()) * 180 / kPi + 360.0, 360.0);
+    out[i] = std::fmod(az - from_deg + 360.0, 360.0) <= span;
+  }
+  return out;
+}
+
 Ring offset_convex(const Ring& r, double d) {
   Ring out;
   const std::size_t n = r.size();
@@ -198,6 +247,48 @@ double offset_frustum_volume(const Ring& r, double da, double db, double h) {
 double bench_volume_closed_form(const OpenPitOptions& o, int bench) {
   const BenchLevels l = bench_levels(o)[static_cast<std::size_t>(bench - 1)];
   return offset_frustum_volume(o.floor, l.offset_bottom_m, l.offset_top_m, o.bench_height_m);
+}
+
+double bench_cut_volume_closed_form(const OpenPitOptions& o, const std::vector<BenchCut>& before, const BenchCut& cut) {
+  std::vector<BenchCut> after = before;
+  after.push_back(cut);
+  const auto e0 = cut_offsets(o, before), e1 = cut_offsets(o, after);
+  const auto area = [&](const std::vector<std::vector<double>>& extra, std::size_t r0, double t) {
+    // The cross-section of the face between rings r0 and r0 + 1 at fraction t of its height.
+    const Ring a = ring_outline(o, extra, r0), b = ring_outline(o, extra, r0 + 1);
+    Ring m;
+    for (std::size_t i = 0; i < a.size(); ++i) m.push_back((1 - t) * a[i] + t * b[i]);
+    return signed_area(m);
+  };
+  double v = 0.0;
+  for (int k = cut.first_bench - 1; k <= cut.last_bench - 1; ++k) {
+    const std::size_t r0 = static_cast<std::size_t>(2 * k);
+    v += o.bench_height_m / 6 *
+         ((area(e1, r0, 0) - area(e0, r0, 0)) + 4 * (area(e1, r0, 0.5) - area(e0, r0, 0.5)) + (area(e1, r0, 1) - area(e0, r0, 1)));
+  }
+  return v;
+}
+
+std::string bench_cut_problem(const OpenPitOptions& o, const std::vector<BenchCut>& cuts) {
+  const auto extra = cut_offsets(o, cuts);
+  for (const auto& c : cuts)
+    if (c.first_bench < 1 || c.last_bench < c.first_bench || c.last_bench >= o.benches)
+      return fmt::format("{}: benches {}..{} must lie within 1..{} (the top bench's crest cannot move)", c.name, c.first_bench,
+                         c.last_bench, o.benches - 1);
+  for (int k = 0; k + 1 < o.benches; ++k) {
+    const auto& top = extra[static_cast<std::size_t>(2 * k + 1)];
+    const auto& next = extra[static_cast<std::size_t>(2 * k + 2)];
+    for (std::size_t i = 0; i < o.floor.size(); ++i)
+      if (o.berm_width_m + next[i] - top[i] < 0.5)
+        return fmt::format("the cuts leave the berm above bench {} narrower than 0.5 m", k + 1);
+  }
+  for (std::size_t r = 0; r < extra.size(); ++r) {
+    const Ring ring = ring_outline(o, extra, r);
+    for (std::size_t i = 0; i < ring.size(); ++i)
+      if ((ring[(i + 1) % ring.size()] - ring[i]).dot(o.floor[(i + 1) % ring.size()] - o.floor[i]) <= 0)
+        return "the cuts are too deep for the outline's short edges (an edge of a bench outline would vanish)";
+  }
+  return {};
 }
 
 Ring feature_inner(const FloorFeature& f) {
@@ -290,7 +381,7 @@ namespace {
 // The pit floor with its features: a constrained Delaunay triangulation whose constraints are the
 // floor outline and each feature's outer and inner outlines and hip edges, so that every triangle
 // lies in one planar piece.
-void add_floor(MeshBuilder& b, const OpenPitOptions& o, const std::vector<MeshBuilder::Index>& floor_ring,
+void add_floor(MeshBuilder& b, const OpenPitOptions& o, const Ring& floor, const std::vector<MeshBuilder::Index>& floor_ring,
                const std::vector<FloorFeature>& features) {
   if (features.empty()) {
     b.polygon(floor_ring, {0, 0, 1}, Material::Berm);
@@ -313,7 +404,7 @@ void add_floor(MeshBuilder& b, const OpenPitOptions& o, const std::vector<MeshBu
   };
   std::vector<int> ids;
   for (auto v : floor_ring) ids.push_back(static_cast<int>(v));
-  ring(o.floor, ids);
+  ring(floor, ids);
   for (const auto& f : features) {
     std::vector<int> outer_ids, inner_ids;
     const Ring inner = feature_inner(f);
@@ -325,7 +416,7 @@ void add_floor(MeshBuilder& b, const OpenPitOptions& o, const std::vector<MeshBu
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     const K::Point_2 c = CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
     const Eigen::Vector2d cc(c.x(), c.y());
-    if (!inside_convex(o.floor, cc)) continue;
+    if (!inside_convex(floor, cc)) continue;
     Material m = Material::Berm;
     for (const auto& feat : features)
       if (inside_convex(feat.footprint, cc)) m = feat.dz_m > 0 ? Material::Spoil : Material::BenchFace;
@@ -337,10 +428,11 @@ void add_floor(MeshBuilder& b, const OpenPitOptions& o, const std::vector<MeshBu
 
 }  // namespace
 
-Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features) {
+Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features,
+                         const std::vector<BenchCut>& cuts) {
   MeshBuilder b;
-  const PitRings pr = add_pit_surface(b, o, 1.0, false);
-  add_floor(b, o, pr.rings[0], features);
+  const PitRings pr = add_pit_surface(b, o, 1.0, false, cuts);
+  add_floor(b, o, ring_outline(o, cut_offsets(o, cuts), 0), pr.rings[0], features);
   const std::vector<MeshBuilder::Index>& crest = pr.rings.back();
   const Ring crest_xy = offset_convex(o.floor, bench_levels(o).back().offset_top_m);
 

@@ -2,6 +2,7 @@
 
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <fmt/format.h>
@@ -76,7 +77,22 @@ EditSpec parse_edit(const ConfigNode& n, const OpenPitOptions& pit) {
   e.where = n.location();
   e.type = n.require<std::string>("type");
   e.feature.name = n.path() + " (" + e.type + ")";
-  if (e.type == "cut") {
+  if (e.type == "bench_cut") {
+    const auto benches = n.list<int>("benches", Range::closed(1, 100));
+    if (benches.size() != 2 || benches[1] < benches[0])
+      throw n.error_at("benches", "benches must be [first, last] with first <= last (1 = the lowest bench)");
+    e.bench_cut.name = e.feature.name;
+    e.bench_cut.first_bench = benches[0];
+    e.bench_cut.last_bench = benches[1];
+    e.bench_cut.depth_m = n.require<double>("depth_m", Range::positive());
+    const double from = n.require<double>("azimuth_from_deg", Range::half_open(0, 360));
+    const double to = n.require<double>("azimuth_to_deg", Range::half_open(0, 360));
+    e.bench_cut.edges = edges_facing(pit.floor, from, to);
+    if (std::none_of(e.bench_cut.edges.begin(), e.bench_cut.edges.end(), [](bool b) { return b; }))
+      throw n.error_at("azimuth_from_deg", "no bench face faces that azimuth range");
+    if (e.bench_cut.last_bench >= pit.benches)
+      throw n.error_at("benches", fmt::format("the top bench ({}) cannot be cut back: its crest bounds the pit", pit.benches));
+  } else if (e.type == "cut") {
     if (n.has("footprint")) {
       if (n.require<std::string>("footprint") != "floor")
         throw n.error_at("footprint", "footprint must be 'floor' (or give centre_m and size_m)");
@@ -96,7 +112,7 @@ EditSpec parse_edit(const ConfigNode& n, const OpenPitOptions& pit) {
       e.displacement_m = {d[0], d[1]};
     }
   } else {
-    throw n.error_at("type", fmt::format("unknown edit type '{}' (expected cut, spoil_heap or landslide)", e.type));
+    throw n.error_at("type", fmt::format("unknown edit type '{}' (expected bench_cut, cut, spoil_heap or landslide)", e.type));
   }
   n.finish();
   return e;
@@ -232,12 +248,21 @@ std::vector<std::pair<FloorFeature, const EditSpec*>> features_at(const SceneSpe
   for (std::size_t j = 0; j < spec.epochs.size(); ++j)
     for (const EditSpec& ed : spec.epochs[j].edits) {
       const bool happened = j + 1 <= e;
-      if (ed.type != "landslide" && !happened) continue;
+      if (ed.type == "bench_cut" || (ed.type != "landslide" && !happened)) continue;
       FloorFeature f = ed.feature;
       if (ed.type == "landslide" && happened)
         for (auto& p : f.footprint) p += ed.displacement_m;
       out.emplace_back(std::move(f), &ed);
     }
+  return out;
+}
+
+// The bench cuts made up to and including epoch e, in order.
+std::vector<std::pair<BenchCut, const EditSpec*>> cuts_at(const SceneSpec& spec, std::size_t e) {
+  std::vector<std::pair<BenchCut, const EditSpec*>> out;
+  for (std::size_t j = 0; j < spec.epochs.size() && j + 1 <= e; ++j)
+    for (const EditSpec& ed : spec.epochs[j].edits)
+      if (ed.type == "bench_cut") out.emplace_back(ed.bench_cut, &ed);
   return out;
 }
 
@@ -264,7 +289,12 @@ void build_epochs(BuiltScene& b) {
                                             e, kGap_m));
       features.push_back(f);
     }
-    solids.push_back(make_open_pit_solid(o, spec.seed, features));
+    std::vector<BenchCut> cuts;
+    for (const auto& [c, ed] : cuts_at(spec, e)) {
+      cuts.push_back(c);
+      if (const std::string p = bench_cut_problem(o, cuts); !p.empty()) throw edit_error(*ed, p);
+    }
+    solids.push_back(make_open_pit_solid(o, spec.seed, features, cuts));
     if (const std::string p = solid_problem(solids.back()); !p.empty())
       throw Error(fmt::format("{}: epoch {} mesh is not a valid solid: {}", spec.file, e, p));
   }
@@ -274,8 +304,18 @@ void build_epochs(BuiltScene& b) {
     t.name = e == 0 ? "epoch_0" : spec.epochs[e - 1].name;
     t.ground = {b.frame, solids[e]};
     if (e > 0) {
+      std::vector<BenchCut> before;
+      for (const auto& [c, ed] : cuts_at(spec, e - 1)) before.push_back(c);
       for (const EditSpec& ed : spec.epochs[e - 1].edits) {
-        const double v = feature_volume_closed_form(ed.feature);
+        double v = 0.0;
+        if (ed.type == "bench_cut") {
+          v = bench_cut_volume_closed_form(o, before, ed.bench_cut);
+          before.push_back(ed.bench_cut);
+          t.excavated_m3 += v;
+          t.edits.push_back({ed.type, ed.feature.name, v, Eigen::Vector2d::Zero(), {}});
+          continue;
+        }
+        v = feature_volume_closed_form(ed.feature);
         if (ed.type == "cut") t.excavated_m3 += v;
         if (ed.type == "spoil_heap") t.deposited_m3 += v;
         t.edits.push_back({ed.type, ed.feature.name, v, ed.displacement_m, ed.feature.footprint});

@@ -1,6 +1,7 @@
 // The open-pit scene against closed forms that do not use the mesh: frustum volumes of a square
 // pit, the Steiner-type area formula for other outlines (checked against the mesh by the divergence
 // theorem), and the pit surface height from the support-function definition of mitred offsets.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -174,6 +175,7 @@ const char* kEpochs = R"(epochs:
   - name: e2
     edits:
       - {type: landslide, centre_m: [0, 35], size_m: [16, 10], height_m: 3, repose_angle_deg: 38, displacement_m: [0, -3.5]}
+      - {type: bench_cut, benches: [2, 4], azimuth_from_deg: 60, azimuth_to_deg: 120, depth_m: 4}
 )";
 
 TEST(OpenPitEpochs, ChangesAreExactAndVisibleInTheDsm) {
@@ -190,8 +192,10 @@ TEST(OpenPitEpochs, ChangesAreExactAndVisibleInTheDsm) {
   // The whole solids' volumes (~1e8 m^3) change by exactly the edits; their difference carries
   // the rounding of the two sums (~1e-8 m^3).
   EXPECT_NEAR(e1.net_from_mesh_m3, heap - cut, 1e-5);
-  EXPECT_NEAR(b.epochs[2].net_from_mesh_m3, 0.0, 1e-5);  // a landslide moves volume
-  ASSERT_EQ(b.epochs[2].edits.size(), 1u);
+  // Epoch 2: the landslide moves volume without changing it; the bench cut removes its closed form.
+  ASSERT_EQ(b.epochs[2].edits.size(), 2u);
+  EXPECT_GT(b.epochs[2].excavated_m3, 1000.0);
+  EXPECT_NEAR(b.epochs[2].net_from_mesh_m3 / -b.epochs[2].excavated_m3, 1.0, 1e-9);
   EXPECT_EQ(b.epochs[2].edits[0].displacement_m, Eigen::Vector2d(0, -3.5));
 
   const double floor = -60.0;
@@ -234,6 +238,30 @@ TEST(OpenPitEpochsBadInput, EachErrorNamesTheEdit) {
          {"epochs[0].edits[0]", "after sliding"});
   expect(head + "      - {type: fill, centre_m: [30, 0], size_m: [10, 10], height_m: 2}\n", {"epochs[0].edits[0].type", "unknown edit type"});
   expect(head + "      - {type: cut, centre_m: [30, 0], size_m: [10, 10], depth_m: 2, colour: red}\n", {"epochs[0].edits[0].colour", "unknown key"});
+}
+
+// Cutting back the east face of a square pit by c turns each cross-section into a rectangle one c
+// wider: over a face whose other sides sit at offsets da..db the removed volume is c H (s + da + db).
+TEST(BenchCut, SquarePitCutBackIsAPrism) {
+  OpenPitOptions o = square_pit(60.0);
+  o.extent_min_x_m = o.extent_min_y_m = -300;
+  o.extent_max_x_m = o.extent_max_y_m = 300;
+  BenchCut cut{"cut", 1, 2, 3.0, edges_facing(o.floor, 80, 100)};
+  ASSERT_EQ(std::count(cut.edges.begin(), cut.edges.end(), true), 1);
+  EXPECT_EQ(bench_cut_problem(o, {cut}), "");
+  double expected = 0.0;
+  const auto levels = bench_levels(o);
+  for (int k = 0; k < 2; ++k)
+    expected += 3.0 * o.bench_height_m * (60.0 + levels[static_cast<std::size_t>(k)].offset_bottom_m + levels[static_cast<std::size_t>(k)].offset_top_m);
+  EXPECT_NEAR(bench_cut_volume_closed_form(o, {}, cut) / expected, 1.0, kVolumeRelTol);
+  const Mesh before = make_open_pit_solid(o, 1), after = make_open_pit_solid(o, 1, {}, {cut});
+  EXPECT_EQ(solid_problem(after), "");
+  EXPECT_NEAR((enclosed_volume(before) - enclosed_volume(after)) / expected, 1.0, 1e-8);
+  // The floor grew eastwards by 3 m; the berm above bench 2 is 3 m narrower there.
+  const SurfaceSampler s(after);
+  EXPECT_NEAR(*s.height(31.5, 0), -48.0, kHeightTol_m);
+  EXPECT_EQ(bench_cut_problem(o, {BenchCut{"deep", 1, 2, 7.9, cut.edges}}), "the cuts leave the berm above bench 2 narrower than 0.5 m");
+  EXPECT_NE(bench_cut_problem(o, {BenchCut{"top", 3, 4, 1.0, cut.edges}}), "");
 }
 
 TEST(OpenPitSceneBadInput, EachErrorNamesTheField) {

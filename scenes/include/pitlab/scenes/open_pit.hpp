@@ -83,9 +83,32 @@ Mesh feature_mesh(const FloorFeature& f, double floor_z);
 // an inset that does not collapse. Otherwise the reason.
 std::string feature_problem(const FloorFeature& f, const OpenPitOptions& o, double margin_m);
 
+// Cutting back bench faces: the faces of benches first_bench..last_bench (1-based, below the top
+// bench so that the crest stays) move outwards in parallel by depth_m along the outline edges
+// selected in `edges` (by outward azimuth), narrowing the berm above the last bench and widening
+// the one below the first (or the floor). Faces stay planar.
+struct BenchCut {
+  std::string name;
+  int first_bench = 1, last_bench = 1;
+  double depth_m = 0.0;
+  std::vector<bool> edges;  // per floor-outline edge
+};
+// Edges of the outline whose outward normal azimuth (clockwise from north) lies in [from, to],
+// going clockwise (so 350..10 wraps through north).
+std::vector<bool> edges_facing(const Ring& outline, double from_deg, double to_deg);
+// Polygon whose edge i is that of `polygon` moved outwards by offsets[i] (convex, counter-clockwise).
+Ring offset_per_edge(const Ring& polygon, const std::vector<double>& offsets);
+// Volume removed by `cut` after the cuts in `before` (closed form: on each face the cross-section
+// area is quadratic in z, so Simpson's rule on polygon areas is exact). m^3.
+double bench_cut_volume_closed_form(const OpenPitOptions& o, const std::vector<BenchCut>& before, const BenchCut& cut);
+// Empty when the cuts leave every berm at least 0.5 m wide and every ring a valid convex polygon.
+std::string bench_cut_problem(const OpenPitOptions& o, const std::vector<BenchCut>& cuts);
+
 // The ground as a closed solid: pit surface, natural ground out to the extent, skirts and a base.
-// Floor features (pairwise disjoint, each passing feature_problem) are built into the floor.
-Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features = {});
+// Floor features (pairwise disjoint, each passing feature_problem) are built into the floor; bench
+// cuts move faces.
+Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features = {},
+                         const std::vector<BenchCut>& cuts = {});
 // Natural ground height at (x, y) before tapering (the seeded undulation), m.
 double natural_ground_height(const GroundOptions& g, std::uint64_t seed, double x, double y);
 

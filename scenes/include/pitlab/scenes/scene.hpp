@@ -37,6 +37,8 @@ struct Sun {
 };
 
 // A change between survey epochs, on the open-pit floor (open_pit.hpp FloorFeature):
+//   bench_cut   excavation: the faces of benches [first, last] cut back by depth_m over the outline
+//               edges facing azimuth_from_deg..azimuth_to_deg (open_pit.hpp BenchCut)
 //   cut         excavation: a frustum of depth_m with walls at wall_angle_deg, cut into the floor
 //   spoil_heap  deposition: a frustum of height_m with sides at repose_angle_deg, on the floor
 //   landslide   a block (a spoil-heap frustum present from the first epoch) that slides rigidly
@@ -44,8 +46,9 @@ struct Sun {
 // Footprints are rectangles (centre_m, size_m, rotation_deg), or for a cut `footprint: floor` with
 // inset_m (deepening the whole floor by one bench).
 struct EditSpec {
-  std::string type;  // "cut", "spoil_heap", "landslide"
-  FloorFeature feature;
+  std::string type;  // "bench_cut", "cut", "spoil_heap", "landslide"
+  FloorFeature feature;  // all but bench_cut
+  BenchCut bench_cut;    // bench_cut only
   Eigen::Vector2d displacement_m = Eigen::Vector2d::Zero();  // landslide only
   Location where;
 };

@@ -124,4 +124,4 @@ BENCHMARK(BM_PlyWrite) PITLAB_IO_ARGS;
 
 }  // namespace
 
-BENCHMARK_MAIN();
+BENCHMARK_MAIN();  // one main for all bench/*.cpp

@@ -1,7 +1,10 @@
 // Shared helpers: atomic output, seeded RNG streams (against published reference values), progress.
 #include <thread>
 
+#include <gtest/gtest-spi.h>
+
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/error.hpp"
 #include "pitlab/core/log.hpp"
 #include "pitlab/core/progress.hpp"
 #include "pitlab/core/rng.hpp"
@@ -64,6 +67,15 @@ TEST(Progress, LogStyleReportsWithoutATerminal) {
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_THAT(err, ::testing::HasSubstr("images rendered: 20/20 done"));
   EXPECT_EQ(err.find('\r'), std::string::npos);  // no bar redraws in logs
+}
+
+// The test helper itself must fail when it should: no exception, a different one, or a message
+// without the expected part.
+TEST(TestHelpers, ExpectInputErrorCatchesMistakes) {
+  EXPECT_NONFATAL_FAILURE(PITLAB_EXPECT_INPUT_ERROR((void)0, "x"), "expected pitlab::InputError");
+  EXPECT_NONFATAL_FAILURE(PITLAB_EXPECT_INPUT_ERROR(throw InputError({"f.csv", 3}, "bad value"), "f.csv:4"), "f.csv:4");
+  EXPECT_NONFATAL_FAILURE(PITLAB_EXPECT_INPUT_ERROR(throw InputError({"f.csv"}, "two\nlines"), "two"), "not one line");
+  PITLAB_EXPECT_INPUT_ERROR(throw InputError({"f.csv", 3, 7, "column 'z'"}, "bad value"), "f.csv:3:7", "column 'z'", "bad value");
 }
 
 }  // namespace

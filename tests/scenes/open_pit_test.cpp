@@ -7,6 +7,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "scene_test_util.hpp"
 #include "pitlab/scenes/open_pit.hpp"
 #include "pitlab/scenes/scene.hpp"
 #include "pitlab/scenes/surface.hpp"
@@ -217,13 +218,7 @@ TEST(OpenPitEpochs, ChangesAreExactAndVisibleInTheDsm) {
 TEST(OpenPitEpochsBadInput, EachErrorNamesTheEdit) {
   TempDir dir;
   auto expect = [&](const std::string& epochs, std::initializer_list<std::string> parts) {
-    test::write_file(dir / "p.yaml", pit_yaml("", epochs));
-    try {
-      build_scene(load_scene(dir / "p.yaml"));
-      ADD_FAILURE() << "accepted: " << epochs;
-    } catch (const InputError& e) {
-      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
-    }
+    test::expect_scene_error(dir, pit_yaml("", epochs), parts);
   };
   const std::string head = "epochs:\n  - name: e1\n    edits:\n";
   expect(head + "      - {type: cut, centre_m: [80, 0], size_m: [30, 20], depth_m: 5}\n", {"epochs[0].edits[0]", "leaves the pit floor"});
@@ -267,13 +262,7 @@ TEST(BenchCut, SquarePitCutBackIsAPrism) {
 TEST(OpenPitSceneBadInput, EachErrorNamesTheField) {
   TempDir dir;
   auto expect = [&](const std::string& yaml, std::initializer_list<std::string> parts) {
-    test::write_file(dir / "p.yaml", yaml);
-    try {
-      build_scene(load_scene(dir / "p.yaml"));
-      ADD_FAILURE() << "accepted: " << yaml;
-    } catch (const InputError& e) {
-      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
-    }
+    test::expect_scene_error(dir, yaml, parts);
   };
   // Semi-axis 90 m; each bench adds 10 / tan(65 deg) + 8 = 12.66 m: bench 5's berm reaches 153 m,
   // the crest 158 m and its 25 m apron 183 m from the centre.

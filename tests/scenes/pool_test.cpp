@@ -3,6 +3,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "scene_test_util.hpp"
 #include "pitlab/scenes/pool.hpp"
 #include "pitlab/scenes/scene.hpp"
 #include "pitlab/scenes/surface.hpp"
@@ -107,18 +108,12 @@ TEST(PoolScene, WritesFilesWithTruthInEveryFrame) {
 TEST(PoolSceneBadInput, EachErrorNamesTheField) {
   TempDir dir;
   auto expect = [&](const std::string& yaml, std::initializer_list<std::string> parts) {
-    test::write_file(dir / "s.yaml", yaml);
-    try {
-      build_scene(load_scene(dir / "s.yaml"));
-      ADD_FAILURE() << "accepted: " << yaml;
-    } catch (const InputError& e) {
-      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
-    }
+    test::expect_scene_error(dir, yaml, parts);
   };
-  expect(scene_yaml("  length_m: -25\n"), {"s.yaml:5:3", "pool.length_m", "must be > 0"});
+  expect(scene_yaml("  length_m: -25\n"), {"scene.yaml:5:3", "pool.length_m", "must be > 0"});
   expect(scene_yaml("  width_m: 0\n"), {"pool.width_m", "must be > 0"});
   expect(scene_yaml("  shallow_depth_m: 2.5\n  deep_depth_m: 1.0\n"), {"pool.deep_depth_m", "depth profile inverted"});
-  expect(scene_yaml("  lenght_m: 25\n"), {"s.yaml:5:3", "pool.lenght_m", "unknown key"});
+  expect(scene_yaml("  lenght_m: 25\n"), {"scene.yaml:5:3", "pool.lenght_m", "unknown key"});
   expect(scene_yaml("  length_m: 25\n", "targets: {count: 200, size_m: 1}\n"), {"targets.count", "overlap"});
   expect(scene_yaml("  deck_width_m: 0.8\n", "targets: {size_m: 1}\n"), {"targets.size_m", "does not fit"});
   expect(scene_yaml("  length_m: 25\n", "targets: {count: 3, check_count: 3}\n"), {"targets.check_count"});

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "../core/test_util.hpp"
+#include "scene_test_util.hpp"
 #include "pitlab/scenes/rock_face.hpp"
 #include "pitlab/scenes/scene.hpp"
 #include "pitlab/scenes/surface.hpp"
@@ -66,13 +67,7 @@ TEST(RockFace, FacetsRealiseTheSeedsJointSets) {
 TEST(RockFaceBadInput, EachErrorNamesTheField) {
   TempDir dir;
   auto expect = [&](const std::string& face, std::initializer_list<std::string> parts) {
-    test::write_file(dir / "f.yaml", "name: f\nanchor: {lat_deg: 44.49, lon_deg: -76.23, h_m: 100}\nrock_face:\n" + face);
-    try {
-      build_scene(load_scene(dir / "f.yaml"));
-      ADD_FAILURE() << "accepted: " << face;
-    } catch (const InputError& e) {
-      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
-    }
+    test::expect_scene_error(dir, "name: f\nanchor: {lat_deg: 44.49, lon_deg: -76.23, h_m: 100}\nrock_face:\n" + face, parts);
   };
   expect("  joint_sets:\n    - {strike_deg: 10, dip_direction_deg: 100, dip_deg: 40}\n", {"rock_face.joint_sets[0]", "exactly one"});
   expect("  joint_sets:\n    - {dip_direction_deg: 0, dip_deg: 5}\n", {"rock_face.joint_sets", "no joint set"});

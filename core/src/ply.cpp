@@ -518,6 +518,17 @@ PointCloud read_ply(const fs::path& path, const CloudReadOptions& options) {
   }
 
   const bool binary = h.format != PlyFormat::Ascii;
+  struct stat st {};
+  const bool have_size = ::fstat(fileno(f.get()), &st) == 0;
+  const std::size_t data_bytes =
+      have_size ? static_cast<std::size_t>(st.st_size) - std::min<std::size_t>(h.header_bytes, static_cast<std::size_t>(st.st_size)) : 0;
+  if (!binary && have_size && vertex->count > data_bytes / 2) {
+    // Every ASCII vertex line needs at least a digit and a newline: a larger count cannot be true,
+    // and must not be allocated (the reader reports the exact line of a smaller shortfall).
+    throw InputError({file, 0, 0, "element vertex"},
+                     fmt::format("header declares {} vertices but the file has only {} bytes of data (truncated?)",
+                                 vertex->count, data_bytes));
+  }
   if (binary) {
     // Check the declared size against the file before allocating: a corrupt count must not
     // allocate gigabytes (only exact when no variable-size element precedes the vertices).
@@ -532,13 +543,12 @@ PointCloud read_ply(const fs::path& path, const CloudReadOptions& options) {
     }
     std::size_t record = 0;
     for (const auto& p : vertex->properties) record += value_size(p.type);
-    struct stat st {};
-    if (exact && ::fstat(fileno(f.get()), &st) == 0) {
-      const auto available = static_cast<std::size_t>(st.st_size) - std::min<std::size_t>(h.header_bytes, st.st_size);
-      if (record > 0 && before + vertex->count * record > available)
-        throw InputError({file, 0, 0, fmt::format("vertex {}", (available - std::min(available, before)) / record)},
-                         fmt::format("file ends after {} of the {} vertices its header declares (truncated?)",
-                                     (available - std::min(available, before)) / record, vertex->count));
+    if (exact && have_size && record > 0) {
+      const std::size_t fit = (data_bytes - std::min(data_bytes, before)) / record;  // division: no overflow
+      if (vertex->count > fit)
+        throw InputError({file, 0, 0, fmt::format("vertex {}", fit)},
+                         fmt::format("file ends after {} of the {} vertices its header declares (truncated?)", fit,
+                                     vertex->count));
     }
   }
 

@@ -86,7 +86,6 @@ Ring parse_outline(const ConfigNode& n) {
 // of its face and, below the top bench, the outer edge of its berm.
 struct PitRings {
   std::vector<std::vector<MeshBuilder::Index>> rings;
-  std::vector<Material> band;  // material of the band between ring i and ring i+1
 };
 
 // Per ring (0 = floor, 2k + 1 = top of face k, 2k + 2 = bottom of face k + 1) and per outline edge,
@@ -115,12 +114,13 @@ PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign, b
   PitRings pr;
   const auto levels = bench_levels(o);
   const auto extra = cut_offsets(o, cuts);
-  auto ring = [&](double, double z) {
+  // Ring r's outline comes from ring_outline (nominal offset plus cuts); only its height is given here.
+  auto ring = [&](double z) {
     std::vector<MeshBuilder::Index> v;
     for (const auto& p : ring_outline(o, extra, pr.rings.size())) v.push_back(b.vertex({p.x(), p.y(), z}));
     pr.rings.push_back(v);
   };
-  ring(0.0, levels[0].z_bottom_m);
+  ring(levels[0].z_bottom_m);
   if (with_floor) b.polygon(pr.rings[0], {0, 0, sign}, Material::Berm);  // the floor
   const std::size_t n = o.floor.size();
   auto band = [&](const std::vector<MeshBuilder::Index>& lo, const std::vector<MeshBuilder::Index>& hi, bool face) {
@@ -131,10 +131,10 @@ PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign, b
     }
   };
   for (std::size_t k = 0; k < levels.size(); ++k) {
-    ring(levels[k].offset_top_m, levels[k].z_top_m);
+    ring(levels[k].z_top_m);
     band(pr.rings[pr.rings.size() - 2], pr.rings.back(), true);
     if (k + 1 < levels.size()) {
-      ring(levels[k].offset_top_m + o.berm_width_m, levels[k].z_top_m);
+      ring(levels[k].z_top_m);
       band(pr.rings[pr.rings.size() - 2], pr.rings.back(), false);
     }
   }

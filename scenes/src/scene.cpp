@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numbers>
 #include <fmt/format.h>
-#include <sstream>
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/gcp_io.hpp"

@@ -184,6 +184,17 @@ TEST(PlyBadInput, VertexCountLargerThanData) {
   PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "big.ply"), "big.ply", "1 of the 1000000000000 vertices");
 }
 
+TEST(PlyBadInput, AbsurdVertexCountsAreRefusedBeforeAllocating) {
+  TempDir dir;
+  test::write_file(dir / "huge.ply",
+                   binary_ply("element vertex 18000000000000000000\nproperty double x\nproperty double y\nproperty double z\n",
+                              doubles({1, 2, 3})));
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "huge.ply"), "huge.ply", "1 of the 18000000000000000000 vertices");
+  test::write_file(dir / "huge_ascii.ply", "ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\n"
+                                           "property float y\nproperty float z\nend_header\n1 2 3\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "huge_ascii.ply"), "huge_ascii.ply", "999999999999 vertices", "bytes of data");
+}
+
 TEST(PlyBadInput, TruncatedAscii) {
   TempDir dir;
   test::write_file(dir / "a.ply", "ply\nformat ascii 1.0\n" + kXyzDouble + "end_header\n1 2 3\n4 5 6\n");

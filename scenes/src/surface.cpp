@@ -10,6 +10,8 @@
 
 #include <cmath>
 
+#include "pitlab/core/progress.hpp"
+
 namespace pitlab::scenes {
 namespace PMP = CGAL::Polygon_mesh_processing;
 
@@ -52,11 +54,15 @@ std::optional<double> SurfaceSampler::height(double x, double y) const {
 
 Raster SurfaceSampler::dsm(const GeoTransform& grid, int width, int height_cells, const Frame& frame) const {
   Raster r = Raster::filled(width, height_cells, grid, frame);
+  // Large DSMs take seconds: report progress (a bar on a terminal, log lines otherwise).
+  const bool large = static_cast<double>(width) * height_cells > 1e6;
+  Progress progress("DSM rows", static_cast<std::size_t>(height_cells), large ? ProgressStyle::Auto : ProgressStyle::Silent);
   tbb::parallel_for(0, height_cells, [&](int row) {
     for (int col = 0; col < width; ++col) {
       const Eigen::Vector2d c = grid.cell_center(col, row);
       if (auto z = height(c.x(), c.y())) r.at(col, row) = *z;
     }
+    progress.advance();
   });
   return r;
 }

@@ -77,13 +77,7 @@ PointCloud read_csv_cloud(const fs::path& path, const CloudReadOptions& options)
       names.push_back(i < 3 ? std::string(1, "xyz"[i]) : fmt::format("field{}", i));
   }
   const std::string frame_text = comment_value(csv.comments(), "frame");
-  if (!frame_text.empty()) {
-    try {
-      cloud.frame = Frame::parse(frame_text);
-    } catch (const std::invalid_argument& e) {
-      throw InputError({path.string(), 0, 0, "comment 'frame'"}, e.what());
-    }
-  }
+  if (!frame_text.empty()) cloud.frame = Frame::parse(frame_text, {path.string(), 0, 0, "comment 'frame'"});
 
   std::vector<Col> cols;
   std::vector<std::size_t> field_of(names.size(), 0);

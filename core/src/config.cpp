@@ -57,12 +57,7 @@ std::string convert_scalar<std::string>(const YAML::Node& n, const Location& w) 
 }
 template <>
 Frame convert_scalar<Frame>(const YAML::Node& n, const Location& w) {
-  const std::string s = scalar_as<std::string>(n, w, "a frame name");
-  try {
-    return Frame::parse(s);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(w, e.what());
-  }
+  return Frame::parse(scalar_as<std::string>(n, w, "a frame name"), w);
 }
 
 ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)

@@ -111,6 +111,14 @@ Frame Frame::parse(std::string_view text) {
       "unknown frame '{}' (expected ENU(lat,lon,h), ECEF, WGS84, UTM<zone><N|S>, EPSG:<code> or unknown)", text));
 }
 
+Frame Frame::parse(std::string_view text, const Location& where) {
+  try {
+    return parse(text);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(where, e.what());
+  }
+}
+
 int Frame::epsg() const {
   switch (kind_) {
     case FrameKind::Ecef: return 4978;

@@ -23,13 +23,8 @@ GcpSet read_gcp_csv(const std::filesystem::path& path, const Frame& default_fram
   bool header_ok = header.size() == 8;
   for (std::size_t i = 0; header_ok && i < 8; ++i) header_ok = header[i] == kColumns[i];
   if (!header_ok) throw InputError({path.string(), csv.line()}, "header must be 'id,role,x,y,z,sx,sy,sz'");
-  if (const std::string f = comment_value(csv.comments(), "frame"); !f.empty()) {
-    try {
-      set.frame = Frame::parse(f);
-    } catch (const std::invalid_argument& e) {
-      throw InputError({path.string(), 0, 0, "comment 'frame'"}, e.what());
-    }
-  }
+  if (const std::string f = comment_value(csv.comments(), "frame"); !f.empty())
+    set.frame = Frame::parse(f, {path.string(), 0, 0, "comment 'frame'"});
   std::map<std::string, std::size_t, std::less<>> seen;
   while (csv.next()) {
     const auto& f = csv.fields();

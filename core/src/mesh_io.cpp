@@ -47,13 +47,7 @@ FramedMesh read_mesh_ply(const fs::path& path) {
   const PlyHeader header = read_ply_header(path);  // also reports a missing or non-PLY file
   FramedMesh out;
   for (const auto& c : header.comments)
-    if (c.starts_with("pitlab_frame ")) {
-      try {
-        out.frame = Frame::parse(c.substr(13));
-      } catch (const std::invalid_argument& e) {
-        throw InputError({path.string(), 0, 0, "comment pitlab_frame"}, e.what());
-      }
-    }
+    if (c.starts_with("pitlab_frame ")) out.frame = Frame::parse(c.substr(13), {path.string(), 0, 0, "comment pitlab_frame"});
   std::ifstream in(path, std::ios::binary);
   if (!CGAL::IO::read_PLY(in, out.mesh) || out.mesh.is_empty())
     throw InputError({path.string()}, "not a readable triangle mesh (vertex and face elements expected)");

@@ -508,13 +508,8 @@ PointCloud read_ply(const fs::path& path, const CloudReadOptions& options) {
   PointCloud cloud;
   cloud.frame = options.default_frame;
   for (const auto& c : h.comments) {
-    if (c.starts_with(kFrameComment)) {
-      try {
-        cloud.frame = Frame::parse(c.substr(std::strlen(kFrameComment)));
-      } catch (const std::invalid_argument& e) {
-        throw InputError({file, 0, 0, "comment pitlab_frame"}, e.what());
-      }
-    }
+    if (c.starts_with(kFrameComment))
+      cloud.frame = Frame::parse(c.substr(std::strlen(kFrameComment)), {file, 0, 0, "comment pitlab_frame"});
   }
 
   const bool binary = h.format != PlyFormat::Ascii;

@@ -6,21 +6,13 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fmt/format.h>
 
 namespace pitlab {
 namespace {
-
-double signed_area(const Ring& r) {
-  double a = 0.0;
-  for (std::size_t i = 0, n = r.size(); i < n; ++i) {
-    const auto& p = r[i];
-    const auto& q = r[(i + 1) % n];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * a;
-}
 
 bool ring_contains(const Ring& r, const Eigen::Vector2d& p) {
   bool inside = false;
@@ -51,6 +43,38 @@ std::string ring_problem(const Ring& r, const std::string& name) {
 }
 
 }  // namespace
+
+double signed_area(const Ring& r) {
+  double a = 0.0;
+  for (std::size_t i = 0, n = r.size(); i < n; ++i) {
+    const auto& p = r[i];
+    const auto& q = r[(i + 1) % n];
+    a += p.x() * q.y() - q.x() * p.y();
+  }
+  return 0.5 * a;
+}
+
+double distance_to_ring(const Ring& r, const Eigen::Vector2d& p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const Eigen::Vector2d a = r[i], ab = r[(i + 1) % r.size()] - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    d = std::min(d, (a + t * ab - p).norm());
+  }
+  return d;
+}
+
+Bounds2 bounds_of(const Ring& r) {
+  Bounds2 b{r.at(0), r.at(0)};
+  for (const auto& p : r) b.min = b.min.cwiseMin(p), b.max = b.max.cwiseMax(p);
+  return b;
+}
+
+double Polygon::distance_to_boundary(const Eigen::Vector2d& p) const {
+  double d = distance_to_ring(outer, p);
+  for (const auto& h : holes) d = std::min(d, distance_to_ring(h, p));
+  return d;
+}
 
 double Polygon::area() const {
   double a = std::abs(signed_area(outer));

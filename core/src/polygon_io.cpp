@@ -15,14 +15,6 @@ using nlohmann::json;
 
 namespace {
 
-Frame parse_frame(const std::string& text, const std::string& file, const char* where) {
-  try {
-    return Frame::parse(text);
-  } catch (const std::invalid_argument& e) {
-    throw InputError({file, 0, 0, where}, e.what());
-  }
-}
-
 Polygon read_csv_polygon(const fs::path& path, const Frame& default_frame) {
   CsvReader csv(path, ',');
   Polygon poly;
@@ -32,7 +24,7 @@ Polygon read_csv_polygon(const fs::path& path, const Frame& default_frame) {
   const bool with_ring = h.size() == 3 && h[2] == "ring";
   if (h.size() < 2 || h[0] != "x" || h[1] != "y" || (h.size() == 3 && !with_ring) || h.size() > 3)
     throw InputError({path.string(), csv.line()}, "header must be 'x,y' or 'x,y,ring'");
-  if (auto f = comment_value(csv.comments(), "frame"); !f.empty()) poly.frame = parse_frame(f, path.string(), "comment 'frame'");
+  if (auto f = comment_value(csv.comments(), "frame"); !f.empty()) poly.frame = Frame::parse(f, {path.string(), 0, 0, "comment 'frame'"});
   while (csv.next()) {
     if (csv.fields().size() != h.size())
       throw InputError(csv.where(0), fmt::format("expected {} fields, found {}", h.size(), csv.fields().size()));
@@ -79,7 +71,7 @@ Polygon read_geojson_polygon(const fs::path& path, const Frame& default_frame) {
   Polygon poly;
   poly.frame = default_frame.is_georeferenced() ? default_frame : Frame::wgs84();
   if (doc.contains("pitlab_frame") && doc["pitlab_frame"].is_string())
-    poly.frame = parse_frame(doc["pitlab_frame"].get<std::string>(), path.string(), "pitlab_frame");
+    poly.frame = Frame::parse(doc["pitlab_frame"].get<std::string>(), {path.string(), 0, 0, "pitlab_frame"});
   const json* geom = &doc;
   if (doc.value("type", "") == "FeatureCollection") {
     if (!doc.contains("features") || !doc["features"].is_array() || doc["features"].empty())

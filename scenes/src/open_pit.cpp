@@ -20,26 +20,10 @@ constexpr double kPi = std::numbers::pi;
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-double signed_area(const Ring& r) {
-  double a = 0.0;
-  for (std::size_t i = 0; i < r.size(); ++i) a += cross2(r[i], r[(i + 1) % r.size()]);
-  return a / 2;
-}
-
 // Outward unit normal of edge i (p_i -> p_i+1) of a counter-clockwise polygon.
 Eigen::Vector2d edge_normal(const Ring& r, std::size_t i) {
   const Eigen::Vector2d e = r[(i + 1) % r.size()] - r[i];
   return Eigen::Vector2d(e.y(), -e.x()).normalized();
-}
-
-double distance_to_ring(const Ring& r, const Eigen::Vector2d& p) {
-  double d = INFINITY;
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const Eigen::Vector2d a = r[i], ab = r[(i + 1) % r.size()] - a;
-    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    d = std::min(d, (a + t * ab - p).norm());
-  }
-  return d;
 }
 
 bool inside_convex(const Ring& r, const Eigen::Vector2d& p) {

@@ -113,8 +113,7 @@ void append_mesh2(std::string& out, const Mesh& mesh, Material material) {
 }  // namespace
 
 OrthoView ortho_view_of(const BuiltScene& s, double cell_m) {
-  Eigen::Vector2d lo = s.extent.outer[0], hi = lo;
-  for (const auto& v : s.extent.outer) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const auto [lo, hi] = bounds_of(s.extent.outer);
   OrthoView v;
   v.width_px = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m));
   v.height_px = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m));

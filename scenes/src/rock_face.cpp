@@ -15,11 +15,6 @@ namespace pitlab::scenes {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180;
 constexpr int kFloor = 0, kTop = 1;  // facet ids of the floor and the bench top; cells follow
-double signed_area_ccw(const Ring& r) {
-  double a = 0.0;
-  for (std::size_t i = 0; i < r.size(); ++i) a += r[i].x() * r[(i + 1) % r.size()].y() - r[(i + 1) % r.size()].x() * r[i].y();
-  return a / 2;
-}
 }  // namespace
 
 Eigen::Vector3d upward_normal(const JointSet& j) {
@@ -266,14 +261,14 @@ RockFace make_rock_face(const RockFaceOptions& o, std::uint64_t seed) {
     const Eigen::Vector3d p = at(u * o.length_m, w, 0);
     rf.extent.outer.emplace_back(p.x(), p.y());
   }
-  if (signed_area_ccw(rf.extent.outer) < 0) std::reverse(rf.extent.outer.begin(), rf.extent.outer.end());
+  if (signed_area(rf.extent.outer) < 0) std::reverse(rf.extent.outer.begin(), rf.extent.outer.end());
   auto band = [&](double wa, double wb) {
     Polygon p;
     for (const auto& [u, w] : {std::pair{-0.5, wa}, {0.5, wa}, {0.5, wb}, {-0.5, wb}}) {
       const Eigen::Vector3d q = at(u * (o.length_m - 0.2), w, 0);
       p.outer.emplace_back(q.x(), q.y());
     }
-    if (signed_area_ccw(p.outer) < 0) std::reverse(p.outer.begin(), p.outer.end());
+    if (signed_area(p.outer) < 0) std::reverse(p.outer.begin(), p.outer.end());
     return p;
   };
   // The face stands nowhere in front of its mean plane: 1 m clear of the foot and crest lines.

@@ -468,8 +468,7 @@ SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
   write_mesh_ply(f.mesh, b.ground);
   const SurfaceSampler surface(b.ground.mesh);
   const double res = b.spec.dsm_resolution_m;
-  Eigen::Vector2d lo = b.extent.outer[0], hi = lo;
-  for (const auto& v : b.extent.outer) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const auto [lo, hi] = bounds_of(b.extent.outer);
   const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / res));
   const int h = static_cast<int>(std::ceil((hi.y() - lo.y()) / res));
   write_geotiff(f.dsm, surface.dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame));

@@ -8,32 +8,18 @@
 namespace pitlab::scenes {
 namespace {
 
-double distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (a + t * ab - p).norm();
-}
-
-double distance_to_boundary(const Polygon& poly, const Eigen::Vector2d& p) {
-  double d = INFINITY;
-  auto ring = [&](const Ring& r) {
-    for (std::size_t i = 0; i < r.size(); ++i) d = std::min(d, distance_to_segment(p, r[i], r[(i + 1) % r.size()]));
-  };
-  ring(poly.outer);
-  for (const auto& h : poly.holes) ring(h);
-  return d;
-}
-
 bool disc_fits(const std::vector<Polygon>& allowed, const Eigen::Vector2d& c, double radius) {
   for (const auto& a : allowed)
-    if (a.contains(c) && distance_to_boundary(a, c) >= radius) return true;
+    if (a.contains(c) && a.distance_to_boundary(c) >= radius) return true;
   return false;
 }
 
 void bounding_box(const std::vector<Polygon>& polys, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
-  lo = polys.at(0).outer.at(0), hi = lo;
-  for (const auto& poly : polys)
-    for (const auto& p : poly.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  lo = bounds_of(polys.at(0).outer).min, hi = bounds_of(polys.at(0).outer).max;
+  for (const auto& poly : polys) {
+    const Bounds2 b = bounds_of(poly.outer);
+    lo = lo.cwiseMin(b.min), hi = hi.cwiseMax(b.max);
+  }
 }
 
 std::vector<Eigen::Vector2d> along_ring(const Ring& ring, int n) {

@@ -21,6 +21,8 @@
 
 namespace pitlab {
 
+struct Location;  // error.hpp
+
 // WGS84 ellipsoidal coordinates.
 struct Geodetic {
   double lat_deg = 0.0;  // [-90, 90]
@@ -46,6 +48,8 @@ class Frame {
   // "EPSG:4978", "WGS84", "EPSG:4979", "EPSG:4326", "UTM35N", "UTM 35S", "EPSG:32635", "unknown".
   // Throws std::invalid_argument with the reason; callers add the file/field location.
   static Frame parse(std::string_view text);
+  // The same, reporting a bad name as an InputError at `where` (a file, line or key).
+  static Frame parse(std::string_view text, const Location& where);
 
   FrameKind kind() const { return kind_; }
   bool is_georeferenced() const { return kind_ != FrameKind::Unknown; }

@@ -167,12 +167,16 @@ SceneSpec load_scene(const fs::path& path) {
   }
   {
     // Refuse DSMs that would not fit in memory before any work is done.
+    // The same extents build_scene uses; a rock face's is known only after building, so its size
+    // bounds it (whatever the facing azimuth).
     const auto& f = s.rock_face;
-    const double face_size = f.length_m + f.floor_depth_m + f.top_depth_m + f.height_m;  // bounds any rotation
-    const double w = has_pit ? s.open_pit.extent_max_x_m - s.open_pit.extent_min_x_m
-                     : has_face ? face_size : s.pool.length_m + 2 * s.pool.deck_width_m;
-    const double h = has_pit ? s.open_pit.extent_max_y_m - s.open_pit.extent_min_y_m
-                     : has_face ? face_size : s.pool.width_m + 2 * s.pool.deck_width_m;
+    const double face_size = f.length_m + f.floor_depth_m + f.top_depth_m + f.height_m;
+    Eigen::Vector2d size(face_size, face_size);
+    if (!has_face) {
+      const Bounds2 b = bounds_of((has_pit ? open_pit_extent(s.open_pit, Frame()) : pool_deck_outline(s.pool, Frame())).outer);
+      size = b.max - b.min;
+    }
+    const double w = size.x(), h = size.y();
     const double cells = std::ceil(w / s.dsm_resolution_m) * std::ceil(h / s.dsm_resolution_m);
     if (cells > 1e8)
       throw root.error_at("dsm_resolution_m", fmt::format("a {} m DSM of this extent would have {:.0f} cells (more than 1e8, "
@@ -266,8 +270,7 @@ std::vector<std::pair<BenchCut, const EditSpec*>> cuts_at(const SceneSpec& spec,
 }
 
 InputError edit_error(const EditSpec& ed, const std::string& message) {
-  return InputError({ed.where.file, ed.where.line, ed.where.column, "key '" + ed.feature.name.substr(0, ed.feature.name.find(' ')) + "'"},
-                    message);
+  return InputError(ed.where, message);  // where = the edit's node: "file:line:col: key 'epochs[i].edits[j]'"
 }
 
 void build_epochs(BuiltScene& b) {

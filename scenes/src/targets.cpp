@@ -15,7 +15,7 @@ bool disc_fits(const std::vector<Polygon>& allowed, const Eigen::Vector2d& c, do
 }
 
 void bounding_box(const std::vector<Polygon>& polys, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
-  lo = bounds_of(polys.at(0).outer).min, hi = bounds_of(polys.at(0).outer).max;
+  lo = polys.at(0).outer.at(0), hi = lo;
   for (const auto& poly : polys) {
     const Bounds2 b = bounds_of(poly.outer);
     lo = lo.cwiseMin(b.min), hi = hi.cwiseMax(b.max);

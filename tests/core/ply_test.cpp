@@ -175,21 +175,15 @@ TEST(PlyBadInput, TruncatedBinary) {
   PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "t.ply"), "t.ply", "vertex 2", "2 of the 3 vertices", "truncated");
 }
 
-TEST(PlyBadInput, VertexCountLargerThanData) {
+// Counts larger than the data must fail from the file size, before allocating (24 TB for the first;
+// the second would overflow count * record size if the check multiplied).
+TEST(PlyBadInput, VertexCountLargerThanDataIsRefusedBeforeAllocating) {
   TempDir dir;
-  test::write_file(dir / "big.ply",
-                   binary_ply("element vertex 1000000000000\nproperty double x\nproperty double y\nproperty double z\n",
-                              doubles({1, 2, 3})));
-  // Must fail from the file size, before trying to allocate 24 TB.
-  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "big.ply"), "big.ply", "1 of the 1000000000000 vertices");
-}
-
-TEST(PlyBadInput, AbsurdVertexCountsAreRefusedBeforeAllocating) {
-  TempDir dir;
-  test::write_file(dir / "huge.ply",
-                   binary_ply("element vertex 18000000000000000000\nproperty double x\nproperty double y\nproperty double z\n",
-                              doubles({1, 2, 3})));
-  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "huge.ply"), "huge.ply", "1 of the 18000000000000000000 vertices");
+  for (const std::string count : {"1000000000000", "18000000000000000000"}) {
+    test::write_file(dir / "big.ply", binary_ply("element vertex " + count + "\nproperty double x\nproperty double y\nproperty double z\n",
+                                                 doubles({1, 2, 3})));
+    PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "big.ply"), "big.ply", "1 of the " + count + " vertices");
+  }
   test::write_file(dir / "huge_ascii.ply", "ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\n"
                                            "property float y\nproperty float z\nend_header\n1 2 3\n");
   PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "huge_ascii.ply"), "huge_ascii.ply", "999999999999 vertices", "bytes of data");

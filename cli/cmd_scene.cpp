@@ -14,7 +14,10 @@ void print_summary(const scenes::BuiltScene& s) {
   fmt::print("scene:   {} ({}), seed {}\nframe:   {}\n", s.spec.name, s.spec.kind, s.spec.seed, s.frame.to_string());
   fmt::print("extent:  {:.1f} m^2, mesh {} triangles (closed solid)\n", s.extent.area(), s.triangles);
   for (const auto& v : s.volumes)
-    fmt::print("volume:  {} = {:.6f} m^3 (closed form {:.6f} m^3)\n", v.name, v.mesh_m3, v.closed_form_m3);
+    if (v.closed_form_m3)
+      fmt::print("volume:  {} = {:.6f} m^3 (closed form {:.6f} m^3)\n", v.name, v.mesh_m3, *v.closed_form_m3);
+    else
+      fmt::print("volume:  {} = {:.6f} m^3 (mesh only: no closed form)\n", v.name, v.mesh_m3);
   fmt::print("targets: {} control, {} check\n", s.targets.with_role(GcpRole::Control).size(),
              s.targets.with_role(GcpRole::Check).size());
   for (std::size_t e = 1; e < s.epochs.size(); ++e) {

@@ -1,5 +1,6 @@
 # scenes: procedural ground-truth worlds, their exact volumes, targets and truth files.
 add_library(pitlab_scenes STATIC
+  src/haul_ramp.cpp
   src/mesh_builder.cpp
   src/open_pit.cpp
   src/pool.cpp

@@ -11,6 +11,9 @@ open_pit:
   face_angle_deg: 65.0
   berm_width_m: 8.0
   extent_m: [-400.0, -350.0, 400.0, 350.0]
+  # A 15 m haul road at 10 % leaving the crest on the south-south-east side and spiralling down
+  # clockwise (about 600 m long, most of a turn round the pit).
+  ramp: {width_m: 15.0, grade_percent: 10.0, start_azimuth_deg: 160.0, descent: clockwise}
   ground: {amplitude_m: 3.0, wavelength_m: 220.0, apron_m: 25.0, grid_m: 10.0}
 targets:
   layout: perimeter+centre   # around the crest, plus one on the pit floor
@@ -31,6 +34,7 @@ epochs:
       # A block at the toe of the north-west faces slides 3.5 m towards the pit centre.
       - {type: landslide, centre_m: [-12.0, 32.9], size_m: [16.0, 10.0], rotation_deg: 20.0, height_m: 3.0,
          repose_angle_deg: 38.0, displacement_m: [1.2, -3.29]}
-      # Benches 2 to 4 are cut back 2.5 m along the faces looking east-south-east (the outline has
-      # 13-degree corners, so the cut ends taper along the neighbouring faces).
-      - {type: bench_cut, benches: [2, 4], azimuth_from_deg: 90.0, azimuth_to_deg: 150.0, depth_m: 2.5}
+      # Benches 4 and 5 are cut back 2.5 m along the faces looking east-south-east, where the ramp
+      # runs above them (the outline has 13-degree corners, so the cut ends taper along the
+      # neighbouring faces).
+      - {type: bench_cut, benches: [4, 5], azimuth_from_deg: 90.0, azimuth_to_deg: 150.0, depth_m: 2.5}

@@ -145,6 +145,14 @@ OpenPitOptions parse_open_pit(const ConfigNode& n) {
     o.ground.grid_m = g->get("grid_m", o.ground.grid_m, Range::closed(0.5, 1000));
     g->finish();
   }
+  if (auto r = n.child("ramp")) {
+    o.ramp = parse_haul_ramp(*r, o);
+    try {
+      plan_haul_ramp(o, o.ramp);
+    } catch (const std::invalid_argument& e) {
+      throw n.error_at("ramp", e.what());
+    }
+  }
   // Every bench outline, and the apron around the crest, must lie inside the extent.
   const Ring extent = open_pit_extent(o, Frame()).outer;
   const auto levels = bench_levels(o);
@@ -494,7 +502,9 @@ Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std:
   }
   const MeshBuilder::Index centre = b.vertex({(x0 + x1) / 2, (y0 + y1) / 2, zb});
   for (std::size_t i = 0; i < bottom.size(); ++i) b.polygon({centre, bottom[(i + 1) % bottom.size()], bottom[i]}, {0, 0, -1}, Material::Hidden);
-  return b.take();
+  Mesh solid = b.take();
+  if (o.ramp.enabled) cut_haul_ramp(solid, o, plan_haul_ramp(o, o.ramp));
+  return solid;
 }
 
 double distance_to_convex(const Ring& polygon, const Eigen::Vector2d& p) {

@@ -65,6 +65,11 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
   color_map { [0.3 rgb <0.18, 0.15, 0.12>] [0.5 rgb <0.42, 0.36, 0.28>] [0.7 rgb <0.75, 0.68, 0.55>] }
 }
 #declare PitlabSpoilTexture = texture { pigment { PitlabSpoilPigment } finish { PitlabFinish } }
+#declare PitlabRoadPigment = pigment {
+  function { 0.6 * PitlabFGrain(x, y, z).gray + 0.4 * PitlabFFine(x, y, z).gray }
+  color_map { [0.3 rgb <0.45, 0.40, 0.34>] [0.5 rgb <0.62, 0.57, 0.49>] [0.7 rgb <0.80, 0.76, 0.68>] }
+}
+#declare PitlabRoadTexture = texture { pigment { PitlabRoadPigment } finish { PitlabFinish } }
 )";
 
 const char* texture_name(Material m) {
@@ -74,6 +79,7 @@ const char* texture_name(Material m) {
     case Material::BenchFace: return "PitlabFaceTexture";
     case Material::Berm: return "PitlabBermTexture";
     case Material::Spoil: return "PitlabSpoilTexture";
+    case Material::Road: return "PitlabRoadTexture";
     case Material::Ground:
     case Material::Hidden: return "PitlabGroundTexture";
   }
@@ -150,7 +156,7 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
   }
   out += "\n#declare PitlabGround = union {\n";
   for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden, Material::BenchFace, Material::Berm,
-                     Material::Spoil})
+                     Material::Spoil, Material::Road})
     append_mesh2(out, ground, m);
   out += "}\n\n";
   // Targets: 2 mm thick discs with a 2 x 2 checkerboard whose centre cross is the surveyed point.

@@ -228,12 +228,27 @@ void build_open_pit(BuiltScene& b, TargetSite& site) {
   b.ground = {b.frame, make_open_pit_solid(o, b.spec.seed)};
   b.extent = open_pit_extent(o, b.frame);
   b.mask = open_pit_crest(o, b.frame);
-  b.volumes.push_back({"pit_below_crest", enclosed_volume(open_pit_cavity(o)), open_pit_volume_closed_form(o),
-                       "volume of the pit below the crest plane z = 0, inside the crest outline (mask)"});
+  const bool ramp = o.ramp.enabled;
+  std::optional<double> closed;
+  if (!ramp) closed = open_pit_volume_closed_form(o);
+  b.volumes.push_back({"pit_below_crest", volume_below_plane(b.ground.mesh, b.mask.outer, 0.0), closed,
+                       std::string("volume of the pit below the crest plane z = 0, inside the crest outline (mask)") +
+                           (ramp ? ", haul ramp included (mesh only)" : "")});
   for (int k = 1; k <= o.benches; ++k)
     b.volumes.push_back({fmt::format("bench_{}", k), enclosed_volume(open_pit_bench_slice(o, k)),
                          bench_volume_closed_form(o, k),
-                         fmt::format("pit volume between the bottom and top of bench {}'s face (bench 1 is the lowest)", k)});
+                         fmt::format("pit volume between the bottom and top of bench {}'s face (bench 1 is the lowest){}", k,
+                                     ramp ? ", of the benches as designed, before the ramp is cut" : "")});
+  if (ramp) {
+    OpenPitOptions bare = o;
+    bare.ramp.enabled = false;
+    b.volumes.push_back({"haul_ramp_cut", enclosed_volume(make_open_pit_solid(bare, b.spec.seed)) - enclosed_volume(b.ground.mesh),
+                         std::nullopt,
+                         "rock and ground removed by cutting the haul ramp (inside and outside the crest), from the solids "
+                         "with and without it (mesh only)"});
+    b.ramp = plan_haul_ramp(o, o.ramp);
+    for (const Ring& q : b.ramp.footprint) site.forbidden.push_back(q);
+  }
   // Targets on natural ground outside the crest, or on the pit floor; never on faces or berms.
   Polygon outside = b.extent;
   outside.holes.push_back(b.mask.outer);
@@ -295,6 +310,8 @@ void build_epochs(BuiltScene& b) {
     for (const auto& [c, ed] : cuts_at(spec, e)) {
       cuts.push_back(c);
       if (const std::string p = bench_cut_problem(o, cuts); !p.empty()) throw edit_error(*ed, p);
+      if (o.ramp.enabled)
+        if (const std::string p = ramp_bench_cut_problem(o, b.ramp, {c}); !p.empty()) throw edit_error(*ed, p);
     }
     solids.push_back(make_open_pit_solid(o, spec.seed, features, cuts));
     if (const std::string p = solid_problem(solids.back()); !p.empty())
@@ -393,12 +410,14 @@ json truth_json(const BuiltScene& b) {
   j["extent_enu_m"] = extent;
   j["mesh"] = {{"file", "mesh.ply"}, {"triangles", b.triangles}, {"closed", true}};
   json vols = json::array();
-  for (const auto& v : b.volumes)
-    vols.push_back({{"name", v.name},
-                    {"volume_m3", v.mesh_m3},
-                    {"closed_form_m3", v.closed_form_m3},
-                    {"relative_difference", (v.mesh_m3 - v.closed_form_m3) / v.closed_form_m3},
-                    {"definition", v.definition}});
+  for (const auto& v : b.volumes) {
+    json jv = {{"name", v.name}, {"volume_m3", v.mesh_m3}, {"closed_form_m3", nullptr}, {"definition", v.definition}};
+    if (v.closed_form_m3) {
+      jv["closed_form_m3"] = *v.closed_form_m3;
+      jv["relative_difference"] = (v.mesh_m3 - *v.closed_form_m3) / *v.closed_form_m3;
+    }
+    vols.push_back(jv);
+  }
   j["volumes"] = vols;
   const LocalEnu enu(b.spec.anchor);
   const FrameConverter to_utm(b.frame, utm);
@@ -415,7 +434,7 @@ json truth_json(const BuiltScene& b) {
   }
   j["targets"] = targets;
   json epochs = json::array();
-  const double bare_pit = b.volumes.empty() ? 0.0 : b.volumes[0].closed_form_m3;
+  const double bare_pit = b.volumes.empty() ? 0.0 : b.volumes[0].mesh_m3;
   double change_from_bare = 0.0;
   for (std::size_t e = 0; e < b.epochs.size(); ++e) {
     const EpochTruth& t = b.epochs[e];
@@ -443,6 +462,21 @@ json truth_json(const BuiltScene& b) {
                       {"edits", edits}});
   }
   if (!epochs.empty()) j["epochs"] = epochs;
+  if (b.spec.kind == "open_pit" && b.spec.open_pit.ramp.enabled) {
+    const HaulRampOptions& r = b.spec.open_pit.ramp;
+    json centreline = json::array();
+    for (const RampSection& x : b.ramp.sections)
+      if (x.on_road) centreline.push_back(vec(x.centreline));
+    j["haul_ramp"] = {{"width_m", r.width_m},
+                      {"grade_percent", r.grade_percent},
+                      {"start_azimuth_deg", r.start_azimuth_deg},
+                      {"descent", r.clockwise ? "clockwise" : "counterclockwise"},
+                      {"wall_angle_deg", r.wall_angle_deg},
+                      {"length_m", b.ramp.length_m},
+                      {"centreline_enu_m", centreline},
+                      {"centreline_note", "road centre from crest (z = 0) to floor; the mesh surface passes through "
+                                          "each point exactly"}};
+  }
   if (!b.facets.empty()) {
     json sets = json::array(), facets = json::array();
     for (const auto& s : b.spec.rock_face.joint_sets)

@@ -3,13 +3,17 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <stdexcept>
 
+#include "mesh_builder.hpp"
 #include "pitlab/core/progress.hpp"
 
 namespace pitlab::scenes {
@@ -31,6 +35,30 @@ std::string solid_problem(const Mesh& mesh) {
 }
 
 double enclosed_volume(const Mesh& mesh) { return PMP::volume(mesh); }
+
+double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref) {
+  const double z_base = PMP::bbox(solid).zmin() + 1e-3 * (z_ref - PMP::bbox(solid).zmin());  // inside the solid
+  // The prism's top stands kEpsilon above z_ref: a mask drawn along the mesh's own edges at z_ref
+  // (a pit's crest) would otherwise meet the surface in edges shared by three faces, and CGAL
+  // refuses non-manifold output. The slab this adds is taken off again below; it is exact where
+  // the surface inside the mask lies below z_ref and otherwise errs by at most kEpsilon x area.
+  constexpr double kEpsilon = 1e-6;
+  MeshBuilder b;
+  std::vector<MeshBuilder::Index> lo, hi;
+  for (const auto& p : ring) lo.push_back(b.vertex({p.x(), p.y(), z_base})), hi.push_back(b.vertex({p.x(), p.y(), z_ref + kEpsilon}));
+  b.polygon(lo, {0, 0, -1}, Material::Hidden);
+  b.polygon(hi, {0, 0, 1}, Material::Hidden);
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const std::size_t j = (i + 1) % ring.size();
+    const Eigen::Vector2d e = ring[j] - ring[i];
+    const Eigen::Vector3d out(e.y(), -e.x(), 0.0);  // counter-clockwise ring: outward is to the right
+    b.polygon({lo[i], lo[j], hi[j], hi[i]}, out, Material::Hidden);
+  }
+  Mesh prism = b.take(), rock = solid, air;
+  if (!PMP::corefine_and_compute_difference(prism, rock, air))
+    throw std::runtime_error("volume_below_plane: CGAL could not intersect the prism with the solid");
+  return (air.is_empty() ? 0.0 : PMP::volume(air)) - kEpsilon * signed_area(ring);
+}
 
 SurfaceSampler::SurfaceSampler(const Mesh& mesh) : tree_(std::make_unique<Tree>()) {
   tree_->tree.insert(faces(mesh).first, faces(mesh).second, mesh);

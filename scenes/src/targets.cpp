@@ -4,12 +4,15 @@
 #include <fmt/format.h>
 
 #include "pitlab/core/rng.hpp"
+#include "pitlab/scenes/open_pit.hpp"
 
 namespace pitlab::scenes {
 namespace {
 
-bool disc_fits(const std::vector<Polygon>& allowed, const Eigen::Vector2d& c, double radius) {
-  for (const auto& a : allowed)
+bool disc_fits(const TargetSite& site, const Eigen::Vector2d& c, double radius) {
+  for (const auto& f : site.forbidden)
+    if (distance_to_convex(f, c) < radius) return false;
+  for (const auto& a : site.allowed)
     if (a.contains(c) && a.distance_to_boundary(c) >= radius) return true;
   return false;
 }
@@ -22,18 +25,37 @@ void bounding_box(const std::vector<Polygon>& polys, Eigen::Vector2d& lo, Eigen:
   }
 }
 
-std::vector<Eigen::Vector2d> along_ring(const Ring& ring, int n) {
-  std::vector<double> cumulative{0.0};
-  for (std::size_t i = 0; i < ring.size(); ++i)
-    cumulative.push_back(cumulative.back() + (ring[(i + 1) % ring.size()] - ring[i]).norm());
-  const double length = cumulative.back();
+// Point at arc length s along a closed ring.
+Eigen::Vector2d at_length(const Ring& ring, double s) {
+  double length = 0.0;
+  for (std::size_t i = 0; i < ring.size(); ++i) length += (ring[(i + 1) % ring.size()] - ring[i]).norm();
+  s = std::fmod(std::fmod(s, length) + length, length);
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const Eigen::Vector2d a = ring[i], b = ring[(i + 1) % ring.size()];
+    const double l = (b - a).norm();
+    if (s <= l || i + 1 == ring.size()) return a + std::min(1.0, s / l) * (b - a);
+    s -= l;
+  }
+  return ring.front();
+}
+
+// n points evenly along the ring; one that cannot hold a disc slides to the nearest free place
+// less than half the spacing away.
+std::vector<Eigen::Vector2d> along_ring(const TargetSite& site, int n, double radius) {
+  double length = 0.0;
+  for (std::size_t i = 0; i < site.perimeter.size(); ++i) length += (site.perimeter[(i + 1) % site.perimeter.size()] - site.perimeter[i]).norm();
   std::vector<Eigen::Vector2d> out;
+  const double spacing = length / n, step = 0.25;
   for (int k = 0; k < n; ++k) {
-    const double s = length * k / n;
-    std::size_t i = 0;
-    while (i + 1 < ring.size() && cumulative[i + 1] <= s) ++i;
-    const double t = (s - cumulative[i]) / (cumulative[i + 1] - cumulative[i]);
-    out.push_back(ring[i] + t * (ring[(i + 1) % ring.size()] - ring[i]));
+    const double s = spacing * k;
+    Eigen::Vector2d best = at_length(site.perimeter, s);
+    for (double shift = step; shift < spacing / 2 && !disc_fits(site, best, radius); shift += step)
+      for (double sign : {1.0, -1.0})
+        if (disc_fits(site, at_length(site.perimeter, s + sign * shift), radius)) {
+          best = at_length(site.perimeter, s + sign * shift);
+          break;
+        }
+    out.push_back(best);
   }
   return out;
 }
@@ -67,9 +89,9 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
   const double radius = o.size_m / 2;
   std::vector<Eigen::Vector2d> centres;
   switch (o.layout) {
-    case TargetLayout::Perimeter: centres = along_ring(site.perimeter, o.count); break;
+    case TargetLayout::Perimeter: centres = along_ring(site, o.count, radius); break;
     case TargetLayout::PerimeterCentre:
-      centres = along_ring(site.perimeter, o.count - 1);
+      centres = along_ring(site, o.count - 1, radius);
       centres.push_back(site.centre);
       break;
     case TargetLayout::Grid: {
@@ -85,7 +107,7 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
         for (int j = 0; j < ny; ++j)
           for (int i = 0; i < nx; ++i) {
             const Eigen::Vector2d c = lo + Eigen::Vector2d((i + 0.5) * size.x() / nx, (j + 0.5) * size.y() / ny);
-            if (disc_fits(site.allowed, c, radius)) centres.push_back(c);
+            if (disc_fits(site, c, radius)) centres.push_back(c);
           }
       }
       if (static_cast<int>(centres.size()) > o.count) centres.resize(static_cast<std::size_t>(o.count));
@@ -98,7 +120,7 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
       std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
       for (int attempt = 0; attempt < 100000 && static_cast<int>(centres.size()) < o.count; ++attempt) {
         const Eigen::Vector2d c(ux(rng), uy(rng));
-        if (!disc_fits(site.allowed, c, radius)) continue;
+        if (!disc_fits(site, c, radius)) continue;
         bool spaced = true;
         for (const auto& q : centres) spaced = spaced && (q - c).norm() >= std::max(o.min_spacing_m, o.size_m);
         if (spaced) centres.push_back(c);
@@ -110,7 +132,7 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
     throw error("count", fmt::format("only {} of {} targets fit the allowed area with size_m {} and the layout's spacing",
                                               centres.size(), o.count, o.size_m));
   for (std::size_t i = 0; i < centres.size(); ++i) {
-    if (!disc_fits(site.allowed, centres[i], radius))
+    if (!disc_fits(site, centres[i], radius))
       throw error("size_m", fmt::format("target {} at ({:.2f}, {:.2f}) does not fit on the allowed surface "
                                                  "(its {} m disc leaves it or falls off the edge)",
                                                  i + 1, centres[i].x(), centres[i].y(), o.size_m));

@@ -142,7 +142,7 @@ TEST(OpenPitScene, BuildsWithTargetsOutsideTheCrestAndOnTheFloor) {
                                             "targets: {layout: perimeter+centre, count: 9, check_count: 3}\n"));
   const BuiltScene b = build_scene(load_scene(dir / "p.yaml"));
   ASSERT_EQ(b.volumes.size(), 7u);  // the pit and its 6 benches
-  for (const auto& v : b.volumes) EXPECT_NEAR(v.mesh_m3 / v.closed_form_m3, 1.0, kVolumeRelTol) << v.name;
+  for (const auto& v : b.volumes) EXPECT_NEAR(v.mesh_m3 / v.closed_form_m3.value(), 1.0, kVolumeRelTol) << v.name;
   ASSERT_EQ(b.targets.points.size(), 9u);
   const Gcp& centre = b.targets.points.back();
   EXPECT_NEAR(centre.position.z(), -60.0, 1e-9);  // on the floor, 6 x 10 m down

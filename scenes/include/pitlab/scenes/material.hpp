@@ -16,6 +16,7 @@ enum class Material : std::uint8_t {
   BenchFace,   // pit faces: rock with horizontal strata
   Berm,        // pit berms and floor: compacted gravel
   Spoil,       // dumped or slid material: loose, darker, coarse
+  Road,        // haul ramp surface: graded fines with wheel ruts
 };
 
 inline Mesh::Property_map<Mesh::Face_index, Material> material_map(Mesh& mesh) {

@@ -18,6 +18,7 @@
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/mesh.hpp"
 #include "pitlab/core/polygon.hpp"
+#include "pitlab/scenes/haul_ramp.hpp"
 
 namespace pitlab::scenes {
 
@@ -36,6 +37,7 @@ struct OpenPitOptions {
   double berm_width_m = 8.0;
   double extent_min_x_m = -400, extent_min_y_m = -400, extent_max_x_m = 400, extent_max_y_m = 400;
   GroundOptions ground;
+  HaulRampOptions ramp;          // haul_ramp.hpp; off unless the scene has a `ramp` section
 };
 
 OpenPitOptions parse_open_pit(const ConfigNode& node);  // throws InputError naming the field
@@ -106,7 +108,7 @@ std::string bench_cut_problem(const OpenPitOptions& o, const std::vector<BenchCu
 
 // The ground as a closed solid: pit surface, natural ground out to the extent, skirts and a base.
 // Floor features (pairwise disjoint, each passing feature_problem) are built into the floor; bench
-// cuts move faces.
+// cuts move faces; the haul ramp, when enabled, is cut last (haul_ramp.hpp).
 Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features = {},
                          const std::vector<BenchCut>& cuts = {});
 // Natural ground height at (x, y) before tapering (the seeded undulation), m.

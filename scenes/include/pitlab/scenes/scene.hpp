@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "pitlab/core/config.hpp"
@@ -82,7 +83,7 @@ SceneSpec load_scene(const std::filesystem::path& path);
 struct TruthVolume {
   std::string name;         // e.g. "pool_below_deck"
   double mesh_m3 = 0.0;     // from the mesh by the divergence theorem
-  double closed_form_m3 = 0.0;  // from the shape's formula (an independent check)
+  std::optional<double> closed_form_m3;  // from the shape's formula (an independent check), where one exists
   std::string definition;   // what the volume is, in words
 };
 
@@ -115,6 +116,7 @@ struct BuiltScene {
   std::size_t triangles = 0;
   std::vector<EpochTruth> epochs;   // epochs[0] is `ground`'s epoch; empty for single-epoch scenes
   std::vector<Facet> facets;        // rock face: the planar facets and their joint sets
+  HaulRamp ramp;                    // open pit with a ramp: its sections and plan footprint
 };
 
 BuiltScene build_scene(const SceneSpec& spec);

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "pitlab/core/mesh.hpp"
+#include "pitlab/core/polygon.hpp"
 #include "pitlab/core/raster.hpp"
 
 namespace pitlab::scenes {
@@ -17,6 +18,14 @@ std::string solid_problem(const Mesh& mesh);
 // Volume enclosed by a closed, outward-oriented triangle mesh by the divergence theorem (sum of signed
 // tetrahedra from the origin; CGAL::Polygon_mesh_processing::volume). Units: m^3.
 double enclosed_volume(const Mesh& mesh);
+
+// Volume of the air between a solid's surface and the plane z = z_ref inside a polygon: the
+// vertical prism over `ring` (convex, counter-clockwise, ENU metres) from inside the solid's base up to
+// z_ref, minus the solid (CGAL exact corefinement), measured by enclosed_volume. This is the
+// "volume below a reference plane inside a mask" of a survey, exact for the mesh whatever its
+// shape (ramps, cuts, heaps), to within 1e-6 m x the mask area where the surface rises above z_ref
+// inside the mask (see the implementation). m^3.
+double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref);
 
 // Vertical ray casting against a mesh (CGAL AABB tree): the highest surface point at each (x, y).
 class SurfaceSampler {

@@ -27,10 +27,13 @@ struct TargetOptions {
 
 TargetOptions parse_targets(const ConfigNode& node);
 
-// Where targets may go: inside `allowed` (holes excluded) with the whole disc on it, and the
-// ring along which Perimeter layouts are spread (a closed polyline, e.g. the middle of a pool deck).
+// Where targets may go: inside `allowed` (holes excluded) with the whole disc on it and off every
+// `forbidden` area, and the ring along which Perimeter layouts are spread (a closed polyline, e.g.
+// the middle of a pool deck). A perimeter target that would land on a forbidden area (a haul ramp
+// crossing the ring) slides along the ring to the nearest free place less than half the spacing away.
 struct TargetSite {
   std::vector<Polygon> allowed;  // a disc must lie wholly inside one of them
+  std::vector<Ring> forbidden;   // convex areas no disc may touch
   Ring perimeter;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
 };

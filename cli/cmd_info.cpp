@@ -10,19 +10,14 @@
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab::cli {
 namespace {
 
-std::string extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 // A CSV whose header starts "id,role" is a GCP list, not a cloud.
 bool is_gcp_csv(const std::string& path) {
-  if (extension(path) != ".csv" || !std::filesystem::exists(path)) return false;
+  if (lower_extension(path) != ".csv" || !std::filesystem::exists(path)) return false;
   CsvReader csv(path, ',');
   return csv.next() && csv.fields().size() >= 2 && csv.fields()[0] == "id" && csv.fields()[1] == "role";
 }
@@ -87,7 +82,7 @@ Runner add_info(CLI::App& app) {
   sub->add_option("FILE", *path, "point cloud (.ply .csv .xyz .txt), raster (.tif), GCP CSV or polygon (.geojson)")->required();
   sub->add_option("--frame", *frame, "frame to assume when the file names none, e.g. UTM35N or ENU(39.13,27.58,250)");
   return [path, frame]() {
-    const std::string ext = extension(*path);
+    const std::string ext = lower_extension(*path);
     if (ext == ".tif" || ext == ".tiff") {
       print_raster(*path, read_geotiff(*path));
       return 0;

@@ -25,6 +25,7 @@ add_library(pitlab_core STATIC
   src/progress.cpp
   src/raster_io.cpp
   src/rng.cpp
+  src/text.cpp
 )
 add_library(pitlab::core ALIAS pitlab_core)
 target_include_directories(pitlab_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -12,16 +12,12 @@
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/csv.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 bool looks_numeric(std::string_view s) {
   double v;
@@ -44,7 +40,7 @@ Col column_of(const std::string& name) {
 }  // namespace
 
 CloudFormat cloud_format_of(const fs::path& path) {
-  const std::string ext = lower(path.extension().string());
+  const std::string ext = lower_extension(path);
   if (ext == ".ply") return CloudFormat::Ply;
   if (ext == ".csv") return CloudFormat::Csv;
   if (ext == ".xyz" || ext == ".txt" || ext == ".asc") return CloudFormat::Xyz;
@@ -68,7 +64,7 @@ PointCloud read_csv_cloud(const fs::path& path, const CloudReadOptions& options)
   const bool has_header = !looks_numeric(csv.fields()[0]);
   if (has_header) {
     for (auto f : csv.fields()) {
-      std::string n = lower(f);
+      std::string n = to_lower(f);
       if (n.starts_with("//")) n.erase(0, 2);
       names.push_back(n);
     }

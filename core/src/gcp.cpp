@@ -1,4 +1,5 @@
 #include "pitlab/core/gcp.hpp"
+#include "pitlab/core/text.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -8,8 +9,7 @@ namespace pitlab {
 const char* to_string(GcpRole role) { return role == GcpRole::Control ? "control" : "check"; }
 
 std::optional<GcpRole> parse_gcp_role(std::string_view s) {
-  std::string l(s);
-  std::transform(l.begin(), l.end(), l.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string l = to_lower(s);
   if (l == "control" || l == "gcp") return GcpRole::Control;
   if (l == "check" || l == "cp" || l == "checkpoint") return GcpRole::Check;
   return std::nullopt;

@@ -8,6 +8,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/csv.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
@@ -102,8 +103,7 @@ json ring_json(const Ring& r) {
 }  // namespace
 
 Polygon read_polygon(const fs::path& path, const Frame& default_frame) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lower_extension(path);
   Polygon poly;
   if (ext == ".csv") poly = read_csv_polygon(path, default_frame);
   else if (ext == ".geojson" || ext == ".json") {

@@ -24,6 +24,7 @@ add_library(pitlab_core STATIC
   src/polygon_io.cpp
   src/progress.cpp
   src/raster_io.cpp
+  src/ray_caster.cpp
   src/rng.cpp
   src/text.cpp
 )

@@ -1,8 +1,5 @@
 #include "pitlab/scenes/surface.hpp"
 
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
@@ -18,12 +15,6 @@
 
 namespace pitlab::scenes {
 namespace PMP = CGAL::Polygon_mesh_processing;
-
-using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
-using Traits = CGAL::AABB_traits<MeshKernel, Primitive>;
-struct SurfaceSampler::Tree {
-  CGAL::AABB_tree<Traits> tree;
-};
 
 std::string solid_problem(const Mesh& mesh) {
   if (mesh.is_empty()) return "mesh is empty";
@@ -60,25 +51,11 @@ double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref) {
   return (air.is_empty() ? 0.0 : PMP::volume(air)) - kEpsilon * signed_area(ring);
 }
 
-SurfaceSampler::SurfaceSampler(const Mesh& mesh) : tree_(std::make_unique<Tree>()) {
-  tree_->tree.insert(faces(mesh).first, faces(mesh).second, mesh);
-  tree_->tree.build();
-  tree_->tree.accelerate_distance_queries();
-  top_z_ = tree_->tree.bbox().zmax() + 1.0;
-}
+SurfaceSampler::SurfaceSampler(const Mesh& mesh) : caster_(std::make_unique<RayCaster>(mesh)) {}
 
 SurfaceSampler::~SurfaceSampler() = default;
 
-std::optional<double> SurfaceSampler::height(double x, double y) const {
-  const MeshKernel::Ray_3 ray(MeshPoint(x, y, top_z_), MeshKernel::Direction_3(0, 0, -1));
-  const auto hit = tree_->tree.first_intersection(ray);
-  if (!hit) return std::nullopt;
-  // + 0.0 turns the -0.0 of a ray meeting the z = 0 plane into 0.0.
-  if (const auto* p = boost::get<MeshPoint>(&hit->first)) return p->z() + 0.0;
-  if (const auto* s = boost::get<MeshKernel::Segment_3>(&hit->first))
-    return std::max(s->source().z(), s->target().z()) + 0.0;
-  return std::nullopt;
-}
+std::optional<double> SurfaceSampler::height(double x, double y) const { return caster_->height(x, y); }
 
 Raster SurfaceSampler::dsm(const GeoTransform& grid, int width, int height_cells, const Frame& frame) const {
   Raster r = Raster::filled(width, height_cells, grid, frame);

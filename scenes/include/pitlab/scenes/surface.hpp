@@ -8,6 +8,7 @@
 #include "pitlab/core/mesh.hpp"
 #include "pitlab/core/polygon.hpp"
 #include "pitlab/core/raster.hpp"
+#include "pitlab/core/ray_caster.hpp"
 
 namespace pitlab::scenes {
 
@@ -27,7 +28,8 @@ double enclosed_volume(const Mesh& mesh);
 // inside the mask (see the implementation). m^3.
 double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref);
 
-// Vertical ray casting against a mesh (CGAL AABB tree): the highest surface point at each (x, y).
+// Vertical ray casting against a mesh (core RayCaster, a CGAL AABB tree): the highest surface
+// point at each (x, y).
 class SurfaceSampler {
  public:
   explicit SurfaceSampler(const Mesh& mesh);  // keeps a reference: the mesh must outlive the sampler
@@ -44,9 +46,7 @@ class SurfaceSampler {
   Raster dsm(const GeoTransform& grid, int width, int height, const Frame& frame) const;
 
  private:
-  struct Tree;
-  std::unique_ptr<Tree> tree_;
-  double top_z_ = 0.0;
+  std::unique_ptr<RayCaster> caster_;
 };
 
 }  // namespace pitlab::scenes

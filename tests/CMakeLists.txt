@@ -33,6 +33,13 @@ pitlab_add_test_exe(scenes_render integration scenes/render_test.cpp core/test_u
 target_link_libraries(scenes_render_tests PRIVATE pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+# Simulated flights: unit tests, and renders through the real povray binary (integration).
+pitlab_add_test_exe(sim unit sim/flight_test.cpp sim/noise_test.cpp core/test_util.cpp)
+target_link_libraries(sim_tests PRIVATE pitlab::sim pitlab::scenes)
+pitlab_add_test_exe(sim_render integration sim/projection_test.cpp core/test_util.cpp)
+target_link_libraries(sim_render_tests PRIVATE pitlab::sim pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(sim_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
 pitlab_add_test_exe(cli integration cli/cli_test.cpp core/test_util.cpp)
 target_link_libraries(cli_tests PRIVATE pitlab::core)
 target_compile_definitions(cli_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>" PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

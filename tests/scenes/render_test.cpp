@@ -11,6 +11,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 
+#include "../core/target_detect.hpp"
 #include "../core/test_util.hpp"
 #include "pitlab/scenes/povray.hpp"
 #include "pitlab/scenes/scene.hpp"
@@ -24,20 +25,6 @@ using test::TempDir;
 // (0.5 px in x and y, 0.71 px in all) far outside.
 constexpr double kMaxError_px = 0.5;
 constexpr double kMeanError_px = 0.15;
-
-std::optional<cv::Point2f> detect_cross(const cv::Mat& gray, const Eigen::Vector2d& near_px, int search_px) {
-  const cv::Rect roi(static_cast<int>(std::round(near_px.x())) - search_px, static_cast<int>(std::round(near_px.y())) - search_px,
-                     2 * search_px + 1, 2 * search_px + 1);
-  if ((roi & cv::Rect(0, 0, gray.cols, gray.rows)) != roi) return std::nullopt;
-  cv::Mat response;
-  cv::cornerHarris(gray(roi), response, 5, 3, 0.04);
-  cv::Point best;
-  cv::minMaxLoc(response, nullptr, nullptr, nullptr, &best);
-  std::vector<cv::Point2f> corner{cv::Point2f(static_cast<float>(best.x + roi.x), static_cast<float>(best.y + roi.y))};
-  cv::cornerSubPix(gray, corner, cv::Size(4, 4), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
-  return corner[0];
-}
 
 TEST(PovRayRender, TargetsAppearAtTheirPredictedPixels) {
   if (std::system("povray --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "povray is not installed";
@@ -60,7 +47,7 @@ TEST(PovRayRender, TargetsAppearAtTheirPredictedPixels) {
   double sum = 0.0, sum_naive = 0.0;
   for (const auto& g : scene.targets.points) {
     const Eigen::Vector2d predicted = ortho_pixel(view, g.position);
-    const auto found = detect_cross(gray, predicted, 6);
+    const auto found = test::detect_cross(gray, predicted, 6);
     ASSERT_TRUE(found.has_value()) << g.id;
     const Eigen::Vector2d measured(found->x, found->y);
     const double err = (measured - predicted).norm();

@@ -2,6 +2,7 @@
 add_executable(pitlab
   main.cpp
   cmd_convert.cpp
+  cmd_fly.cpp
   cmd_info.cpp
   cmd_scene.cpp
   options.cpp

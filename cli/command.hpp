@@ -27,5 +27,6 @@ Frame frame_option(const std::string& text, const char* option);
 Runner add_info(CLI::App& app);
 Runner add_convert(CLI::App& app);
 Runner add_scene(CLI::App& app);
+Runner add_fly(CLI::App& app);
 
 }  // namespace pitlab::cli

@@ -19,6 +19,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"info", pitlab::cli::add_info},
     {"convert", pitlab::cli::add_convert},
     {"scene", pitlab::cli::add_scene},
+    {"fly", pitlab::cli::add_fly},
 };
 
 }  // namespace

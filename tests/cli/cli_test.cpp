@@ -1,5 +1,6 @@
 // The pitlab executable: exit codes (0 ok, 1 runtime error, 2 usage), one-line errors that name the
 // file and place, and no output left behind on failure.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -151,6 +152,55 @@ TEST(CliBadInput, BadSceneWritesNothing) {
                         {"bad.yaml:5:3", "pool.colour", "unknown key"});
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
   expect_one_line_error(pitlab(dir, "scene info " + (dir / "none.yaml").string()), {"none.yaml", "no such file"});
+}
+
+TEST(Cli, FlyPlanOnlyPrintsThePlan) {
+  TempDir dir;
+  const std::string src = PITLAB_SOURCE_DIR;
+  const Result r = pitlab(dir, "fly " + src + "/scenes/pool.yaml " + src + "/flights/pool_rtk.yaml -o " + (dir / "f").string() +
+                                   " --plan-only");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // 35 m x 22.5 m deck; 30 m AGL: swath 44.96 m, footprint 29.97 m; 70 % side -> 13.49 m, 4 lines
+  // over 35 m; 80 % forward -> 5.99 m, 10 exposures over 22.5 m + one footprint.
+  EXPECT_THAT(r.out, ::testing::HasSubstr("40 images on 4 lines, 13.5 m spacing, 5.99 m between exposures"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "f" / "plan.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "f" / "images"));
+}
+
+// A small flight through the real povray: the dataset is complete, and a second run renders
+// nothing (content-hashed cache).
+TEST(Cli, FlyRendersADatasetAndCachesIt) {
+  TempDir dir;
+  const std::string src = PITLAB_SOURCE_DIR;
+  test::write_file(dir / "tiny.yaml",
+                   "name: tiny\nseed: 3\ncamera: {preset: dji_fc6310s, scale: 0.04}\n"
+                   "plan: {altitude_agl_m: 30, forward_overlap: 0.6, side_overlap: 0.3}\nrender: {antialias: -1}\n");
+  const std::string args = "fly " + src + "/scenes/pool.yaml " + (dir / "tiny.yaml").string() + " -o " + (dir / "f").string();
+  const Result r = pitlab(dir, args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  // 30 % side overlap: 31.47 m spacing, ceil(35 / 31.47) + 1 = 3 lines; 60 % forward: 11.99 m,
+  // ceil((22.5 + 29.97) / 11.99) + 1 = 6 exposures per line.
+  EXPECT_THAT(r.out, ::testing::HasSubstr("18 images on 3 lines"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("18 rendered, 0 from cache"));
+  for (const char* f : {"images/IMG_0001.jpg", "images/IMG_0018.jpg", "images.csv", "gcps.csv", "gcp_list.txt", "checkpoints.txt",
+                        "truth/poses.json", "truth/targets.csv", "flight.json", "plan.json", "scene/truth.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "f" / f)) << f;
+  const std::string csv = test::read_file(dir / "f" / "images.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3 + 18);  // 2 comments, a header, 18 images
+  EXPECT_THAT(test::read_file(dir / "f" / "gcp_list.txt"), ::testing::StartsWith("EPSG:32634\n"));  // Budapest: UTM 34N
+  EXPECT_THAT(pitlab(dir, args).out, ::testing::HasSubstr("0 rendered, 18 from cache"));
+}
+
+TEST(CliBadInput, BadFlightWritesNothing) {
+  TempDir dir;
+  const std::string src = PITLAB_SOURCE_DIR;
+  test::write_file(dir / "bad.yaml", "name: x\ncamera: {preset: dji_fc6310s}\nplan: {altitude_agl_m: 30, forward_overlap: 0.97}\n");
+  expect_one_line_error(pitlab(dir, "fly " + src + "/scenes/pool.yaml " + (dir / "bad.yaml").string() + " -o " + (dir / "f").string()),
+                        {"bad.yaml:3:", "plan.forward_overlap", "< 0.95"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "f"));
+  test::write_file(dir / "cam.yaml", "name: x\ncamera: {preset: gopro}\nplan: {altitude_agl_m: 30}\n");
+  expect_one_line_error(pitlab(dir, "fly " + src + "/scenes/pool.yaml " + (dir / "cam.yaml").string() + " -o " + (dir / "f").string()),
+                        {"camera.preset", "unknown camera preset"});
 }
 
 }  // namespace

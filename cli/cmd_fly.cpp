@@ -1,0 +1,48 @@
+// pitlab fly SCENE.yaml FLIGHT.yaml -o DIR [--plan-only]: builds the scene's truth, plans the
+// flight, renders the images with POV-Ray and writes the dataset (sim/survey.hpp).
+#include <fmt/format.h>
+#include <memory>
+
+#include "command.hpp"
+#include "pitlab/scenes/scene.hpp"
+#include "pitlab/sim/survey.hpp"
+
+namespace pitlab::cli {
+
+Runner add_fly(CLI::App& app) {
+  auto* sub = app.add_subcommand("fly", "simulate a survey flight over a scene: plan, render, export the dataset");
+  auto scene = std::make_shared<std::string>(), flight = std::make_shared<std::string>(), out = std::make_shared<std::string>();
+  auto plan_only = std::make_shared<bool>(false);
+  sub->add_option("SCENE", *scene, "scene YAML, e.g. scenes/pool.yaml")->required();
+  sub->add_option("FLIGHT", *flight, "flight YAML, e.g. flights/pool_rtk.yaml")->required();
+  sub->add_option("-o,--output", *out, "output directory")->required();
+  sub->add_flag("--plan-only", *plan_only, "plan only: image count, GSD, coverage, estimated render time");
+  return [=]() {
+    const sim::FlightSpec spec = sim::load_flight(*flight);  // flight errors before the scene's work
+    const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(*scene));
+    const std::filesystem::path dir(*out);
+    const scenes::SceneFiles files = scenes::write_scene(s, dir / "scene");
+    sim::SurveyInputs in{s.frame, &s.ground.mesh, s.targets, s.extent.outer, s.mask.outer, files.pov_include};
+    const sim::FlightResult r = sim::run_flight(in, spec, dir, *plan_only);
+    const sim::FlightPlan& p = r.plan;
+    fmt::print("flight:  {} over {} ({}), {} x {} px {}\n", spec.name, s.spec.name, s.spec.kind, p.camera.width_px,
+               p.camera.height_px, p.sensor.model);
+    fmt::print("plan:    {} images on {} lines, {:.1f} m spacing, {:.2f} m between exposures, {:.0f} % / {:.0f} % overlap\n",
+               p.shots.size(), p.lines, p.line_spacing_m, p.trigger_distance_m, 100 * p.forward_overlap, 100 * p.side_overlap);
+    fmt::print("gsd:     {:.2f} cm/px at full resolution, {:.2f} cm/px as rendered; {:.0f} m flown in {:.0f} s\n",
+               100 * p.gsd_m, 100 * p.rendered_gsd_m, p.length_m, p.duration_s);
+    fmt::print("cover:   {:.1f} % of the area in >= 2 images, {:.1f} % in >= 3\n", 100 * r.coverage.at_least_2,
+               100 * r.coverage.at_least_3);
+    if (*plan_only) {
+      fmt::print("render:  about {:.0f} s estimated\nwrote:   {}\n", r.estimated_render_s, (dir / "plan.json").string());
+      return 0;
+    }
+    fmt::print("render:  {} rendered, {} from cache in {:.1f} s; {} target observations\n", r.render.rendered, r.render.cached,
+               r.render.seconds, r.observations);
+    fmt::print("wrote:   {}\n", (dir / "images").string());
+    for (const auto& f : r.files) fmt::print("         {}\n", f.string());
+    return 0;
+  };
+}
+
+}  // namespace pitlab::cli

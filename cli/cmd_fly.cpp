@@ -12,18 +12,21 @@ namespace pitlab::cli {
 Runner add_fly(CLI::App& app) {
   auto* sub = app.add_subcommand("fly", "simulate a survey flight over a scene: plan, render, export the dataset");
   auto scene = std::make_shared<std::string>(), flight = std::make_shared<std::string>(), out = std::make_shared<std::string>();
-  auto plan_only = std::make_shared<bool>(false);
+  auto plan_only = std::make_shared<bool>(false), raycast = std::make_shared<bool>(false);
   sub->add_option("SCENE", *scene, "scene YAML, e.g. scenes/pool.yaml")->required();
   sub->add_option("FLIGHT", *flight, "flight YAML, e.g. flights/pool_rtk.yaml")->required();
   sub->add_option("-o,--output", *out, "output directory")->required();
   sub->add_flag("--plan-only", *plan_only, "plan only: image count, GSD, coverage, estimated render time");
+  sub->add_flag("--raycast", *raycast, "no rendering: a point cloud ray-cast from the plan with the error model (raycast.ply)")
+      ->excludes(sub->get_option("--plan-only"));
   return [=]() {
     const sim::FlightSpec spec = sim::load_flight(*flight);  // flight errors before the scene's work
     const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(*scene));
     const std::filesystem::path dir(*out);
     const scenes::SceneFiles files = scenes::write_scene(s, dir / "scene");
     sim::SurveyInputs in{s.frame, &s.ground.mesh, s.targets, s.extent.outer, s.mask.outer, files.pov_include};
-    const sim::FlightResult r = sim::run_flight(in, spec, dir, *plan_only);
+    const sim::FlightMode mode = *plan_only ? sim::FlightMode::PlanOnly : *raycast ? sim::FlightMode::Raycast : sim::FlightMode::Render;
+    const sim::FlightResult r = sim::run_flight(in, spec, dir, mode);
     const sim::FlightPlan& p = r.plan;
     fmt::print("flight:  {} over {} ({}), {} x {} px {}\n", spec.name, s.spec.name, s.spec.kind, p.camera.width_px,
                p.camera.height_px, p.sensor.model);
@@ -35,6 +38,11 @@ Runner add_fly(CLI::App& app) {
                100 * r.coverage.at_least_3);
     if (*plan_only) {
       fmt::print("render:  about {:.0f} s estimated\nwrote:   {}\n", r.estimated_render_s, (dir / "plan.json").string());
+      return 0;
+    }
+    if (*raycast) {
+      fmt::print("cloud:   {} points ray-cast (error model of sim/raycast.hpp)\nwrote:   {}\n", r.raycast_points,
+                 (dir / "raycast.ply").string());
       return 0;
     }
     fmt::print("render:  {} rendered, {} from cache in {:.1f} s; {} target observations\n", r.render.rendered, r.render.cached,

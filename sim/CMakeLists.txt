@@ -4,6 +4,7 @@ add_library(pitlab_sim STATIC
   src/flight.cpp
   src/images.cpp
   src/noise.cpp
+  src/raycast.cpp
   src/render.cpp
   src/survey.cpp
 )

@@ -34,7 +34,7 @@ target_link_libraries(scenes_render_tests PRIVATE pitlab::scenes opencv_core ope
 target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # Simulated flights: unit tests, and renders through the real povray binary (integration).
-pitlab_add_test_exe(sim unit sim/dataset_test.cpp sim/flight_test.cpp sim/noise_test.cpp core/test_util.cpp)
+pitlab_add_test_exe(sim unit sim/dataset_test.cpp sim/flight_test.cpp sim/noise_test.cpp sim/raycast_test.cpp core/test_util.cpp)
 target_link_libraries(sim_tests PRIVATE pitlab::sim opencv_imgproc GDAL::GDAL)
 pitlab_add_test_exe(sim_render integration sim/projection_test.cpp core/test_util.cpp)
 target_link_libraries(sim_render_tests PRIVATE pitlab::sim pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)

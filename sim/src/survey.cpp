@@ -12,6 +12,7 @@
 #include "pitlab/core/version.hpp"
 
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/rng.hpp"
 
@@ -40,6 +41,14 @@ FlightSpec load_flight(const fs::path& path) {
   }
   if (auto e = root.child("effects")) f.effects = parse_effects(*e);
   f.start_utc = root.get<std::string>("start_utc", f.start_utc);
+  if (auto r = root.child("raycast")) {
+    f.raycast.spacing_px = r->get("spacing_px", f.raycast.spacing_px, Range::closed(0.25, 1000));
+    f.raycast.matching_sigma_px = r->get("matching_sigma_px", f.raycast.matching_sigma_px, Range::closed(0, 100));
+    f.raycast.min_views = r->get("min_views", f.raycast.min_views, Range::closed(2, 1000));
+    r->finish();
+  }
+  f.raycast.survey = f.survey;
+  f.raycast.seed = f.seed;
   root.finish();
   return f;
 }
@@ -167,7 +176,7 @@ std::string exif_time(const std::string& utc, double seconds) {
 
 }  // namespace
 
-FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs::path& dir, bool plan_only) {
+FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs::path& dir, FlightMode mode) {
   FlightResult r;
   const RayCaster ground(*in.ground);
   const Ring& area = spec.plan.area == "mask" ? in.mask : spec.plan.area == "vertices" ? spec.plan.area_vertices : in.extent;
@@ -182,7 +191,16 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
   r.estimated_render_s = 10e-6 * r.plan.camera.width_px * r.plan.camera.height_px * r.plan.shots.size() / cores;
   write_text_atomically(dir / "plan.json", plan_json(r.plan, r.coverage).dump(1) + "\n");
   r.files.push_back(dir / "plan.json");
-  if (plan_only) return r;
+  if (mode == FlightMode::PlanOnly) return r;
+  if (mode == FlightMode::Raycast) {
+    RaycastOptions ro = spec.raycast;
+    ro.control_points = static_cast<int>(in.targets.with_role(GcpRole::Control).size());
+    const PointCloud cloud = raycast_cloud(r.plan, ground, ro, in.frame);
+    write_cloud(dir / "raycast.ply", cloud);
+    r.raycast_points = cloud.size();
+    r.files.push_back(dir / "raycast.ply");
+    return r;
+  }
 
   // Render, then turn each ideal image into the camera's JPEG.
   std::vector<RenderJob> jobs;

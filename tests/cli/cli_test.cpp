@@ -165,6 +165,14 @@ TEST(Cli, FlyPlanOnlyPrintsThePlan) {
   EXPECT_THAT(r.out, ::testing::HasSubstr("40 images on 4 lines, 13.5 m spacing, 5.99 m between exposures"));
   EXPECT_TRUE(std::filesystem::exists(dir / "f" / "plan.json"));
   EXPECT_FALSE(std::filesystem::exists(dir / "f" / "images"));
+  // The fast path: a cloud at one point per 2 x 2 rendered pixels of 4.11 cm, about 148 per m^2
+  // over the 787.5 m^2 deck and basin.
+  const Result rc = pitlab(dir, "fly " + src + "/scenes/pool.yaml " + src + "/flights/pool_rtk.yaml -o " + (dir / "f").string() +
+                                    " --raycast");
+  ASSERT_EQ(rc.code, 0) << rc.err;
+  const PointCloud cloud = read_cloud(dir / "f" / "raycast.ply");
+  EXPECT_NEAR(cloud.size() / 787.5, 1.0 / (0.0822 * 0.0822), 10.0);
+  EXPECT_NE(cloud.field("sigma_depth_m"), nullptr);
 }
 
 // A small flight through the real povray: the dataset is complete, and a second run renders

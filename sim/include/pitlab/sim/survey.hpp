@@ -13,6 +13,7 @@
 //   render: {antialias: 0.1, jobs: 0}       # render.hpp
 //   effects: {distortion: false, exposure_s: 0.001, vignetting: 0, noise_sigma: 0, jpeg_quality: 95}
 //   start_utc: "2024-09-15T08:00:00Z"       # EXIF time of the first image
+//   raycast: {spacing_px: 2, matching_sigma_px: 0.3, min_views: 2}   # raycast.hpp, for --raycast
 #pragma once
 
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include "pitlab/sim/flight.hpp"
 #include "pitlab/sim/images.hpp"
 #include "pitlab/sim/noise.hpp"
+#include "pitlab/sim/raycast.hpp"
 #include "pitlab/sim/render.hpp"
 
 namespace pitlab::sim {
@@ -42,6 +44,7 @@ struct FlightSpec {
   RenderOptions render;
   EffectSettings effects;
   std::string start_utc = "2024-09-15T08:00:00Z";
+  RaycastOptions raycast;
   YAML::Node yaml;
 };
 FlightSpec load_flight(const std::filesystem::path& path);  // InputError naming file:line:column
@@ -82,14 +85,18 @@ struct FlightResult {
   double estimated_render_s = 0.0;    // at 10 us per pixel per core (measured, docs/simulation.md)
   RenderStats render;
   std::size_t observations = 0;
+  std::size_t raycast_points = 0;
   std::vector<std::filesystem::path> files;
 };
 
-// Plans the flight (writing DIR/plan.json) and, unless plan_only, renders the images, applies the
-// effects and writes the dataset into DIR: images/*.jpg (EXIF), images.csv, gcps.csv (surveyed,
+enum class FlightMode { PlanOnly, Render, Raycast };
+
+// Plans the flight (writing DIR/plan.json), then in Raycast mode writes DIR/raycast.ply (the
+// ray-cast point cloud of raycast.hpp, georeferencing error drawn for the scene's control
+// points), or in Render mode renders the images, applies the effects and writes the dataset into DIR: images/*.jpg (EXIF), images.csv, gcps.csv (surveyed,
 // with sigmas), gcp_list.txt and checkpoints.txt (OpenDroneMap), truth/poses.json,
 // truth/targets.csv, flight.json (summary, seeds, versions, the flight file as read). Renders
 // are cached in DIR/cache/render by content hash.
-FlightResult run_flight(const SurveyInputs& inputs, const FlightSpec& spec, const std::filesystem::path& dir, bool plan_only);
+FlightResult run_flight(const SurveyInputs& inputs, const FlightSpec& spec, const std::filesystem::path& dir, FlightMode mode);
 
 }  // namespace pitlab::sim

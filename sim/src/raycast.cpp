@@ -1,0 +1,141 @@
+#include "pitlab/sim/raycast.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <mutex>
+#include <numbers>
+#include <random>
+
+#include "pitlab/core/rng.hpp"
+
+namespace pitlab::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+struct Sample {
+  Eigen::Vector3d truth, measured;
+  double sigma_depth = 0.0;
+  int views = 0;
+};
+
+// Two unit vectors perpendicular to d.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> perpendiculars(const Eigen::Vector3d& d) {
+  const Eigen::Vector3d a = std::abs(d.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d u = d.cross(a).normalized();
+  return {u, d.cross(u)};
+}
+
+PointCloud to_cloud(const std::vector<Sample>& samples, const Frame& frame, bool photogrammetric) {
+  PointCloud c;
+  c.frame = frame;
+  // All fields first: add_field may reallocate the field list.
+  for (const char* name : {"true_x", "true_y", "true_z"}) c.add_field(name);
+  if (photogrammetric) c.add_field("sigma_depth_m", ValueType::Float32), c.add_field("views", ValueType::UInt8);
+  std::vector<double>&tx = c.field("true_x")->values, &ty = c.field("true_y")->values, &tz = c.field("true_z")->values;
+  for (const Sample& s : samples) {
+    c.positions.push_back(s.measured);
+    tx.push_back(s.truth.x()), ty.push_back(s.truth.y()), tz.push_back(s.truth.z());
+    if (photogrammetric) c.field("sigma_depth_m")->values.push_back(s.sigma_depth), c.field("views")->values.push_back(s.views);
+  }
+  return c;
+}
+
+}  // namespace
+
+PointCloud raycast_cloud(const FlightPlan& plan, const RayCaster& ground, const RaycastOptions& o, const Frame& frame,
+                         Eigen::Vector3d* georef) {
+  const Camera& cam = plan.camera;
+  const double f = cam.fx_px;
+  std::vector<std::vector<Sample>> per_image(plan.shots.size());
+  tbb::parallel_for(std::size_t(0), plan.shots.size(), [&](std::size_t i) {
+    const Shot& ref = plan.shots[i];
+    Rng rng(derive_seed(o.seed, "raycast:" + ref.name));
+    std::normal_distribution<double> unit(0.0, 1.0);
+    for (double y = 0; y < cam.height_px; y += o.spacing_px)
+      for (double x = 0; x < cam.width_px; x += o.spacing_px) {
+        Camera ideal = cam;
+        ideal.distortion = {};
+        const Eigen::Vector3d d = ref.pose.world_from_cam * *ideal.ray({x, y});
+        const auto hit = ground.first_hit(ref.pose.centre, d);
+        if (!hit) continue;
+        const Eigen::Vector3d p = hit->point;
+        // Keep the point only in the image whose centre is horizontally nearest to it.
+        bool nearest = true;
+        const double own = (ref.pose.centre - p).head<2>().squaredNorm();
+        for (std::size_t j = 0; j < plan.shots.size() && nearest; ++j)
+          nearest = j == i || (plan.shots[j].pose.centre - p).head<2>().squaredNorm() >= own;
+        if (!nearest) continue;
+        Sample s;
+        s.truth = p;
+        s.views = 1;
+        double base = 0.0;
+        for (std::size_t j = 0; j < plan.shots.size(); ++j) {
+          if (j == i) continue;
+          const auto px = ideal.project(plan.shots[j].pose.cam_from_world_point(p));
+          if (!px || !ideal.in_image(*px) || !ground.visible(plan.shots[j].pose.centre, p, 1e-3)) continue;
+          ++s.views;
+          // The base perpendicular to the reference ray is what gives parallax.
+          const Eigen::Vector3d b = plan.shots[j].pose.centre - ref.pose.centre;
+          base = std::max(base, (b - b.dot(d.normalized()) * d.normalized()).norm());
+        }
+        if (s.views < o.min_views || base <= 0) continue;
+        const double dist = (p - ref.pose.centre).norm();
+        s.sigma_depth = dist * dist / (base * f) * o.matching_sigma_px;
+        const double sigma_cross = dist / f * o.matching_sigma_px;
+        const Eigen::Vector3d along = d.normalized();
+        const auto [u, v] = perpendiculars(along);
+        s.measured = p + s.sigma_depth * unit(rng) * along + sigma_cross * (unit(rng) * u + unit(rng) * v);
+        per_image[i].push_back(s);
+      }
+  });
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  if (o.control_points > 0) {
+    Rng rng = make_rng(o.seed, "georeference");
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const double n = std::sqrt(static_cast<double>(o.control_points));
+    offset = {o.survey.sigma_h_m / n * unit(rng), o.survey.sigma_h_m / n * unit(rng), o.survey.sigma_v_m / n * unit(rng)};
+  }
+  if (georef) *georef = offset;
+  std::vector<Sample> all;
+  for (auto& v : per_image)
+    for (auto& s : v) {
+      s.measured += offset;
+      all.push_back(s);
+    }
+  return to_cloud(all, frame, true);
+}
+
+PointCloud laser_scan(const RayCaster& ground, const ScanOptions& o, const Frame& frame) {
+  const int n_az = std::max(1, static_cast<int>(std::floor((o.azimuth_to_deg - o.azimuth_from_deg) / o.step_deg)));
+  const int n_el = std::max(1, static_cast<int>(std::floor((o.elevation_to_deg - o.elevation_from_deg) / o.step_deg)) + 1);
+  std::vector<std::vector<Sample>> rows(static_cast<std::size_t>(n_el));
+  tbb::parallel_for(0, n_el, [&](int k) {
+    Rng rng(derive_seed(o.seed, "scan:" + std::to_string(k)));
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const double el = (o.elevation_from_deg + k * o.step_deg) * kDeg;
+    for (int a = 0; a < n_az; ++a) {
+      const double az = (o.azimuth_from_deg + a * o.step_deg) * kDeg;
+      const Eigen::Vector3d d(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
+      const auto hit = ground.first_hit(o.station, d);
+      if (!hit || hit->distance < o.min_range_m || hit->distance > o.max_range_m) continue;
+      // The scanner reports range and angles; noise on each, then back to a point.
+      const double r = hit->distance + o.sigma_range_m * unit(rng);
+      const double az_m = az + o.sigma_angle_deg * kDeg * unit(rng), el_m = el + o.sigma_angle_deg * kDeg * unit(rng);
+      Sample s;
+      s.truth = hit->point;
+      s.measured = o.station + r * Eigen::Vector3d(std::sin(az_m) * std::cos(el_m), std::cos(az_m) * std::cos(el_m), std::sin(el_m));
+      s.sigma_depth = r;  // kept as the measured range below
+      rows[static_cast<std::size_t>(k)].push_back(s);
+    }
+  });
+  std::vector<Sample> all;
+  for (auto& r : rows) all.insert(all.end(), r.begin(), r.end());
+  PointCloud c = to_cloud(all, frame, false);
+  auto& range = c.add_field("range_m", ValueType::Float32).values;  // sized to the cloud, NaN-filled
+  for (std::size_t i = 0; i < all.size(); ++i) range[i] = all[i].sigma_depth;
+  return c;
+}
+
+}  // namespace pitlab::sim

@@ -30,10 +30,16 @@ Runner add_fly(CLI::App& app) {
     const sim::FlightPlan& p = r.plan;
     fmt::print("flight:  {} over {} ({}), {} x {} px {}\n", spec.name, s.spec.name, s.spec.kind, p.camera.width_px,
                p.camera.height_px, p.sensor.model);
-    fmt::print("plan:    {} images on {} lines, {:.1f} m spacing, {:.2f} m between exposures, {:.0f} % / {:.0f} % overlap\n",
-               p.shots.size(), p.lines, p.line_spacing_m, p.trigger_distance_m, 100 * p.forward_overlap, 100 * p.side_overlap);
-    fmt::print("gsd:     {:.2f} cm/px at full resolution, {:.2f} cm/px as rendered; {:.0f} m flown in {:.0f} s\n",
-               100 * p.gsd_m, 100 * p.rendered_gsd_m, p.length_m, p.duration_s);
+    if (spec.plan.video.enabled) {
+      fmt::print("video:   {} frames at {} fps over {:.1f} m in {:.1f} s, {:.2f} m apart; mean range {:.1f} m, {:.2f} cm/px\n",
+                 p.shots.size(), spec.plan.video.fps, p.length_m, p.duration_s, p.trigger_distance_m, p.video_range_m,
+                 100 * p.rendered_gsd_m);
+    } else {
+      fmt::print("plan:    {} images on {} lines, {:.1f} m spacing, {:.2f} m between exposures, {:.0f} % / {:.0f} % overlap\n",
+                 p.shots.size(), p.lines, p.line_spacing_m, p.trigger_distance_m, 100 * p.forward_overlap, 100 * p.side_overlap);
+      fmt::print("gsd:     {:.2f} cm/px at full resolution, {:.2f} cm/px as rendered; {:.0f} m flown in {:.0f} s\n",
+                 100 * p.gsd_m, 100 * p.rendered_gsd_m, p.length_m, p.duration_s);
+    }
     fmt::print("cover:   {:.1f} % of the area in >= 2 images, {:.1f} % in >= 3\n", 100 * r.coverage.at_least_2,
                100 * r.coverage.at_least_3);
     if (*plan_only) {

@@ -42,6 +42,24 @@ PlanOptions parse_plan(const ConfigNode& n) {
     if (o.area != "extent" && o.area != "mask")
       throw n.error_at("area", fmt::format("area must be extent or mask (or give area_vertices_m), not '{}'", o.area));
   }
+  if (auto v = n.child("video")) {
+    o.video.enabled = true;
+    o.video.fps = v->get("fps", o.video.fps, Range{0.0, 1000.0, true, false});
+    o.speed_mps = v->get("speed_mps", 1.0, Range::positive());
+    for (const auto& p : v->table<double>("path_m", 3)) o.video.path_m.emplace_back(p[0], p[1], p[2]);
+    if (o.video.path_m.size() < 2) throw v->error_at("path_m", "a video path needs at least 2 waypoints [x, y, z]");
+    if (v->has("look_at_m")) {
+      const auto a = v->list<double>("look_at_m");
+      if (a.size() != 3) throw v->error_at("look_at_m", "look_at_m must be [x, y, z]");
+      o.video.look_at_m = Eigen::Vector3d(a[0], a[1], a[2]);
+    } else {
+      o.video.look_azimuth_deg = v->require<double>("look_azimuth_deg", Range::half_open(0, 360));
+      o.video.look_elevation_deg = v->get("look_elevation_deg", 0.0, Range::closed(-90, 60));
+    }
+    v->finish();
+    n.finish();
+    return o;
+  }
   o.altitude_agl_m = n.require<double>("altitude_agl_m", Range::positive());
   const std::string ref = n.get<std::string>("altitude_reference", "datum");
   if (ref != "datum" && ref != "terrain")
@@ -79,6 +97,50 @@ Eigen::Matrix3d world_from_camera(double yaw_deg, double pitch_deg, double roll_
          Eigen::AngleAxisd(roll_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
+namespace {
+
+FlightPlan plan_video(const PlanOptions& o, FlightPlan p, const RayCaster& ground) {
+  const VideoOptions& v = o.video;
+  const double step = o.speed_mps / v.fps;
+  double along = 0.0, t = 0.0;
+  for (std::size_t k = 0; k + 1 < v.path_m.size(); ++k) {
+    const Eigen::Vector3d a = v.path_m[k], b = v.path_m[k + 1];
+    const double len = (b - a).norm();
+    for (; along <= len + 1e-9; along += step, t += 1.0 / v.fps) {
+      Shot s;
+      s.pose.centre = a + (b - a) * (len > 0 ? along / len : 0.0);
+      const Eigen::Vector3d d = v.look_at_m ? Eigen::Vector3d((*v.look_at_m - s.pose.centre).normalized())
+                                            : Eigen::Vector3d(std::sin(v.look_azimuth_deg * kDeg) * std::cos(v.look_elevation_deg * kDeg),
+                                                              std::cos(v.look_azimuth_deg * kDeg) * std::cos(v.look_elevation_deg * kDeg),
+                                                              std::sin(v.look_elevation_deg * kDeg));
+      // Pitch is measured from nadir: a horizontal view is pitch 90 with the image top up.
+      s.yaw_deg = std::fmod(std::atan2(d.x(), d.y()) / kDeg + 360.0, 360.0);
+      s.pitch_deg = 90.0 + std::asin(std::clamp(d.z(), -1.0, 1.0)) / kDeg;
+      s.pose.world_from_cam = world_from_camera(s.yaw_deg, s.pitch_deg, 0.0);
+      s.time_s = t;
+      s.line = static_cast<int>(k);
+      s.name = fmt::format("FRAME_{:05d}.jpg", p.shots.size() + 1);
+      p.shots.push_back(s);
+    }
+    along -= len;
+    p.length_m += len;
+  }
+  p.lines = static_cast<int>(v.path_m.size() - 1);
+  p.trigger_distance_m = step;
+  p.duration_s = p.shots.empty() ? 0.0 : p.shots.back().time_s;
+  // The GSD at the mean range along the central rays (on the surface they meet).
+  double range = 0.0;
+  int hits = 0;
+  for (const Shot& s : p.shots)
+    if (const auto h = ground.first_hit(s.pose.centre, s.pose.viewing_direction())) range += h->distance, ++hits;
+  p.video_range_m = hits > 0 ? range / hits : 0.0;
+  p.rendered_gsd_m = p.video_range_m / p.camera.fx_px;
+  p.gsd_m = p.video_range_m * p.sensor.pixel_pitch_mm() / p.sensor.focal_mm;
+  return p;
+}
+
+}  // namespace
+
 FlightPlan plan_flight(const PlanOptions& o, const CameraChoice& cam, const Ring& area, const RayCaster& ground) {
   auto error = [&](const std::string& key, const std::string& message) {
     return InputError({o.where.file, o.where.line, o.where.column, fmt::format("key 'plan.{}'", key)}, message);
@@ -89,6 +151,7 @@ FlightPlan plan_flight(const PlanOptions& o, const CameraChoice& cam, const Ring
   p.camera = intrinsics(cam.sensor, cam.scale);
   if (const std::string problem = p.camera.problem(); !problem.empty()) throw error("camera", problem);
   p.area = area;
+  if (o.video.enabled) return plan_video(o, p, ground);
   const SensorModel& s = cam.sensor;
   const double h = o.altitude_agl_m;
   p.gsd_m = ground_sample_distance(s, h);

@@ -182,7 +182,7 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
   const Ring& area = spec.plan.area == "mask" ? in.mask : spec.plan.area == "vertices" ? spec.plan.area_vertices : in.extent;
   r.plan = plan_flight(spec.plan, spec.camera, area, ground);
   r.coverage = coverage(r.plan, ground, 4000);
-  if (r.coverage.at_least_1 < 0.99) {
+  if (!spec.plan.video.enabled && r.coverage.at_least_1 < 0.99) {
     const Location& w = spec.plan.where;
     throw InputError({w.file, w.line, w.column, "key 'plan'"},
                      fmt::format("the images cover only {:.1f} % of the area", 100 * r.coverage.at_least_1));

@@ -199,6 +199,15 @@ TEST(Cli, FlyRendersADatasetAndCachesIt) {
   EXPECT_THAT(pitlab(dir, args).out, ::testing::HasSubstr("0 rendered, 18 from cache"));
 }
 
+TEST(Cli, FlyVideoPlan) {
+  TempDir dir;
+  const std::string src = PITLAB_SOURCE_DIR;
+  const Result r = pitlab(dir, "fly " + src + "/scenes/rock_face.yaml " + src + "/flights/rock_face_video.yaml -o " +
+                                   (dir / "v").string() + " --plan-only");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("289 frames at 12 fps over 24.0 m"));  // 24 m at 1 m/s, 12 fps
+}
+
 TEST(CliBadInput, BadFlightWritesNothing) {
   TempDir dir;
   const std::string src = PITLAB_SOURCE_DIR;

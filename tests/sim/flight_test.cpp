@@ -144,6 +144,23 @@ TEST(FlightPlan, TerrainFollowingKeepsTheHeightAboveGround) {
   for (const Shot& s : p.shots) EXPECT_NEAR(s.pose.centre.z() - *caster.height(s.pose.centre.x(), s.pose.centre.y()), 30.0, 1e-9);
 }
 
+// Seed 003's video mode: frames every speed / fps along the path, at t = k / fps, looking along
+// the given direction with the image top up.
+TEST(FlightPlan, VideoFramesAlongAPath) {
+  const Mesh ground = plane();
+  const RayCaster caster(ground);
+  const PlanOptions o = parse_plan(ConfigNode::parse(
+      "video: {fps: 12, speed_mps: 1.0, path_m: [[0, 0, 2], [10, 0, 2]], look_azimuth_deg: 0, look_elevation_deg: 0}\n", "f.yaml"));
+  const FlightPlan p = plan_flight(o, {camera_preset("video_640"), 1.0}, kRectangle, caster);
+  ASSERT_EQ(p.shots.size(), 121u);  // 10 m / (1/12 m) + 1
+  EXPECT_NEAR(p.shots[12].time_s, 1.0, 1e-12);
+  EXPECT_NEAR(p.shots[12].pose.centre.x(), 1.0, 1e-9);
+  const Eigen::Matrix3d r = p.shots[5].pose.world_from_cam;
+  EXPECT_TRUE(r.col(2).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));   // looks north
+  EXPECT_TRUE((-r.col(1)).isApprox(Eigen::Vector3d(0, 0, 1), 1e-12)); // image top up
+  EXPECT_EQ(p.shots[0].name, "FRAME_00001.jpg");
+}
+
 TEST(FlightPlanBadInput, EachErrorNamesTheField) {
   TempDir dir;
   auto parse = [&](const std::string& yaml) { return parse_plan(ConfigNode::parse(yaml, "flight.yaml")); };

@@ -27,6 +27,17 @@ namespace pitlab::sim {
 enum class Platform { Multirotor, FixedWing };
 enum class Pattern { Grid, DoubleGrid };
 
+// Video: frames at `fps` along a polyline path at `speed_mps`, each looking along a fixed
+// direction (azimuth, elevation above the horizon) or at a fixed point. Seed 003 films a rock face
+// at 12 fps from 25-30 m with a 640 x 480 camera (preset video_640).
+struct VideoOptions {
+  bool enabled = false;
+  double fps = 12.0;
+  std::vector<Eigen::Vector3d> path_m;   // ENU waypoints
+  std::optional<Eigen::Vector3d> look_at_m;
+  double look_azimuth_deg = 0.0, look_elevation_deg = 0.0;
+};
+
 struct PlanOptions {
   std::string area = "extent";        // "extent" or "mask" of the scene, or explicit vertices below
   Ring area_vertices;                 // when given
@@ -41,10 +52,12 @@ struct PlanOptions {
   double oblique_pitch_deg = 0.0;     // camera tilted forward off nadir
   Platform platform = Platform::Multirotor;
   double fixed_wing_pitch_deg = 3.0;  // nose-up cruise attitude: the body-fixed camera looks aft
+  VideoOptions video;                 // `video:` instead of the lawnmower keys
   Location where;                     // the node, for errors found while planning
 };
 
-// Reads the `plan` node. Throws InputError naming the field (overlap outside [0, 0.95), ...).
+// Reads the `plan` node: the lawnmower keys, or `video: {fps, speed_mps, path_m, look_at_m |
+// look_azimuth_deg + look_elevation_deg}`. Throws InputError naming the field (overlap outside [0, 0.95), ...).
 PlanOptions parse_plan(const ConfigNode& node);
 
 // One exposure: its true pose and the attitude angles that describe it.
@@ -69,6 +82,7 @@ struct FlightPlan {
   double forward_overlap = 0.0, side_overlap = 0.0;  // as flown (forward from the trigger rate if given)
   double length_m = 0.0, duration_s = 0.0;
   int lines = 0;
+  double video_range_m = 0.0;         // video: mean distance to the surface along the central rays
 };
 
 // Camera attitude as yaw (heading of the image top, clockwise from north), pitch (tilt of the

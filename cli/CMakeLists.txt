@@ -4,6 +4,7 @@ add_executable(pitlab
   cmd_convert.cpp
   cmd_fly.cpp
   cmd_info.cpp
+  cmd_scan.cpp
   cmd_scene.cpp
   options.cpp
 )

@@ -28,5 +28,6 @@ Runner add_info(CLI::App& app);
 Runner add_convert(CLI::App& app);
 Runner add_scene(CLI::App& app);
 Runner add_fly(CLI::App& app);
+Runner add_scan(CLI::App& app);
 
 }  // namespace pitlab::cli

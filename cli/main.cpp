@@ -20,6 +20,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"convert", pitlab::cli::add_convert},
     {"scene", pitlab::cli::add_scene},
     {"fly", pitlab::cli::add_fly},
+    {"scan", pitlab::cli::add_scan},
 };
 
 }  // namespace

@@ -208,6 +208,20 @@ TEST(Cli, FlyVideoPlan) {
   EXPECT_THAT(r.out, ::testing::HasSubstr("289 frames at 12 fps over 24.0 m"));  // 24 m at 1 m/s, 12 fps
 }
 
+// A scan from the deck without range noise: every point lies on the pool's surface (deck at 0,
+// floor 1.2-2.0 m down) up to the angular noise (0.0005 degrees: under 0.5 mm at these ranges).
+TEST(Cli, ScanWritesACloudOfTheSurface) {
+  TempDir dir;
+  const std::string src = PITLAB_SOURCE_DIR;
+  const Result r = pitlab(dir, "scan " + src + "/scenes/pool.yaml --station=-16,-10,1.6 --step-deg 0.5 --sigma-range-m 0 -o " +
+                                   (dir / "scan.ply").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointCloud c = read_cloud(dir / "scan.ply");
+  ASSERT_GT(c.size(), 10000u);
+  for (const auto& p : c.positions) ASSERT_TRUE(p.z() > -2.0 - 5e-4 && p.z() < 5e-4) << p.transpose();
+  expect_one_line_error(pitlab(dir, "scan " + src + "/scenes/pool.yaml --station 1,2 -o " + (dir / "s.ply").string()), {"station"});
+}
+
 TEST(CliBadInput, BadFlightWritesNothing) {
   TempDir dir;
   const std::string src = PITLAB_SOURCE_DIR;

@@ -31,6 +31,6 @@ add_library(pitlab_core STATIC
 add_library(pitlab::core ALIAS pitlab_core)
 target_include_directories(pitlab_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(pitlab_core
-  PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt CGAL::CGAL
-  PRIVATE pitlab_warnings ${GeographicLib_LIBRARIES} nlohmann_json::nlohmann_json spdlog::spdlog GDAL::GDAL)
+  PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt CGAL::CGAL nlohmann_json::nlohmann_json
+  PRIVATE pitlab_warnings ${GeographicLib_LIBRARIES} spdlog::spdlog GDAL::GDAL)
 target_include_directories(pitlab_core SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})

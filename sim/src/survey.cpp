@@ -143,23 +143,6 @@ json plan_json(const FlightPlan& p, const Coverage& c) {
           {"shots", shots}};
 }
 
-json yaml_to_json(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Map: {
-      json o = json::object();
-      for (const auto& kv : n) o[kv.first.as<std::string>()] = yaml_to_json(kv.second);
-      return o;
-    }
-    case YAML::NodeType::Sequence: {
-      json a = json::array();
-      for (const auto& v : n) a.push_back(yaml_to_json(v));
-      return a;
-    }
-    case YAML::NodeType::Scalar: return n.Scalar();
-    default: return nullptr;
-  }
-}
-
 // "2024-09-15T08:00:00Z" + seconds as EXIF's "2024:09:15 08:00:00".
 std::string exif_time(const std::string& utc, double seconds) {
   std::tm t{};

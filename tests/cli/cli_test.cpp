@@ -209,7 +209,7 @@ TEST(Cli, FlyVideoPlan) {
 }
 
 // A scan from the deck without range noise: every point lies on the pool's surface (deck at 0,
-// floor 1.2-2.0 m down) up to the angular noise (0.0005 degrees: under 0.5 mm at these ranges).
+// floor 1.2-2.0 m down) up to the angular noise (0.0005 degrees: 5 sigma is 2 mm at 45 m).
 TEST(Cli, ScanWritesACloudOfTheSurface) {
   TempDir dir;
   const std::string src = PITLAB_SOURCE_DIR;
@@ -218,8 +218,11 @@ TEST(Cli, ScanWritesACloudOfTheSurface) {
   ASSERT_EQ(r.code, 0) << r.err;
   const PointCloud c = read_cloud(dir / "scan.ply");
   ASSERT_GT(c.size(), 10000u);
-  for (const auto& p : c.positions) ASSERT_TRUE(p.z() > -2.0 - 5e-4 && p.z() < 5e-4) << p.transpose();
-  expect_one_line_error(pitlab(dir, "scan " + src + "/scenes/pool.yaml --station 1,2 -o " + (dir / "s.ply").string()), {"station"});
+  for (const auto& p : c.positions) ASSERT_TRUE(p.z() > -2.0 - 2e-3 && p.z() < 2e-3) << p.transpose();
+  const Result bad = pitlab(dir, "scan " + src + "/scenes/pool.yaml --station 1,2 -o " + (dir / "s.ply").string());
+  EXPECT_EQ(bad.code, 2);  // a usage error
+  EXPECT_THAT(bad.err, ::testing::HasSubstr("--station"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "s.ply"));
 }
 
 TEST(CliBadInput, BadFlightWritesNothing) {

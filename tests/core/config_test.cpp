@@ -85,3 +85,18 @@ TEST(Config, RangeRules) {
 
 }  // namespace
 }  // namespace pitlab
+
+namespace pitlab {
+namespace {
+TEST(YamlToJson, KeepsStructureAndTypes) {
+  const YAML::Node n = YAML::Load("a: 1.5\nb: [1, x, true]\nc: {d: -2e3, e: '07a'}\n");
+  const nlohmann::json j = yaml_to_json(n);
+  EXPECT_EQ(j["a"], 1.5);
+  EXPECT_EQ(j["b"][0], 1.0);
+  EXPECT_EQ(j["b"][1], "x");
+  EXPECT_EQ(j["b"][2], true);
+  EXPECT_EQ(j["c"]["d"], -2000.0);
+  EXPECT_EQ(j["c"]["e"], "07a");
+}
+}  // namespace
+}  // namespace pitlab

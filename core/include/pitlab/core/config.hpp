@@ -10,6 +10,7 @@
 //   node.finish();   // unknown keys under this node are errors
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
@@ -39,6 +40,11 @@ struct Range {
   // Empty when v is inside, else the broken rule ("must be > 0").
   std::string violation(double v) const;
 };
+
+// A YAML document as JSON, for echoing configs into reports and truth files: mappings and
+// sequences keep their structure, scalars that parse completely as numbers become numbers,
+// true/false become booleans, everything else stays a string.
+nlohmann::json yaml_to_json(const YAML::Node& node);
 
 class ConfigNode {
  public:

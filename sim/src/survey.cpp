@@ -124,12 +124,15 @@ void write_odm_gcp_list(const fs::path& path, const GcpSet& surveyed, GcpRole ro
 
 namespace {
 
-json plan_json(const FlightPlan& p, const Coverage& c) {
+json plan_json(const FlightPlan& p, const Coverage& c, const RayCaster& ground) {
   json shots = json::array();
-  for (const Shot& s : p.shots)
+  for (const Shot& s : p.shots) {
+    json fp = json::array();
+    for (const auto& q : footprint(s, p.camera, ground, p.datum_m)) fp.push_back({q.x(), q.y()});
     shots.push_back({{"name", s.name}, {"line", s.line}, {"time_s", s.time_s},
                      {"centre_m", {s.pose.centre.x(), s.pose.centre.y(), s.pose.centre.z()}},
-                     {"yaw_deg", s.yaw_deg}, {"pitch_deg", s.pitch_deg}, {"roll_deg", s.roll_deg}});
+                     {"yaw_deg", s.yaw_deg}, {"pitch_deg", s.pitch_deg}, {"roll_deg", s.roll_deg}, {"footprint_m", fp}});
+  }
   return {{"schema", "pitlab.flight_plan"}, {"schema_version", 1},
           {"camera", {{"model", p.sensor.model}, {"focal_mm", p.sensor.focal_mm}, {"width_px", p.camera.width_px},
                       {"height_px", p.camera.height_px}, {"scale", p.scale}}},
@@ -172,7 +175,7 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
   }
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   r.estimated_render_s = 10e-6 * r.plan.camera.width_px * r.plan.camera.height_px * r.plan.shots.size() / cores;
-  write_text_atomically(dir / "plan.json", plan_json(r.plan, r.coverage).dump(1) + "\n");
+  write_text_atomically(dir / "plan.json", plan_json(r.plan, r.coverage, ground).dump(1) + "\n");
   r.files.push_back(dir / "plan.json");
   if (mode == FlightMode::PlanOnly) return r;
   if (mode == FlightMode::Raycast) {

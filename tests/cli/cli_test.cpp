@@ -225,6 +225,19 @@ TEST(Cli, ScanWritesACloudOfTheSurface) {
   EXPECT_FALSE(std::filesystem::exists(dir / "s.ply"));
 }
 
+TEST(CliBadInput, FlyWithoutPovRayNamesIt) {
+  TempDir dir;
+  const std::string src = PITLAB_SOURCE_DIR;
+  test::write_file(dir / "tiny.yaml", "name: tiny\ncamera: {preset: dji_fc6310s, scale: 0.04}\nplan: {altitude_agl_m: 30}\n");
+  // A PATH without povray hides it from the shell that runs it.
+  const std::string cmd = "env PATH=/nonexistent " + std::string(PITLAB_EXE) + " fly " + src + "/scenes/pool.yaml " +
+                          (dir / "tiny.yaml").string() + " -o " + (dir / "g").string() + " >/dev/null 2>" + (dir / "err").string();
+  const int status = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_THAT(test::read_file(dir / "err"), ::testing::HasSubstr("POV-Ray (the povray program) is not installed"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "g" / "images"));
+}
+
 TEST(CliBadInput, BadFlightWritesNothing) {
   TempDir dir;
   const std::string src = PITLAB_SOURCE_DIR;

@@ -33,6 +33,9 @@ pitlab_add_test_exe(scenes_render integration scenes/render_test.cpp core/test_u
 target_link_libraries(scenes_render_tests PRIVATE pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+pitlab_add_test_exe(estimators unit estimators/helmert_test.cpp core/test_util.cpp)
+target_link_libraries(estimators_tests PRIVATE pitlab::estimators)
+
 # Simulated flights: unit tests, and renders through the real povray binary (integration).
 pitlab_add_test_exe(sim unit sim/dataset_test.cpp sim/flight_test.cpp sim/noise_test.cpp sim/raycast_test.cpp core/test_util.cpp)
 target_link_libraries(sim_tests PRIVATE pitlab::sim opencv_imgproc GDAL::GDAL)

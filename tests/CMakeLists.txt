@@ -36,6 +36,9 @@ target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_D
 pitlab_add_test_exe(estimators unit estimators/helmert_test.cpp core/test_util.cpp)
 target_link_libraries(estimators_tests PRIVATE pitlab::estimators)
 
+pitlab_add_test_exe(validation unit validation/accuracy_test.cpp core/test_util.cpp)
+target_link_libraries(validation_tests PRIVATE pitlab::validation)
+
 # Simulated flights: unit tests, and renders through the real povray binary (integration).
 pitlab_add_test_exe(sim unit sim/dataset_test.cpp sim/flight_test.cpp sim/noise_test.cpp sim/raycast_test.cpp core/test_util.cpp)
 target_link_libraries(sim_tests PRIVATE pitlab::sim opencv_imgproc GDAL::GDAL)

@@ -1,4 +1,7 @@
-# validation: see README.md. No sources yet: an INTERFACE target until the first one lands.
-add_library(pitlab_validation INTERFACE)
+# validation: estimates compared with truth (accuracy statistics, later gates).
+add_library(pitlab_validation STATIC
+  src/accuracy.cpp
+)
 add_library(pitlab::validation ALIAS pitlab_validation)
-target_link_libraries(pitlab_validation INTERFACE pitlab::core)
+target_include_directories(pitlab_validation PUBLIC include)
+target_link_libraries(pitlab_validation PUBLIC pitlab::core PRIVATE pitlab_warnings)

@@ -1,0 +1,69 @@
+// Accuracy statistics against hand computation, the NSSDA and ASPRS Edition 2 formulas, and
+// Student's t critical value from tables (t(0.975; 3) = 3.182446).
+#include <cmath>
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/validation/accuracy.hpp"
+
+namespace pitlab::validation {
+namespace {
+
+TEST(Accuracy, HandComputedExample) {
+  const std::vector<Eigen::Vector3d> e{{0.03, -0.01, 0.05}, {-0.01, 0.02, -0.02}, {0.02, 0.00, 0.04}, {-0.02, -0.03, 0.01}};
+  AccuracyOptions o;
+  o.survey_rmse_h_m = 0.02, o.survey_rmse_v_m = 0.03, o.gsd_m = 0.02;
+  const AccuracyReport r = accuracy_of(e, o);
+  EXPECT_EQ(r.n, 4);
+  EXPECT_NEAR(r.x.mean, 0.005, 1e-15);
+  EXPECT_NEAR(r.y.mean, -0.005, 1e-15);
+  EXPECT_NEAR(r.z.mean, 0.02, 1e-15);
+  EXPECT_NEAR(r.x.rmse, std::sqrt(4.5e-4), 1e-15);
+  EXPECT_NEAR(r.y.rmse, std::sqrt(3.5e-4), 1e-15);
+  EXPECT_NEAR(r.z.rmse, std::sqrt(11.5e-4), 1e-15);
+  EXPECT_NEAR(r.z.sd, std::sqrt(30e-4 / 3), 1e-15);
+  EXPECT_NEAR(r.rmse_h, std::sqrt(8e-4), 1e-15);
+  EXPECT_NEAR(r.rmse_3d, std::sqrt(19.5e-4), 1e-15);
+  EXPECT_TRUE(r.nssda_h_circular);  // 0.0187 / 0.0212 = 0.88 >= 0.6
+  EXPECT_NEAR(r.nssda_h95, 1.7308 * std::sqrt(8e-4), 1e-15);
+  EXPECT_NEAR(r.nssda_v95, 1.96 * std::sqrt(11.5e-4), 1e-15);
+  EXPECT_NEAR(r.asprs_rmse_h, std::sqrt(12e-4), 1e-15);     // sqrt(8e-4 + 0.02^2)
+  EXPECT_NEAR(r.asprs_rmse_v, std::sqrt(20.5e-4), 1e-15);   // sqrt(11.5e-4 + 0.03^2)
+  EXPECT_NEAR(*r.rmse_h_per_gsd, std::sqrt(8e-4) / 0.02, 1e-12);
+  EXPECT_THAT(r.asprs_statement, ::testing::HasSubstr("for a 4 cm RMSE_H horizontal"));
+  EXPECT_THAT(r.asprs_statement, ::testing::HasSubstr("a 5 cm RMSE_V vertical"));
+  EXPECT_THAT(r.asprs_statement, ::testing::HasSubstr("fewer than the 30"));
+}
+
+TEST(Accuracy, NonCircularHorizontalErrorUsesTheOtherNssdaFormula) {
+  const std::vector<Eigen::Vector3d> e{{0.10, 0.01, 0}, {-0.10, -0.01, 0}, {0.10, -0.01, 0}, {-0.10, 0.01, 0}};
+  const AccuracyReport r = accuracy_of(e);
+  EXPECT_FALSE(r.nssda_h_circular);
+  EXPECT_NEAR(r.nssda_h95, 2.4477 * 0.5 * (0.10 + 0.01), 1e-12);
+}
+
+TEST(Accuracy, BiasTestAtTheTabulatedCriticalValue) {
+  // z = k (c +- 1): mean c k, sd k sqrt(4/3), t = c sqrt(3) (n = 4). With c sqrt(3) = 3.182446 the
+  // two-sided p-value is 0.05 (Student's t table, 3 degrees of freedom).
+  const double c = 3.182446305 / std::sqrt(3.0);
+  const std::vector<Eigen::Vector3d> e{{0, 0, c + 1}, {0, 0, c - 1}, {0, 0, c + 1}, {0, 0, c - 1}};
+  const AccuracyReport r = accuracy_of(e);
+  EXPECT_NEAR(r.z.bias_t, 3.182446305, 1e-9);
+  EXPECT_NEAR(r.z.bias_p, 0.05, 1e-6);
+}
+
+TEST(Accuracy, NormalityTestSeparatesNormalFromSkewed) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 0.03);
+  std::exponential_distribution<double> x(20.0);
+  std::vector<Eigen::Vector3d> e;
+  for (int i = 0; i < 5000; ++i) e.emplace_back(g(rng), g(rng), x(rng));
+  const AccuracyReport r = accuracy_of(e);
+  EXPECT_GT(r.x.normal_p, 0.001);
+  EXPECT_LT(r.z.normal_p, 1e-9);
+  EXPECT_THAT(r.asprs_statement, ::testing::Not(::testing::HasSubstr("fewer than")));
+  EXPECT_THROW(accuracy_of({}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pitlab::validation

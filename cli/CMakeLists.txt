@@ -1,8 +1,10 @@
 # cli: the one `pitlab` executable. Argument parsing and wiring only; logic lives in the libraries.
 add_executable(pitlab
   main.cpp
+  cmd_accuracy.cpp
   cmd_convert.cpp
   cmd_fly.cpp
+  cmd_helmert.cpp
   cmd_info.cpp
   cmd_scan.cpp
   cmd_scene.cpp

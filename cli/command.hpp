@@ -29,5 +29,7 @@ Runner add_convert(CLI::App& app);
 Runner add_scene(CLI::App& app);
 Runner add_fly(CLI::App& app);
 Runner add_scan(CLI::App& app);
+Runner add_helmert(CLI::App& app);
+Runner add_accuracy(CLI::App& app);
 
 }  // namespace pitlab::cli

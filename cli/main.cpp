@@ -21,6 +21,8 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"scene", pitlab::cli::add_scene},
     {"fly", pitlab::cli::add_fly},
     {"scan", pitlab::cli::add_scan},
+    {"helmert", pitlab::cli::add_helmert},
+    {"accuracy", pitlab::cli::add_accuracy},
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <fmt/format.h>
 #include <sys/wait.h>
 
 #include "../core/test_util.hpp"
@@ -236,6 +237,38 @@ TEST(CliBadInput, FlyWithoutPovRayNamesIt) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   EXPECT_THAT(test::read_file(dir / "err"), ::testing::HasSubstr("POV-Ray (the povray program) is not installed"));
   EXPECT_FALSE(std::filesystem::exists(dir / "g" / "images"));
+}
+
+// Pairs related by a pure shift of (100, -50, 10) m, one target 30 cm off: data snooping names it.
+TEST(Cli, HelmertEstimateAndAccuracy) {
+  TempDir dir;
+  std::string csv = "id,src_x,src_y,src_z,dst_x,dst_y,dst_z,dst_sx,dst_sy,dst_sz\n";
+  const double pts[8][3] = {{-200, -150, 3}, {180, -120, -5}, {150, 140, 8}, {-170, 130, -2}, {0, 0, 12}, {60, -40, -9}, {-90, 50, 4},
+                            {120, 20, 0}};
+  const double noise[8] = {0.01, -0.02, 0.015, -0.005, 0.0, 0.02, -0.01, 0.005};
+  for (int i = 0; i < 8; ++i)
+    csv += fmt::format("G{},{},{},{},{},{},{},0.025,0.025,0.05\n", i + 1, pts[i][0], pts[i][1], pts[i][2],
+                       pts[i][0] + 100 + noise[i] + (i == 2 ? 0.3 : 0.0), pts[i][1] - 50 - noise[7 - i], pts[i][2] + 10 + noise[i]);
+  test::write_file(dir / "pairs.csv", csv);
+  const Result r = pitlab(dir, "helmert estimate " + (dir / "pairs.csv").string() + " --snoop");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("rejected:   G3"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr("position vector (EPSG 1033)"));
+  expect_one_line_error(pitlab(dir, "helmert estimate " + (dir / "none.csv").string()), {"none.csv"});
+  test::write_file(dir / "two.csv", "id,src_x,src_y,src_z,dst_x,dst_y,dst_z\nA,0,0,0,1,1,1\nB,1,0,0,2,1,1\n");
+  expect_one_line_error(pitlab(dir, "helmert estimate " + (dir / "two.csv").string()), {"two.csv", "at least 3 point pairs"});
+
+  // Accuracy: check points 1 cm east of their surveyed positions everywhere.
+  test::write_file(dir / "truth.csv", "id,role,x,y,z,sx,sy,sz\nG1,control,0,0,0,0,0,0\nC1,check,10,0,0,0,0,0\nC2,check,0,10,1,0,0,0\n");
+  test::write_file(dir / "est.csv", "id,role,x,y,z,sx,sy,sz\nG1,control,0,0,0,0,0,0\nC1,check,10.01,0,0,0,0,0\nC2,check,0.01,10,1,0,0,0\n");
+  const Result a = pitlab(dir, "accuracy --gcps " + (dir / "truth.csv").string() + " --model " + (dir / "est.csv").string());
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_THAT(a.out, ::testing::HasSubstr("check points (2 points)"));
+  EXPECT_THAT(a.out, ::testing::HasSubstr("RMSE_H 0.0100 m"));
+  EXPECT_THAT(a.out, ::testing::HasSubstr("fewer than the 30"));
+  test::write_file(dir / "short.csv", "id,role,x,y,z,sx,sy,sz\nG1,control,0,0,0,0,0,0\n");
+  expect_one_line_error(pitlab(dir, "accuracy --gcps " + (dir / "truth.csv").string() + " --model " + (dir / "short.csv").string()),
+                        {"short.csv", "no estimate for check point C1"});
 }
 
 TEST(CliBadInput, BadFlightWritesNothing) {

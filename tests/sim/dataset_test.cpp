@@ -81,6 +81,24 @@ TEST(Dataset, SensorNoiseHasItsSigma) {
   EXPECT_EQ(cv::norm(apply_effects(grey, cam, {false, 0.0, 0.0, 4.0}, 9), noisy), 0.0);  // seeded
 }
 
+// Vignetting scales brightness by 1 - v r^2 (r = 1 at the corners); motion blur smears a point
+// into a vertical run of speed x exposure / GSD pixels, conserving its energy.
+TEST(Dataset, VignettingAndMotionBlurFollowTheirFormulas) {
+  Camera cam;
+  cam.width_px = 201, cam.height_px = 101;
+  cam.fx_px = cam.fy_px = 200, cam.cx_px = 100, cam.cy_px = 50;
+  const cv::Mat grey(101, 201, CV_8UC1, cv::Scalar(200));
+  const cv::Mat v = apply_effects(grey, cam, {false, 0.0, 0.25, 0.0}, 1);
+  EXPECT_EQ(v.at<unsigned char>(50, 100), 200);                       // centre: r = 0
+  EXPECT_NEAR(v.at<unsigned char>(0, 0), 200 * (1 - 0.25), 1.0);      // corner: r = 1
+  cv::Mat dot(101, 201, CV_8UC1, cv::Scalar(0));
+  dot.at<unsigned char>(50, 100) = 210;
+  const cv::Mat b = apply_effects(dot, cam, {false, 7.0, 0.0, 0.0}, 1);
+  for (int dy = -3; dy <= 3; ++dy) EXPECT_EQ(b.at<unsigned char>(50 + dy, 100), 30) << dy;  // 210 / 7
+  EXPECT_EQ(b.at<unsigned char>(54, 100), 0);
+  EXPECT_EQ(b.at<unsigned char>(50, 101), 0);  // along the flight direction only
+}
+
 TEST(Dataset, TargetObservationsAndOdmGcpList) {
   TempDir dir;
   Mesh ground;

@@ -1,0 +1,125 @@
+// Features, matching and tracks on synthetic data whose truth is known: noise images for the
+// detector's budget and coverage, projected 3D points with corrupted correspondences for the
+// epipolar RANSAC, and hand-made match graphs for union-find.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/estimators/features.hpp"
+
+namespace pitlab::estimators {
+namespace {
+using test::TempDir;
+
+cv::Mat noise_image(int w, int h, std::uint64_t seed) {
+  cv::Mat img(h, w, CV_8UC1);
+  cv::RNG rng(seed);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.5);
+  return img;
+}
+
+TEST(Features, BudgetAndGridCoverage) {
+  const cv::Mat img = noise_image(640, 480, 1);
+  FeatureOptions o;
+  o.max_features = 800;
+  o.grid = 4;
+  const Features f = detect_features(img, o);
+  ASSERT_EQ(f.xy.size(), 800u);
+  EXPECT_EQ(f.descriptors.rows, 800);
+  EXPECT_EQ(f.descriptors.type(), CV_32F);
+  std::vector<int> cells(16, 0);
+  for (const auto& p : f.xy) ++cells[static_cast<std::size_t>(std::min(3, int(p.y() * 4 / 480)) * 4 + std::min(3, int(p.x() * 4 / 640)))];
+  for (int c : cells) EXPECT_GE(c, 800 / 16 - 5) << "every cell gets its share";
+  o.type = FeatureType::Orb;
+  EXPECT_EQ(detect_features(img, o).descriptors.type(), CV_8U);
+}
+
+TEST(Features, CacheReturnsTheSameFeaturesAndRejectsBadImages) {
+  TempDir dir;
+  cv::imwrite((dir / "a.png").string(), noise_image(320, 240, 2));
+  FeatureOptions o;
+  o.max_features = 300;
+  const Features f1 = image_features(dir / "a.png", o, dir / "cache");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "cache"), {}), 1);
+  const Features f2 = image_features(dir / "a.png", o, dir / "cache");
+  ASSERT_EQ(f1.xy.size(), f2.xy.size());
+  EXPECT_EQ(f1.xy[17], f2.xy[17]);
+  EXPECT_EQ(cv::norm(f1.descriptors, f2.descriptors), 0.0);
+  test::write_file(dir / "b.png", "not a png");
+  PITLAB_EXPECT_INPUT_ERROR(image_features(dir / "b.png", o, dir / "cache"), "b.png", "not an image");
+  cv::imwrite((dir / "flat.png").string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(128)));
+  PITLAB_EXPECT_INPUT_ERROR(image_features(dir / "flat.png", o, dir / "cache"), "flat.png", "no features");
+}
+
+// 400 points seen by two cameras 10 m apart at 50 m; 20 % of the correspondences in image b are
+// moved to random positions (same descriptors, so the matcher pairs them). RANSAC on the essential
+// matrix must keep the true ones (0.5 px noise, 3 px threshold) and reject the moved ones.
+TEST(Matching, EpipolarRansacSeparatesTrueFromCorruptedMatches) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> ux(-20, 20), uz(-3, 3), upx(0, 640);
+  std::normal_distribution<double> noise(0.0, 0.5), desc(0.0, 1.0);
+  Camera cam;
+  cam.width_px = 640, cam.height_px = 480, cam.fx_px = cam.fy_px = 800, cam.cx_px = 319.5, cam.cy_px = 239.5;
+  Features a, b;
+  a.descriptors.create(400, 128, CV_32F);
+  b.descriptors.create(400, 128, CV_32F);
+  std::vector<bool> corrupted;
+  for (int k = 0; k < 400; ++k) {
+    const Eigen::Vector3d p(ux(rng), ux(rng) * 0.75, uz(rng));
+    const Eigen::Vector3d ca(p.x(), -p.y(), 50 - p.z()), cb(p.x() - 10, -p.y(), 50 - p.z());  // nadir cameras
+    const Eigen::Vector2d xa = *cam.project(ca), xb = *cam.project(cb);
+    a.xy.emplace_back(float(xa.x() + noise(rng)), float(xa.y() + noise(rng)));
+    const bool bad = k % 5 == 0;
+    corrupted.push_back(bad);
+    b.xy.emplace_back(bad ? Eigen::Vector2f(float(upx(rng)), float(upx(rng) * 0.75)) : Eigen::Vector2f(float(xb.x() + noise(rng)), float(xb.y() + noise(rng))));
+    for (int d = 0; d < 128; ++d) {
+      const float v = static_cast<float>(std::abs(desc(rng)));
+      a.descriptors.at<float>(k, d) = v;
+      b.descriptors.at<float>(k, d) = v + 0.01f * static_cast<float>(desc(rng));
+    }
+  }
+  const PairMatches m = match_pair(a, b, MatchOptions{}, cam);
+  EXPECT_TRUE(m.essential);
+  EXPECT_EQ(m.putative, 400);
+  int kept_true = 0, kept_bad = 0;
+  for (const auto& [i, j] : m.matches) {
+    EXPECT_EQ(i, j);
+    (corrupted[static_cast<std::size_t>(i)] ? kept_bad : kept_true)++;
+  }
+  EXPECT_GE(kept_true, 0.95 * 320);
+  EXPECT_LE(kept_bad, 4);  // a moved point can land near its epipolar line by chance
+  // Without intrinsics: the fundamental matrix (8-point RANSAC).
+  const PairMatches f = match_pair(a, b, MatchOptions{}, std::nullopt);
+  EXPECT_FALSE(f.essential);
+  EXPECT_GE(static_cast<int>(f.matches.size()), 300);
+}
+
+TEST(Tracks, UnionFindChainsAndDropsInconsistentTracks) {
+  auto pair = [](int i, int j, std::vector<std::pair<int, int>> m) {
+    PairMatches p;
+    p.i = i, p.j = j, p.matches = std::move(m);
+    return p;
+  };
+  const PairMatches ab = pair(0, 1, {{0, 0}, {1, 1}}), bc = pair(1, 2, {{0, 5}, {1, 2}}), ba = pair(0, 1, {{2, 1}});
+  // Feature 0 of image 0 -> 0 of 1 -> 5 of 2: one track of 3. Features 1 and 2 of image 0 both
+  // reach feature 1 of image 1: inconsistent, dropped.
+  const auto tracks = build_tracks({ab, bc, ba}, {3, 2, 6});
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_EQ(tracks[0], (Track{{0, 0}, {1, 0}, {2, 5}}));
+  EXPECT_TRUE(build_tracks({ab, bc}, {3, 2, 6}, 4).empty());
+}
+
+TEST(Pairs, ExhaustiveNearbyAndSequential) {
+  EXPECT_EQ(exhaustive_pairs(5).size(), 10u);
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 10; ++i) line.emplace_back(6.0 * i, 0, 50);
+  // Neighbours within 13 m: 2 on each side.
+  EXPECT_EQ(nearby_pairs(line, 13.0).size(), 9u + 8u);
+  EXPECT_EQ(sequential_pairs(10, 3).size(), 9u + 8u + 7u);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

@@ -39,6 +39,10 @@ target_link_libraries(estimators_tests PRIVATE pitlab::estimators opencv_imgproc
 pitlab_add_test_exe(validation unit validation/accuracy_test.cpp core/test_util.cpp)
 target_link_libraries(validation_tests PRIVATE pitlab::validation)
 
+# Matching on POV-Ray renders of a scene (integration: runs povray).
+pitlab_add_test_exe(estimators_render integration estimators/matching_render_test.cpp core/test_util.cpp)
+target_link_libraries(estimators_render_tests PRIVATE pitlab::estimators pitlab::sim pitlab::scenes opencv_imgcodecs)
+
 # Simulated flights: unit tests, and renders through the real povray binary (integration).
 pitlab_add_test_exe(sim unit sim/dataset_test.cpp sim/flight_test.cpp sim/noise_test.cpp sim/raycast_test.cpp core/test_util.cpp)
 target_link_libraries(sim_tests PRIVATE pitlab::sim opencv_imgproc GDAL::GDAL)

@@ -16,6 +16,15 @@ namespace pitlab::sim {
 namespace {
 using test::TempDir;
 
+// A centred pinhole camera of w x h pixels and focal length f pixels.
+Camera pinhole(int w, int h, double f) {
+  Camera c;
+  c.width_px = w, c.height_px = h;
+  c.fx_px = c.fy_px = f;
+  c.cx_px = (w - 1) / 2.0, c.cy_px = (h - 1) / 2.0;
+  return c;
+}
+
 // "(39) (7) (48.0012)" -> decimal degrees.
 double exif_degrees(const char* text) {
   double d = 0, m = 0, s = 0;
@@ -47,10 +56,7 @@ TEST(Dataset, ExifGpsReadsBackThroughGdal) {
 }
 
 TEST(Dataset, DistortionMovesPointsWhereTheCameraModelProjectsThem) {
-  Camera cam;
-  cam.width_px = 400, cam.height_px = 300;
-  cam.fx_px = cam.fy_px = 350;
-  cam.cx_px = 199.5, cam.cy_px = 149.5;
+  Camera cam = pinhole(400, 300, 350);
   cam.distortion = {-0.12, 0.03, 0.0, 0.001, -0.0005};
   for (const auto& ideal : {Eigen::Vector2d(320.0, 60.0), Eigen::Vector2d(50.0, 250.0), Eigen::Vector2d(360.0, 262.0)}) {
     cv::Mat img(cam.height_px, cam.width_px, CV_8UC1, cv::Scalar(0));
@@ -68,9 +74,7 @@ TEST(Dataset, DistortionMovesPointsWhereTheCameraModelProjectsThem) {
 }
 
 TEST(Dataset, SensorNoiseHasItsSigma) {
-  Camera cam;
-  cam.width_px = 400, cam.height_px = 300;
-  cam.fx_px = cam.fy_px = 300, cam.cx_px = 199.5, cam.cy_px = 149.5;
+  const Camera cam = pinhole(400, 300, 300);
   const cv::Mat grey(300, 400, CV_8UC1, cv::Scalar(128));
   const cv::Mat noisy = apply_effects(grey, cam, {false, 0.0, 0.0, 4.0}, 9);
   cv::Scalar mean, sd;
@@ -84,9 +88,7 @@ TEST(Dataset, SensorNoiseHasItsSigma) {
 // Vignetting scales brightness by 1 - v r^2 (r = 1 at the corners); motion blur smears a point
 // into a vertical run of speed x exposure / GSD pixels, conserving its energy.
 TEST(Dataset, VignettingAndMotionBlurFollowTheirFormulas) {
-  Camera cam;
-  cam.width_px = 201, cam.height_px = 101;
-  cam.fx_px = cam.fy_px = 200, cam.cx_px = 100, cam.cy_px = 50;
+  const Camera cam = pinhole(201, 101, 200);
   const cv::Mat grey(101, 201, CV_8UC1, cv::Scalar(200));
   const cv::Mat v = apply_effects(grey, cam, {false, 0.0, 0.25, 0.0}, 1);
   EXPECT_EQ(v.at<unsigned char>(50, 100), 200);                       // centre: r = 0
@@ -108,8 +110,7 @@ TEST(Dataset, TargetObservationsAndOdmGcpList) {
   ground.add_face(a, c, d);
   const RayCaster caster(ground);
   FlightPlan plan;
-  plan.camera.width_px = 400, plan.camera.height_px = 300;
-  plan.camera.fx_px = plan.camera.fy_px = 500, plan.camera.cx_px = 199.5, plan.camera.cy_px = 149.5;
+  plan.camera = pinhole(400, 300, 500);
   Shot s;
   s.name = "IMG_0001.jpg";
   s.pose.world_from_cam = world_from_camera(0, 0, 0);

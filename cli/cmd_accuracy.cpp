@@ -1,10 +1,13 @@
 // pitlab accuracy --gcps TRUTH.csv --model ESTIMATE.csv: accuracy statistics of estimated point
 // coordinates against surveyed ones (validation/accuracy.hpp), control and check points apart.
+// The two files may be in different frames (ENU, ECEF, WGS84, UTM): errors are taken in a local
+// ENU frame at the first surveyed point.
 #include <fmt/format.h>
 #include <memory>
 
 #include "command.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/frame.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/validation/accuracy.hpp"
 
@@ -38,9 +41,18 @@ Runner add_accuracy(CLI::App& app) {
   sub->add_option("--gsd-m", *gsd, "ground sample distance, to state the accuracy in GSD")->check(CLI::PositiveNumber);
   return [=]() {
     const GcpSet t = read_gcp_csv(*truth), m = read_gcp_csv(*model);
-    if (t.frame.is_georeferenced() && m.frame.is_georeferenced() && !(t.frame == m.frame))
-      throw InputError({*model}, fmt::format("frame {} differs from {}'s {}: convert one first", m.frame.to_string(), *truth,
-                                             t.frame.to_string()));
+    if (t.frame.is_georeferenced() != m.frame.is_georeferenced())
+      throw InputError({t.frame.is_georeferenced() ? *model : *truth},
+                       "no frame stated (add a '# frame: ...' line) while the other file has one: mixed frames cannot be compared");
+    // Errors are measured in metres along east, north and up: both sets go into a local ENU frame
+    // at the first surveyed point (through GeographicLib), whatever frames they come in.
+    Frame enu = t.frame;
+    if (t.frame.is_georeferenced() && !t.points.empty()) {
+      const FrameConverter to_geo(t.frame, Frame::wgs84());
+      const Eigen::Vector3d g = to_geo(t.points.front().position);
+      enu = Frame::enu({g.y(), g.x(), g.z()});
+    }
+    const FrameConverter t_enu(t.frame, enu), m_enu(m.frame, enu);
     validation::AccuracyOptions opts = *o;
     if (*gsd > 0) opts.gsd_m = *gsd;
     for (const GcpRole role : {GcpRole::Control, GcpRole::Check}) {
@@ -48,7 +60,8 @@ Runner add_accuracy(CLI::App& app) {
       for (const Gcp* g : t.with_role(role)) {
         const Gcp* e = m.find(g->id);
         if (!e) throw InputError({*model}, fmt::format("no estimate for {} point {}", to_string(role), g->id));
-        errors.push_back(e->position - g->position);
+        errors.push_back(t.frame.is_georeferenced() ? Eigen::Vector3d(m_enu(e->position) - t_enu(g->position))
+                                                    : Eigen::Vector3d(e->position - g->position));
       }
       if (errors.empty()) continue;
       const auto r = validation::accuracy_of(errors, opts);

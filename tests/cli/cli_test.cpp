@@ -266,6 +266,17 @@ TEST(Cli, HelmertEstimateAndAccuracy) {
   EXPECT_THAT(a.out, ::testing::HasSubstr("check points (2 points)"));
   EXPECT_THAT(a.out, ::testing::HasSubstr("RMSE_H 0.0100 m"));
   EXPECT_THAT(a.out, ::testing::HasSubstr("fewer than the 30"));
+  // The same estimates in another frame: an ENU frame 10 m higher at the same latitude and
+  // longitude has the same axes, so every z is 10 m less; conversion goes through ECEF.
+  test::write_file(dir / "truth_enu.csv", "# frame: ENU(39.13,27.58,250)\n" + test::read_file(dir / "truth.csv"));
+  test::write_file(dir / "est_enu.csv", "# frame: ENU(39.13,27.58,260)\nid,role,x,y,z,sx,sy,sz\nG1,control,0,0,-10,0,0,0\n"
+                                        "C1,check,10.01,0,-10,0,0,0\nC2,check,0.01,10,-9,0,0,0\n");
+  const Result u = pitlab(dir, "accuracy --gcps " + (dir / "truth_enu.csv").string() + " --model " + (dir / "est_enu.csv").string());
+  ASSERT_EQ(u.code, 0) << u.err;
+  EXPECT_THAT(u.out, ::testing::HasSubstr("RMSE_H 0.0100 m"));
+  EXPECT_THAT(u.out, ::testing::HasSubstr("RMSE_3D 0.0100 m"));
+  expect_one_line_error(pitlab(dir, "accuracy --gcps " + (dir / "truth_enu.csv").string() + " --model " + (dir / "est.csv").string()),
+                        {"est.csv", "no frame stated"});
   test::write_file(dir / "short.csv", "id,role,x,y,z,sx,sy,sz\nG1,control,0,0,0,0,0,0\n");
   expect_one_line_error(pitlab(dir, "accuracy --gcps " + (dir / "truth.csv").string() + " --model " + (dir / "short.csv").string()),
                         {"short.csv", "no estimate for check point C1"});

@@ -3,6 +3,7 @@
 add_library(pitlab_estimators STATIC
   src/features.cpp
   src/helmert.cpp
+  src/two_view.cpp
 )
 add_library(pitlab::estimators ALIAS pitlab_estimators)
 target_include_directories(pitlab_estimators PUBLIC include)

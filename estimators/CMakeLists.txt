@@ -1,6 +1,7 @@
 # estimators: what a survey does with its data. Depends on core only, so that it runs on real
 # survey data as well as on simulated data.
 add_library(pitlab_estimators STATIC
+  src/bundle.cpp
   src/features.cpp
   src/helmert.cpp
   src/two_view.cpp
@@ -8,6 +9,7 @@ add_library(pitlab_estimators STATIC
 add_library(pitlab::estimators ALIAS pitlab_estimators)
 target_include_directories(pitlab_estimators PUBLIC include)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d flann calib3d)
+find_package(Ceres REQUIRED)
 target_link_libraries(pitlab_estimators PUBLIC pitlab::core opencv_core
-                      PRIVATE pitlab_warnings opencv_imgproc opencv_imgcodecs opencv_features2d opencv_flann opencv_calib3d)
+                      PRIVATE pitlab_warnings Ceres::ceres opencv_imgproc opencv_imgcodecs opencv_features2d opencv_flann opencv_calib3d)
 target_include_directories(pitlab_estimators SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

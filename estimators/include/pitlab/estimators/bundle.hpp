@@ -1,0 +1,59 @@
+// Bundle adjustment: camera poses, 3D points and (optionally) the camera's intrinsics refined
+// together by minimising the reprojection error with Ceres (Triggs et al., "Bundle adjustment: a
+// modern synthesis", 2000). One camera model shared by all images (a survey flies one camera).
+//
+// Residual per observation: measured pixel - project(camera, cam_from_world * X), the Brown-Conrady
+// model of core/camera.hpp (k1, k2, k3, p1, p2). Robust loss with scale `loss_px` (pixels): Cauchy
+// by default (wrong matches lose their influence as they grow: it survives 20 % outliers in the
+// tests), Huber (linear growth) or none. Solver: Ceres' Schur
+// complement solvers (DENSE_SCHUR for small problems, SPARSE_SCHUR above 50 images).
+// Gauge: the poses listed in `fixed_images` are held (two fix the frame and the scale); without
+// any, the problem is singular unless other constraints exist.
+#pragma once
+
+#include <Eigen/Core>
+#include <set>
+#include <vector>
+
+#include "pitlab/core/camera.hpp"
+#include "pitlab/core/pose.hpp"
+
+namespace pitlab::estimators {
+
+struct Observation2D {
+  int image = 0, point = 0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+};
+
+struct BundleProblem {
+  Camera camera;
+  std::vector<Pose> poses;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Observation2D> observations;
+};
+
+enum class RobustLoss { None, Huber, Cauchy };
+
+struct BundleOptions {
+  RobustLoss loss = RobustLoss::Cauchy;
+  double loss_px = 1.0;             // scale of the robust loss
+  bool refine_focal = false, refine_principal_point = false, refine_radial = false;  // radial: k1, k2
+  std::set<int> fixed_images{0};
+  int max_iterations = 100;
+  int threads = 0;                  // 0 = all cores
+};
+
+struct BundleReport {
+  double initial_rmse_px = 0.0, final_rmse_px = 0.0;  // over all observations
+  int iterations = 0;
+  bool converged = false;
+};
+
+// Refines `problem` in place. Throws std::invalid_argument on an observation of a missing image or point.
+BundleReport bundle_adjust(BundleProblem& problem, const BundleOptions& options = {});
+
+// Reprojection RMSE of the problem as it stands (pixels); observations behind the camera count
+// as missing.
+double reprojection_rmse(const BundleProblem& problem);
+
+}  // namespace pitlab::estimators

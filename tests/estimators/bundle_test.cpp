@@ -1,0 +1,104 @@
+// Bundle adjustment on synthetic geometry: 10 nadir cameras in two lines at 50 m over 400 points of
+// pit-like relief, 0.5 px pixel noise, initial poses perturbed by 0.5 m and 0.5 degrees and points
+// by 1 m. Two true poses fix the gauge, but a short base lets scale and tilt drift along the strip,
+// so the recovered camera centres are compared with the truth after a 7-parameter similarity
+// (estimators/helmert.hpp): what remains is the block's shape error, a few centimetres for
+// 0.5 px at 50 m (0.5 x 50 / 800 = 3 cm per ray), against the 0.5 m of the start.
+#include <cstdio>
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/estimators/bundle.hpp"
+#include "pitlab/estimators/helmert.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+struct Scene {
+  BundleProblem truth, start;
+};
+
+Scene make_scene(double outlier_share, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.5), jitter(0.0, 1.0);
+  std::uniform_real_distribution<double> ux(-20, 30), uy(-20, 25), uz(-10, 10), upx(0, 640), u01(0, 1);
+  Scene s;
+  Camera& c = s.truth.camera;
+  c.width_px = 640, c.height_px = 480, c.fx_px = c.fy_px = 800, c.cx_px = 319.5, c.cy_px = 239.5;
+  for (int line = 0; line < 2; ++line)
+    for (int k = 0; k < 5; ++k) {
+      Pose p;
+      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+      p.centre = {k * 8.0, line * 12.0, 50.0};
+      s.truth.poses.push_back(p);
+    }
+  for (int i = 0; i < 400; ++i) s.truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (int pt = 0; pt < 400; ++pt)
+    for (int im = 0; im < 10; ++im) {
+      const auto px = c.project(s.truth.poses[static_cast<std::size_t>(im)].cam_from_world_point(s.truth.points[static_cast<std::size_t>(pt)]));
+      if (!px || !c.in_image(*px)) continue;
+      Eigen::Vector2d m = *px + Eigen::Vector2d(noise(rng), noise(rng));
+      if (u01(rng) < outlier_share) m = {upx(rng), upx(rng) * 0.75};
+      s.truth.observations.push_back({im, pt, m});
+    }
+  s.start = s.truth;
+  for (std::size_t i = 2; i < s.start.poses.size(); ++i) {
+    s.start.poses[i].centre += 0.5 * Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)).normalized();
+    s.start.poses[i].world_from_cam =
+        s.start.poses[i].world_from_cam * Eigen::AngleAxisd(0.5 * 3.14159265 / 180, Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)).normalized()).toRotationMatrix();
+  }
+  for (auto& p : s.start.points) p += Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)).normalized();
+  return s;
+}
+
+// RMSE of the camera centres after the best similarity onto the true ones.
+double aligned_centre_rmse(const Scene& s, const BundleProblem& result) {
+  std::vector<PointPair> pairs;
+  for (std::size_t i = 0; i < result.poses.size(); ++i)
+    pairs.push_back({std::to_string(i), result.poses[i].centre, s.truth.poses[i].centre, Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(1.0)});
+  const HelmertResult h = estimate_helmert(pairs);
+  double sum = 0.0;
+  for (const auto& r : h.residuals) sum += r.residual_m.squaredNorm();
+  return std::sqrt(sum / static_cast<double>(pairs.size()));
+}
+
+void expect_recovered(const Scene& s, const BundleProblem& result, double centre_tol_m) {
+  EXPECT_LT(aligned_centre_rmse(s, result), centre_tol_m);
+}
+
+TEST(Bundle, RecoversPosesAndPointsFromNoisyObservations) {
+  const Scene s = make_scene(0.0, 1);
+  BundleProblem p = s.start;
+  BundleOptions o;
+  o.fixed_images = {0, 1};  // two true poses fix the frame and the scale
+  o.loss = RobustLoss::None;  // pure Gaussian noise: least squares, whose residual RMSE is known
+  const BundleReport r = bundle_adjust(p, o);
+  EXPECT_GT(r.initial_rmse_px, 5.0);
+  // A converged adjustment leaves the noise (0.5 px per axis: 0.707 px per observation) less the
+  // share the parameters absorb: 0.707 sqrt(1 - parameters / (2 observations)), within 5 %.
+  const double parameters = 8 * 6 + 400 * 3, obs = static_cast<double>(p.observations.size());
+  EXPECT_NEAR(r.final_rmse_px / (std::sqrt(0.5) * std::sqrt(1 - parameters / (2 * obs))), 1.0, 0.05);
+  expect_recovered(s, p, 0.05);
+  EXPECT_GT(aligned_centre_rmse(s, s.start), 0.2);  // the start was far off
+}
+
+TEST(Bundle, CauchyLossSurvivesTwentyPercentOutliers) {
+  const Scene s = make_scene(0.2, 2);
+  BundleProblem robust = s.start, plain = s.start;
+  BundleOptions o;
+  o.fixed_images = {0, 1};
+  bundle_adjust(robust, o);
+  expect_recovered(s, robust, 0.1);
+  o.loss = RobustLoss::None;
+  bundle_adjust(plain, o);
+  EXPECT_GT(aligned_centre_rmse(s, plain), 2 * aligned_centre_rmse(s, robust)) << "without a robust loss the outliers pull the poses";
+}
+
+TEST(Bundle, RejectsObservationsOfMissingImagesOrPoints) {
+  BundleProblem p = make_scene(0.0, 3).truth;
+  p.observations.push_back({10, 0, {1, 1}});
+  EXPECT_THROW(bundle_adjust(p), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

@@ -4,6 +4,7 @@ add_library(pitlab_estimators STATIC
   src/bundle.cpp
   src/features.cpp
   src/helmert.cpp
+  src/sfm.cpp
   src/two_view.cpp
 )
 add_library(pitlab::estimators ALIAS pitlab_estimators)

@@ -170,6 +170,13 @@ PairMatches match_pair(const Features& a, const Features& b, const MatchOptions&
   for (std::size_t k = 0; k < ab.size(); ++k)
     if (ab[k] >= 0 && (!o.mutual || ba[static_cast<std::size_t>(ab[k])] == static_cast<int>(k)))
       putative.emplace_back(static_cast<int>(k), ab[k]);
+  return verify_matches(a, b, std::move(putative), o, camera, i, j);
+}
+
+PairMatches verify_matches(const Features& a, const Features& b, std::vector<std::pair<int, int>> putative, const MatchOptions& o,
+                           const std::optional<Camera>& camera, int i, int j) {
+  PairMatches out;
+  out.i = i, out.j = j;
   out.putative = static_cast<int>(putative.size());
   if (static_cast<int>(putative.size()) < std::max(8, o.min_inliers)) return out;
   std::vector<cv::Point2f> pa, pb;

@@ -60,14 +60,23 @@ std::optional<TwoViewModel> two_view_model(const Camera& cam, const Features& fa
   std::vector<cv::Point2f> ua, ub;
   cv::undistortPoints(pa, ua, intrinsics(cam), distortion(cam));
   cv::undistortPoints(pb, ub, intrinsics(cam), distortion(cam));
-  // The matches are RANSAC inliers already; a RANSAC model is a minimal sample's, so E is
-  // re-estimated from all of them by the linear 8-point method in normalised coordinates (Hartley
-  // & Zisserman 11.1) and projected onto the essential manifold (singular values 1, 1, 0).
-  cv::Mat f = cv::findFundamentalMat(ua, ub, cv::FM_8POINT);
+  // RANSAC (USAC) for the inliers, then E re-estimated from all of them by the linear 8-point
+  // method in normalised coordinates (Hartley & Zisserman 11.1) and projected onto the essential
+  // manifold (singular values 1, 1, 0): a RANSAC model is a minimal sample's, several times noisier.
+  std::vector<unsigned char> mask;
+  const cv::Mat e0 = cv::findEssentialMat(ua, ub, cv::Mat::eye(3, 3, CV_64F), cv::USAC_ACCURATE, 0.999, 3.0 / cam.fx_px, mask);
+  if (e0.rows != 3) return std::nullopt;
+  std::vector<cv::Point2f> ia, ib;
+  std::vector<std::pair<int, int>> inlier_matches;
+  for (std::size_t k = 0; k < mask.size(); ++k)
+    if (mask[k]) ia.push_back(ua[k]), ib.push_back(ub[k]), inlier_matches.push_back(pair.matches[k]);
+  if (ia.size() < 8) return std::nullopt;
+  cv::Mat f = cv::findFundamentalMat(ia, ib, cv::FM_8POINT);
   if (f.rows != 3) return std::nullopt;
   cv::Mat w, u, vt, r, t;
   cv::SVD::compute(f, w, u, vt);
   const cv::Mat e = u * cv::Mat::diag((cv::Mat_<double>(3, 1) << 1, 1, 0)) * vt;
+  ua = ia, ub = ib;
   cv::recoverPose(e, ua, ub, cv::Mat::eye(3, 3, CV_64F), r, t);
   // recoverPose gives x_b = R x_a + t (camera b from camera a).
   Eigen::Matrix3d rb;
@@ -80,13 +89,13 @@ std::optional<TwoViewModel> two_view_model(const Camera& cam, const Features& fa
   m.b.world_from_cam = rb.transpose();
   m.b.centre = -rb.transpose() * tb.normalized();
   std::vector<double> angles;
-  for (std::size_t k = 0; k < pair.matches.size(); ++k) {
-    const auto& [i, j] = pair.matches[k];
+  for (std::size_t k = 0; k < inlier_matches.size(); ++k) {
+    const auto& [i, j] = inlier_matches[k];
     const auto p = triangulate(cam, m.a, m.b, fa.xy[static_cast<std::size_t>(i)].cast<double>(),
                                fb.xy[static_cast<std::size_t>(j)].cast<double>(), checks);
     if (!p) continue;
     m.points.push_back(*p);
-    m.matches.push_back(pair.matches[k]);
+    m.matches.push_back(inlier_matches[k]);
     angles.push_back(std::acos(std::clamp((*p - m.a.centre).normalized().dot((*p - m.b.centre).normalized()), -1.0, 1.0)) * 180 /
                      std::numbers::pi);
   }

@@ -73,6 +73,10 @@ struct PairMatches {
 PairMatches match_pair(const Features& a, const Features& b, const MatchOptions& options, const std::optional<Camera>& camera,
                        int i = 0, int j = 1);
 
+// The geometric verification step of match_pair alone, on putative matches from elsewhere.
+PairMatches verify_matches(const Features& a, const Features& b, std::vector<std::pair<int, int>> putative,
+                           const MatchOptions& options, const std::optional<Camera>& camera, int i = 0, int j = 1);
+
 // Tracks by union-find over the verified matches: each track lists (image, feature) observations;
 // tracks that would hold two features of one image are dropped (inconsistent), as are tracks
 // shorter than min_length.

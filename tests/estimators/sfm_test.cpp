@@ -1,0 +1,72 @@
+// Incremental SfM on synthetic tracks: 12 nadir cameras in two lines at 50 m over 600 points of
+// pit-like relief, 0.5 px noise and 5 % wrong matches. Every image must register; after a
+// similarity onto the true camera centres (the model's frame and scale are arbitrary) the centres
+// agree within 10 cm (0.5 px at 50 m is 3 cm per ray; the strip's scale and tilt drift add to it:
+// measured 6 cm), and the kept observations reproject within the noise (0.707 px per observation).
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/estimators/helmert.hpp"
+#include "pitlab/estimators/sfm.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+TEST(Sfm, RegistersEveryImageOfASyntheticBlock) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_real_distribution<double> ux(-25, 45), uy(-25, 35), uz(-12, 12), u01(0, 1), upx(0, 640);
+  Camera cam;
+  cam.width_px = 640, cam.height_px = 480, cam.fx_px = cam.fy_px = 800, cam.cx_px = 319.5, cam.cy_px = 239.5;
+  std::vector<Pose> truth;
+  for (int line = 0; line < 2; ++line)
+    for (int k = 0; k < 6; ++k) {
+      Pose p;
+      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+      p.centre = {k * 8.0, line * 14.0, 50.0};
+      truth.push_back(p);
+    }
+  std::vector<Features> feats(truth.size());
+  std::vector<std::vector<int>> feature_of(600, std::vector<int>(truth.size(), -1));
+  for (int pt = 0; pt < 600; ++pt) {
+    const Eigen::Vector3d x(ux(rng), uy(rng), uz(rng));
+    for (std::size_t im = 0; im < truth.size(); ++im) {
+      const auto px = cam.project(truth[im].cam_from_world_point(x));
+      if (!px || !cam.in_image(*px)) continue;
+      feature_of[static_cast<std::size_t>(pt)][im] = static_cast<int>(feats[im].xy.size());
+      feats[im].xy.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
+    }
+  }
+  std::vector<PairMatches> pairs;
+  for (const auto& [i, j] : exhaustive_pairs(static_cast<int>(truth.size()))) {
+    PairMatches p;
+    p.i = i, p.j = j;
+    for (int pt = 0; pt < 600; ++pt) {
+      const int a = feature_of[static_cast<std::size_t>(pt)][static_cast<std::size_t>(i)], b = feature_of[static_cast<std::size_t>(pt)][static_cast<std::size_t>(j)];
+      if (a < 0 || b < 0) continue;
+      // 5 % wrong matches: paired with a random feature of image j.
+      const int bb = u01(rng) < 0.05 ? static_cast<int>(upx(rng) / 640 * (feats[static_cast<std::size_t>(j)].xy.size() - 1)) : b;
+      p.matches.emplace_back(a, bb);
+    }
+    // Geometric verification removes the wrong matches as it would after descriptor matching.
+    PairMatches v = verify_matches(feats[static_cast<std::size_t>(i)], feats[static_cast<std::size_t>(j)], p.matches, MatchOptions{}, cam, i, j);
+    if (!v.matches.empty()) pairs.push_back(v);
+  }
+  std::vector<int> counts;
+  for (const auto& f : feats) counts.push_back(static_cast<int>(f.xy.size()));
+  const auto tracks = build_tracks(pairs, counts, 2);
+  const SfmResult r = incremental_sfm(cam, feats, pairs, tracks);
+  ASSERT_EQ(r.registered(), 12);
+  EXPECT_LT(r.reprojection_rmse_px, 0.8);
+  std::vector<PointPair> centres;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    centres.push_back({std::to_string(i), r.poses[i]->centre, truth[i].centre, Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(1.0)});
+  const HelmertResult h = estimate_helmert(centres);
+  double sum = 0.0;
+  for (const auto& v : h.residuals) sum += v.residual_m.squaredNorm();
+  EXPECT_LT(std::sqrt(sum / 12), 0.1);
+  EXPECT_GT(r.points.size(), 300u);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

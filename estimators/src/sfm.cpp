@@ -78,12 +78,14 @@ SfmResult incremental_sfm(const Camera& cam, const std::vector<Features>& feats,
     r.points = bp.points;
   };
 
+  std::vector<int> failures(static_cast<std::size_t>(n), 0);
   for (int since_ba = 0;;) {
     // The unregistered image that sees the most reconstructed points.
     int next = -1;
     std::size_t most = 0;
     for (int i = 0; i < n; ++i) {
-      if (r.poses[static_cast<std::size_t>(i)]) continue;
+      // An image that failed is retried only once more points exist (after two failures, never).
+      if (r.poses[static_cast<std::size_t>(i)] || failures[static_cast<std::size_t>(i)] >= 2) continue;
       std::size_t seen = 0;
       for (std::size_t f = 0; f < feats[static_cast<std::size_t>(i)].xy.size(); ++f) {
         const auto it = track_of.find({i, static_cast<int>(f)});
@@ -106,8 +108,8 @@ SfmResult incremental_sfm(const Camera& cam, const std::vector<Features>& feats,
     const bool ok = cv::solvePnPRansac(world, image, K, dist, rvec, tvec, false, 200, static_cast<float>(o.pnp_px), 0.999, inliers,
                                        cv::SOLVEPNP_EPNP);
     if (!ok || static_cast<int>(inliers.size()) < o.min_pnp_inliers) {
-      r.poses[static_cast<std::size_t>(next)] = std::nullopt;
-      break;  // the best candidate fails: the rest cannot do better
+      ++failures[static_cast<std::size_t>(next)];
+      continue;
     }
     cv::Mat rm;
     cv::Rodrigues(rvec, rm);

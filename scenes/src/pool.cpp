@@ -14,6 +14,7 @@ PoolOptions parse_pool(const ConfigNode& n) {
   o.deep_depth_m = n.get("deep_depth_m", o.deep_depth_m, Range::positive());
   o.deck_width_m = n.get("deck_width_m", o.deck_width_m, Range::positive());
   o.coping_width_m = n.get("coping_width_m", o.coping_width_m, Range::non_negative());
+  o.surround_m = n.get("surround_m", o.surround_m, Range::non_negative());
   if (o.deep_depth_m < o.shallow_depth_m)
     throw n.error_at("deep_depth_m", fmt::format("depth profile inverted: deep_depth_m {} is less than shallow_depth_m {}",
                                                  o.deep_depth_m, o.shallow_depth_m));
@@ -29,37 +30,55 @@ double pool_volume_closed_form(const PoolOptions& o) {
 }
 
 Mesh make_pool_solid(const PoolOptions& o, double base_depth_m) {
-  const double hx = o.length_m / 2, hy = o.width_m / 2, m = o.deck_width_m;
-  const double xs[4] = {-hx - m, -hx, hx, hx + m};
-  const double ys[4] = {-hy - m, -hy, hy, hy + m};
+  const double hx = o.length_m / 2, hy = o.width_m / 2, m = o.deck_width_m, s = o.surround_m;
+  // Grid lines: surround, deck, basin, deck, surround (the surround cells collapse when s = 0).
+  const bool ring = s > 0;
+  std::vector<double> xs{-hx - m, -hx, hx, hx + m}, ys{-hy - m, -hy, hy, hy + m};
+  if (ring) {
+    xs.insert(xs.begin(), -hx - m - s), xs.push_back(hx + m + s);
+    ys.insert(ys.begin(), -hy - m - s), ys.push_back(hy + m + s);
+  }
+  const int n = static_cast<int>(xs.size()), lo = ring ? 1 : 0;  // lo: first deck line
   const double zb = -(o.deep_depth_m + base_depth_m);
   auto depth = [&](double x) { return o.shallow_depth_m + (o.deep_depth_m - o.shallow_depth_m) * (x + hx) / o.length_m; };
 
   MeshBuilder b;
-  MeshBuilder::Index top[4][4], floor[4][4], base[2][2];
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) top[i][j] = b.vertex({xs[i], ys[j], 0.0});
-  for (int i = 1; i < 3; ++i)
-    for (int j = 1; j < 3; ++j) floor[i][j] = b.vertex({xs[i], ys[j], -depth(xs[i])});
+  std::vector<std::vector<MeshBuilder::Index>> top(static_cast<std::size_t>(n), std::vector<MeshBuilder::Index>(static_cast<std::size_t>(n)));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) top[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = b.vertex({xs[static_cast<std::size_t>(i)], ys[static_cast<std::size_t>(j)], 0.0});
+  auto t = [&](int i, int j) { return top[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]; };
+  const int b0 = lo + 1, b1 = lo + 2;  // the basin's grid lines
+  MeshBuilder::Index floor[2][2], base[2][2];
   for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) base[i][j] = b.vertex({xs[3 * i], ys[3 * j], zb});
+    for (int j = 0; j < 2; ++j) {
+      const double x = xs[static_cast<std::size_t>(b0 + i)], y = ys[static_cast<std::size_t>(b0 + j)];
+      floor[i][j] = b.vertex({x, y, -depth(x)});
+      base[i][j] = b.vertex({xs[static_cast<std::size_t>(i * (n - 1))], ys[static_cast<std::size_t>(j * (n - 1))], zb});
+    }
 
   const Eigen::Vector3d up(0, 0, 1), down(0, 0, -1), east(1, 0, 0), west(-1, 0, 0), north(0, 1, 0), south(0, -1, 0);
-  // Deck: the 3 x 3 grid of cells minus the centre one (the basin).
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      if (i != 1 || j != 1) b.polygon({top[i][j], top[i + 1][j], top[i + 1][j + 1], top[i][j + 1]}, up, Material::Deck);
+  // Top: every grid cell but the basin; deck cells inside the deck outline, ground outside it.
+  for (int i = 0; i + 1 < n; ++i)
+    for (int j = 0; j + 1 < n; ++j) {
+      if (i == b0 && j == b0) continue;
+      const bool deck = i >= lo && i < lo + 3 && j >= lo && j < lo + 3;
+      b.polygon({t(i, j), t(i + 1, j), t(i + 1, j + 1), t(i, j + 1)}, up, deck ? Material::Deck : Material::Ground);
+    }
   // Basin: outward normals of the solid point into the cavity.
-  b.polygon({floor[1][1], floor[2][1], floor[2][2], floor[1][2]}, up, Material::PoolTile);
-  b.polygon({top[1][1], top[1][2], floor[1][2], floor[1][1]}, east, Material::PoolTile);   // shallow end wall
-  b.polygon({top[2][1], top[2][2], floor[2][2], floor[2][1]}, west, Material::PoolTile);   // deep end wall
-  b.polygon({top[1][1], top[2][1], floor[2][1], floor[1][1]}, north, Material::PoolTile);  // south side wall
-  b.polygon({top[1][2], top[2][2], floor[2][2], floor[1][2]}, south, Material::PoolTile);  // north side wall
+  b.polygon({floor[0][0], floor[1][0], floor[1][1], floor[0][1]}, up, Material::PoolTile);
+  b.polygon({t(b0, b0), t(b0, b1), floor[0][1], floor[0][0]}, east, Material::PoolTile);   // shallow end wall
+  b.polygon({t(b1, b0), t(b1, b1), floor[1][1], floor[1][0]}, west, Material::PoolTile);   // deep end wall
+  b.polygon({t(b0, b0), t(b1, b0), floor[1][0], floor[0][0]}, north, Material::PoolTile);  // south side wall
+  b.polygon({t(b0, b1), t(b1, b1), floor[1][1], floor[0][1]}, south, Material::PoolTile);  // north side wall
   // Skirts and base close the solid.
-  b.polygon({base[0][0], top[0][0], top[1][0], top[2][0], top[3][0], base[1][0]}, south, Material::Hidden);
-  b.polygon({base[0][1], top[0][3], top[1][3], top[2][3], top[3][3], base[1][1]}, north, Material::Hidden);
-  b.polygon({base[0][0], top[0][0], top[0][1], top[0][2], top[0][3], base[0][1]}, west, Material::Hidden);
-  b.polygon({base[1][0], top[3][0], top[3][1], top[3][2], top[3][3], base[1][1]}, east, Material::Hidden);
+  std::vector<MeshBuilder::Index> s_side{base[0][0]}, n_side{base[0][1]}, w_side{base[0][0]}, e_side{base[1][0]};
+  for (int i = 0; i < n; ++i) s_side.push_back(t(i, 0)), n_side.push_back(t(i, n - 1));
+  for (int j = 0; j < n; ++j) w_side.push_back(t(0, j)), e_side.push_back(t(n - 1, j));
+  s_side.push_back(base[1][0]), n_side.push_back(base[1][1]), w_side.push_back(base[0][1]), e_side.push_back(base[1][1]);
+  b.polygon(s_side, south, Material::Hidden);
+  b.polygon(n_side, north, Material::Hidden);
+  b.polygon(w_side, west, Material::Hidden);
+  b.polygon(e_side, east, Material::Hidden);
   b.polygon({base[0][0], base[1][0], base[1][1], base[0][1]}, down, Material::Hidden);
   return b.take();
 }

@@ -167,12 +167,14 @@ TEST(Cli, FlyPlanOnlyPrintsThePlan) {
   EXPECT_TRUE(std::filesystem::exists(dir / "f" / "plan.json"));
   EXPECT_FALSE(std::filesystem::exists(dir / "f" / "images"));
   // The fast path: a cloud at one point per 2 x 2 rendered pixels of 4.11 cm, about 148 per m^2
-  // over the 787.5 m^2 deck and basin.
+  // over the 787.5 m^2 deck and basin (the lawn around them is sampled too, and not counted).
   const Result rc = pitlab(dir, "fly " + src + "/scenes/pool.yaml " + src + "/flights/pool_rtk.yaml -o " + (dir / "f").string() +
                                     " --raycast");
   ASSERT_EQ(rc.code, 0) << rc.err;
   const PointCloud cloud = read_cloud(dir / "f" / "raycast.ply");
-  EXPECT_NEAR(cloud.size() / 787.5, 1.0 / (0.0822 * 0.0822), 10.0);
+  const auto inside = std::count_if(cloud.positions.begin(), cloud.positions.end(),
+                                    [](const Eigen::Vector3d& p) { return std::abs(p.x()) <= 17.5 && std::abs(p.y()) <= 11.25; });
+  EXPECT_NEAR(static_cast<double>(inside) / 787.5, 1.0 / (0.0822 * 0.0822), 10.0);
   EXPECT_NE(cloud.field("sigma_depth_m"), nullptr);
 }
 

@@ -19,7 +19,8 @@ constexpr double kVolumeRelTol = 1e-9;
 constexpr double kHeightTol_m = 1e-6;
 
 double box_minus_solid(const Mesh& m, const PoolOptions& o, double base_depth_m) {
-  const double box = (o.length_m + 2 * o.deck_width_m) * (o.width_m + 2 * o.deck_width_m) * (o.deep_depth_m + base_depth_m);
+  const double box = (o.length_m + 2 * (o.deck_width_m + o.surround_m)) * (o.width_m + 2 * (o.deck_width_m + o.surround_m)) *
+                     (o.deep_depth_m + base_depth_m);
   return box - enclosed_volume(m);
 }
 
@@ -54,7 +55,9 @@ TEST_P(PoolShapes, DsmEqualsAnalyticSurfaceAwayFromWalls) {
     EXPECT_NEAR(*z, truth, kHeightTol_m) << "at " << x << ", " << y;
   }
   EXPECT_GT(basin, 200);  // the sample covers the floor, not just the deck
-  EXPECT_FALSE(s.height(hx + 1, 0).has_value());
+  // The surround is flat at deck level out to its edge, and nothing lies beyond it.
+  EXPECT_NEAR(*s.height(hx + o.surround_m - 0.5, 0), 0.0, kHeightTol_m);
+  EXPECT_FALSE(s.height(hx + o.surround_m + 1, 0).has_value());
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, PoolShapes,

@@ -62,7 +62,7 @@ Mesh make_pool_solid(const PoolOptions& o, double base_depth_m) {
     for (int j = 0; j + 1 < n; ++j) {
       if (i == b0 && j == b0) continue;
       const bool deck = i >= lo && i < lo + 3 && j >= lo && j < lo + 3;
-      b.polygon({t(i, j), t(i + 1, j), t(i + 1, j + 1), t(i, j + 1)}, up, deck ? Material::Deck : Material::Ground);
+      b.polygon({t(i, j), t(i + 1, j), t(i + 1, j + 1), t(i, j + 1)}, up, deck ? Material::Deck : Material::Lawn);
     }
   // Basin: outward normals of the solid point into the cavity.
   b.polygon({floor[0][0], floor[1][0], floor[1][1], floor[0][1]}, up, Material::PoolTile);

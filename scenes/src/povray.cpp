@@ -70,6 +70,10 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
   color_map { [0.3 rgb <0.45, 0.40, 0.34>] [0.5 rgb <0.62, 0.57, 0.49>] [0.7 rgb <0.80, 0.76, 0.68>] }
 }
 #declare PitlabRoadTexture = texture { pigment { PitlabRoadPigment } finish { PitlabFinish } }
+#declare PitlabLawnTexture = texture {
+  pigment { granite color_map { [0.2 rgb <0.16, 0.28, 0.10>] [0.5 rgb <0.30, 0.45, 0.18>] [0.8 rgb <0.52, 0.60, 0.30>] } scale 0.08 }
+  finish { PitlabFinish }
+}
 )";
 
 const char* texture_name(Material m) {
@@ -80,6 +84,7 @@ const char* texture_name(Material m) {
     case Material::Berm: return "PitlabBermTexture";
     case Material::Spoil: return "PitlabSpoilTexture";
     case Material::Road: return "PitlabRoadTexture";
+    case Material::Lawn: return "PitlabLawnTexture";
     case Material::Ground:
     case Material::Hidden: return "PitlabGroundTexture";
   }
@@ -156,7 +161,7 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
   }
   out += "\n#declare PitlabGround = union {\n";
   for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden, Material::BenchFace, Material::Berm,
-                     Material::Spoil, Material::Road})
+                     Material::Spoil, Material::Road, Material::Lawn})
     append_mesh2(out, ground, m);
   out += "}\n\n";
   // Targets: 2 mm thick discs with a 2 x 2 checkerboard whose centre cross is the surveyed point.

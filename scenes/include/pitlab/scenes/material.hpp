@@ -17,6 +17,7 @@ enum class Material : std::uint8_t {
   Berm,        // pit berms and floor: compacted gravel
   Spoil,       // dumped or slid material: loose, darker, coarse
   Road,        // haul ramp surface: graded fines with wheel ruts
+  Lawn,        // grass around a pool: one built-in granite pattern, cheap to render over large areas
 };
 
 inline Mesh::Property_map<Mesh::Face_index, Material> material_map(Mesh& mesh) {

@@ -23,7 +23,7 @@ struct PoolOptions {
   double deep_depth_m = 2.0;
   double deck_width_m = 5.0;
   double coping_width_m = 0.3;  // appearance only: a stone band around the basin edge
-  double surround_m = 20.0;      // flat ground (grass and soil texture) around the deck at deck level, scenery
+  double surround_m = 20.0;      // flat lawn around the deck at deck level, scenery
                                  // outside the scene's extent, so that images near its edge see ground, not void
 };
 

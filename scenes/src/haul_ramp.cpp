@@ -18,17 +18,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kStep_m = 2.0;  // centreline sampling: the road surface is exact at each section
 
-Eigen::Vector2d edge_normal(const Ring& r, std::size_t i) {
-  const Eigen::Vector2d e = r[(i + 1) % r.size()] - r[i];
-  return Eigen::Vector2d(e.y(), -e.x()).normalized();
-}
-
-// How far vertex i of the mitred offset ring moves per metre of offset.
-Eigen::Vector2d mitre(const Ring& r, std::size_t i) {
-  const Eigen::Vector2d n0 = edge_normal(r, (i + r.size() - 1) % r.size()), n1 = edge_normal(r, i);
-  return (n0 + n1) / (1.0 + n0.dot(n1));
-}
-
 std::size_t wrap(long i, std::size_t n) { return static_cast<std::size_t>(((i % long(n)) + long(n)) % long(n)); }
 
 // Ring parameter s split into the edge it lies on and the fraction along it.
@@ -39,7 +28,7 @@ std::pair<std::size_t, double> split(const Ring& r, double s) {
 
 Eigen::Vector2d radial(const Ring& r, double s) {
   const auto [i, t] = split(r, s);
-  return ((1 - t) * mitre(r, i) + t * mitre(r, (i + 1) % r.size())).normalized();
+  return ((1 - t) * mitre_direction(r, i) + t * mitre_direction(r, (i + 1) % r.size())).normalized();
 }
 
 // Bench geometry the ramp depends on.
@@ -97,7 +86,7 @@ std::vector<RampSection> march(const OpenPitOptions& o, const HaulRampOptions& r
     const double next_vertex = dir > 0 ? std::floor(s) + 1 : std::ceil(s) - 1;
     const std::size_t i = split(f, dir > 0 ? s : next_vertex).first, j = (i + 1) % n;
     const double dc = cur.d_centre_m;
-    const double edge_len = ((f[j] + dc * mitre(f, j)) - (f[i] + dc * mitre(f, i))).norm();
+    const double edge_len = ((f[j] + dc * mitre_direction(f, j)) - (f[i] + dc * mitre_direction(f, i))).norm();
     const double ds_max = std::abs(next_vertex - s);
     double step = std::min(ds_max, kStep_m / edge_len), dist = 0.0;
     // The centreline moves inwards as it falls, so distance and height depend on each other: a
@@ -140,7 +129,7 @@ std::vector<RampSection> march(const OpenPitOptions& o, const HaulRampOptions& r
 Eigen::Vector2d ring_point(const Ring& floor, double s, double d) {
   const auto [i, t] = split(floor, s);
   const std::size_t j = (i + 1) % floor.size();
-  return (1 - t) * (floor[i] + d * mitre(floor, i)) + t * (floor[j] + d * mitre(floor, j));
+  return (1 - t) * (floor[i] + d * mitre_direction(floor, i)) + t * (floor[j] + d * mitre_direction(floor, j));
 }
 
 HaulRampOptions parse_haul_ramp(const ConfigNode& n, const OpenPitOptions& pit) {
@@ -184,7 +173,7 @@ HaulRamp plan_haul_ramp(const OpenPitOptions& o, const HaulRampOptions& r) {
   for (std::size_t i = 0; i < f.size() && s0 < 0; ++i) {
     // Solve c + lambda u = a + t e for the crest edge from a to a + e.
     const std::size_t j = (i + 1) % f.size();
-    const Eigen::Vector2d a = f[i] + crest * mitre(f, i) - c, e = f[j] + crest * mitre(f, j) - (f[i] + crest * mitre(f, i));
+    const Eigen::Vector2d a = f[i] + crest * mitre_direction(f, i) - c, e = f[j] + crest * mitre_direction(f, j) - (f[i] + crest * mitre_direction(f, i));
     const double den = dir_az.x() * e.y() - dir_az.y() * e.x();
     if (std::abs(den) < 1e-15) continue;
     const double t = (a.x() * dir_az.y() - a.y() * dir_az.x()) / den, lambda = (a.x() * e.y() - a.y() * e.x()) / den;

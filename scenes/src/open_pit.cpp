@@ -20,12 +20,6 @@ constexpr double kPi = std::numbers::pi;
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// Outward unit normal of edge i (p_i -> p_i+1) of a counter-clockwise polygon.
-Eigen::Vector2d edge_normal(const Ring& r, std::size_t i) {
-  const Eigen::Vector2d e = r[(i + 1) % r.size()] - r[i];
-  return Eigen::Vector2d(e.y(), -e.x()).normalized();
-}
-
 bool inside_convex(const Ring& r, const Eigen::Vector2d& p) {
   for (std::size_t i = 0; i < r.size(); ++i)
     if (cross2(r[(i + 1) % r.size()] - r[i], p - r[i]) < 0) return false;
@@ -197,13 +191,19 @@ std::vector<bool> edges_facing(const Ring& r, double from_deg, double to_deg) {
   return out;
 }
 
+Eigen::Vector2d edge_normal(const Ring& r, std::size_t i) {
+  const Eigen::Vector2d e = r[(i + 1) % r.size()] - r[i];
+  return Eigen::Vector2d(e.y(), -e.x()).normalized();
+}
+
+Eigen::Vector2d mitre_direction(const Ring& r, std::size_t i) {
+  const Eigen::Vector2d n0 = edge_normal(r, (i + r.size() - 1) % r.size()), n1 = edge_normal(r, i);
+  return (n0 + n1) / (1.0 + n0.dot(n1));  // the mitre: unit distance from both edges
+}
+
 Ring offset_convex(const Ring& r, double d) {
   Ring out;
-  const std::size_t n = r.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d n0 = edge_normal(r, (i + n - 1) % n), n1 = edge_normal(r, i);
-    out.push_back(r[i] + d * (n0 + n1) / (1.0 + n0.dot(n1)));  // the mitre: distance d from both edges
-  }
+  for (std::size_t i = 0; i < r.size(); ++i) out.push_back(r[i] + d * mitre_direction(r, i));
   return out;
 }
 

@@ -47,6 +47,8 @@ PointCloud to_cloud(const std::vector<Sample>& samples, const Frame& frame, bool
 PointCloud raycast_cloud(const FlightPlan& plan, const RayCaster& ground, const RaycastOptions& o, const Frame& frame,
                          Eigen::Vector3d* georef) {
   const Camera& cam = plan.camera;
+  Camera ideal = cam;  // the renders are ideal pinhole images: rays and projections without distortion
+  ideal.distortion = {};
   const double f = cam.fx_px;
   std::vector<std::vector<Sample>> per_image(plan.shots.size());
   tbb::parallel_for(std::size_t(0), plan.shots.size(), [&](std::size_t i) {
@@ -55,8 +57,6 @@ PointCloud raycast_cloud(const FlightPlan& plan, const RayCaster& ground, const 
     std::normal_distribution<double> unit(0.0, 1.0);
     for (double y = 0; y < cam.height_px; y += o.spacing_px)
       for (double x = 0; x < cam.width_px; x += o.spacing_px) {
-        Camera ideal = cam;
-        ideal.distortion = {};
         const Eigen::Vector3d d = ref.pose.world_from_cam * *ideal.ray({x, y});
         const auto hit = ground.first_hit(ref.pose.centre, d);
         if (!hit) continue;

@@ -42,6 +42,12 @@ struct OpenPitOptions {
 
 OpenPitOptions parse_open_pit(const ConfigNode& node);  // throws InputError naming the field
 
+// Outward unit normal of edge i (vertex i -> i + 1) of a counter-clockwise polygon.
+Eigen::Vector2d edge_normal(const Ring& polygon, std::size_t edge);
+// How far vertex i of the mitred offset moves per metre of offset: the vertex of
+// offset_convex(polygon, d) is polygon[i] + d mitre_direction(polygon, i).
+Eigen::Vector2d mitre_direction(const Ring& polygon, std::size_t vertex);
+
 // Mitred outward offset of a convex counter-clockwise polygon by distance d (every edge moved
 // outwards by d, corners extended): the outline of the pit at offset d from the floor.
 Ring offset_convex(const Ring& polygon, double d);

@@ -32,6 +32,28 @@ cv::Ptr<cv::Feature2D> detector(const FeatureOptions& o) {
 
 const char* name(FeatureType t) { return t == FeatureType::Sift ? "sift" : t == FeatureType::Orb ? "orb" : "akaze"; }
 
+// A cached feature file, or nullopt when it is missing, short or damaged (then recomputed).
+std::optional<Features> read_cache(const fs::path& path) {
+  std::ifstream c(path, std::ios::binary);
+  if (!c) return std::nullopt;
+  std::int32_t n = 0, rows = 0, cols = 0, type = 0, width = 0, height = 0;
+  c.read(reinterpret_cast<char*>(&n), 4).read(reinterpret_cast<char*>(&rows), 4).read(reinterpret_cast<char*>(&cols), 4);
+  c.read(reinterpret_cast<char*>(&type), 4).read(reinterpret_cast<char*>(&width), 4).read(reinterpret_cast<char*>(&height), 4);
+  if (!c || n < 0 || n > (1 << 24) || rows != n || cols < 0 || cols > 4096) return std::nullopt;
+  Features f;
+  f.width_px = width, f.height_px = height;
+  f.xy.resize(static_cast<std::size_t>(n));
+  f.size.resize(static_cast<std::size_t>(n));
+  f.response.resize(static_cast<std::size_t>(n));
+  f.descriptors.create(rows, cols, type);
+  c.read(reinterpret_cast<char*>(f.xy.data()), static_cast<std::streamsize>(n * sizeof(Eigen::Vector2f)));
+  c.read(reinterpret_cast<char*>(f.size.data()), static_cast<std::streamsize>(n * sizeof(float)));
+  c.read(reinterpret_cast<char*>(f.response.data()), static_cast<std::streamsize>(n * sizeof(float)));
+  c.read(reinterpret_cast<char*>(f.descriptors.data), static_cast<std::streamsize>(f.descriptors.total() * f.descriptors.elemSize()));
+  if (!c) return std::nullopt;
+  return f;
+}
+
 }  // namespace
 
 Features detect_features(const cv::Mat& image, const FeatureOptions& o) {
@@ -61,9 +83,16 @@ Features detect_features(const cv::Mat& image, const FeatureOptions& o) {
   for (std::size_t idx : order)
     if (keep[idx]) selected.push_back(kp[idx]);
   Features f;
+  f.width_px = grey.cols, f.height_px = grey.rows;
   detector(o)->compute(grey, selected, f.descriptors);
+  // OpenCV's SIFT (4.6) detects on the image upsampled 2x (its first octave) and halves the
+  // coordinates without undoing the half-pixel shift of the upsampling (INTER_LINEAR maps pixel i
+  // of the doubled image to i / 2 - 0.25): every keypoint is 0.25 px right of and below its true
+  // position (measured on synthetic blobs in features_test). Uncorrected, it shifts a block
+  // flown in alternate directions line by line. AKAZE measures unbiased.
+  const float shift = o.type == FeatureType::Sift ? 0.25f : 0.0f;
   for (const auto& k : selected) {
-    f.xy.emplace_back(k.pt.x, k.pt.y);
+    f.xy.emplace_back(k.pt.x - shift, k.pt.y - shift);
     f.size.push_back(k.size);
     f.response.push_back(k.response);
   }
@@ -77,36 +106,25 @@ Features image_features(const fs::path& image, const FeatureOptions& o, const fs
   bytes << in.rdbuf();
   const std::string data = bytes.str();
   const std::string key =
-      fmt::format("{:016x}", fnv1a64(data + fmt::format("|{}|{}|{}|v1", name(o.type), o.max_features, o.grid)));
+      fmt::format("{:016x}", fnv1a64(data + fmt::format("|{}|{}|{}|v3", name(o.type), o.max_features, o.grid)));
   const fs::path cached = cache_dir / (key + ".feat");
-  if (std::ifstream c{cached, std::ios::binary}) {
-    std::int32_t n = 0, rows = 0, cols = 0, type = 0;
-    c.read(reinterpret_cast<char*>(&n), 4).read(reinterpret_cast<char*>(&rows), 4).read(reinterpret_cast<char*>(&cols), 4);
-    c.read(reinterpret_cast<char*>(&type), 4);
-    Features f;
-    f.xy.resize(static_cast<std::size_t>(n));
-    f.size.resize(static_cast<std::size_t>(n));
-    f.response.resize(static_cast<std::size_t>(n));
-    f.descriptors.create(rows, cols, type);
-    c.read(reinterpret_cast<char*>(f.xy.data()), static_cast<std::streamsize>(n * sizeof(Eigen::Vector2f)));
-    c.read(reinterpret_cast<char*>(f.size.data()), static_cast<std::streamsize>(n * sizeof(float)));
-    c.read(reinterpret_cast<char*>(f.response.data()), static_cast<std::streamsize>(n * sizeof(float)));
-    c.read(reinterpret_cast<char*>(f.descriptors.data), static_cast<std::streamsize>(f.descriptors.total() * f.descriptors.elemSize()));
-    if (c) return f;  // a short or damaged cache file is recomputed
-  }
+  if (!cache_dir.empty())
+    if (auto f = read_cache(cached)) return *f;
   const std::vector<unsigned char> buf(data.begin(), data.end());
   const cv::Mat img = cv::imdecode(buf, cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw InputError({image.string()}, "not an image OpenCV can read");
   Features f = detect_features(img, o);
   if (f.xy.empty()) throw InputError({image.string()}, "no features found (a textureless image?)");
+  if (cache_dir.empty()) return f;
   fs::create_directories(cache_dir);
   AtomicOutput out(cached);
   {
     std::ofstream c(out.temp_path(), std::ios::binary);
     const std::int32_t n = static_cast<std::int32_t>(f.xy.size()), rows = f.descriptors.rows, cols = f.descriptors.cols,
-                       type = f.descriptors.type();
+                       type = f.descriptors.type(), width = f.width_px, height = f.height_px;
     c.write(reinterpret_cast<const char*>(&n), 4).write(reinterpret_cast<const char*>(&rows), 4);
     c.write(reinterpret_cast<const char*>(&cols), 4).write(reinterpret_cast<const char*>(&type), 4);
+    c.write(reinterpret_cast<const char*>(&width), 4).write(reinterpret_cast<const char*>(&height), 4);
     c.write(reinterpret_cast<const char*>(f.xy.data()), static_cast<std::streamsize>(n * sizeof(Eigen::Vector2f)));
     c.write(reinterpret_cast<const char*>(f.size.data()), static_cast<std::streamsize>(n * sizeof(float)));
     c.write(reinterpret_cast<const char*>(f.response.data()), static_cast<std::streamsize>(n * sizeof(float)));

@@ -37,6 +37,42 @@ TEST(Features, BudgetAndGridCoverage) {
   EXPECT_EQ(detect_features(img, o).descriptors.type(), CV_8U);
 }
 
+// Keypoint positions must be unbiased: Gaussian blobs (sigma 3 px) drawn at known sub-pixel
+// centres (OpenCV convention: pixel i's centre at i) are found at those centres. A blob's centre
+// is defined to well under 0.01 px (noise-free, symmetric), so a mean offset above 0.02 px is a
+// coordinate convention error. OpenCV's SIFT alone is off by +0.25 px in x and y (features.cpp
+// corrects it); a quarter pixel is the order of the whole error budget of a survey.
+TEST(Features, KeypointsAreUnbiasedOnBlobsAtKnownCentres) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector2d> centres;
+  for (int gy = 0; gy < 8; ++gy)
+    for (int gx = 0; gx < 12; ++gx) centres.emplace_back(25 + gx * 48 + u(rng), 25 + gy * 48 + u(rng));
+  cv::Mat img(400, 600, CV_8UC1);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      double v = 128;
+      for (const auto& c : centres)
+        if (const double d2 = (Eigen::Vector2d(x, y) - c).squaredNorm(); d2 < 400) v += 100 * std::exp(-d2 / 18.0);
+      img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::lround(v));
+    }
+  for (const FeatureType type : {FeatureType::Sift, FeatureType::Akaze}) {
+    FeatureOptions o;
+    o.type = type;
+    const Features f = detect_features(img, o);
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int n = 0;
+    for (const auto& k : f.xy) {
+      const Eigen::Vector2d p = k.cast<double>();
+      const auto nearest = *std::min_element(centres.begin(), centres.end(),
+                                             [&](const auto& a, const auto& b) { return (a - p).squaredNorm() < (b - p).squaredNorm(); });
+      if ((nearest - p).norm() < 1.5) sum += p - nearest, ++n;
+    }
+    ASSERT_GT(n, 90) << "blobs found";
+    EXPECT_LT((sum / n).cwiseAbs().maxCoeff(), 0.02) << "type " << static_cast<int>(type) << ": mean offset " << (sum / n).transpose();
+  }
+}
+
 TEST(Features, CacheReturnsTheSameFeaturesAndRejectsBadImages) {
   TempDir dir;
   cv::imwrite((dir / "a.png").string(), noise_image(320, 240, 2));

@@ -29,6 +29,7 @@ struct Features {
   std::vector<Eigen::Vector2f> xy;  // keypoint positions, pixels
   std::vector<float> size, response;
   cv::Mat descriptors;              // one row per keypoint: CV_32F (SIFT) or CV_8U (ORB, AKAZE)
+  int width_px = 0, height_px = 0;  // of the image they come from
 };
 
 // Detects and describes features in a grey or colour image. Keypoints are detected up to three
@@ -37,7 +38,8 @@ struct Features {
 Features detect_features(const cv::Mat& image, const FeatureOptions& options = {});
 
 // The same for an image file, through a cache: `cache_dir/<hash>.feat`, the hash covering the
-// file's bytes and the options. Throws InputError naming the file when it cannot be read.
+// file's bytes and the options (no cache when cache_dir is empty). Throws InputError naming the
+// file when it cannot be read or has no features.
 Features image_features(const std::filesystem::path& image, const FeatureOptions& options,
                         const std::filesystem::path& cache_dir);
 

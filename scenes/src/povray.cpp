@@ -70,8 +70,12 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
   color_map { [0.3 rgb <0.45, 0.40, 0.34>] [0.5 rgb <0.62, 0.57, 0.49>] [0.7 rgb <0.80, 0.76, 0.68>] }
 }
 #declare PitlabRoadTexture = texture { pigment { PitlabRoadPigment } finish { PitlabFinish } }
+// Lawn: one turbulent noise (clumps of 0.1-0.5 m), cheap to evaluate and smooth at the pixel scale
+// of survey GSDs, so adaptive anti-aliasing does not supersample it (a fine granite did, at 8x the
+// render time) while SIFT finds more features in it than on the deck.
 #declare PitlabLawnTexture = texture {
-  pigment { granite color_map { [0.2 rgb <0.16, 0.28, 0.10>] [0.5 rgb <0.30, 0.45, 0.18>] [0.8 rgb <0.52, 0.60, 0.30>] } scale 0.08 }
+  pigment { bozo turbulence 0.5 octaves 3 color_map { [0.2 rgb <0.10, 0.20, 0.06>] [0.5 rgb <0.30, 0.45, 0.18>]
+            [0.8 rgb <0.62, 0.70, 0.38>] } scale 0.4 }
   finish { PitlabFinish }
 }
 )";

@@ -6,9 +6,11 @@ add_executable(pitlab
   cmd_fly.cpp
   cmd_helmert.cpp
   cmd_info.cpp
+  cmd_pose_accuracy.cpp
+  cmd_reconstruct.cpp
   cmd_scan.cpp
   cmd_scene.cpp
   options.cpp
 )
-target_link_libraries(pitlab PRIVATE pitlab_warnings pitlab::core pitlab::scenes pitlab::sim pitlab::estimators
+target_link_libraries(pitlab PRIVATE pitlab_warnings opencv_imgcodecs pitlab::core pitlab::scenes pitlab::sim pitlab::estimators
                       pitlab::validation pitlab::reports CLI11::CLI11 spdlog::spdlog TBB::tbb)

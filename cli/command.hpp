@@ -31,5 +31,7 @@ Runner add_fly(CLI::App& app);
 Runner add_scan(CLI::App& app);
 Runner add_helmert(CLI::App& app);
 Runner add_accuracy(CLI::App& app);
+Runner add_reconstruct(CLI::App& app);
+Runner add_pose_accuracy(CLI::App& app);
 
 }  // namespace pitlab::cli

@@ -23,6 +23,8 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"scan", pitlab::cli::add_scan},
     {"helmert", pitlab::cli::add_helmert},
     {"accuracy", pitlab::cli::add_accuracy},
+    {"reconstruct", pitlab::cli::add_reconstruct},
+    {"pose-accuracy", pitlab::cli::add_pose_accuracy},
 };
 
 }  // namespace

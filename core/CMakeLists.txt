@@ -16,6 +16,7 @@ add_library(pitlab_core STATIC
   src/frame.cpp
   src/gcp.cpp
   src/gcp_io.cpp
+  src/image_list.cpp
   src/log.cpp
   src/mesh_io.cpp
   src/ply.cpp

@@ -1,6 +1,7 @@
 # validation: estimates compared with truth (accuracy statistics, later gates).
 add_library(pitlab_validation STATIC
   src/accuracy.cpp
+  src/poses.cpp
 )
 add_library(pitlab::validation ALIAS pitlab_validation)
 target_include_directories(pitlab_validation PUBLIC include)

@@ -34,6 +34,19 @@ struct Reprojection {
   }
 };
 
+// (centre - prior) / sigma, the centre of a pose block being -R^T t.
+struct CentreResidual {
+  Eigen::Vector3d prior, sigma;
+  template <class T>
+  bool operator()(const T* pose, T* residual) const {
+    const T minus_aa[3] = {-pose[0], -pose[1], -pose[2]};
+    T c[3];
+    ceres::AngleAxisRotatePoint(minus_aa, pose + 3, c);
+    for (int i = 0; i < 3; ++i) residual[i] = (-c[i] - T(prior[i])) / T(sigma[i]);
+    return true;
+  }
+};
+
 std::array<double, 6> to_block(const Pose& p) {
   const Eigen::Matrix3d r = p.world_from_cam.transpose();  // cam_from_world
   const Eigen::Vector3d t = -r * p.centre;
@@ -69,6 +82,9 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
   for (const auto& ob : pr.observations)
     if (ob.image < 0 || ob.image >= static_cast<int>(pr.poses.size()) || ob.point < 0 || ob.point >= static_cast<int>(pr.points.size()))
       throw std::invalid_argument("bundle_adjust: an observation refers to a missing image or point");
+  for (const auto& p : pr.centre_priors)
+    if (p.image < 0 || p.image >= static_cast<int>(pr.poses.size()) || !(p.sigma_m.array() > 0).all())
+      throw std::invalid_argument("bundle_adjust: a centre prior refers to a missing image or has a sigma <= 0");
   BundleReport report;
   report.initial_rmse_px = reprojection_rmse(pr);
   std::vector<std::array<double, 6>> poses;
@@ -82,6 +98,14 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
   for (const auto& ob : pr.observations) {
     auto* cost = new ceres::AutoDiffCostFunction<Reprojection, 2, 6, 3, 9>(new Reprojection{ob.pixel});
     problem.AddResidualBlock(cost, loss, poses[static_cast<std::size_t>(ob.image)].data(), pr.points[static_cast<std::size_t>(ob.point)].data(), k.data());
+  }
+  // Priors are in units of sigma: the robust loss starts at 3 sigma.
+  ceres::LossFunction* prior_loss = pr.centre_priors.empty() || o.loss == RobustLoss::None ? nullptr
+                                    : o.loss == RobustLoss::Huber ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(3.0))
+                                                                  : static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(3.0));
+  for (const auto& p : pr.centre_priors) {
+    auto* cost = new ceres::AutoDiffCostFunction<CentreResidual, 3, 6>(new CentreResidual{p.centre, p.sigma_m});
+    problem.AddResidualBlock(cost, prior_loss, poses[static_cast<std::size_t>(p.image)].data());
   }
   for (int i : o.fixed_images)
     if (i >= 0 && i < static_cast<int>(poses.size()) && problem.HasParameterBlock(poses[static_cast<std::size_t>(i)].data()))

@@ -94,6 +94,40 @@ TEST(Bundle, CauchyLossSurvivesTwentyPercentOutliers) {
   EXPECT_GT(aligned_centre_rmse(s, plain), 2 * aligned_centre_rmse(s, robust)) << "without a robust loss the outliers pull the poses";
 }
 
+// GNSS-assisted adjustment: no pose is held; centre priors with 3 cm noise fix the frame, so the
+// centres come out in the world frame itself (no similarity): each is the weighted mean of its
+// prior and the bundle's shape (good to about 3 cm here, see above), so their 3D error must be
+// below that of the priors themselves (3 sqrt(3) = 5.2 cm expected; measured 3.3 cm after, 4.9 cm
+// before), and the datum from 9 good priors is good to 3 / sqrt(9) = 1 cm per axis. One prior 5 m off (a GNSS blunder) is down-weighted by the robust loss:
+// its image stays within 20 cm of the truth instead of following the prior.
+TEST(Bundle, CentrePriorsFixTheFrameAndSurviveABlunder) {
+  const Scene s = make_scene(0.0, 4);
+  BundleProblem p = s.start;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gnss(0.0, 0.03);
+  for (int i = 0; i < 10; ++i)
+    p.centre_priors.push_back({i, s.truth.poses[static_cast<std::size_t>(i)].centre + Eigen::Vector3d(gnss(rng), gnss(rng), gnss(rng)),
+                               Eigen::Vector3d::Constant(0.03)});
+  p.centre_priors[6].centre.x() += 5.0;
+  for (auto& pose : p.poses) pose.centre += Eigen::Vector3d(0.3, -0.2, 0.4);  // no pose starts at its truth
+  BundleOptions o;
+  o.fixed_images = {};
+  bundle_adjust(p, o);
+  double sum = 0.0, prior_sum = 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < 10; ++i)
+    if (i != 6) {
+      sum += (p.poses[i].centre - s.truth.poses[i].centre).squaredNorm();
+      prior_sum += (p.centre_priors[i].centre - s.truth.poses[i].centre).squaredNorm();
+      mean += (p.poses[i].centre - s.truth.poses[i].centre) / 9;
+    }
+  EXPECT_LT(std::sqrt(sum / 9), std::sqrt(prior_sum / 9));
+  EXPECT_LT(mean.cwiseAbs().maxCoeff(), 0.03);  // 3 sigma of the datum
+  EXPECT_LT((p.poses[6].centre - s.truth.poses[6].centre).norm(), 0.2);
+  p.centre_priors[0].sigma_m.z() = 0.0;
+  EXPECT_THROW(bundle_adjust(p, o), std::invalid_argument);
+}
+
 TEST(Bundle, RejectsObservationsOfMissingImagesOrPoints) {
   BundleProblem p = make_scene(0.0, 3).truth;
   p.observations.push_back({10, 0, {1, 1}});

@@ -7,8 +7,11 @@
 // by default (wrong matches lose their influence as they grow: it survives 20 % outliers in the
 // tests), Huber (linear growth) or none. Solver: Ceres' Schur
 // complement solvers (DENSE_SCHUR for small problems, SPARSE_SCHUR above 50 images).
-// Gauge: the poses listed in `fixed_images` are held (two fix the frame and the scale); without
-// any, the problem is singular unless other constraints exist.
+// Gauge: the poses listed in `fixed_images` are held (two fix the frame and the scale), or camera
+// centre priors (GNSS positions with their standard deviations, in the world frame) fix it: a
+// residual (centre - prior) / sigma per axis, with the same robust loss type at 3 sigma, so that a
+// GNSS blunder cannot drag the block (the "GNSS-assisted" adjustment of Forstner & Wrobel,
+// Photogrammetric Computer Vision, 2016, sec. 15.4). Without either the problem is singular.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,11 +28,19 @@ struct Observation2D {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
 };
 
+// A measured camera centre (e.g. GNSS antenna position corrected to the camera), world frame, m.
+struct CentrePrior {
+  int image = 0;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_m = Eigen::Vector3d::Ones();  // standard deviation per axis
+};
+
 struct BundleProblem {
   Camera camera;
   std::vector<Pose> poses;
   std::vector<Eigen::Vector3d> points;
   std::vector<Observation2D> observations;
+  std::vector<CentrePrior> centre_priors;
 };
 
 enum class RobustLoss { None, Huber, Cauchy };
@@ -49,7 +60,8 @@ struct BundleReport {
   bool converged = false;
 };
 
-// Refines `problem` in place. Throws std::invalid_argument on an observation of a missing image or point.
+// Refines `problem` in place. Throws std::invalid_argument on an observation or prior of a missing
+// image or point.
 BundleReport bundle_adjust(BundleProblem& problem, const BundleOptions& options = {});
 
 // Reprojection RMSE of the problem as it stands (pixels); observations behind the camera count

@@ -1,0 +1,139 @@
+// pitlab reconstruct IMAGES_DIR [--images-csv F] --camera PRESET|FILE -o DIR: sparse reconstruction
+// of an image set (estimators/reconstruction.hpp) written as pitlab JSON, PLY and a COLMAP model.
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <fmt/format.h>
+#include <memory>
+
+#include "command.hpp"
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/image_list.hpp"
+#include "pitlab/core/text.hpp"
+#include "pitlab/estimators/model_io.hpp"
+#include "pitlab/estimators/reconstruction.hpp"
+#include "pitlab/sim/camera_model.hpp"
+#include "pitlab/sim/survey.hpp"
+
+namespace pitlab::cli {
+namespace fs = std::filesystem;
+namespace {
+
+// The camera of `spec` (a preset name, a camera YAML or a flight YAML) at the resolution of
+// images `width` px wide: the sensor's intrinsics scaled to the image (a preset describes the
+// full-resolution sensor; the images may be downsampled).
+Camera camera_for(const std::string& spec, int width, int height) {
+  sim::SensorModel sensor;
+  if (fs::exists(spec)) {
+    const ConfigNode root = ConfigNode::load(spec);
+    if (root.has("plan")) {
+      sensor = sim::load_flight(spec).camera.sensor;
+    } else {
+      sensor = sim::parse_camera(root).sensor;
+      root.finish();
+    }
+  } else {
+    try {
+      sensor = sim::camera_preset(spec);
+    } catch (const std::invalid_argument& e) {
+      throw InputError({}, fmt::format("--camera: '{}' is neither a file nor a preset ({})", spec, e.what()));
+    }
+  }
+  Camera c = sim::intrinsics(sensor, static_cast<double>(width) / sensor.width_px);
+  if (c.height_px != height)
+    throw InputError({}, fmt::format("--camera: the images are {} x {} px, but {} scaled to {} px wide is {} px high (aspect ratio differs)", width,
+                                     height, sensor.model, width, c.height_px));
+  return c;
+}
+
+bool is_image(const fs::path& p) {
+  const std::string e = lower_extension(p);
+  return e == ".jpg" || e == ".jpeg" || e == ".png" || e == ".tif" || e == ".tiff";
+}
+
+}  // namespace
+
+Runner add_reconstruct(CLI::App& app) {
+  auto* sub = app.add_subcommand("reconstruct", "sparse reconstruction: features, matching, structure from motion, bundle adjustment");
+  struct Args {
+    std::string images, images_csv, camera, out, cache, pairs = "auto", features = "sift";
+    int max_features = 4000, nearest = 20;
+    double ratio = 0.6, prior_h = 0.05, prior_v = 0.10;
+    bool no_priors = false;
+  };
+  auto a = std::make_shared<Args>();
+  sub->add_option("IMAGES_DIR", a->images, "folder of the images")->required();
+  sub->add_option("--images-csv", a->images_csv, "image list: name and optional GNSS position columns (core/image_list.hpp)");
+  sub->add_option("--camera", a->camera, "camera preset (e.g. dji_fc6310s), camera YAML or flight YAML")->required();
+  sub->add_option("-o,--output", a->out, "output directory")->required();
+  sub->add_option("--cache", a->cache, "feature cache folder (default: OUTPUT/cache)");
+  sub->add_option("--pairs", a->pairs, "auto | exhaustive | nearest | sequential")->check(CLI::IsMember({"auto", "exhaustive", "nearest", "sequential"}));
+  sub->add_option("--nearest", a->nearest, "nearest: neighbours per image by GNSS position")->check(CLI::PositiveNumber);
+  sub->add_option("--features", a->features, "sift | orb | akaze")->check(CLI::IsMember({"sift", "orb", "akaze"}));
+  sub->add_option("--max-features", a->max_features, "features per image")->check(CLI::PositiveNumber);
+  sub->add_option("--ratio", a->ratio, "Lowe's ratio test threshold")->check(CLI::Range(0.1, 1.0));
+  sub->add_flag("--no-priors", a->no_priors, "do not use the GNSS positions as camera-centre priors (model in an arbitrary frame)");
+  sub->add_option("--prior-sigma-h", a->prior_h, "horizontal sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
+  sub->add_option("--prior-sigma-v", a->prior_v, "vertical sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
+  return [a]() {
+    const fs::path dir(a->images);
+    if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder of images");
+    std::vector<estimators::ImageInput> images;
+    Frame frame;
+    if (!a->images_csv.empty()) {
+      const ImageList list = read_image_list(a->images_csv);
+      frame = list.frame;
+      for (const auto& r : list.images) {
+        if (!fs::exists(dir / r.name)) throw InputError({a->images_csv}, fmt::format("image '{}' is not in {}", r.name, dir.string()));
+        images.push_back({dir / r.name, r.name, r.position});
+      }
+    } else {
+      for (const auto& e : fs::directory_iterator(dir))
+        if (e.is_regular_file() && is_image(e.path())) images.push_back({e.path(), e.path().filename().string(), std::nullopt});
+      std::sort(images.begin(), images.end(), [](const auto& x, const auto& y) { return x.name < y.name; });
+    }
+    if (images.empty()) throw InputError({dir.string()}, "no images (.jpg, .png, .tif) found");
+    const cv::Mat first = cv::imread(images.front().path.string(), cv::IMREAD_GRAYSCALE);
+    if (first.empty()) throw InputError({images.front().path.string()}, "not an image OpenCV can read");
+    const Camera camera = camera_for(a->camera, first.cols, first.rows);
+
+    estimators::ReconstructionOptions o;
+    o.features.type = a->features == "orb" ? estimators::FeatureType::Orb : a->features == "akaze" ? estimators::FeatureType::Akaze
+                                                                                                    : estimators::FeatureType::Sift;
+    o.features.max_features = a->max_features;
+    o.matching.ratio = a->ratio;
+    o.pairs = a->pairs == "exhaustive" ? estimators::PairMode::Exhaustive
+              : a->pairs == "nearest"  ? estimators::PairMode::Nearest
+              : a->pairs == "sequential" ? estimators::PairMode::Sequential
+                                         : estimators::PairMode::Auto;
+    o.nearest = a->nearest;
+    o.position_priors = !a->no_priors;
+    o.prior_sigma_m = {a->prior_h, a->prior_h, a->prior_v};
+    const fs::path out(a->out);
+    o.cache_dir = a->cache.empty() ? out / "cache" : fs::path(a->cache);
+    const estimators::Reconstruction rec = estimators::reconstruct(images, frame, camera, o);
+    const auto files = estimators::write_reconstruction(out, rec);
+
+    fmt::print("camera:  {} at {} x {} px, f = {:.1f} px\n", camera.model, camera.width_px, camera.height_px, camera.fx_px);
+    fmt::print("pairs:   {} candidates, {} verified; {} tracks\n", rec.candidate_pairs, rec.verified_pairs, rec.tracks);
+    for (std::size_t k = 0; k < rec.components.size(); ++k) {
+      const auto& m = rec.components[k].model;
+      fmt::print("model {}: {} of {} images, {} points, reprojection RMSE {:.3f} px, frame {}\n", k + 1, m.registered(), images.size(),
+                 m.points.size(), m.reprojection_rmse_px, m.georeferenced ? frame.to_string() : "arbitrary");
+    }
+    if (rec.components.size() > 1) fmt::print("warning: the block broke into {} components (see reconstruction.json)\n", rec.components.size());
+    if (!rec.unregistered.empty()) {
+      std::string names;
+      for (int i : rec.unregistered) names += (names.empty() ? "" : ", ") + images[static_cast<std::size_t>(i)].name;
+      fmt::print("unregistered: {} images: {}\n", rec.unregistered.size(), names);
+    }
+    fmt::print("times:   features {:.1f} s, matching {:.1f} s, tracks {:.1f} s, sfm {:.1f} s\n", rec.times.features_s, rec.times.matching_s,
+               rec.times.tracks_s, rec.times.sfm_s);
+    fmt::print("wrote:   {}\n", files.front().string());
+    for (std::size_t k = 1; k < files.size(); ++k) fmt::print("         {}\n", files[k].string());
+    return rec.components.empty() ? 1 : 0;
+  };
+}
+
+}  // namespace pitlab::cli

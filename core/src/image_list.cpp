@@ -1,0 +1,59 @@
+#include "pitlab/core/image_list.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "pitlab/core/csv.hpp"
+#include "pitlab/core/error.hpp"
+
+namespace pitlab {
+
+ImageList read_image_list(const std::filesystem::path& path) {
+  CsvReader csv(path, ',');
+  if (!csv.next()) throw InputError({path.string()}, "empty image list (expected a header line with a 'name' column)");
+  std::vector<std::string> header;
+  for (auto f : csv.fields()) header.emplace_back(f);
+  auto column = [&](const char* key) -> int {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == key) return static_cast<int>(i);
+    return -1;
+  };
+  const int name = column("name");
+  if (name < 0) throw InputError(csv.where(0), "the header has no 'name' column");
+  const int x = column("x_m"), y = column("y_m"), z = column("z_m");
+  const int lat = column("lat_deg"), lon = column("lon_deg"), h = column("h_m");
+  const std::string frame_text = comment_value(csv.comments(), "frame");
+  const bool xyz = x >= 0 && y >= 0 && z >= 0 && !frame_text.empty();
+  const bool geodetic = lat >= 0 && lon >= 0 && h >= 0;
+  if (x >= 0 && !xyz && !geodetic)
+    throw InputError({path.string()}, "x_m/y_m/z_m need a '# frame: ...' comment naming their frame (or lat_deg/lon_deg/h_m columns)");
+  ImageList list;
+  if (xyz) list.frame = Frame::parse(frame_text, Location{path.string()});
+  std::optional<LocalEnu> enu;
+  std::set<std::string> names;
+  auto number = [&](int col, const char* what) {
+    if (col >= static_cast<int>(csv.fields().size())) throw InputError(csv.where(static_cast<std::size_t>(col)), std::string("missing ") + what);
+    const double v = csv.number(static_cast<std::size_t>(col), what);
+    if (!std::isfinite(v)) throw InputError(csv.where(static_cast<std::size_t>(col)), std::string(what) + " is not a finite number");
+    return v;
+  };
+  while (csv.next()) {
+    ImageRecord r;
+    if (name >= static_cast<int>(csv.fields().size()) || csv.fields()[static_cast<std::size_t>(name)].empty())
+      throw InputError(csv.where(static_cast<std::size_t>(name)), "missing image name");
+    r.name = std::string(csv.fields()[static_cast<std::size_t>(name)]);
+    if (!names.insert(r.name).second) throw InputError(csv.where(static_cast<std::size_t>(name)), "image '" + r.name + "' is listed twice");
+    if (xyz) {
+      r.position = Eigen::Vector3d(number(x, "x_m"), number(y, "y_m"), number(z, "z_m"));
+    } else if (geodetic) {
+      const Geodetic g{number(lat, "lat_deg"), number(lon, "lon_deg"), number(h, "h_m")};
+      if (!enu) enu.emplace(g), list.frame = Frame::enu(g);
+      r.position = enu->enu_from_geodetic(g);
+    }
+    list.images.push_back(std::move(r));
+  }
+  if (list.images.empty()) throw InputError({path.string()}, "the image list has no images");
+  return list;
+}
+
+}  // namespace pitlab

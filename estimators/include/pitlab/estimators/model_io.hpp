@@ -1,0 +1,34 @@
+// Output of a sparse reconstruction (reconstruction.hpp), each file written atomically:
+//   reconstruction.json  pitlab's own record: camera (input and refined), per-image pose, component,
+//                        reprojection RMSE and counts, components, unregistered images, stage times
+//   sparse.ply           points with colour (mean over their observations), track_length and
+//                        reprojection_error_px fields, in the model's frame
+//   colmap/cameras.txt, images.txt, points3D.txt   COLMAP's text model (docs colmap.github.io,
+//                        "Output format"), so that the model opens in COLMAP's GUI and the tools
+//                        that read it. COLMAP puts the centre of the top-left pixel at (0.5, 0.5),
+//                        pitlab (OpenCV) at (0, 0): principal point and 2D points are shifted by
+//                        +0.5 px on export. Camera model OPENCV (fx fy cx cy k1 k2 p1 p2), or
+//                        FULL_OPENCV when k3 is not zero. Poses are camera-from-world, as COLMAP's.
+// Only the first (largest) component is exported as a model; the others are listed in the JSON.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "pitlab/core/point_cloud.hpp"
+#include "pitlab/estimators/reconstruction.hpp"
+
+namespace pitlab::estimators {
+
+// The points of a component as a cloud (frame: the positions' when georeferenced, else unknown),
+// with colours read from the images at their observations.
+PointCloud sparse_cloud(const Reconstruction& rec, const Component& component);
+
+// `points` (sparse_cloud of the component) saves reading the images again when already made.
+void write_colmap_text(const std::filesystem::path& dir, const Reconstruction& rec, const Component& component,
+                       const PointCloud* points = nullptr);
+
+// Writes reconstruction.json, sparse.ply and colmap/ into `dir`; returns the files written.
+std::vector<std::filesystem::path> write_reconstruction(const std::filesystem::path& dir, const Reconstruction& rec);
+
+}  // namespace pitlab::estimators

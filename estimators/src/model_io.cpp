@@ -1,0 +1,189 @@
+#include "pitlab/estimators/model_io.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/ply.hpp"
+#include "pitlab/core/version.hpp"
+
+namespace pitlab::estimators {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+namespace {
+
+template <class V>
+const auto& at(const V& v, int i) {
+  return v[static_cast<std::size_t>(i)];
+}
+
+json camera_json(const Camera& c) {
+  return {{"model", c.model}, {"width_px", c.width_px}, {"height_px", c.height_px}, {"fx_px", c.fx_px}, {"fy_px", c.fy_px},
+          {"cx_px", c.cx_px}, {"cy_px", c.cy_px},
+          {"distortion", {{"k1", c.distortion.k1}, {"k2", c.distortion.k2}, {"k3", c.distortion.k3}, {"p1", c.distortion.p1}, {"p2", c.distortion.p2}}}};
+}
+
+// Per point of the model: its reprojection error (RMS over its observations, px).
+std::vector<double> point_errors(const SfmResult& m) {
+  std::vector<double> sum(m.points.size(), 0.0);
+  std::vector<int> count(m.points.size(), 0);
+  for (const auto& ob : m.observations) {
+    const auto px = m.camera.project(at(m.poses, ob.image)->cam_from_world_point(at(m.points, ob.point)));
+    sum[static_cast<std::size_t>(ob.point)] += (*px - ob.pixel).squaredNorm();
+    ++count[static_cast<std::size_t>(ob.point)];
+  }
+  for (std::size_t p = 0; p < sum.size(); ++p) sum[p] = count[p] ? std::sqrt(sum[p] / count[p]) : 0.0;
+  return sum;
+}
+
+}  // namespace
+
+PointCloud sparse_cloud(const Reconstruction& rec, const Component& c) {
+  const SfmResult& m = c.model;
+  PointCloud cloud;
+  cloud.frame = m.georeferenced ? rec.positions_frame : Frame::unknown();
+  cloud.positions = m.points;
+  // Colour: the mean of the pixels the point is observed at, image by image.
+  std::vector<Eigen::Vector3d> sum(m.points.size(), Eigen::Vector3d::Zero());
+  std::vector<int> count(m.points.size(), 0);
+  std::vector<std::vector<const Observation2D*>> by_image(rec.images.size());
+  for (const auto& ob : m.observations) by_image[static_cast<std::size_t>(ob.image)].push_back(&ob);
+  for (std::size_t i = 0; i < by_image.size(); ++i) {
+    if (by_image[i].empty()) continue;
+    const cv::Mat img = cv::imread(rec.images[i].path.string(), cv::IMREAD_COLOR);
+    if (img.empty()) continue;  // read before; a colour is not worth failing the export for
+    for (const Observation2D* ob : by_image[i]) {
+      const int x = static_cast<int>(std::lround(ob->pixel.x())), y = static_cast<int>(std::lround(ob->pixel.y()));
+      if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
+      const cv::Vec3b bgr = img.at<cv::Vec3b>(y, x);
+      sum[static_cast<std::size_t>(ob->point)] += Eigen::Vector3d(bgr[2], bgr[1], bgr[0]);
+      ++count[static_cast<std::size_t>(ob->point)];
+    }
+  }
+  for (std::size_t p = 0; p < sum.size(); ++p) {
+    const Eigen::Vector3d rgb = count[p] ? Eigen::Vector3d(sum[p] / count[p]) : Eigen::Vector3d::Constant(128);
+    cloud.colors.push_back({static_cast<std::uint8_t>(std::lround(rgb.x())), static_cast<std::uint8_t>(std::lround(rgb.y())),
+                            static_cast<std::uint8_t>(std::lround(rgb.z()))});
+  }
+  const std::vector<int> lengths = m.track_lengths();
+  const std::vector<double> errors = point_errors(m);
+  cloud.add_field("track_length", ValueType::UInt16).values.assign(lengths.begin(), lengths.end());
+  cloud.add_field("reprojection_error_px", ValueType::Float32).values = errors;
+  return cloud;
+}
+
+void write_colmap_text(const fs::path& dir, const Reconstruction& rec, const Component& c, const PointCloud* points_cloud) {
+  const SfmResult& m = c.model;
+  const Camera& k = m.camera;
+  const Distortion& d = k.distortion;
+  std::string cameras = "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 1\n";
+  if (d.k3 == 0.0)
+    cameras += fmt::format("1 OPENCV {} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", k.width_px, k.height_px, k.fx_px, k.fy_px,
+                           k.cx_px + 0.5, k.cy_px + 0.5, d.k1, d.k2, d.p1, d.p2);
+  else
+    cameras += fmt::format("1 FULL_OPENCV {} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} 0 0 0\n", k.width_px, k.height_px,
+                           k.fx_px, k.fy_px, k.cx_px + 0.5, k.cy_px + 0.5, d.k1, d.k2, d.p1, d.p2, d.k3);
+  // 2D points per image: its observations, numbered in order; the 3D points' tracks refer to them.
+  std::vector<std::vector<const Observation2D*>> by_image(rec.images.size());
+  for (const auto& ob : m.observations) by_image[static_cast<std::size_t>(ob.image)].push_back(&ob);
+  std::vector<std::vector<std::pair<int, int>>> track(m.points.size());  // (image id, 2D index)
+  std::string images = fmt::format(
+      "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+      "#   POINTS2D[] as (X, Y, POINT3D_ID)\n# Number of images: {}\n",
+      c.images.size());
+  for (int i : c.images) {
+    const Pose& p = *at(m.poses, i);
+    const Eigen::Matrix3d r = p.world_from_cam.transpose();
+    const Eigen::Quaterniond q(r);
+    const Eigen::Vector3d t = -r * p.centre;
+    images += fmt::format("{} {:.12g} {:.12g} {:.12g} {:.12g} {:.12g} {:.12g} {:.12g} 1 {}\n", i + 1, q.w(), q.x(), q.y(), q.z(), t.x(), t.y(),
+                          t.z(), at(rec.images, i).name);
+    std::string line;
+    const auto& obs = by_image[static_cast<std::size_t>(i)];
+    for (std::size_t k2 = 0; k2 < obs.size(); ++k2) {
+      line += fmt::format("{}{:.3f} {:.3f} {}", k2 ? " " : "", obs[k2]->pixel.x() + 0.5, obs[k2]->pixel.y() + 0.5, obs[k2]->point + 1);
+      track[static_cast<std::size_t>(obs[k2]->point)].emplace_back(i + 1, static_cast<int>(k2));
+    }
+    images += line + "\n";
+  }
+  const PointCloud cloud = points_cloud ? *points_cloud : sparse_cloud(rec, c);
+  const std::vector<double>& errors = cloud.field("reprojection_error_px")->values;
+  std::string points = fmt::format(
+      "# 3D point list with one line of data per point:\n#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+      "# Number of points: {}\n",
+      m.points.size());
+  for (std::size_t p = 0; p < m.points.size(); ++p) {
+    const Eigen::Vector3d& x = m.points[p];
+    const Rgb8 col = cloud.colors[p];
+    points += fmt::format("{} {:.6f} {:.6f} {:.6f} {} {} {} {:.4f}", p + 1, x.x(), x.y(), x.z(), col.r, col.g, col.b, errors[p]);
+    for (const auto& [img, idx] : track[p]) points += fmt::format(" {} {}", img, idx);
+    points += "\n";
+  }
+  write_text_atomically(dir / "cameras.txt", cameras);
+  write_text_atomically(dir / "images.txt", images);
+  write_text_atomically(dir / "points3D.txt", points);
+}
+
+std::vector<fs::path> write_reconstruction(const fs::path& dir, const Reconstruction& rec) {
+  json j;
+  j["schema"] = "pitlab.reconstruction";
+  j["schema_version"] = 1;
+  j["pitlab_version"] = std::string(kVersion) + " (" + kGitRevision + ")";
+  const Component* main = rec.components.empty() ? nullptr : &rec.components.front();
+  j["frame"] = main && main->model.georeferenced ? rec.positions_frame.to_string() : "unknown (arbitrary model frame and scale)";
+  j["georeferenced"] = main && main->model.georeferenced;
+  j["camera_input"] = camera_json(rec.camera);
+  j["pose_convention"] = "world_from_cam rotation (rows) and centre_m: X_world = R X_cam + centre; camera axes x right, y down, z forward";
+  j["pairs"] = {{"candidate", rec.candidate_pairs}, {"verified", rec.verified_pairs}};
+  j["tracks"] = rec.tracks;
+  j["times_s"] = {{"features", rec.times.features_s}, {"matching", rec.times.matching_s}, {"tracks", rec.times.tracks_s}, {"sfm", rec.times.sfm_s}};
+  json comps = json::array();
+  std::vector<int> component_of(rec.images.size(), -1);
+  for (std::size_t k = 0; k < rec.components.size(); ++k) {
+    const SfmResult& m = rec.components[k].model;
+    json names = json::array();
+    for (int i : rec.components[k].images) names.push_back(at(rec.images, i).name), component_of[static_cast<std::size_t>(i)] = static_cast<int>(k);
+    comps.push_back({{"images", names}, {"registered", m.registered()}, {"points", m.points.size()}, {"observations", m.observations.size()},
+                     {"reprojection_rmse_px", m.reprojection_rmse_px}, {"georeferenced", m.georeferenced},
+                     {"bundle_adjustments", m.bundle_adjustments}, {"bundle_iterations", m.bundle_iterations}, {"camera", camera_json(m.camera)}});
+  }
+  j["components"] = comps;
+  std::vector<std::vector<double>> rmse_of;
+  std::vector<std::vector<int>> count_of;
+  for (const auto& c : rec.components) rmse_of.push_back(c.model.image_rmse_px()), count_of.push_back(c.model.image_observations());
+  json imgs = json::array();
+  for (std::size_t i = 0; i < rec.images.size(); ++i) {
+    json e = {{"name", rec.images[i].name}, {"features", rec.features[i]}, {"component", component_of[i]}};
+    if (rec.images[i].position) e["position_m"] = {rec.images[i].position->x(), rec.images[i].position->y(), rec.images[i].position->z()};
+    if (component_of[i] >= 0) {
+      const SfmResult& m = rec.components[static_cast<std::size_t>(component_of[i])].model;
+      const Pose& p = *m.poses[i];
+      json r = json::array();
+      for (int row = 0; row < 3; ++row) r.push_back({p.world_from_cam(row, 0), p.world_from_cam(row, 1), p.world_from_cam(row, 2)});
+      const double rmse = rmse_of[static_cast<std::size_t>(component_of[i])][i];
+      e["centre_m"] = {p.centre.x(), p.centre.y(), p.centre.z()};
+      e["world_from_cam"] = r;
+      e["observations"] = count_of[static_cast<std::size_t>(component_of[i])][i];
+      e["reprojection_rmse_px"] = std::isfinite(rmse) ? json(rmse) : json(nullptr);
+    }
+    imgs.push_back(e);
+  }
+  j["images"] = imgs;
+  std::vector<fs::path> files{dir / "reconstruction.json"};
+  write_text_atomically(files.back(), j.dump(1) + "\n");
+  if (main) {
+    PlyWriteOptions po;
+    po.comments.push_back("pitlab sparse reconstruction, frame " + std::string(j["frame"]));
+    const PointCloud cloud = sparse_cloud(rec, *main);
+    write_ply(dir / "sparse.ply", cloud, po);
+    write_colmap_text(dir / "colmap", rec, *main, &cloud);
+    for (const char* f : {"sparse.ply", "colmap/cameras.txt", "colmap/images.txt", "colmap/points3D.txt"}) files.push_back(dir / f);
+  }
+  return files;
+}
+
+}  // namespace pitlab::estimators

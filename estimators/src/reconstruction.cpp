@@ -1,0 +1,146 @@
+#include "pitlab/estimators/reconstruction.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fmt/format.h>
+#include <set>
+#include <spdlog/spdlog.h>
+
+#include "pitlab/core/error.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::vector<std::pair<int, int>> candidate_pairs(const std::vector<ImageInput>& images, const ReconstructionOptions& o) {
+  const int n = static_cast<int>(images.size());
+  const bool positioned = std::all_of(images.begin(), images.end(), [](const ImageInput& i) { return i.position.has_value(); });
+  PairMode mode = o.pairs;
+  if (mode == PairMode::Auto) mode = positioned ? PairMode::Nearest : PairMode::Exhaustive;
+  switch (mode) {
+    case PairMode::Nearest: {
+      if (!positioned) throw InputError({}, "nearest-neighbour pairs need a position for every image (an image list with positions)");
+      std::vector<Eigen::Vector3d> p;
+      for (const auto& i : images) p.push_back(*i.position);
+      return nearest_pairs(p, o.nearest, o.max_pair_distance_m);
+    }
+    case PairMode::Sequential: return sequential_pairs(n, o.sequential_window);
+    case PairMode::Exhaustive:
+    case PairMode::Auto: break;
+  }
+  return exhaustive_pairs(n);
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> nearest_pairs(const std::vector<Eigen::Vector3d>& p, int k, double max_distance_m) {
+  std::set<std::pair<int, int>> out;
+  const int n = static_cast<int>(p.size());
+  for (int i = 0; i < n; ++i) {
+    // Brute force: a flight has hundreds to a few thousand images, and this is not the cost.
+    std::vector<std::pair<double, int>> d;
+    for (int j = 0; j < n; ++j)
+      if (j != i) d.emplace_back((p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(j)]).head<2>().norm(), j);
+    const std::size_t m = std::min<std::size_t>(d.size(), static_cast<std::size_t>(std::max(k, 0)));
+    std::partial_sort(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(m), d.end());
+    for (std::size_t q = 0; q < m; ++q)
+      if (max_distance_m <= 0 || d[q].first < max_distance_m) out.emplace(std::min(i, d[q].second), std::max(i, d[q].second));
+  }
+  return {out.begin(), out.end()};
+}
+
+Reconstruction reconstruct(const std::vector<ImageInput>& images, const Frame& positions_frame, const Camera& camera,
+                           const ReconstructionOptions& o) {
+  if (images.size() < 2) throw InputError({}, fmt::format("a reconstruction needs at least 2 images, got {}", images.size()));
+  if (const std::string p = camera.problem(); !p.empty()) throw InputError({}, "camera: " + p);
+  Reconstruction rec;
+  rec.images = images;
+  rec.positions_frame = positions_frame;
+  rec.camera = camera;
+  const std::size_t n = images.size();
+
+  // Features, in parallel over images (cached).
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<Features> feats(n);
+  {
+    Progress progress("features", n, o.progress);
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+      feats[i] = image_features(images[i].path, o.features, o.cache_dir);
+      progress.advance();
+    });
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (feats[i].width_px != camera.width_px || feats[i].height_px != camera.height_px)
+      throw InputError({images[i].path.string()}, fmt::format("the image is {} x {} px but the camera is {} x {} px: the intrinsics do not fit",
+                                                              feats[i].width_px, feats[i].height_px, camera.width_px, camera.height_px));
+    rec.features.push_back(static_cast<int>(feats[i].xy.size()));
+    rec.image_size.emplace_back(feats[i].width_px, feats[i].height_px);
+  }
+  rec.times.features_s = seconds_since(t0);
+
+  // Pairs and matching, in parallel over pairs.
+  t0 = std::chrono::steady_clock::now();
+  const auto candidates = candidate_pairs(images, o);
+  rec.candidate_pairs = static_cast<int>(candidates.size());
+  std::vector<PairMatches> matched(candidates.size());
+  {
+    Progress progress("pairs matched", candidates.size(), o.progress);
+    tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t k) {
+      const auto [i, j] = candidates[k];
+      matched[k] = match_pair(feats[static_cast<std::size_t>(i)], feats[static_cast<std::size_t>(j)], o.matching, camera, i, j);
+      progress.advance();
+    });
+  }
+  std::vector<PairMatches> verified;
+  for (auto& m : matched)
+    if (!m.matches.empty()) verified.push_back(std::move(m));
+  rec.verified_pairs = static_cast<int>(verified.size());
+  rec.times.matching_s = seconds_since(t0);
+  spdlog::info("{} of {} candidate pairs verified", verified.size(), candidates.size());
+
+  // Components: SfM on all images, then again on the images no model holds yet, until none
+  // starts. Each run sees only the pairs among its images, so it cannot take another's.
+  const std::vector<int> counts(rec.features.begin(), rec.features.end());
+  const bool priors = o.position_priors && positions_frame.is_georeferenced() &&
+                      std::all_of(images.begin(), images.end(), [](const ImageInput& i) { return i.position.has_value(); });
+  std::vector<bool> free(n, true);
+  for (;;) {
+    std::vector<PairMatches> pairs;
+    for (const auto& p : verified)
+      if (free[static_cast<std::size_t>(p.i)] && free[static_cast<std::size_t>(p.j)]) pairs.push_back(p);
+    if (pairs.empty()) break;
+    t0 = std::chrono::steady_clock::now();
+    const auto tracks = build_tracks(pairs, counts, 2);
+    if (rec.components.empty()) rec.tracks = static_cast<int>(tracks.size());
+    rec.times.tracks_s += seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    std::vector<CentrePrior> centre_priors;
+    if (priors)
+      for (std::size_t i = 0; i < n; ++i)
+        if (free[i]) centre_priors.push_back({static_cast<int>(i), *images[i].position, o.prior_sigma_m});
+    SfmOptions so = o.sfm;
+    so.progress = o.progress;
+    SfmResult model = incremental_sfm(camera, feats, pairs, tracks, so, centre_priors);
+    rec.times.sfm_s += seconds_since(t0);
+    if (model.registered() < 2 || (!rec.components.empty() && model.registered() < o.min_component_images)) break;
+    Component c;
+    for (std::size_t i = 0; i < n; ++i)
+      if (model.poses[i]) c.images.push_back(static_cast<int>(i)), free[i] = false;
+    c.model = std::move(model);
+    spdlog::info("component {}: {} images registered, {} points, reprojection RMSE {:.3f} px", rec.components.size() + 1, c.images.size(),
+                 c.model.points.size(), c.model.reprojection_rmse_px);
+    rec.components.push_back(std::move(c));
+  }
+  std::sort(rec.components.begin(), rec.components.end(),
+            [](const Component& a, const Component& b) { return a.images.size() > b.images.size(); });
+  for (std::size_t i = 0; i < n; ++i)
+    if (free[i]) rec.unregistered.push_back(static_cast<int>(i));
+  return rec;
+}
+
+}  // namespace pitlab::estimators

@@ -8,11 +8,14 @@
 
 #include "command.hpp"
 #include "pitlab/core/config.hpp"
+#include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/image_list.hpp"
 #include "pitlab/core/text.hpp"
 #include "pitlab/estimators/model_io.hpp"
 #include "pitlab/estimators/reconstruction.hpp"
+#include "pitlab/estimators/targets.hpp"
 #include "pitlab/sim/camera_model.hpp"
 #include "pitlab/sim/survey.hpp"
 
@@ -52,12 +55,38 @@ bool is_image(const fs::path& p) {
   return e == ".jpg" || e == ".jpeg" || e == ".png" || e == ".tif" || e == ".tiff";
 }
 
+// Measures the targets of `gcps_path` in the registered images of the main model (which must be in
+// the positions' frame) and writes targets.csv; returns the number of observations.
+std::size_t measure_and_write_targets(const std::string& gcps_path, double diameter_m, const estimators::Reconstruction& rec,
+                                      const fs::path& out) {
+  const estimators::Component& c = rec.components.front();
+  if (!c.model.georeferenced)
+    throw InputError({gcps_path}, "measuring targets needs a model in the GNSS frame: an image list with positions and priors on");
+  const GcpSet gcps = read_gcp_csv(gcps_path);
+  const FrameConverter to_model(gcps.frame, rec.positions_frame);
+  std::vector<estimators::TargetPoint> targets;
+  for (const auto& g : gcps.points) targets.push_back({g.id, to_model(g.position)});
+  std::vector<fs::path> paths;
+  for (const auto& i : rec.images) paths.push_back(i.path);
+  estimators::TargetOptions o;
+  o.target_diameter_m = diameter_m;
+  const auto obs = estimators::measure_targets(paths, c.model.poses, c.model.camera, targets, o);
+  std::string csv = "# measured target centres; pixels with the centre of the top-left pixel at (0, 0) (OpenCV)\n"
+                    "id,image,x_px,y_px,predicted_x_px,predicted_y_px,harmonic_share\n";
+  for (const auto& ob : obs)
+    csv += fmt::format("{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n", ob.id, rec.images[static_cast<std::size_t>(ob.image)].name, ob.pixel.x(),
+                       ob.pixel.y(), ob.predicted.x(), ob.predicted.y(), ob.harmonic_share);
+  write_text_atomically(out / "targets.csv", csv);
+  return obs.size();
+}
+
 }  // namespace
 
 Runner add_reconstruct(CLI::App& app) {
   auto* sub = app.add_subcommand("reconstruct", "sparse reconstruction: features, matching, structure from motion, bundle adjustment");
   struct Args {
-    std::string images, images_csv, camera, out, cache, pairs = "auto", features = "sift";
+    std::string images, images_csv, camera, out, cache, pairs = "auto", features = "sift", targets;
+    double target_diameter_m = 1.0;
     int max_features = 4000, nearest = 20;
     double ratio = 0.6, prior_h = 0.05, prior_v = 0.10;
     bool no_priors = false;
@@ -76,6 +105,8 @@ Runner add_reconstruct(CLI::App& app) {
   sub->add_flag("--no-priors", a->no_priors, "do not use the GNSS positions as camera-centre priors (model in an arbitrary frame)");
   sub->add_option("--prior-sigma-h", a->prior_h, "horizontal sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
   sub->add_option("--prior-sigma-v", a->prior_v, "vertical sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
+  sub->add_option("--targets", a->targets, "GCP/check-point CSV: measure these targets in the images (targets.csv)");
+  sub->add_option("--target-diameter-m", a->target_diameter_m, "diameter of the checkerboard targets")->check(CLI::PositiveNumber);
   return [a]() {
     const fs::path dir(a->images);
     if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder of images");
@@ -113,7 +144,12 @@ Runner add_reconstruct(CLI::App& app) {
     const fs::path out(a->out);
     o.cache_dir = a->cache.empty() ? out / "cache" : fs::path(a->cache);
     const estimators::Reconstruction rec = estimators::reconstruct(images, frame, camera, o);
-    const auto files = estimators::write_reconstruction(out, rec);
+    auto files = estimators::write_reconstruction(out, rec);
+    std::size_t target_observations = 0;
+    if (!a->targets.empty() && !rec.components.empty()) {
+      target_observations = measure_and_write_targets(a->targets, a->target_diameter_m, rec, out);
+      files.push_back(out / "targets.csv");
+    }
 
     fmt::print("camera:  {} at {} x {} px, f = {:.1f} px\n", camera.model, camera.width_px, camera.height_px, camera.fx_px);
     fmt::print("pairs:   {} candidates, {} verified; {} tracks\n", rec.candidate_pairs, rec.verified_pairs, rec.tracks);
@@ -128,6 +164,7 @@ Runner add_reconstruct(CLI::App& app) {
       for (int i : rec.unregistered) names += (names.empty() ? "" : ", ") + images[static_cast<std::size_t>(i)].name;
       fmt::print("unregistered: {} images: {}\n", rec.unregistered.size(), names);
     }
+    if (!a->targets.empty()) fmt::print("targets: {} target observations measured\n", target_observations);
     fmt::print("times:   features {:.1f} s, matching {:.1f} s, tracks {:.1f} s, sfm {:.1f} s\n", rec.times.features_s, rec.times.matching_s,
                rec.times.tracks_s, rec.times.sfm_s);
     fmt::print("wrote:   {}\n", files.front().string());

@@ -40,8 +40,11 @@ pitlab_add_test_exe(validation unit validation/accuracy_test.cpp core/test_util.
 target_link_libraries(validation_tests PRIVATE pitlab::validation)
 
 # Matching on POV-Ray renders of a scene (integration: runs povray).
-pitlab_add_test_exe(estimators_render integration estimators/matching_render_test.cpp core/test_util.cpp)
-target_link_libraries(estimators_render_tests PRIVATE pitlab::estimators pitlab::sim pitlab::scenes opencv_imgcodecs)
+# and the sparse reconstruction of a rendered flight (flights/pool_quick.yaml, about a minute).
+pitlab_add_test_exe(estimators_render integration estimators/matching_render_test.cpp estimators/reconstruction_render_test.cpp
+                    core/test_util.cpp)
+target_link_libraries(estimators_render_tests PRIVATE pitlab::estimators pitlab::sim pitlab::scenes pitlab::validation opencv_imgcodecs)
+target_compile_definitions(estimators_render_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Simulated flights: unit tests, and renders through the real povray binary (integration).
 pitlab_add_test_exe(sim unit sim/dataset_test.cpp sim/flight_test.cpp sim/noise_test.cpp sim/raycast_test.cpp core/test_util.cpp)
@@ -51,6 +54,7 @@ target_link_libraries(sim_render_tests PRIVATE pitlab::sim pitlab::scenes opencv
 target_include_directories(sim_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 pitlab_add_test_exe(cli integration cli/cli_test.cpp core/test_util.cpp)
-target_link_libraries(cli_tests PRIVATE pitlab::core)
+target_link_libraries(cli_tests PRIVATE pitlab::core opencv_core opencv_imgcodecs)
+target_include_directories(cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(cli_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>" PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests pitlab)

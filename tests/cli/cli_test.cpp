@@ -10,6 +10,8 @@
 #include "../core/test_util.hpp"
 #include "pitlab/core/cloud_io.hpp"
 
+#include <opencv2/imgcodecs.hpp>
+
 namespace pitlab {
 namespace {
 using test::TempDir;
@@ -111,6 +113,34 @@ TEST(CliBadInput, EachFailsWithOneLineAndLeavesNoOutput) {
 
   // Nothing but the inputs (and the one successful output) is in the directory.
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"bad.csv", "gcp.csv", "nan.csv", "nocrs.tif", "o4.ply", "trunc.ply"}));
+}
+
+// Bad input to reconstruct: each is one line naming the file or the option, and no model is written
+// (progress lines are info-level: off here).
+TEST(CliBadInput, ReconstructNamesTheProblem) {
+  TempDir dir;
+  const std::string imgs = (dir / "imgs").string(), out = " -o " + (dir / "out").string();
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera dji_fc6310s" + out), {"imgs", "not a folder"});
+  std::filesystem::create_directories(dir / "imgs");
+  cv::Mat flat(200, 300, CV_8UC1, cv::Scalar(120)), noise(200, 300, CV_8UC1);
+  cv::randu(noise, 0, 255);
+  cv::imwrite((dir / "imgs/a.png").string(), flat);
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera dji_fc6310s" + out), {"at least 2 images, got 1"});
+  cv::imwrite((dir / "imgs/b.png").string(), noise);
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera dji_fc6310s" + out), {"a.png", "no features found"});
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera video_640" + out), {"--camera", "aspect ratio differs"});
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera hasselblad" + out), {"--camera", "'hasselblad'"});
+  test::write_file(dir / "imgs/c.jpg", "not a jpeg");
+  test::write_file(dir / "list.csv", "name\nb.png\nc.jpg\n");
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --images-csv " + (dir / "list.csv").string() + " --camera dji_fc6310s" + out),
+                        {"c.jpg", "not an image"});
+  test::write_file(dir / "list2.csv", "name\nb.png\nd.png\n");
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --images-csv " + (dir / "list2.csv").string() + " --camera dji_fc6310s" + out),
+                        {"list2.csv", "'d.png' is not in"});
+  test::write_file(dir / "list3.csv", "# frame: ENU(47,19,100)\nname,x_m,y_m,z_m\nb.png,1,2,nan\n");
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --images-csv " + (dir / "list3.csv").string() + " --camera dji_fc6310s" + out),
+                        {"list3.csv:3", "z_m"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "reconstruction.json"));
 }
 
 // Cross-check with a peer: CloudCompare (Debian `cloudcompare`, installed by

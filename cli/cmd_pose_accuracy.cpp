@@ -16,7 +16,7 @@ Runner add_pose_accuracy(CLI::App& app) {
     bool per_image = false;
   };
   auto a = std::make_shared<Args>();
-  sub->add_option("ESTIMATED", a->estimated, "reconstruction.json (pitlab reconstruct)")->required();
+  sub->add_option("ESTIMATED", a->estimated, "reconstruction.json (pitlab reconstruct) or a COLMAP text model folder")->required();
   sub->add_option("TRUTH", a->truth, "truth/poses.json (pitlab fly)")->required();
   sub->add_option("--align", a->align, "similarity: shape error after a 7-parameter fit of the centres; none: as georeferenced")
       ->check(CLI::IsMember({"similarity", "none"}));

@@ -15,6 +15,7 @@ add_library(pitlab_core STATIC
   src/error.cpp
   src/frame.cpp
   src/gcp.cpp
+  src/colmap_io.cpp
   src/gcp_io.cpp
   src/image_list.cpp
   src/log.cpp

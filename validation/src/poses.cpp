@@ -8,12 +8,18 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "pitlab/core/colmap_io.hpp"
 #include "pitlab/core/error.hpp"
 
 namespace pitlab::validation {
 using json = nlohmann::json;
 
 std::vector<NamedPose> read_poses(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path)) {
+    std::vector<NamedPose> out;
+    for (const auto& im : read_colmap_text(path).images) out.push_back({im.name, im.pose});
+    return out;
+  }
   std::ifstream in(path);
   if (!in) throw InputError({path.string()}, "cannot open the file");
   json j;

@@ -25,7 +25,8 @@ struct NamedPose {
 };
 
 // Reads the poses of a pitlab.reconstruction (registered images only) or a pitlab.true_poses
-// JSON file. Throws InputError naming the file and the field.
+// JSON file, or of a COLMAP text model when `path` is a folder (core/colmap_io.hpp). Throws
+// InputError naming the file and the field.
 std::vector<NamedPose> read_poses(const std::filesystem::path& path);
 
 enum class PoseAlignment { None, Similarity };

@@ -1,0 +1,119 @@
+#include "pitlab/core/colmap_io.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "pitlab/core/error.hpp"
+
+namespace pitlab {
+namespace fs = std::filesystem;
+namespace {
+
+// Data lines of a COLMAP text file with their line numbers ('#' comments and blank lines skipped).
+std::vector<std::pair<std::size_t, std::string>> data_lines(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError({path.string()}, "cannot open the file");
+  std::vector<std::pair<std::size_t, std::string>> out;
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    out.emplace_back(n, line);
+  }
+  return out;
+}
+
+std::vector<double> numbers(const std::string& text, const fs::path& file, std::size_t line) {
+  std::istringstream s(text);
+  std::vector<double> v;
+  std::string tok;
+  while (s >> tok) {
+    char* end = nullptr;
+    const double x = std::strtod(tok.c_str(), &end);
+    if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) throw InputError({file.string(), line}, "'" + tok + "' is not a finite number");
+    v.push_back(x);
+  }
+  return v;
+}
+
+Camera camera_of(const std::string& model, int w, int h, const std::vector<double>& p, const fs::path& file, std::size_t line) {
+  Camera c;
+  c.model = "COLMAP " + model;
+  c.width_px = w, c.height_px = h;
+  auto need = [&](std::size_t n) {
+    if (p.size() != n) throw InputError({file.string(), line}, fmt::format("camera model {} needs {} parameters, got {}", model, n, p.size()));
+  };
+  if (model == "SIMPLE_PINHOLE") need(3), c.fx_px = c.fy_px = p[0], c.cx_px = p[1], c.cy_px = p[2];
+  else if (model == "PINHOLE") need(4), c.fx_px = p[0], c.fy_px = p[1], c.cx_px = p[2], c.cy_px = p[3];
+  else if (model == "SIMPLE_RADIAL") need(4), c.fx_px = c.fy_px = p[0], c.cx_px = p[1], c.cy_px = p[2], c.distortion.k1 = p[3];
+  else if (model == "RADIAL") need(5), c.fx_px = c.fy_px = p[0], c.cx_px = p[1], c.cy_px = p[2], c.distortion.k1 = p[3], c.distortion.k2 = p[4];
+  else if (model == "OPENCV" || model == "FULL_OPENCV") {
+    need(model == "OPENCV" ? 8 : 12);
+    c.fx_px = p[0], c.fy_px = p[1], c.cx_px = p[2], c.cy_px = p[3];
+    c.distortion = {p[4], p[5], model == "OPENCV" ? 0.0 : p[8], p[6], p[7]};
+    if (model == "FULL_OPENCV" && (p[9] != 0 || p[10] != 0 || p[11] != 0))
+      throw InputError({file.string(), line}, "FULL_OPENCV with k4-k6 (rational model) is not supported");
+  } else {
+    throw InputError({file.string(), line}, "unsupported camera model '" + model + "'");
+  }
+  c.cx_px -= 0.5, c.cy_px -= 0.5;  // COLMAP: top-left pixel centre at (0.5, 0.5)
+  return c;
+}
+
+}  // namespace
+
+ColmapModel read_colmap_text(const fs::path& dir) {
+  ColmapModel m;
+  const fs::path cams = dir / "cameras.txt", imgs = dir / "images.txt", pts = dir / "points3D.txt";
+  for (const auto& [n, text] : data_lines(cams)) {
+    std::istringstream s(text);
+    int id = 0, w = 0, h = 0;
+    std::string model, rest;
+    if (!(s >> id >> model >> w >> h)) throw InputError({cams.string(), n}, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
+    std::getline(s, rest);
+    m.cameras[id] = camera_of(model, w, h, numbers(rest, cams, n), cams, n);
+  }
+  const auto lines = data_lines(imgs);
+  // Two lines per image; the second (2D points) may be empty, which data_lines skips: an image
+  // line is recognised by its 10 fields with a name.
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const auto& [n, text] = lines[k];
+    std::istringstream s(text);
+    ColmapImage im;
+    double q[4], t[3];
+    if (!(s >> im.id >> q[0] >> q[1] >> q[2] >> q[3] >> t[0] >> t[1] >> t[2] >> im.camera_id >> im.name))
+      throw InputError({imgs.string(), n}, "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
+    if (!m.cameras.count(im.camera_id)) throw InputError({imgs.string(), n}, fmt::format("camera {} is not in cameras.txt", im.camera_id));
+    const Eigen::Matrix3d r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();  // cam_from_world
+    im.pose.world_from_cam = r.transpose();
+    im.pose.centre = -r.transpose() * Eigen::Vector3d(t[0], t[1], t[2]);
+    // The points line follows unless the next data line is itself an image line.
+    if (k + 1 < lines.size()) {
+      const std::vector<double> p = [&] {
+        try {
+          return numbers(lines[k + 1].second, imgs, lines[k + 1].first);
+        } catch (const InputError&) {
+          return std::vector<double>{};  // a name in it: the next image line
+        }
+      }();
+      if (p.size() % 3 == 0 && !p.empty() && p.size() != 10) {
+        im.points2d = static_cast<int>(p.size() / 3);
+        for (std::size_t j = 2; j < p.size(); j += 3) im.triangulated += p[j] >= 0;
+        ++k;
+      }
+    }
+    m.images.push_back(std::move(im));
+  }
+  if (fs::exists(pts))
+    for (const auto& [n, text] : data_lines(pts)) {
+      const std::vector<double> v = numbers(text, pts, n);
+      if (v.size() < 8 || (v.size() - 8) % 2 != 0) throw InputError({pts.string(), n}, "expected POINT3D_ID X Y Z R G B ERROR TRACK[]");
+      m.points.push_back({{v[1], v[2], v[3]}, v[7], static_cast<int>((v.size() - 8) / 2)});
+    }
+  return m;
+}
+
+}  // namespace pitlab

@@ -90,6 +90,7 @@ Runner add_reconstruct(CLI::App& app) {
     int max_features = 4000, nearest = 20;
     double ratio = 0.6, prior_h = 0.05, prior_v = 0.10;
     bool no_priors = false;
+    std::vector<std::string> refine;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("IMAGES_DIR", a->images, "folder of the images")->required();
@@ -105,6 +106,10 @@ Runner add_reconstruct(CLI::App& app) {
   sub->add_flag("--no-priors", a->no_priors, "do not use the GNSS positions as camera-centre priors (model in an arbitrary frame)");
   sub->add_option("--prior-sigma-h", a->prior_h, "horizontal sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
   sub->add_option("--prior-sigma-v", a->prior_v, "vertical sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
+  sub->add_option("--refine", a->refine, "self-calibration in the bundle adjustment: focal, principal, radial (comma-separated); "
+                  "needs obliques, cross-hatch or relief (docs/reconstruction.md)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"focal", "principal", "radial"}));
   sub->add_option("--targets", a->targets, "GCP/check-point CSV: measure these targets in the images (targets.csv)");
   sub->add_option("--target-diameter-m", a->target_diameter_m, "diameter of the checkerboard targets")->check(CLI::PositiveNumber);
   return [a]() {
@@ -139,6 +144,11 @@ Runner add_reconstruct(CLI::App& app) {
               : a->pairs == "sequential" ? estimators::PairMode::Sequential
                                          : estimators::PairMode::Auto;
     o.nearest = a->nearest;
+    for (const auto& r : a->refine) {
+      if (r == "focal") o.sfm.bundle.refine_focal = true;
+      if (r == "principal") o.sfm.bundle.refine_principal_point = true;
+      if (r == "radial") o.sfm.bundle.refine_radial = true;
+    }
     o.position_priors = !a->no_priors;
     o.prior_sigma_m = {a->prior_h, a->prior_h, a->prior_v};
     const fs::path out(a->out);
@@ -152,6 +162,11 @@ Runner add_reconstruct(CLI::App& app) {
     }
 
     fmt::print("camera:  {} at {} x {} px, f = {:.1f} px\n", camera.model, camera.width_px, camera.height_px, camera.fx_px);
+    if (!a->refine.empty() && !rec.components.empty()) {
+      const Camera& c = rec.components.front().model.camera;
+      fmt::print("refined: f = {:.2f} x {:.2f} px, principal point ({:.2f}, {:.2f}), k1 {:.5f}, k2 {:.5f}\n", c.fx_px, c.fy_px, c.cx_px, c.cy_px,
+                 c.distortion.k1, c.distortion.k2);
+    }
     fmt::print("pairs:   {} candidates, {} verified; {} tracks\n", rec.candidate_pairs, rec.verified_pairs, rec.tracks);
     for (std::size_t k = 0; k < rec.components.size(); ++k) {
       const auto& m = rec.components[k].model;

@@ -29,7 +29,8 @@ Runner add_pose_accuracy(CLI::App& app) {
     if (a->align == "similarity") fmt::print("scale:    {:.6f} (truth / estimate)\n", r.truth_from_estimate.scale);
     fmt::print("centres:  RMSE {:.4f} m (horizontal {:.4f} m, vertical {:.4f} m)\n", r.centre_rmse_m, r.centre_rmse_h_m, r.centre_rmse_v_m);
     if (a->gsd_m > 0) fmt::print("          = {:.2f} GSD\n", r.centre_rmse_m / a->gsd_m);
-    fmt::print("rotation: RMSE {:.4f} deg\n", r.rotation_rmse_deg);
+    if (r.rotation_determined) fmt::print("rotation: RMSE {:.4f} deg\n", r.rotation_rmse_deg);
+    else fmt::print("rotation: not determined (the centres lie on one line: the similarity's roll about it is free)\n");
     if (a->per_image)
       for (const auto& e : r.errors)
         fmt::print("  {:16} {:+8.4f} {:+8.4f} {:+8.4f} m  {:7.4f} deg\n", e.name, e.centre_m.x(), e.centre_m.y(), e.centre_m.z(), e.rotation_deg);

@@ -89,7 +89,7 @@ Runner add_reconstruct(CLI::App& app) {
     double target_diameter_m = 1.0;
     int max_features = 4000, nearest = 20;
     double ratio = 0.6, prior_h = 0.05, prior_v = 0.10;
-    bool no_priors = false;
+    bool no_priors = false, video = false;
     std::vector<std::string> refine;
   };
   auto a = std::make_shared<Args>();
@@ -103,6 +103,8 @@ Runner add_reconstruct(CLI::App& app) {
   sub->add_option("--features", a->features, "sift | orb | akaze")->check(CLI::IsMember({"sift", "orb", "akaze"}));
   sub->add_option("--max-features", a->max_features, "features per image")->check(CLI::PositiveNumber);
   sub->add_option("--ratio", a->ratio, "Lowe's ratio test threshold")->check(CLI::Range(0.1, 1.0));
+  sub->add_flag("--video", a->video, "the images are video frames in time order: KLT tracking and keyframes at 3 degrees (seed 003) "
+                                     "instead of descriptor matching");
   sub->add_flag("--no-priors", a->no_priors, "do not use the GNSS positions as camera-centre priors (model in an arbitrary frame)");
   sub->add_option("--prior-sigma-h", a->prior_h, "horizontal sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
   sub->add_option("--prior-sigma-v", a->prior_v, "vertical sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
@@ -153,7 +155,8 @@ Runner add_reconstruct(CLI::App& app) {
     o.prior_sigma_m = {a->prior_h, a->prior_h, a->prior_v};
     const fs::path out(a->out);
     o.cache_dir = a->cache.empty() ? out / "cache" : fs::path(a->cache);
-    const estimators::Reconstruction rec = estimators::reconstruct(images, frame, camera, o);
+    const estimators::Reconstruction rec =
+        a->video ? estimators::reconstruct_video(images, frame, camera, o) : estimators::reconstruct(images, frame, camera, o);
     auto files = estimators::write_reconstruction(out, rec);
     std::size_t target_observations = 0;
     if (!a->targets.empty() && !rec.components.empty()) {
@@ -167,16 +170,20 @@ Runner add_reconstruct(CLI::App& app) {
       fmt::print("refined: f = {:.2f} x {:.2f} px, principal point ({:.2f}, {:.2f}), k1 {:.5f}, k2 {:.5f}\n", c.fx_px, c.fy_px, c.cx_px, c.cy_px,
                  c.distortion.k1, c.distortion.k2);
     }
-    fmt::print("pairs:   {} candidates, {} verified; {} tracks\n", rec.candidate_pairs, rec.verified_pairs, rec.tracks);
+    if (a->video)
+      fmt::print("video:   {} keyframes of {} frames, {} of {} keyframe links verified; {} tracks\n", rec.images.size(), images.size(),
+                 rec.verified_pairs, rec.candidate_pairs, rec.tracks);
+    else
+      fmt::print("pairs:   {} candidates, {} verified; {} tracks\n", rec.candidate_pairs, rec.verified_pairs, rec.tracks);
     for (std::size_t k = 0; k < rec.components.size(); ++k) {
       const auto& m = rec.components[k].model;
-      fmt::print("model {}: {} of {} images, {} points, reprojection RMSE {:.3f} px, frame {}\n", k + 1, m.registered(), images.size(),
+      fmt::print("model {}: {} of {} images, {} points, reprojection RMSE {:.3f} px, frame {}\n", k + 1, m.registered(), rec.images.size(),
                  m.points.size(), m.reprojection_rmse_px, m.georeferenced ? frame.to_string() : "arbitrary");
     }
     if (rec.components.size() > 1) fmt::print("warning: the block broke into {} components (see reconstruction.json)\n", rec.components.size());
     if (!rec.unregistered.empty()) {
       std::string names;
-      for (int i : rec.unregistered) names += (names.empty() ? "" : ", ") + images[static_cast<std::size_t>(i)].name;
+      for (int i : rec.unregistered) names += (names.empty() ? "" : ", ") + rec.images[static_cast<std::size_t>(i)].name;
       fmt::print("unregistered: {} images: {}\n", rec.unregistered.size(), names);
     }
     if (!a->targets.empty()) fmt::print("targets: {} target observations measured\n", target_observations);

@@ -9,13 +9,14 @@ add_library(pitlab_estimators STATIC
   src/sfm.cpp
   src/targets.cpp
   src/two_view.cpp
+  src/video.cpp
 )
 add_library(pitlab::estimators ALIAS pitlab_estimators)
 target_include_directories(pitlab_estimators PUBLIC include)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d flann calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d flann calib3d video)
 find_package(Ceres REQUIRED)
 find_package(TBB REQUIRED)
 find_package(spdlog REQUIRED)
 target_link_libraries(pitlab_estimators PUBLIC pitlab::core opencv_core
-                      PRIVATE pitlab_warnings Ceres::ceres TBB::tbb spdlog::spdlog opencv_imgproc opencv_imgcodecs opencv_features2d opencv_flann opencv_calib3d)
+                      PRIVATE pitlab_warnings Ceres::ceres TBB::tbb spdlog::spdlog opencv_imgproc opencv_imgcodecs opencv_features2d opencv_flann opencv_calib3d opencv_video)
 target_include_directories(pitlab_estimators SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -36,12 +36,12 @@ target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_D
 pitlab_add_test_exe(estimators unit estimators/features_test.cpp estimators/helmert_test.cpp estimators/two_view_test.cpp estimators/bundle_test.cpp estimators/sfm_test.cpp estimators/model_io_test.cpp estimators/self_calibration_test.cpp core/test_util.cpp)
 target_link_libraries(estimators_tests PRIVATE pitlab::estimators opencv_imgproc opencv_imgcodecs)
 
-pitlab_add_test_exe(validation unit validation/accuracy_test.cpp core/test_util.cpp)
+pitlab_add_test_exe(validation unit validation/accuracy_test.cpp validation/poses_test.cpp core/test_util.cpp)
 target_link_libraries(validation_tests PRIVATE pitlab::validation)
 
 # Matching on POV-Ray renders of a scene (integration: runs povray).
 # and the sparse reconstruction of a rendered flight (flights/pool_quick.yaml, about a minute).
-pitlab_add_test_exe(estimators_render integration estimators/matching_render_test.cpp estimators/reconstruction_render_test.cpp
+pitlab_add_test_exe(estimators_render integration estimators/matching_render_test.cpp estimators/reconstruction_render_test.cpp estimators/video_render_test.cpp
                     core/test_util.cpp)
 target_link_libraries(estimators_render_tests PRIVATE pitlab::estimators pitlab::sim pitlab::scenes pitlab::validation opencv_imgcodecs)
 target_compile_definitions(estimators_render_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

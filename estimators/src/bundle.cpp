@@ -121,7 +121,14 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
     else problem.SetManifold(k.data(), new ceres::SubsetManifold(9, fixed_k));
   }
   ceres::Solver::Options so;
-  so.linear_solver_type = pr.poses.size() > 50 ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+  // Schur complement solvers by size: the reduced camera system is dense and small up to ~50
+  // images, sparse (banded by the flight lines) up to a thousand or so, and beyond that its
+  // factorisation costs more than preconditioned conjugate gradients (Agarwal et al., "Bundle
+  // adjustment in the large", ECCV 2010).
+  so.linear_solver_type = pr.poses.size() > 1000 ? ceres::ITERATIVE_SCHUR
+                          : pr.poses.size() > 50 ? ceres::SPARSE_SCHUR
+                                                 : ceres::DENSE_SCHUR;
+  if (so.linear_solver_type == ceres::ITERATIVE_SCHUR) so.preconditioner_type = ceres::SCHUR_JACOBI;
   so.max_num_iterations = o.max_iterations;
   so.num_threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   so.logging_type = ceres::SILENT;

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/estimators/video.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -34,6 +35,50 @@ std::vector<std::pair<int, int>> candidate_pairs(const std::vector<ImageInput>& 
     case PairMode::Auto: break;
   }
   return exhaustive_pairs(n);
+}
+
+// Components: SfM on all images, then again on the images no model holds yet, until none
+// starts. Each run sees only the pairs among its images, so it cannot take another's.
+void sfm_components(Reconstruction& rec, const std::vector<Features>& feats, const std::vector<PairMatches>& verified,
+                    const ReconstructionOptions& o, int min_track_length) {
+  const std::size_t n = rec.images.size();
+  const std::vector<ImageInput>& images = rec.images;
+  const Camera& camera = rec.camera;
+  const std::vector<int> counts(rec.features.begin(), rec.features.end());
+  const bool priors = o.position_priors && rec.positions_frame.is_georeferenced() &&
+                      std::all_of(images.begin(), images.end(), [](const ImageInput& i) { return i.position.has_value(); });
+  std::vector<bool> free(n, true);
+  for (;;) {
+    std::vector<PairMatches> pairs;
+    for (const auto& p : verified)
+      if (free[static_cast<std::size_t>(p.i)] && free[static_cast<std::size_t>(p.j)]) pairs.push_back(p);
+    if (pairs.empty()) break;
+    auto t0 = std::chrono::steady_clock::now();
+    const auto tracks = build_tracks(pairs, counts, min_track_length);
+    if (rec.components.empty()) rec.tracks = static_cast<int>(tracks.size());
+    rec.times.tracks_s += seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    std::vector<CentrePrior> centre_priors;
+    if (priors)
+      for (std::size_t i = 0; i < n; ++i)
+        if (free[i]) centre_priors.push_back({static_cast<int>(i), *images[i].position, o.prior_sigma_m});
+    SfmOptions so = o.sfm;
+    so.progress = o.progress;
+    SfmResult model = incremental_sfm(camera, feats, pairs, tracks, so, centre_priors);
+    rec.times.sfm_s += seconds_since(t0);
+    if (model.registered() < 2 || (!rec.components.empty() && model.registered() < o.min_component_images)) break;
+    Component c;
+    for (std::size_t i = 0; i < n; ++i)
+      if (model.poses[i]) c.images.push_back(static_cast<int>(i)), free[i] = false;
+    c.model = std::move(model);
+    spdlog::info("component {}: {} images registered, {} points, reprojection RMSE {:.3f} px", rec.components.size() + 1, c.images.size(),
+                 c.model.points.size(), c.model.reprojection_rmse_px);
+    rec.components.push_back(std::move(c));
+  }
+  std::sort(rec.components.begin(), rec.components.end(),
+            [](const Component& a, const Component& b) { return a.images.size() > b.images.size(); });
+  for (std::size_t i = 0; i < n; ++i)
+    if (free[i]) rec.unregistered.push_back(static_cast<int>(i));
 }
 
 }  // namespace
@@ -103,43 +148,37 @@ Reconstruction reconstruct(const std::vector<ImageInput>& images, const Frame& p
   rec.times.matching_s = seconds_since(t0);
   spdlog::info("{} of {} candidate pairs verified", verified.size(), candidates.size());
 
-  // Components: SfM on all images, then again on the images no model holds yet, until none
-  // starts. Each run sees only the pairs among its images, so it cannot take another's.
-  const std::vector<int> counts(rec.features.begin(), rec.features.end());
-  const bool priors = o.position_priors && positions_frame.is_georeferenced() &&
-                      std::all_of(images.begin(), images.end(), [](const ImageInput& i) { return i.position.has_value(); });
-  std::vector<bool> free(n, true);
-  for (;;) {
-    std::vector<PairMatches> pairs;
-    for (const auto& p : verified)
-      if (free[static_cast<std::size_t>(p.i)] && free[static_cast<std::size_t>(p.j)]) pairs.push_back(p);
-    if (pairs.empty()) break;
-    t0 = std::chrono::steady_clock::now();
-    const auto tracks = build_tracks(pairs, counts, 2);
-    if (rec.components.empty()) rec.tracks = static_cast<int>(tracks.size());
-    rec.times.tracks_s += seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    std::vector<CentrePrior> centre_priors;
-    if (priors)
-      for (std::size_t i = 0; i < n; ++i)
-        if (free[i]) centre_priors.push_back({static_cast<int>(i), *images[i].position, o.prior_sigma_m});
-    SfmOptions so = o.sfm;
-    so.progress = o.progress;
-    SfmResult model = incremental_sfm(camera, feats, pairs, tracks, so, centre_priors);
-    rec.times.sfm_s += seconds_since(t0);
-    if (model.registered() < 2 || (!rec.components.empty() && model.registered() < o.min_component_images)) break;
-    Component c;
-    for (std::size_t i = 0; i < n; ++i)
-      if (model.poses[i]) c.images.push_back(static_cast<int>(i)), free[i] = false;
-    c.model = std::move(model);
-    spdlog::info("component {}: {} images registered, {} points, reprojection RMSE {:.3f} px", rec.components.size() + 1, c.images.size(),
-                 c.model.points.size(), c.model.reprojection_rmse_px);
-    rec.components.push_back(std::move(c));
+  sfm_components(rec, feats, verified, o, 2);
+  return rec;
+}
+
+Reconstruction reconstruct_video(const std::vector<ImageInput>& frames, const Frame& positions_frame, const Camera& camera,
+                                 const ReconstructionOptions& o, const KltOptions& klt) {
+  if (frames.size() < 3) throw InputError({}, fmt::format("a video reconstruction needs at least 3 frames, got {}", frames.size()));
+  if (const std::string p = camera.problem(); !p.empty()) throw InputError({}, "camera: " + p);
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::filesystem::path> paths;
+  for (const auto& f : frames) paths.push_back(f.path);
+  KltOptions ko = klt;
+  ko.progress = o.progress;
+  VideoTracks v = track_video(paths, camera, ko);
+  Reconstruction rec;
+  rec.positions_frame = positions_frame;
+  rec.camera = camera;
+  for (std::size_t k = 0; k < v.keyframes.size(); ++k) {
+    rec.images.push_back(frames[static_cast<std::size_t>(v.keyframes[k])]);
+    rec.features.push_back(static_cast<int>(v.features[k].xy.size()));
+    rec.image_size.emplace_back(camera.width_px, camera.height_px);
   }
-  std::sort(rec.components.begin(), rec.components.end(),
-            [](const Component& a, const Component& b) { return a.images.size() > b.images.size(); });
-  for (std::size_t i = 0; i < n; ++i)
-    if (free[i]) rec.unregistered.push_back(static_cast<int>(i));
+  rec.candidate_pairs = static_cast<int>(v.pairs.size());
+  std::vector<PairMatches> verified;
+  for (auto& p : v.pairs)
+    if (static_cast<int>(p.matches.size()) >= o.matching.min_inliers) verified.push_back(std::move(p));
+  rec.verified_pairs = static_cast<int>(verified.size());
+  rec.times.matching_s = seconds_since(t0);
+  spdlog::info("{} keyframes of {} frames, {} linked", v.keyframes.size(), frames.size(), verified.size());
+  // Tracks through >= 3 keyframes only (seed 003).
+  sfm_components(rec, v.features, verified, o, 3);
   return rec;
 }
 

@@ -1,9 +1,11 @@
 #include "pitlab/validation/poses.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -70,6 +72,10 @@ PoseAccuracy pose_accuracy(const std::vector<NamedPose>& estimated, const std::v
     for (std::size_t k = 0; k < common.size(); ++k)
       src.col(static_cast<Eigen::Index>(k)) = common[k].second->centre, dst.col(static_cast<Eigen::Index>(k)) = common[k].first->pose.centre;
     const Eigen::Matrix4d m = Eigen::umeyama(src, dst, true);
+    // Centres on one line (a single strip) leave the rotation about it free.
+    const Eigen::Matrix3Xd centred = dst.colwise() - dst.rowwise().mean();
+    const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues();
+    a.rotation_determined = sv(1) > 1e-3 * sv(0);
     const double s = std::cbrt(m.topLeftCorner<3, 3>().determinant());
     a.truth_from_estimate = {s, m.topLeftCorner<3, 3>() / s, m.topRightCorner<3, 1>()};
   }
@@ -87,7 +93,7 @@ PoseAccuracy pose_accuracy(const std::vector<NamedPose>& estimated, const std::v
   const double n = static_cast<double>(common.size());
   a.compared = static_cast<int>(common.size());
   a.centre_rmse_h_m = std::sqrt(sh / n), a.centre_rmse_v_m = std::sqrt(sv / n), a.centre_rmse_m = std::sqrt((sh + sv) / n);
-  a.rotation_rmse_deg = std::sqrt(sr / n);
+  a.rotation_rmse_deg = a.rotation_determined ? std::sqrt(sr / n) : std::numeric_limits<double>::quiet_NaN();
   return a;
 }
 

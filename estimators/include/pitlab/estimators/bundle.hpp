@@ -6,7 +6,8 @@
 // model of core/camera.hpp (k1, k2, k3, p1, p2). Robust loss with scale `loss_px` (pixels): Cauchy
 // by default (wrong matches lose their influence as they grow: it survives 20 % outliers in the
 // tests), Huber (linear growth) or none. Solver: Ceres' Schur
-// complement solvers (DENSE_SCHUR for small problems, SPARSE_SCHUR above 50 images).
+// complement solvers (DENSE_SCHUR up to 50 images, SPARSE_SCHUR up to 1000, ITERATIVE_SCHUR with
+// the SCHUR_JACOBI preconditioner above).
 // Gauge: the poses listed in `fixed_images` are held (two fix the frame and the scale), or camera
 // centre priors (GNSS positions with their standard deviations, in the world frame) fix it: a
 // residual (centre - prior) / sigma per axis, with the same robust loss type at 3 sigma, so that a

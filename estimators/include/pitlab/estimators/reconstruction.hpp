@@ -15,6 +15,7 @@
 #include "pitlab/core/progress.hpp"
 #include "pitlab/estimators/features.hpp"
 #include "pitlab/estimators/sfm.hpp"
+#include "pitlab/estimators/video.hpp"
 
 namespace pitlab::estimators {
 
@@ -67,6 +68,11 @@ struct Reconstruction {
 // file), an image whose size differs from the camera's (the intrinsics would not fit it).
 Reconstruction reconstruct(const std::vector<ImageInput>& images, const Frame& positions_frame, const Camera& camera,
                            const ReconstructionOptions& options = {});
+
+// The same for a video (frames in time order): KLT tracking and keyframes (video.hpp) instead of
+// descriptor matching; the reconstruction's images are the keyframes, tracks need >= 3 of them.
+Reconstruction reconstruct_video(const std::vector<ImageInput>& frames, const Frame& positions_frame, const Camera& camera,
+                                 const ReconstructionOptions& options = {}, const KltOptions& klt = {});
 
 // Each image with its k nearest neighbours by horizontal position, closer than max_distance_m
 // when it is > 0; pairs (i < j), each once.

@@ -44,6 +44,9 @@ struct PoseAccuracy {
   std::vector<std::string> missing;      // true images the estimate lacks
   std::vector<PoseError> errors;
   double centre_rmse_m = 0.0, centre_rmse_h_m = 0.0, centre_rmse_v_m = 0.0, rotation_rmse_deg = 0.0;
+  // False when a similarity is fitted to collinear centres (one strip, e.g. a video path): the
+  // rotation about the line is then arbitrary, and so are the rotation errors (NaN).
+  bool rotation_determined = true;
 };
 
 // Throws InputError when fewer than 3 images are common to both (2 for None).

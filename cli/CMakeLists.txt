@@ -5,6 +5,7 @@ add_executable(pitlab
   cmd_convert.cpp
   cmd_fly.cpp
   cmd_helmert.cpp
+  cmd_georef.cpp
   cmd_info.cpp
   cmd_pose_accuracy.cpp
   cmd_reconstruct.cpp

@@ -13,6 +13,7 @@
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/image_list.hpp"
 #include "pitlab/core/text.hpp"
+#include "pitlab/estimators/helmert.hpp"
 #include "pitlab/estimators/model_io.hpp"
 #include "pitlab/estimators/reconstruction.hpp"
 #include "pitlab/estimators/targets.hpp"
@@ -56,28 +57,39 @@ bool is_image(const fs::path& p) {
 }
 
 // Measures the targets of `gcps_path` in the registered images of the main model (which must be in
-// the positions' frame) and writes targets.csv; returns the number of observations.
-std::size_t measure_and_write_targets(const std::string& gcps_path, double diameter_m, const estimators::Reconstruction& rec,
-                                      const fs::path& out) {
+// the positions' frame); returns targets.csv's content and the number of observations.
+std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_path, double diameter_m, const estimators::Reconstruction& rec) {
   const estimators::Component& c = rec.components.front();
-  if (!c.model.georeferenced)
-    throw InputError({gcps_path}, "measuring targets needs a model in the GNSS frame: an image list with positions and priors on");
+  // Targets are predicted in the model's frame: the GNSS frame itself when the priors put the
+  // model there, else through the similarity from the model's camera centres onto the GNSS
+  // positions (what a tool does with the EXIF GPS to find targets before any GCP is marked).
+  Similarity3 model_from_gnss;
+  if (!c.model.georeferenced) {
+    std::vector<estimators::PointPair> pairs;
+    for (int i : c.images)
+      if (const auto& p = rec.images[static_cast<std::size_t>(i)].position)
+        pairs.push_back({std::to_string(i), c.model.poses[static_cast<std::size_t>(i)]->centre, *p, Eigen::Vector3d::Zero(),
+                         Eigen::Vector3d::Constant(1.0)});
+    if (pairs.size() < 3 || !rec.positions_frame.is_georeferenced())
+      throw InputError({gcps_path}, "measuring targets needs the images' GNSS positions (an image list with positions) to predict them");
+    model_from_gnss = estimators::estimate_helmert(pairs).dst_from_src.inverse();
+  }
   const GcpSet gcps = read_gcp_csv(gcps_path);
-  const FrameConverter to_model(gcps.frame, rec.positions_frame);
+  const FrameConverter to_gnss(gcps.frame, rec.positions_frame);
   std::vector<estimators::TargetPoint> targets;
-  for (const auto& g : gcps.points) targets.push_back({g.id, to_model(g.position)});
+  for (const auto& g : gcps.points) targets.push_back({g.id, model_from_gnss * to_gnss(g.position)});
   std::vector<fs::path> paths;
   for (const auto& i : rec.images) paths.push_back(i.path);
   estimators::TargetOptions o;
   o.target_diameter_m = diameter_m;
+  o.model_units_per_m = model_from_gnss.scale;
   const auto obs = estimators::measure_targets(paths, c.model.poses, c.model.camera, targets, o);
   std::string csv = "# measured target centres; pixels with the centre of the top-left pixel at (0, 0) (OpenCV)\n"
                     "id,image,x_px,y_px,predicted_x_px,predicted_y_px,harmonic_share\n";
   for (const auto& ob : obs)
     csv += fmt::format("{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n", ob.id, rec.images[static_cast<std::size_t>(ob.image)].name, ob.pixel.x(),
                        ob.pixel.y(), ob.predicted.x(), ob.predicted.y(), ob.harmonic_share);
-  write_text_atomically(out / "targets.csv", csv);
-  return obs.size();
+  return {csv, obs.size()};
 }
 
 }  // namespace
@@ -157,10 +169,13 @@ Runner add_reconstruct(CLI::App& app) {
     o.cache_dir = a->cache.empty() ? out / "cache" : fs::path(a->cache);
     const estimators::Reconstruction rec =
         a->video ? estimators::reconstruct_video(images, frame, camera, o) : estimators::reconstruct(images, frame, camera, o);
+    // Targets are measured before anything is written, so that a failure leaves no model behind.
+    std::pair<std::string, std::size_t> targets;
+    if (!a->targets.empty() && !rec.components.empty()) targets = measure_targets_csv(a->targets, a->target_diameter_m, rec);
+    const std::size_t target_observations = targets.second;
     auto files = estimators::write_reconstruction(out, rec);
-    std::size_t target_observations = 0;
-    if (!a->targets.empty() && !rec.components.empty()) {
-      target_observations = measure_and_write_targets(a->targets, a->target_diameter_m, rec, out);
+    if (!targets.first.empty()) {
+      write_text_atomically(out / "targets.csv", targets.first);
       files.push_back(out / "targets.csv");
     }
 

@@ -33,5 +33,6 @@ Runner add_helmert(CLI::App& app);
 Runner add_accuracy(CLI::App& app);
 Runner add_reconstruct(CLI::App& app);
 Runner add_pose_accuracy(CLI::App& app);
+Runner add_georef(CLI::App& app);
 
 }  // namespace pitlab::cli

@@ -25,6 +25,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"accuracy", pitlab::cli::add_accuracy},
     {"reconstruct", pitlab::cli::add_reconstruct},
     {"pose-accuracy", pitlab::cli::add_pose_accuracy},
+    {"georef", pitlab::cli::add_georef},
 };
 
 }  // namespace

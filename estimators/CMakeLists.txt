@@ -3,6 +3,7 @@
 add_library(pitlab_estimators STATIC
   src/bundle.cpp
   src/features.cpp
+  src/georef.cpp
   src/helmert.cpp
   src/model_io.cpp
   src/reconstruction.cpp

@@ -3,11 +3,19 @@ include(GoogleTest)
 
 # One executable per library folder; ctest names are "<folder>/<Suite>.<Test>" and carry a label
 # (unit: fast, no external programs; integration: runs the pitlab executable).
+# LOCK <name>: the executable's tests run one at a time (ctest RESOURCE_LOCK), so that tests sharing a
+# render cache in the build tree (PITLAB_TEST_CACHE) render once, not once per test process.
 function(pitlab_add_test_exe name label)
-  add_executable(${name}_tests ${ARGN})
+  cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
+  add_executable(${name}_tests ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name}_tests PRIVATE pitlab_warnings GTest::gtest_main GTest::gmock)
-  target_compile_definitions(${name}_tests PRIVATE PITLAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name}_tests TEST_PREFIX "${name}/" PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  target_compile_definitions(${name}_tests PRIVATE PITLAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                             PITLAB_TEST_CACHE="${CMAKE_BINARY_DIR}/test_cache")
+  set(props LABELS ${label})
+  if(ARG_LOCK)
+    list(APPEND props RESOURCE_LOCK ${ARG_LOCK})
+  endif()
+  gtest_discover_tests(${name}_tests TEST_PREFIX "${name}/" PROPERTIES ${props} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 pitlab_add_test_exe(core unit
@@ -42,7 +50,7 @@ target_link_libraries(validation_tests PRIVATE pitlab::validation)
 # Matching on POV-Ray renders of a scene (integration: runs povray).
 # and the sparse reconstruction of a rendered flight (flights/pool_quick.yaml, about a minute).
 pitlab_add_test_exe(estimators_render integration estimators/matching_render_test.cpp estimators/reconstruction_render_test.cpp estimators/video_render_test.cpp
-                    core/test_util.cpp)
+                    core/test_util.cpp LOCK pool_quick_cache)
 target_link_libraries(estimators_render_tests PRIVATE pitlab::estimators pitlab::sim pitlab::scenes pitlab::validation opencv_imgcodecs)
 target_compile_definitions(estimators_render_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

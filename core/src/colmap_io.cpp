@@ -101,7 +101,11 @@ ColmapModel read_colmap_text(const fs::path& dir) {
       }();
       if (p.size() % 3 == 0 && !p.empty() && p.size() != 10) {
         im.points2d = static_cast<int>(p.size() / 3);
-        for (std::size_t j = 2; j < p.size(); j += 3) im.triangulated += p[j] >= 0;
+        for (std::size_t j = 0; j + 2 < p.size(); j += 3) {
+          im.xy.emplace_back(p[j] - 0.5, p[j + 1] - 0.5);
+          im.point3d_ids.push_back(static_cast<long>(p[j + 2]));
+          im.triangulated += p[j + 2] >= 0;
+        }
         ++k;
       }
     }
@@ -111,7 +115,7 @@ ColmapModel read_colmap_text(const fs::path& dir) {
     for (const auto& [n, text] : data_lines(pts)) {
       const std::vector<double> v = numbers(text, pts, n);
       if (v.size() < 8 || (v.size() - 8) % 2 != 0) throw InputError({pts.string(), n}, "expected POINT3D_ID X Y Z R G B ERROR TRACK[]");
-      m.points.push_back({{v[1], v[2], v[3]}, v[7], static_cast<int>((v.size() - 8) / 2)});
+      m.points.push_back({static_cast<long>(v[0]), {v[1], v[2], v[3]}, v[7], static_cast<int>((v.size() - 8) / 2)});
     }
   return m;
 }

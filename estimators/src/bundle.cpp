@@ -47,6 +47,16 @@ struct CentreResidual {
   }
 };
 
+// (X - surveyed) / sigma.
+struct PointResidual {
+  Eigen::Vector3d prior, sigma;
+  template <class T>
+  bool operator()(const T* x, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = (x[i] - T(prior[i])) / T(sigma[i]);
+    return true;
+  }
+};
+
 std::array<double, 6> to_block(const Pose& p) {
   const Eigen::Matrix3d r = p.world_from_cam.transpose();  // cam_from_world
   const Eigen::Vector3d t = -r * p.centre;
@@ -85,6 +95,9 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
   for (const auto& p : pr.centre_priors)
     if (p.image < 0 || p.image >= static_cast<int>(pr.poses.size()) || !(p.sigma_m.array() > 0).all())
       throw std::invalid_argument("bundle_adjust: a centre prior refers to a missing image or has a sigma <= 0");
+  for (const auto& p : pr.point_priors)
+    if (p.point < 0 || p.point >= static_cast<int>(pr.points.size()) || !(p.sigma_m.array() > 0).all())
+      throw std::invalid_argument("bundle_adjust: a point prior refers to a missing point or has a sigma <= 0");
   BundleReport report;
   report.initial_rmse_px = reprojection_rmse(pr);
   std::vector<std::array<double, 6>> poses;
@@ -100,12 +113,16 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
     problem.AddResidualBlock(cost, loss, poses[static_cast<std::size_t>(ob.image)].data(), pr.points[static_cast<std::size_t>(ob.point)].data(), k.data());
   }
   // Priors are in units of sigma: the robust loss starts at 3 sigma.
-  ceres::LossFunction* prior_loss = pr.centre_priors.empty() || o.loss == RobustLoss::None ? nullptr
+  ceres::LossFunction* prior_loss = (pr.centre_priors.empty() && pr.point_priors.empty()) || o.loss == RobustLoss::None ? nullptr
                                     : o.loss == RobustLoss::Huber ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(3.0))
                                                                   : static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(3.0));
   for (const auto& p : pr.centre_priors) {
     auto* cost = new ceres::AutoDiffCostFunction<CentreResidual, 3, 6>(new CentreResidual{p.centre, p.sigma_m});
     problem.AddResidualBlock(cost, prior_loss, poses[static_cast<std::size_t>(p.image)].data());
+  }
+  for (const auto& p : pr.point_priors) {
+    auto* cost = new ceres::AutoDiffCostFunction<PointResidual, 3, 3>(new PointResidual{p.position, p.sigma_m});
+    problem.AddResidualBlock(cost, prior_loss, pr.points[static_cast<std::size_t>(p.point)].data());
   }
   for (int i : o.fixed_images)
     if (i >= 0 && i < static_cast<int>(poses.size()) && problem.HasParameterBlock(poses[static_cast<std::size_t>(i)].data()))

@@ -5,9 +5,12 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <fmt/format.h>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/colmap_io.hpp"
+#include "pitlab/core/error.hpp"
 #include "pitlab/core/ply.hpp"
 #include "pitlab/core/version.hpp"
 
@@ -53,7 +56,7 @@ PointCloud sparse_cloud(const Reconstruction& rec, const Component& c) {
   std::vector<std::vector<const Observation2D*>> by_image(rec.images.size());
   for (const auto& ob : m.observations) by_image[static_cast<std::size_t>(ob.image)].push_back(&ob);
   for (std::size_t i = 0; i < by_image.size(); ++i) {
-    if (by_image[i].empty()) continue;
+    if (by_image[i].empty() || rec.images[i].path.empty()) continue;
     const cv::Mat img = cv::imread(rec.images[i].path.string(), cv::IMREAD_COLOR);
     if (img.empty()) continue;  // read before; a colour is not worth failing the export for
     for (const Observation2D* ob : by_image[i]) {
@@ -128,6 +131,25 @@ void write_colmap_text(const fs::path& dir, const Reconstruction& rec, const Com
   write_text_atomically(dir / "points3D.txt", points);
 }
 
+BundleProblem bundle_problem_of(const fs::path& dir, std::vector<std::string>& names) {
+  const ColmapModel m = read_colmap_text(dir);
+  if (m.cameras.size() != 1) throw InputError({(dir / "cameras.txt").string()}, fmt::format("expected one camera, found {}", m.cameras.size()));
+  BundleProblem b;
+  b.camera = m.cameras.begin()->second;
+  std::map<long, int> index;
+  for (const auto& p : m.points) index[p.id] = static_cast<int>(b.points.size()), b.points.push_back(p.position);
+  names.clear();
+  for (const auto& im : m.images) {
+    const int i = static_cast<int>(b.poses.size());
+    b.poses.push_back(im.pose);
+    names.push_back(im.name);
+    for (std::size_t k = 0; k < im.xy.size(); ++k)
+      if (const auto it = index.find(im.point3d_ids[k]); im.point3d_ids[k] >= 0 && it != index.end())
+        b.observations.push_back({i, it->second, im.xy[k]});
+  }
+  return b;
+}
+
 std::vector<fs::path> write_reconstruction(const fs::path& dir, const Reconstruction& rec) {
   json j;
   j["schema"] = "pitlab.reconstruction";
@@ -157,7 +179,7 @@ std::vector<fs::path> write_reconstruction(const fs::path& dir, const Reconstruc
   for (const auto& c : rec.components) rmse_of.push_back(c.model.image_rmse_px()), count_of.push_back(c.model.image_observations());
   json imgs = json::array();
   for (std::size_t i = 0; i < rec.images.size(); ++i) {
-    json e = {{"name", rec.images[i].name}, {"features", rec.features[i]}, {"component", component_of[i]}};
+    json e = {{"name", rec.images[i].name}, {"path", rec.images[i].path.string()}, {"features", rec.features[i]}, {"component", component_of[i]}};
     if (rec.images[i].position) e["position_m"] = {rec.images[i].position->x(), rec.images[i].position->y(), rec.images[i].position->z()};
     if (component_of[i] >= 0) {
       const SfmResult& m = rec.components[static_cast<std::size_t>(component_of[i])].model;

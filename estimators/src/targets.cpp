@@ -99,7 +99,7 @@ std::vector<TargetObservation> measure_targets(const std::vector<std::filesystem
       const Eigen::Vector3d pc = poses[i]->cam_from_world_point(t.position);
       const auto px = camera.project(pc);
       if (!px) continue;
-      const double radius = 0.5 * o.target_diameter_m * camera.fx_px / pc.z();
+      const double radius = 0.5 * o.target_diameter_m * o.model_units_per_m * camera.fx_px / pc.z();
       if (px->x() < radius || px->y() < radius || px->x() > camera.width_px - 1 - radius || px->y() > camera.height_px - 1 - radius) continue;
       if (grey.empty()) {
         grey = cv::imread(images[i].string(), cv::IMREAD_GRAYSCALE);

@@ -37,7 +37,10 @@ class PoolQuickFlight : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (sim::povray_version().empty()) return;
-    dir_ = new test::TempDir();
+    // In the build tree, not a temporary folder: the two tests run in separate processes (ctest),
+    // one after the other (RESOURCE_LOCK), and the second takes the renders and features from the
+    // first's caches instead of rendering again. The outputs are rewritten every time.
+    dir_ = new fs::path(fs::path(PITLAB_TEST_CACHE) / "pool_quick");
     const fs::path src = PITLAB_SOURCE_DIR;
     const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(src / "scenes/pool.yaml"));
     const scenes::SceneFiles files = scenes::write_scene(s, *dir_ / "scene");
@@ -81,7 +84,7 @@ class PoolQuickFlight : public ::testing::Test {
     return out;
   }
 
-  static inline test::TempDir* dir_ = nullptr;
+  static inline fs::path* dir_ = nullptr;
   static inline sim::FlightSpec* spec_ = nullptr;
   static inline sim::FlightResult* flight_ = nullptr;
   static inline GcpSet* truth_targets_ = nullptr;

@@ -25,9 +25,12 @@ struct ColmapImage {
   std::string name;
   Pose pose;
   int points2d = 0, triangulated = 0;  // 2D points listed, and those with a 3D point
+  std::vector<Eigen::Vector2d> xy;      // the 2D points (pitlab pixel convention)
+  std::vector<long> point3d_ids;        // their 3D point ids, -1 where none
 };
 
 struct ColmapPoint {
+  long id = 0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double error_px = 0.0;  // COLMAP's mean reprojection error of the point
   int track_length = 0;

@@ -8,6 +8,7 @@
 // tests), Huber (linear growth) or none. Solver: Ceres' Schur
 // complement solvers (DENSE_SCHUR up to 50 images, SPARSE_SCHUR up to 1000, ITERATIVE_SCHUR with
 // the SCHUR_JACOBI preconditioner above).
+// Point priors (surveyed GCPs) enter the same way and can hold the gauge too (>= 3, not collinear).
 // Gauge: the poses listed in `fixed_images` are held (two fix the frame and the scale), or camera
 // centre priors (GNSS positions with their standard deviations, in the world frame) fix it: a
 // residual (centre - prior) / sigma per axis, with the same robust loss type at 3 sigma, so that a
@@ -36,12 +37,21 @@ struct CentrePrior {
   Eigen::Vector3d sigma_m = Eigen::Vector3d::Ones();  // standard deviation per axis
 };
 
+// A surveyed 3D point (a GCP whose image observations are among the observations of `point`):
+// the GCP-constrained adjustment of Metashape or OpenMVG, (X - surveyed) / sigma per axis.
+struct PointPrior {
+  int point = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_m = Eigen::Vector3d::Ones();
+};
+
 struct BundleProblem {
   Camera camera;
   std::vector<Pose> poses;
   std::vector<Eigen::Vector3d> points;
   std::vector<Observation2D> observations;
   std::vector<CentrePrior> centre_priors;
+  std::vector<PointPrior> point_priors;
 };
 
 enum class RobustLoss { None, Huber, Cauchy };

@@ -28,6 +28,11 @@ PointCloud sparse_cloud(const Reconstruction& rec, const Component& component);
 void write_colmap_text(const std::filesystem::path& dir, const Reconstruction& rec, const Component& component,
                        const PointCloud* points = nullptr);
 
+// A COLMAP text model (core/colmap_io.hpp; e.g. the colmap/ folder pitlab writes, or COLMAP's own)
+// as a bundle problem: poses in the images' order, points, observations; `names` gets the image
+// names. One camera only (a survey flies one). Throws InputError otherwise.
+BundleProblem bundle_problem_of(const std::filesystem::path& colmap_dir, std::vector<std::string>& names);
+
 // Writes reconstruction.json, sparse.ply and colmap/ into `dir`; returns the files written.
 std::vector<std::filesystem::path> write_reconstruction(const std::filesystem::path& dir, const Reconstruction& rec);
 

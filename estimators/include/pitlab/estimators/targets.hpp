@@ -34,6 +34,7 @@ struct TargetPoint {
 
 struct TargetOptions {
   double target_diameter_m = 1.0;
+  double model_units_per_m = 1.0;   // scale of the poses' frame (a free network's is arbitrary)
   double min_radius_px = 4.0;       // targets imaged smaller cannot be measured reliably
   double search_fraction = 0.6;     // search window half-size as a fraction of the imaged radius
   double min_harmonic_share = 0.5;  // of the circle profile's variance in the 2nd harmonic

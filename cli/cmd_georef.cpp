@@ -1,0 +1,189 @@
+// pitlab georef RECON_DIR --gcps GCPS.csv [--targets T.csv] [--method helmert|gcp-ba] -o DIR:
+// georeferencing of a sparse reconstruction with surveyed targets (estimators/georef.hpp), the
+// control points' fit and the check points' accuracy (validation/accuracy.hpp).
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/csv.hpp"
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/gcp_io.hpp"
+#include "pitlab/estimators/georef.hpp"
+#include "pitlab/estimators/model_io.hpp"
+#include "pitlab/validation/accuracy.hpp"
+
+namespace pitlab::cli {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+namespace {
+
+// targets.csv of `pitlab reconstruct --targets`: id, image (name), x_px, y_px, ...
+std::vector<estimators::TargetObservation> read_target_observations(const fs::path& path, const std::vector<std::string>& names) {
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < names.size(); ++i) index[names[i]] = static_cast<int>(i);
+  CsvReader csv(path, ',');
+  if (!csv.next()) throw InputError({path.string()}, "empty target observation file");
+  std::vector<estimators::TargetObservation> out;
+  while (csv.next()) {
+    const auto& f = csv.fields();
+    if (f.size() < 4) throw InputError(csv.where(0), "expected id,image,x_px,y_px");
+    const auto it = index.find(std::string(f[1]));
+    if (it == index.end()) continue;  // an image the model does not hold
+    estimators::TargetObservation o;
+    o.id = std::string(f[0]), o.image = it->second;
+    o.pixel = {csv.number(2, "x_px"), csv.number(3, "y_px")};
+    if (!o.pixel.allFinite()) throw InputError(csv.where(2), "non-finite pixel");
+    out.push_back(o);
+  }
+  return out;
+}
+
+json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+Runner add_georef(CLI::App& app) {
+  auto* sub = app.add_subcommand("georef", "georeference a sparse reconstruction with GCPs (Helmert after SfM, or GCP-constrained BA)");
+  struct Args {
+    std::string recon, gcps, targets, out, method = "helmert", convention = "position-vector";
+    double gsd_m = 0.0;
+    bool no_snoop = false;
+  };
+  auto a = std::make_shared<Args>();
+  sub->add_option("RECON_DIR", a->recon, "output folder of pitlab reconstruct (colmap/, targets.csv)")->required();
+  sub->add_option("--gcps", a->gcps, "surveyed GCP and check-point CSV (any frame: ENU, UTM, WGS84, ECEF)")->required();
+  sub->add_option("--targets", a->targets, "target observations (default RECON_DIR/targets.csv)");
+  sub->add_option("--method", a->method, "helmert: 7-parameter fit after SfM (seed 001); gcp-ba: GCPs inside the bundle adjustment")
+      ->check(CLI::IsMember({"helmert", "gcp-ba"}));
+  sub->add_option("--convention", a->convention, "rotation sign convention of the reported angles")
+      ->check(CLI::IsMember({"position-vector", "coordinate-frame"}));
+  sub->add_flag("--no-snoop", a->no_snoop, "keep every control point (no Baarda data snooping)");
+  sub->add_option("--gsd-m", a->gsd_m, "ground sample distance, to state the accuracy in GSD")->check(CLI::PositiveNumber);
+  sub->add_option("-o,--output", a->out, "output directory")->required();
+  return [a]() {
+    const fs::path recon(a->recon), out(a->out);
+    std::vector<std::string> names;
+    estimators::BundleProblem model = estimators::bundle_problem_of(recon / "colmap", names);
+    const auto obs = read_target_observations(a->targets.empty() ? recon / "targets.csv" : fs::path(a->targets), names);
+    GcpSet gcps = read_gcp_csv(a->gcps);
+    // Work in a local ENU frame with float64 (large UTM or ECEF numbers lose precision in a
+    // model's float32 tools and make the similarity ill-conditioned): the GCPs' own ENU frame,
+    // or one at the first GCP.
+    Frame work = gcps.frame;
+    if (gcps.frame.is_georeferenced() && gcps.frame.kind() != FrameKind::LocalEnu) {
+      const Eigen::Vector3d g = FrameConverter(gcps.frame, Frame::wgs84())(gcps.points.front().position);
+      work = Frame::enu({g.y(), g.x(), g.z()});
+    }
+    const FrameConverter to_work(gcps.frame, work);
+    for (auto& g : gcps.points) g.position = to_work(g.position);
+    gcps.frame = work;
+
+    estimators::GeorefOptions o;
+    o.method = a->method == "gcp-ba" ? estimators::GeorefMethod::GcpBundle : estimators::GeorefMethod::Helmert;
+    o.snoop = !a->no_snoop;
+    o.helmert.convention = a->convention == "coordinate-frame" ? estimators::RotationConvention::CoordinateFrame
+                                                               : estimators::RotationConvention::PositionVector;
+    const estimators::GeorefResult r = estimators::georeference(model, gcps, obs, o);
+
+    // Outputs: the estimated targets as GCP files (work frame, WGS84, UTM) for `pitlab accuracy`,
+    // georef.json, and the georeferenced model.
+    GcpSet est;
+    est.frame = work;
+    for (const auto& t : r.targets) {
+      const Gcp* s = gcps.find(t.id);
+      est.points.push_back({t.id, t.role, t.estimated, s ? s->sigma_m : Eigen::Vector3d::Zero()});
+    }
+    std::vector<fs::path> files{out / "targets_estimated.csv", out / "targets_estimated_wgs84.csv", out / "targets_estimated_utm.csv"};
+    write_gcp_csv(files[0], est);
+    for (const Frame& f : {Frame::wgs84(), work.is_georeferenced() ? Frame::utm_for(work.anchor()) : Frame()}) {
+      if (!work.is_georeferenced()) break;
+      GcpSet c = est;
+      const FrameConverter conv(work, f);
+      for (auto& g : c.points) g.position = conv(g.position);
+      c.frame = f;
+      write_gcp_csv(f.kind() == FrameKind::Wgs84 ? files[1] : files[2], c);
+    }
+    if (!work.is_georeferenced()) files.resize(1);
+
+    json j;
+    j["schema"] = "pitlab.georef";
+    j["schema_version"] = 1;
+    j["method"] = estimators::to_string(r.method);
+    j["frame"] = work.to_string();
+    const auto& p = r.helmert.parameters;
+    j["helmert"] = {{"model_to_frame", "dst = s R src + t (src: the reconstruction's frame)"},
+                    {"convention", estimators::to_string(p.convention)},
+                    {"translation_m", vec(p.translation_m)},
+                    {"rotation_arcsec", vec(p.rotation_arcsec)},
+                    {"scale_ppm", p.scale_ppm},
+                    {"scale", r.helmert.dst_from_src.scale},
+                    {"sigmas", std::vector<double>(r.helmert.sigmas.data(), r.helmert.sigmas.data() + 7)},
+                    {"sigma0_squared", r.helmert.sigma0_squared},
+                    {"redundancy", r.helmert.redundancy},
+                    {"rejected", r.rejected}};
+    json targets = json::array();
+    std::vector<Eigen::Vector3d> control_errors, check_errors;
+    for (const auto& t : r.targets) {
+      const Eigen::Vector3d e = t.estimated - t.surveyed;
+      targets.push_back({{"id", t.id}, {"role", to_string(t.role)}, {"used", t.used}, {"views", t.views},
+                         {"reprojection_rmse_px", t.reprojection_rmse_px}, {"estimated_m", vec(t.estimated)},
+                         {"surveyed_m", vec(t.surveyed)}, {"error_m", vec(e)}});
+      (t.role == GcpRole::Check ? check_errors : control_errors).push_back(e);
+    }
+    j["targets"] = targets;
+    validation::AccuracyOptions ao;
+    if (a->gsd_m > 0) ao.gsd_m = a->gsd_m;
+    fmt::print("method:  {} ({} control points used, {} rejected{})\n", estimators::to_string(r.method),
+               std::count_if(r.targets.begin(), r.targets.end(), [](const auto& t) { return t.used; }), r.rejected.size(),
+               r.rejected.empty() ? "" : ": " + fmt::format("{}", fmt::join(r.rejected, ", ")));
+    fmt::print("helmert: scale {:.6f}, sigma0^2 {:.3f}, redundancy {}\n", r.helmert.dst_from_src.scale, r.helmert.sigma0_squared,
+               r.helmert.redundancy);
+    for (const auto& [label, errors] : {std::pair{"control", &control_errors}, std::pair{"check", &check_errors}}) {
+      if (errors->empty()) continue;
+      const auto rep = validation::accuracy_of(*errors, ao);
+      j[std::string(label) + "_accuracy"] = {{"n", rep.n}, {"rmse_x_m", rep.x.rmse}, {"rmse_y_m", rep.y.rmse}, {"rmse_z_m", rep.z.rmse},
+                                             {"rmse_h_m", rep.rmse_h}, {"rmse_3d_m", rep.rmse_3d}};
+      fmt::print("{:8} {} points: RMSE_H {:.4f} m, RMSE_V {:.4f} m{}\n", std::string(label) + ":", rep.n, rep.rmse_h, rep.z.rmse,
+                 rep.rmse_h_per_gsd ? fmt::format(" ({:.2f} / {:.2f} GSD)", *rep.rmse_h_per_gsd, *rep.rmse_v_per_gsd) : "");
+    }
+    if (check_errors.empty()) fmt::print("check:   no check point observed: no accuracy can be stated\n");
+    write_text_atomically(out / "georef.json", j.dump(1) + "\n");
+    files.insert(files.begin(), out / "georef.json");
+
+    // The georeferenced model, in the same formats as the reconstruction.
+    estimators::Reconstruction rec;
+    rec.positions_frame = work;
+    rec.camera = r.model.camera;
+    estimators::Component c;
+    c.model.camera = r.model.camera;
+    c.model.points = r.model.points;
+    c.model.observations = r.model.observations;
+    c.model.georeferenced = true;
+    // Image paths (for the points' colours) from the reconstruction's record, when it has them.
+    std::map<std::string, fs::path> path_of;
+    if (std::ifstream in{recon / "reconstruction.json"}) {
+      const json rj = json::parse(in, nullptr, false);
+      if (rj.is_object() && rj.contains("images"))
+        for (const auto& e : rj["images"])
+          if (e.contains("path") && e.contains("name")) path_of[e["name"].get<std::string>()] = e["path"].get<std::string>();
+    }
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      rec.images.push_back({path_of.count(names[i]) ? path_of[names[i]] : fs::path(), names[i], std::nullopt});
+      rec.features.push_back(0);
+      c.model.poses.push_back(r.model.poses[i]);
+      c.images.push_back(static_cast<int>(i));
+    }
+    rec.components.push_back(std::move(c));
+    for (const auto& f : estimators::write_reconstruction(out / "model", rec)) files.push_back(f);
+    fmt::print("wrote:   {}\n", files.front().string());
+    for (std::size_t k = 1; k < files.size(); ++k) fmt::print("         {}\n", files[k].string());
+    return 0;
+  };
+}
+
+}  // namespace pitlab::cli

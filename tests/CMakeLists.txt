@@ -41,7 +41,7 @@ pitlab_add_test_exe(scenes_render integration scenes/render_test.cpp core/test_u
 target_link_libraries(scenes_render_tests PRIVATE pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-pitlab_add_test_exe(estimators unit estimators/features_test.cpp estimators/helmert_test.cpp estimators/two_view_test.cpp estimators/bundle_test.cpp estimators/sfm_test.cpp estimators/model_io_test.cpp estimators/self_calibration_test.cpp core/test_util.cpp)
+pitlab_add_test_exe(estimators unit estimators/features_test.cpp estimators/helmert_test.cpp estimators/two_view_test.cpp estimators/bundle_test.cpp estimators/sfm_test.cpp estimators/model_io_test.cpp estimators/self_calibration_test.cpp estimators/georef_test.cpp core/test_util.cpp)
 target_link_libraries(estimators_tests PRIVATE pitlab::estimators opencv_imgproc opencv_imgcodecs)
 
 pitlab_add_test_exe(validation unit validation/accuracy_test.cpp validation/poses_test.cpp core/test_util.cpp)

@@ -22,6 +22,7 @@
 #include "../core/test_util.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/image_list.hpp"
+#include "pitlab/estimators/georef.hpp"
 #include "pitlab/estimators/reconstruction.hpp"
 #include "pitlab/estimators/targets.hpp"
 #include "pitlab/scenes/scene.hpp"
@@ -91,7 +92,7 @@ class PoolQuickFlight : public ::testing::Test {
   static inline Frame frame_;
 };
 
-TEST_F(PoolQuickFlight, EveryImageRegistersAndTheBlockHasTheTrueShape) {
+TEST_F(PoolQuickFlight, EveryImageRegistersTheShapeIsTrueAndGcpsGeoreferenceIt) {
   const Reconstruction r = run(false);
   ASSERT_EQ(r.components.size(), 1u);
   EXPECT_TRUE(r.unregistered.empty());
@@ -105,6 +106,46 @@ TEST_F(PoolQuickFlight, EveryImageRegistersAndTheBlockHasTheTrueShape) {
   EXPECT_LT(acc.centre_rmse_m, 0.5 * gsd);
   EXPECT_LT(acc.centre_rmse_m, 0.15 * gsd) << "a quarter-pixel keypoint bias gives 0.34 GSD";
   EXPECT_LT(acc.rotation_rmse_deg, 0.05);
+
+  // Georeferencing this free network with the surveyed targets, both methods (issue 7): targets
+  // predicted through the similarity from the model's centres onto the GNSS positions (as
+  // `reconstruct --targets` does without priors), measured, then Helmert after SfM and the
+  // GCP-constrained adjustment. Check points against their true positions: the goal of seed 002's
+  // rules of thumb, RMSE_H <= 0.5 GSD and RMSE_V <= 1 GSD (measured 0.23 / 0.27 and 0.24 / 0.29).
+  std::vector<PointPair> centres;
+  for (std::size_t i = 0; i < r.images.size(); ++i)
+    centres.push_back({r.images[i].name, m.poses[i]->centre, *r.images[i].position, Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(1.0)});
+  const Similarity3 model_from_enu = estimate_helmert(centres).dst_from_src.inverse();
+  const GcpSet surveyed = read_gcp_csv(*dir_ / "flight/gcps.csv");
+  std::vector<TargetPoint> predicted;
+  for (const auto& g : surveyed.points) predicted.push_back({g.id, model_from_enu * g.position});
+  std::vector<fs::path> paths;
+  for (const auto& i : r.images) paths.push_back(i.path);
+  TargetOptions to;
+  to.model_units_per_m = model_from_enu.scale;
+  const auto obs = measure_targets(paths, m.poses, m.camera, predicted, to);
+  BundleProblem free;
+  free.camera = m.camera;
+  for (const auto& p : m.poses) free.poses.push_back(*p);
+  free.points = m.points;
+  free.observations = m.observations;
+  for (const GeorefMethod method : {GeorefMethod::Helmert, GeorefMethod::GcpBundle}) {
+    GeorefOptions go;
+    go.method = method;
+    const GeorefResult g = georeference(free, surveyed, obs, go);
+    double h = 0.0, v = 0.0;
+    int n = 0;
+    for (const auto& t : g.targets) {
+      if (t.role != GcpRole::Check) continue;
+      const Eigen::Vector3d e = t.estimated - truth_targets_->find(t.id)->position;
+      h += e.head<2>().squaredNorm(), v += e.z() * e.z(), ++n;
+    }
+    ASSERT_EQ(n, 3) << to_string(method);
+    RecordProperty(std::string("check_rmse_h_gsd_") + to_string(method), std::to_string(std::sqrt(h / n) / gsd));
+    RecordProperty(std::string("check_rmse_v_gsd_") + to_string(method), std::to_string(std::sqrt(v / n) / gsd));
+    EXPECT_LT(std::sqrt(h / n), 0.5 * gsd) << to_string(method);
+    EXPECT_LT(std::sqrt(v / n), 1.0 * gsd) << to_string(method);
+  }
 }
 
 TEST_F(PoolQuickFlight, PriorsPutTheModelInEnuAndTargetsAreMeasuredToSubpixel) {

@@ -1,0 +1,119 @@
+// Georeferencing on a synthetic block whose truth is known: 18 nadir cameras at 50 m over pit-like
+// relief, a free network that is the truth moved by a known similarity (scale 0.2, 40 degrees, a
+// 1 km shift), 8 control and 4 check targets observed with 0.3 px marking noise and surveyed with
+// RTK noise (2 cm horizontal, 4 cm vertical, seed 002's network RTK). Both methods must undo the
+// similarity and put the check points (compared with their true positions) within the errors the
+// inputs explain: the targets' intersection (0.3 px at 50 m / 900 px = 1.7 cm per ray, over ~6
+// rays: 0.7 cm horizontally, and x H / B = 5 worse vertically: 3.5 cm) and the datum from 8 GCPs
+// (2 / sqrt 8 = 0.7 cm, 4 / sqrt 8 = 1.4 cm): per axis ~1.2 cm horizontal and ~3.8 cm vertical.
+// Bounds at 3 sigma on the check-point RMSE: RMSE_H < 3 sqrt(2) 1.2 = 5 cm, RMSE_V < 11 cm.
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/estimators/georef.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+struct Block {
+  BundleProblem truth, free;
+  GcpSet gcps;                 // surveyed (noisy), in the truth's frame
+  std::vector<Eigen::Vector3d> true_targets;
+  std::vector<TargetObservation> observations;
+  Similarity3 free_from_truth;
+};
+
+Block make_block(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> px(0.0, 0.3), h(0.0, 0.02), v(0.0, 0.04);
+  std::uniform_real_distribution<double> ux(-30, 80), uy(-30, 60), uz(-8, 8);
+  Block b;
+  Camera& c = b.truth.camera;
+  c.width_px = 1000, c.height_px = 750, c.fx_px = c.fy_px = 900, c.cx_px = 499.5, c.cy_px = 374.5;
+  for (int line = 0; line < 3; ++line)
+    for (int k = 0; k < 6; ++k) {
+      Pose p;
+      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+      p.centre = {k * 10.0, line * 16.0, 50.0};
+      b.truth.poses.push_back(p);
+    }
+  for (int i = 0; i < 300; ++i) b.truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (std::size_t pt = 0; pt < b.truth.points.size(); ++pt)
+    for (std::size_t im = 0; im < b.truth.poses.size(); ++im)
+      if (const auto q = c.project(b.truth.poses[im].cam_from_world_point(b.truth.points[pt])); q && c.in_image(*q))
+        b.truth.observations.push_back({static_cast<int>(im), static_cast<int>(pt), *q});
+  for (int t = 0; t < 12; ++t) {
+    const Eigen::Vector3d x(-10 + (t % 4) * 20.0 + 3 * (t / 4), (t / 4) * 16.0 + 1, uz(rng) * 0.5);
+    b.true_targets.push_back(x);
+    const GcpRole role = t % 3 == 2 ? GcpRole::Check : GcpRole::Control;
+    std::string id(1, role == GcpRole::Check ? 'C' : 'G');
+    id += std::to_string(t);
+    b.gcps.points.push_back({id, role, x + Eigen::Vector3d(h(rng), h(rng), v(rng)), Eigen::Vector3d(0.02, 0.02, 0.04)});
+    for (std::size_t im = 0; im < b.truth.poses.size(); ++im)
+      if (const auto q = c.project(b.truth.poses[im].cam_from_world_point(x)); q && c.in_image(*q))
+        b.observations.push_back({b.gcps.points.back().id, static_cast<int>(im), *q + Eigen::Vector2d(px(rng), px(rng)), *q, 1.0});
+  }
+  b.free_from_truth = {0.2, Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.1, -0.2, 1).normalized()).toRotationMatrix(), {1000, -400, 30}};
+  b.free = b.truth;
+  for (auto& p : b.free.poses) p.centre = b.free_from_truth * p.centre, p.world_from_cam = b.free_from_truth.rotation * p.world_from_cam;
+  for (auto& x : b.free.points) x = b.free_from_truth * x;
+  return b;
+}
+
+void expect_checks_within_noise(const Block& b, const GeorefResult& r) {
+  int checks = 0;
+  double h = 0.0, v = 0.0;
+  for (const auto& t : r.targets) {
+    if (t.role != GcpRole::Check) continue;
+    ++checks;
+    const Eigen::Vector3d e = t.estimated - b.true_targets[static_cast<std::size_t>(std::stoi(t.id.substr(1)))];
+    h += e.head<2>().squaredNorm(), v += e.z() * e.z();
+  }
+  ASSERT_EQ(checks, 4);
+  EXPECT_LT(std::sqrt(h / checks), 0.05);
+  EXPECT_LT(std::sqrt(v / checks), 0.11);
+}
+
+TEST(Georef, HelmertUndoesTheFreeNetworksSimilarity) {
+  const Block b = make_block(1);
+  const GeorefResult r = georeference(b.free, b.gcps, b.observations);
+  EXPECT_NEAR(r.helmert.dst_from_src.scale, 5.0, 5.0 * 1e-3);  // 1 / 0.2; 8 GCPs at 2-4 cm over ~90 m
+  EXPECT_TRUE(r.rejected.empty());
+  expect_checks_within_noise(b, r);
+  for (std::size_t i = 0; i < r.model.poses.size(); ++i) EXPECT_LT((r.model.poses[i].centre - b.truth.poses[i].centre).norm(), 0.1);
+}
+
+TEST(Georef, GcpBundleAdjustmentKeepsTheChecksWithinNoise) {
+  const Block b = make_block(2);
+  GeorefOptions o;
+  o.method = GeorefMethod::GcpBundle;
+  const GeorefResult r = georeference(b.free, b.gcps, b.observations, o);
+  EXPECT_EQ(r.model.points.size(), b.free.points.size());  // the GCP points were for the adjustment only
+  expect_checks_within_noise(b, r);
+}
+
+// Seed 002's blunder case: one control point surveyed 30 cm off among 8 with RTK noise is found by
+// data snooping and dropped; the checks stay within the noise.
+TEST(Georef, SnoopingDropsA30cmGcpBlunder) {
+  Block b = make_block(3);
+  b.gcps.points[4].position.x() += 0.30;  // G4, a control point
+  const GeorefResult r = georeference(b.free, b.gcps, b.observations);
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_EQ(r.rejected[0], "G4");
+  expect_checks_within_noise(b, r);
+}
+
+TEST(Georef, TooFewObservedControlPointsAreNamed) {
+  Block b = make_block(4);
+  std::erase_if(b.observations, [](const TargetObservation& o) { return o.id != "G0" && o.id != "G1" && o.id[0] == 'G'; });
+  try {
+    georeference(b.free, b.gcps, b.observations);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("got 2"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("G3"));
+  }
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

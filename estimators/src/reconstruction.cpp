@@ -37,8 +37,8 @@ std::vector<std::pair<int, int>> candidate_pairs(const std::vector<ImageInput>& 
   return exhaustive_pairs(n);
 }
 
-// Components: SfM on all images, then again on the images no model holds yet, until none
-// starts. Each run sees only the pairs among its images, so it cannot take another's.
+}  // namespace
+
 void sfm_components(Reconstruction& rec, const std::vector<Features>& feats, const std::vector<PairMatches>& verified,
                     const ReconstructionOptions& o, int min_track_length) {
   const std::size_t n = rec.images.size();
@@ -80,8 +80,6 @@ void sfm_components(Reconstruction& rec, const std::vector<Features>& feats, con
   for (std::size_t i = 0; i < n; ++i)
     if (free[i]) rec.unregistered.push_back(static_cast<int>(i));
 }
-
-}  // namespace
 
 std::vector<std::pair<int, int>> nearest_pairs(const std::vector<Eigen::Vector3d>& p, int k, double max_distance_m) {
   std::set<std::pair<int, int>> out;

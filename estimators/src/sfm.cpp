@@ -245,7 +245,7 @@ class Incremental {
     }
     const BundleReport rep = bundle_adjust(bp, bo);
     ++adjustments_, iterations_ += rep.iterations;
-    spdlog::debug("bundle adjustment {}: {} images, {} points, {} observations, {} iterations, RMSE {:.3f} -> {:.3f} px", adjustments_,
+    spdlog::info("bundle adjustment {}: {} images, {} points, {} observations, {} iterations, RMSE {:.3f} -> {:.3f} px", adjustments_,
                   bp.poses.size(), bp.points.size(), bp.observations.size(), rep.iterations, rep.initial_rmse_px, rep.final_rmse_px);
     for (int i = 0; i < n_; ++i)
       if (at(index, i) >= 0) at(poses_, i) = bp.poses[static_cast<std::size_t>(at(index, i))];

@@ -7,6 +7,7 @@
 
 #include "../core/test_util.hpp"
 #include "pitlab/estimators/helmert.hpp"
+#include "pitlab/estimators/reconstruction.hpp"
 #include "pitlab/estimators/sfm.hpp"
 
 namespace pitlab::estimators {
@@ -66,6 +67,72 @@ TEST(Sfm, RegistersEveryImageOfASyntheticBlock) {
   for (const auto& v : h.residuals) sum += v.residual_m.squaredNorm();
   EXPECT_LT(std::sqrt(sum / 12), 0.1);
   EXPECT_GT(r.points.size(), 300u);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators
+
+namespace pitlab::estimators {
+namespace {
+
+// A block that breaks apart is reported, not cut to its largest part: two groups of nadir images
+// (8 and 5) over separate ground, with no match between them, give two components with exactly
+// those images, and an image with no verified pair is listed as unregistered.
+TEST(SfmComponents, TwoDisjointBlocksGiveTwoComponents) {
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  Camera cam;
+  cam.width_px = 640, cam.height_px = 480, cam.fx_px = cam.fy_px = 800, cam.cx_px = 319.5, cam.cy_px = 239.5;
+  std::vector<Pose> poses;
+  std::vector<int> group;
+  for (int g = 0; g < 2; ++g)
+    for (int k = 0; k < (g == 0 ? 8 : 5); ++k) {
+      Pose p;
+      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+      p.centre = {g * 1000.0 + (k % 4) * 8.0, (k / 4) * 14.0, 50.0};
+      poses.push_back(p), group.push_back(g);
+    }
+  Pose lonely;  // sees ground nobody else sees
+  lonely.world_from_cam = poses[0].world_from_cam, lonely.centre = {-3000, 0, 50};
+  poses.push_back(lonely), group.push_back(2);
+  std::vector<Features> feats(poses.size());
+  std::vector<std::vector<int>> feature_of;
+  for (int g = 0; g < 3; ++g) {
+    std::uniform_real_distribution<double> ux(g == 2 ? -3030 : g * 1000.0 - 25, g == 2 ? -2970 : g * 1000.0 + 45), uy(-25, 35), uz(-12, 12);
+    for (int pt = 0; pt < 500; ++pt) {
+      const Eigen::Vector3d x(ux(rng), uy(rng), uz(rng));
+      std::vector<int> ids(poses.size(), -1);
+      for (std::size_t im = 0; im < poses.size(); ++im) {
+        const auto px = cam.project(poses[im].cam_from_world_point(x));
+        if (!px || !cam.in_image(*px)) continue;
+        ids[im] = static_cast<int>(feats[im].xy.size());
+        feats[im].xy.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
+      }
+      feature_of.push_back(ids);
+    }
+  }
+  std::vector<PairMatches> pairs;
+  for (const auto& [i, j] : exhaustive_pairs(static_cast<int>(poses.size()))) {
+    PairMatches p;
+    p.i = i, p.j = j;
+    for (const auto& ids : feature_of)
+      if (ids[static_cast<std::size_t>(i)] >= 0 && ids[static_cast<std::size_t>(j)] >= 0)
+        p.matches.emplace_back(ids[static_cast<std::size_t>(i)], ids[static_cast<std::size_t>(j)]);
+    if (p.matches.size() >= 30) pairs.push_back(p);
+  }
+  Reconstruction rec;
+  rec.camera = cam;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    rec.images.push_back({"", "img" + std::to_string(i), std::nullopt});
+    rec.features.push_back(static_cast<int>(feats[i].xy.size()));
+  }
+  ReconstructionOptions o;
+  o.progress = ProgressStyle::Silent;
+  sfm_components(rec, feats, pairs, o);
+  ASSERT_EQ(rec.components.size(), 2u);
+  EXPECT_EQ(rec.components[0].images, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(rec.components[1].images, (std::vector<int>{8, 9, 10, 11, 12}));
+  EXPECT_EQ(rec.unregistered, (std::vector<int>{13}));
 }
 
 }  // namespace

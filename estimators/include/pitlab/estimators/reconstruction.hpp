@@ -69,6 +69,13 @@ struct Reconstruction {
 Reconstruction reconstruct(const std::vector<ImageInput>& images, const Frame& positions_frame, const Camera& camera,
                            const ReconstructionOptions& options = {});
 
+// The SfM stage alone, on features and verified pairs already made (rec.images, rec.camera,
+// rec.features and rec.positions_frame filled): SfM on all images, then again on the images no
+// model holds, with only the pairs among them, until no model starts; fills rec.components
+// (largest first, each >= min_component_images apart from the first) and rec.unregistered.
+void sfm_components(Reconstruction& rec, const std::vector<Features>& features, const std::vector<PairMatches>& verified,
+                    const ReconstructionOptions& options, int min_track_length = 2);
+
 // The same for a video (frames in time order): KLT tracking and keyframes (video.hpp) instead of
 // descriptor matching; the reconstruction's images are the keyframes, tracks need >= 3 of them.
 Reconstruction reconstruct_video(const std::vector<ImageInput>& frames, const Frame& positions_frame, const Camera& camera,

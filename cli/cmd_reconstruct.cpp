@@ -99,6 +99,7 @@ Runner add_reconstruct(CLI::App& app) {
   struct Args {
     std::string images, images_csv, camera, out, cache, pairs = "auto", features = "sift", targets;
     double target_diameter_m = 1.0;
+    std::optional<double> ground_height_m;
     int max_features = 4000, nearest = 20;
     double ratio = 0.6, prior_h = 0.05, prior_v = 0.10;
     bool no_priors = false, video = false;
@@ -110,7 +111,9 @@ Runner add_reconstruct(CLI::App& app) {
   sub->add_option("--camera", a->camera, "camera preset (e.g. dji_fc6310s), camera YAML or flight YAML")->required();
   sub->add_option("-o,--output", a->out, "output directory")->required();
   sub->add_option("--cache", a->cache, "feature cache folder (default: OUTPUT/cache)");
-  sub->add_option("--pairs", a->pairs, "auto | exhaustive | nearest | sequential")->check(CLI::IsMember({"auto", "exhaustive", "nearest", "sequential"}));
+  sub->add_option("--pairs", a->pairs, "auto | exhaustive | footprint | nearest | sequential")
+      ->check(CLI::IsMember({"auto", "exhaustive", "footprint", "nearest", "sequential"}));
+  sub->add_option("--ground-height-m", a->ground_height_m, "mean ground height in the image list's frame: footprint pair selection");
   sub->add_option("--nearest", a->nearest, "nearest: neighbours per image by GNSS position")->check(CLI::PositiveNumber);
   sub->add_option("--features", a->features, "sift | orb | akaze")->check(CLI::IsMember({"sift", "orb", "akaze"}));
   sub->add_option("--max-features", a->max_features, "features per image")->check(CLI::PositiveNumber);
@@ -155,9 +158,11 @@ Runner add_reconstruct(CLI::App& app) {
     o.matching.ratio = a->ratio;
     o.pairs = a->pairs == "exhaustive" ? estimators::PairMode::Exhaustive
               : a->pairs == "nearest"  ? estimators::PairMode::Nearest
+              : a->pairs == "footprint" ? estimators::PairMode::Footprint
               : a->pairs == "sequential" ? estimators::PairMode::Sequential
                                          : estimators::PairMode::Auto;
     o.nearest = a->nearest;
+    o.ground_height_m = a->ground_height_m;
     for (const auto& r : a->refine) {
       if (r == "focal") o.sfm.bundle.refine_focal = true;
       if (r == "principal") o.sfm.bundle.refine_principal_point = true;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fmt/format.h>
 #include <set>
 #include <spdlog/spdlog.h>
@@ -18,12 +19,19 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-std::vector<std::pair<int, int>> candidate_pairs(const std::vector<ImageInput>& images, const ReconstructionOptions& o) {
+std::vector<std::pair<int, int>> candidate_pairs(const std::vector<ImageInput>& images, const Camera& camera, const ReconstructionOptions& o) {
   const int n = static_cast<int>(images.size());
   const bool positioned = std::all_of(images.begin(), images.end(), [](const ImageInput& i) { return i.position.has_value(); });
   PairMode mode = o.pairs;
-  if (mode == PairMode::Auto) mode = positioned ? PairMode::Nearest : PairMode::Exhaustive;
+  if (mode == PairMode::Auto) mode = !positioned ? PairMode::Exhaustive : o.ground_height_m ? PairMode::Footprint : PairMode::Nearest;
   switch (mode) {
+    case PairMode::Footprint: {
+      if (!positioned || !o.ground_height_m)
+        throw InputError({}, "footprint pairs need a position for every image and the ground height (--ground-height-m)");
+      std::vector<Eigen::Vector3d> p;
+      for (const auto& i : images) p.push_back(*i.position);
+      return footprint_pairs(p, camera, *o.ground_height_m);
+    }
     case PairMode::Nearest: {
       if (!positioned) throw InputError({}, "nearest-neighbour pairs need a position for every image (an image list with positions)");
       std::vector<Eigen::Vector3d> p;
@@ -81,6 +89,18 @@ void sfm_components(Reconstruction& rec, const std::vector<Features>& feats, con
     if (free[i]) rec.unregistered.push_back(static_cast<int>(i));
 }
 
+std::vector<std::pair<int, int>> footprint_pairs(const std::vector<Eigen::Vector3d>& p, const Camera& c, double ground) {
+  // Half diagonal of the footprint per metre of height: the image's half diagonal over the focal length.
+  const double per_m = 0.5 * std::hypot(c.width_px / c.fx_px, c.height_px / c.fy_px);
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double ri = per_m * std::max(0.0, p[i].z() - ground), rj = per_m * std::max(0.0, p[j].z() - ground);
+      if ((p[i] - p[j]).head<2>().norm() < ri + rj) out.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    }
+  return out;
+}
+
 std::vector<std::pair<int, int>> nearest_pairs(const std::vector<Eigen::Vector3d>& p, int k, double max_distance_m) {
   std::set<std::pair<int, int>> out;
   const int n = static_cast<int>(p.size());
@@ -128,7 +148,7 @@ Reconstruction reconstruct(const std::vector<ImageInput>& images, const Frame& p
 
   // Pairs and matching, in parallel over pairs.
   t0 = std::chrono::steady_clock::now();
-  const auto candidates = candidate_pairs(images, o);
+  const auto candidates = candidate_pairs(images, camera, o);
   rec.candidate_pairs = static_cast<int>(candidates.size());
   std::vector<PairMatches> matched(candidates.size());
   {

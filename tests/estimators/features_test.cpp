@@ -8,6 +8,7 @@
 
 #include "../core/test_util.hpp"
 #include "pitlab/estimators/features.hpp"
+#include "pitlab/estimators/reconstruction.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -155,6 +156,26 @@ TEST(Pairs, ExhaustiveNearbyAndSequential) {
   // Neighbours within 13 m: 2 on each side.
   EXPECT_EQ(nearby_pairs(line, 13.0).size(), 9u + 8u);
   EXPECT_EQ(sequential_pairs(10, 3).size(), 9u + 8u + 7u);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators
+
+namespace pitlab::estimators {
+namespace {
+
+// Footprint pairs: a camera 30 m above the ground with a 45 x 30 m footprint (half diagonal 27 m)
+// pairs with one 50 m away (circles overlap: 54 m) but not with one 60 m away; a camera twice as
+// high has twice the footprint. Nearest pairs: each with its k nearest.
+TEST(Pairs, FootprintAndNearest) {
+  Camera c;
+  c.width_px = 900, c.height_px = 600, c.fx_px = c.fy_px = 600, c.cx_px = 449.5, c.cy_px = 299.5;
+  const std::vector<Eigen::Vector3d> p{{0, 0, 130}, {50, 0, 130}, {110, 0, 130}, {110, 100, 160}};
+  // Radii 27 m at 30 m and 54 m at 60 m: 0-1 at 50 m < 54 pair; 1-2 at 60 m > 54, 2-3 at 100 m > 81 no.
+  EXPECT_EQ(footprint_pairs(p, c, 100.0), (std::vector<std::pair<int, int>>{{0, 1}}));
+  const std::vector<Eigen::Vector3d> q{{0, 0, 0}, {1, 0, 0}, {5, 0, 0}, {20, 0, 0}};
+  EXPECT_EQ(nearest_pairs(q, 1), (std::vector<std::pair<int, int>>{{0, 1}, {1, 2}, {2, 3}}));
+  EXPECT_EQ(nearest_pairs(q, 1, 10.0), (std::vector<std::pair<int, int>>{{0, 1}, {1, 2}}));
 }
 
 }  // namespace

@@ -25,13 +25,15 @@ struct ImageInput {
   std::optional<Eigen::Vector3d> position;  // approximate camera centre (GNSS), metres, in `positions_frame`
 };
 
-// Auto: nearest-neighbour pairs when every image has a position, else exhaustive.
-enum class PairMode { Auto, Exhaustive, Nearest, Sequential };
+// Auto: footprint pairs when every image has a position and the ground height is known,
+// nearest-neighbour pairs when only the positions are, else exhaustive.
+enum class PairMode { Auto, Exhaustive, Footprint, Nearest, Sequential };
 
 struct ReconstructionOptions {
   FeatureOptions features;
   MatchOptions matching;
   PairMode pairs = PairMode::Auto;
+  std::optional<double> ground_height_m;  // Footprint: mean ground height in the positions' frame
   int nearest = 20;               // Nearest: each image with its k nearest by position (COLMAP's spatial matcher)
   double max_pair_distance_m = 0; // Nearest: also within this horizontal distance (0 = no limit)
   int sequential_window = 5;      // Sequential: each frame with the next few (video, seed 003)
@@ -80,6 +82,12 @@ void sfm_components(Reconstruction& rec, const std::vector<Features>& features, 
 // descriptor matching; the reconstruction's images are the keyframes, tracks need >= 3 of them.
 Reconstruction reconstruct_video(const std::vector<ImageInput>& frames, const Frame& positions_frame, const Camera& camera,
                                  const ReconstructionOptions& options = {}, const KltOptions& klt = {});
+
+// Pairs whose predicted nadir footprints can overlap: each image's footprint on the plane at
+// ground_height_m (camera height above it x the field of view) is bounded by a circle of its half
+// diagonal, whatever the yaw; pairs whose circles overlap (a superset of the overlapping
+// footprints that needs no attitude). The neighbourhood is bounded, so the cost grows linearly.
+std::vector<std::pair<int, int>> footprint_pairs(const std::vector<Eigen::Vector3d>& positions, const Camera& camera, double ground_height_m);
 
 // Each image with its k nearest neighbours by horizontal position, closer than max_distance_m
 // when it is > 0; pairs (i < j), each once.

@@ -126,6 +126,7 @@ Runner add_georef(CLI::App& app) {
                     {"sigma0_squared", r.helmert.sigma0_squared},
                     {"redundancy", r.helmert.redundancy},
                     {"rejected", r.rejected}};
+    j["unobserved"] = r.unobserved;
     json targets = json::array();
     std::vector<Eigen::Vector3d> control_errors, check_errors;
     for (const auto& t : r.targets) {
@@ -141,6 +142,9 @@ Runner add_georef(CLI::App& app) {
     fmt::print("method:  {} ({} control points used, {} rejected{})\n", estimators::to_string(r.method),
                std::count_if(r.targets.begin(), r.targets.end(), [](const auto& t) { return t.used; }), r.rejected.size(),
                r.rejected.empty() ? "" : ": " + fmt::format("{}", fmt::join(r.rejected, ", ")));
+    if (!r.unobserved.empty())
+      fmt::print("warning: {} surveyed target(s) seen in fewer than {} images, not used: {}\n", r.unobserved.size(), o.min_views,
+                 fmt::join(r.unobserved, ", "));
     fmt::print("helmert: scale {:.6f}, sigma0^2 {:.3f}, redundancy {}\n", r.helmert.dst_from_src.scale, r.helmert.sigma0_squared,
                r.helmert.redundancy);
     for (const auto& [label, errors] : {std::pair{"control", &control_errors}, std::pair{"check", &check_errors}}) {

@@ -71,6 +71,12 @@ GeorefResult georeference(const BundleProblem& model, const GcpSet& gcps, const 
   GeorefResult r;
   r.method = o.method;
   const auto seen = by_target(model, observations);
+  std::string unknown;
+  for (const auto& [id, obs] : seen)
+    if (!gcps.find(id)) unknown += (unknown.empty() ? "" : ", ") + id;
+  if (!unknown.empty()) throw InputError({}, "target observations of ids the GCP file does not have: " + unknown);
+  for (const Gcp& g : gcps.points)
+    if (!seen.count(g.id) || static_cast<int>(seen.at(g.id).size()) < o.min_views) r.unobserved.push_back(g.id);
   // Control targets in the free model.
   std::vector<PointPair> pairs;
   std::string unseen;

@@ -113,6 +113,17 @@ TEST(Georef, TooFewObservedControlPointsAreNamed) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("got 2"));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("G3"));
   }
+  Block c = make_block(5);
+  c.observations.front().id = "G99";  // a target the survey does not have
+  try {
+    georeference(c.free, c.gcps, c.observations);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("G99"));
+  }
+  c = make_block(6);
+  std::erase_if(c.observations, [](const TargetObservation& o) { return o.id == "C2"; });
+  EXPECT_EQ(georeference(c.free, c.gcps, c.observations).unobserved, (std::vector<std::string>{"C2"}));
 }
 
 }  // namespace

@@ -55,10 +55,12 @@ struct GeorefResult {
   HelmertResult helmert;        // model -> GCP frame (the Helmert step of both methods)
   std::vector<std::string> rejected;  // control points dropped by snooping
   std::vector<GeorefTarget> targets;  // every surveyed target seen in >= min_views images
+  std::vector<std::string> unobserved;  // surveyed targets seen in fewer (not used, not checked)
 };
 
 // `model` in its own frame (e.g. a free network from incremental_sfm); `observations` of the
-// targets (targets.hpp), image indices as in model.poses. Throws InputError: fewer than 3 control
+// targets (targets.hpp), image indices as in model.poses. Throws InputError: an observation of an
+// id the GCP file lacks (a mis-typed or mis-identified target, naming the ids), fewer than 3 control
 // targets seen in min_views images (naming how many and which lack observations), collinear
 // control points (helmert.hpp names the condition number), non-positive sigmas.
 GeorefResult georeference(const BundleProblem& model, const GcpSet& gcps, const std::vector<TargetObservation>& observations,

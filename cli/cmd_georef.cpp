@@ -51,8 +51,8 @@ Runner add_georef(CLI::App& app) {
   auto* sub = app.add_subcommand("georef", "georeference a sparse reconstruction with GCPs (Helmert after SfM, or GCP-constrained BA)");
   struct Args {
     std::string recon, gcps, targets, out, method = "helmert", convention = "position-vector";
-    double gsd_m = 0.0;
-    bool no_snoop = false;
+    double gsd_m = 0.0, gnss_h = 0.05, gnss_v = 0.10;
+    bool no_snoop = false, no_gnss = false;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("RECON_DIR", a->recon, "output folder of pitlab reconstruct (colmap/, targets.csv)")->required();
@@ -63,6 +63,9 @@ Runner add_georef(CLI::App& app) {
   sub->add_option("--convention", a->convention, "rotation sign convention of the reported angles")
       ->check(CLI::IsMember({"position-vector", "coordinate-frame"}));
   sub->add_flag("--no-snoop", a->no_snoop, "keep every control point (no Baarda data snooping)");
+  sub->add_flag("--no-gnss", a->no_gnss, "gcp-ba: leave the images' GNSS positions out of the adjustment");
+  sub->add_option("--gnss-sigma-h", a->gnss_h, "gcp-ba: horizontal sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
+  sub->add_option("--gnss-sigma-v", a->gnss_v, "gcp-ba: vertical sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
   sub->add_option("--gsd-m", a->gsd_m, "ground sample distance, to state the accuracy in GSD")->check(CLI::PositiveNumber);
   sub->add_option("-o,--output", a->out, "output directory")->required();
   return [a]() {
@@ -83,8 +86,29 @@ Runner add_georef(CLI::App& app) {
     for (auto& g : gcps.points) g.position = to_work(g.position);
     gcps.frame = work;
 
+    // The reconstruction's record: image paths (for colours) and GNSS positions with their frame.
+    json rj;
+    if (std::ifstream in{recon / "reconstruction.json"}) rj = json::parse(in, nullptr, false);
+    std::map<std::string, fs::path> path_of;
+    std::map<std::string, Eigen::Vector3d> position_of;
+    if (rj.is_object() && rj.contains("images"))
+      for (const auto& e : rj["images"]) {
+        if (!e.contains("name")) continue;
+        const std::string n = e["name"].get<std::string>();
+        if (e.contains("path")) path_of[n] = e["path"].get<std::string>();
+        if (e.contains("position_m")) position_of[n] = {e["position_m"][0].get<double>(), e["position_m"][1].get<double>(), e["position_m"][2].get<double>()};
+      }
+
     estimators::GeorefOptions o;
     o.method = a->method == "gcp-ba" ? estimators::GeorefMethod::GcpBundle : estimators::GeorefMethod::Helmert;
+    // GCP-BA: the GNSS positions join as camera-centre priors when they are in the work frame (the
+    // reconstruction's `positions_frame`), as Metashape combines camera and marker accuracy.
+    const std::string positions_frame = rj.is_object() ? rj.value("positions_frame", "") : "";
+    std::size_t gnss_priors = 0;
+    if (o.method == estimators::GeorefMethod::GcpBundle && !a->no_gnss && positions_frame == work.to_string())
+      for (std::size_t i = 0; i < names.size(); ++i)
+        if (const auto it = position_of.find(names[i]); it != position_of.end())
+          o.centre_priors.push_back({static_cast<int>(i), it->second, {a->gnss_h, a->gnss_h, a->gnss_v}}), ++gnss_priors;
     o.snoop = !a->no_snoop;
     o.helmert.convention = a->convention == "coordinate-frame" ? estimators::RotationConvention::CoordinateFrame
                                                                : estimators::RotationConvention::PositionVector;
@@ -114,6 +138,7 @@ Runner add_georef(CLI::App& app) {
     j["schema"] = "pitlab.georef";
     j["schema_version"] = 1;
     j["method"] = estimators::to_string(r.method);
+    j["gnss_priors"] = gnss_priors;
     j["frame"] = work.to_string();
     const auto& p = r.helmert.parameters;
     j["helmert"] = {{"model_to_frame", "dst = s R src + t (src: the reconstruction's frame)"},
@@ -139,9 +164,10 @@ Runner add_georef(CLI::App& app) {
     j["targets"] = targets;
     validation::AccuracyOptions ao;
     if (a->gsd_m > 0) ao.gsd_m = a->gsd_m;
-    fmt::print("method:  {} ({} control points used, {} rejected{})\n", estimators::to_string(r.method),
+    fmt::print("method:  {} ({} control points used, {} rejected{}{})\n", estimators::to_string(r.method),
                std::count_if(r.targets.begin(), r.targets.end(), [](const auto& t) { return t.used; }), r.rejected.size(),
-               r.rejected.empty() ? "" : ": " + fmt::format("{}", fmt::join(r.rejected, ", ")));
+               r.rejected.empty() ? "" : ": " + fmt::format("{}", fmt::join(r.rejected, ", ")),
+               gnss_priors ? fmt::format("; {} GNSS camera positions as priors", gnss_priors) : "");
     if (!r.unobserved.empty())
       fmt::print("warning: {} surveyed target(s) seen in fewer than {} images, not used: {}\n", r.unobserved.size(), o.min_views,
                  fmt::join(r.unobserved, ", "));
@@ -168,14 +194,6 @@ Runner add_georef(CLI::App& app) {
     c.model.points = r.model.points;
     c.model.observations = r.model.observations;
     c.model.georeferenced = true;
-    // Image paths (for the points' colours) from the reconstruction's record, when it has them.
-    std::map<std::string, fs::path> path_of;
-    if (std::ifstream in{recon / "reconstruction.json"}) {
-      const json rj = json::parse(in, nullptr, false);
-      if (rj.is_object() && rj.contains("images"))
-        for (const auto& e : rj["images"])
-          if (e.contains("path") && e.contains("name")) path_of[e["name"].get<std::string>()] = e["path"].get<std::string>();
-    }
     for (std::size_t i = 0; i < names.size(); ++i) {
       rec.images.push_back({path_of.count(names[i]) ? path_of[names[i]] : fs::path(), names[i], std::nullopt});
       rec.features.push_back(0);

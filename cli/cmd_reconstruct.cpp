@@ -29,10 +29,12 @@ namespace {
 // full-resolution sensor; the images may be downsampled).
 Camera camera_for(const std::string& spec, int width, int height) {
   sim::SensorModel sensor;
+  std::optional<double> scale;  // a flight file states its render scale
   if (fs::exists(spec)) {
     const ConfigNode root = ConfigNode::load(spec);
     if (root.has("plan")) {
-      sensor = sim::load_flight(spec).camera.sensor;
+      const sim::CameraChoice c = sim::load_flight(spec).camera;
+      sensor = c.sensor, scale = c.scale;
     } else {
       sensor = sim::parse_camera(root).sensor;
       root.finish();
@@ -44,10 +46,18 @@ Camera camera_for(const std::string& spec, int width, int height) {
       throw InputError({}, fmt::format("--camera: '{}' is neither a file nor a preset ({})", spec, e.what()));
     }
   }
-  Camera c = sim::intrinsics(sensor, static_cast<double>(width) / sensor.width_px);
-  if (c.height_px != height)
-    throw InputError({}, fmt::format("--camera: the images are {} x {} px, but {} scaled to {} px wide is {} px high (aspect ratio differs)", width,
-                                     height, sensor.model, width, c.height_px));
+  if (!scale) {
+    // The scale whose rounded image size is the images': the overlap of the intervals that round
+    // to the width and to the height (an aspect ratio that differs has none).
+    const double lo = std::max((width - 0.5) / sensor.width_px, (height - 0.5) / sensor.height_px);
+    const double hi = std::min((width + 0.5) / sensor.width_px, (height + 0.5) / sensor.height_px);
+    scale = lo < hi ? 0.5 * (lo + hi) : static_cast<double>(width) / sensor.width_px;
+  }
+  const Camera c = sim::intrinsics(sensor, *scale);
+  if (c.width_px != width || c.height_px != height)
+    throw InputError({}, fmt::format("--camera: the images are {} x {} px, but {} at scale {:.4f} is {} x {} px (the intrinsics do not fit: "
+                                     "aspect ratio or size differs)",
+                                     width, height, sensor.model, *scale, c.width_px, c.height_px));
   return c;
 }
 

@@ -158,6 +158,7 @@ std::vector<fs::path> write_reconstruction(const fs::path& dir, const Reconstruc
   const Component* main = rec.components.empty() ? nullptr : &rec.components.front();
   j["frame"] = main && main->model.georeferenced ? rec.positions_frame.to_string() : "unknown (arbitrary model frame and scale)";
   j["georeferenced"] = main && main->model.georeferenced;
+  j["positions_frame"] = rec.positions_frame.to_string();
   j["camera_input"] = camera_json(rec.camera);
   j["pose_convention"] = "world_from_cam rotation (rows) and centre_m: X_world = R X_cam + centre; camera axes x right, y down, z forward";
   j["pairs"] = {{"candidate", rec.candidate_pairs}, {"verified", rec.verified_pairs}};

@@ -128,7 +128,7 @@ TEST(CliBadInput, ReconstructNamesTheProblem) {
   expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera dji_fc6310s" + out), {"at least 2 images, got 1"});
   cv::imwrite((dir / "imgs/b.png").string(), noise);
   expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera dji_fc6310s" + out), {"a.png", "no features found"});
-  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera video_640" + out), {"--camera", "aspect ratio differs"});
+  expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera video_640" + out), {"--camera", "do not fit"});
   expect_one_line_error(pitlab(dir, "--log-level warn reconstruct " + imgs + " --camera hasselblad" + out), {"--camera", "'hasselblad'"});
   test::write_file(dir / "imgs/c.jpg", "not a jpeg");
   test::write_file(dir / "list.csv", "name\nb.png\nc.jpg\n");

@@ -8,7 +8,11 @@
 #include <sys/wait.h>
 
 #include "../core/test_util.hpp"
+#include "pitlab/core/camera.hpp"
 #include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/frame.hpp"
+#include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/pose.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -312,6 +316,62 @@ TEST(Cli, HelmertEstimateAndAccuracy) {
   test::write_file(dir / "short.csv", "id,role,x,y,z,sx,sy,sz\nG1,control,0,0,0,0,0,0\n");
   expect_one_line_error(pitlab(dir, "accuracy --gcps " + (dir / "truth.csv").string() + " --model " + (dir / "short.csv").string()),
                         {"short.csv", "no estimate for check point C1"});
+}
+
+// georef with GCPs in UTM: the work frame is ENU at the first GCP (GeographicLib through
+// core/frame.hpp), the estimates come back in UTM. A free network (the true nadir block moved by a
+// known similarity) written as a COLMAP model, exact target projections and exact surveyed
+// coordinates: the check point must come back to its surveyed UTM position within 1 mm (only
+// rounding in the files remains), whichever method.
+TEST(Cli, GeorefWithUtmGcps) {
+  TempDir dir;
+  const Frame enu = Frame::enu({47.5, 19.0, 110.0}), utm = Frame::utm_for({47.5, 19.0, 110.0});
+  Camera cam;
+  cam.width_px = 1000, cam.height_px = 750, cam.fx_px = cam.fy_px = 900, cam.cx_px = 499.5, cam.cy_px = 374.5;
+  const Eigen::Matrix3d rs = Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.1, 0.2, 1).normalized()).toRotationMatrix();
+  const double ss = 0.25;
+  const Eigen::Vector3d ts(5, -3, 2);
+  std::string images = "";
+  std::vector<Pose> truth;
+  for (int k = 0; k < 8; ++k) {
+    Pose p;
+    p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+    p.centre = {(k % 4) * 10.0, (k / 4) * 15.0, 50.0};
+    truth.push_back(p);
+    const Eigen::Matrix3d r = (rs * p.world_from_cam).transpose();  // cam from free world
+    const Eigen::Quaterniond q(r);
+    const Eigen::Vector3d t = -r * (ss * (rs * p.centre) + ts);
+    images += fmt::format("{} {:.15g} {:.15g} {:.15g} {:.15g} {:.15g} {:.15g} {:.15g} 1 img{}.jpg\n\n", k + 1, q.w(), q.x(), q.y(), q.z(), t.x(),
+                          t.y(), t.z(), k);
+  }
+  std::filesystem::create_directories(dir / "rec/colmap");
+  test::write_file(dir / "rec/colmap/cameras.txt", "1 PINHOLE 1000 750 900 900 500 375\n");
+  test::write_file(dir / "rec/colmap/images.txt", images);
+  const std::vector<std::pair<std::string, Eigen::Vector3d>> targets{
+      {"G1", {-5, -5, 0.2}}, {"G2", {35, -4, -0.3}}, {"G3", {34, 20, 0.5}}, {"G4", {-4, 19, 0.0}}, {"C1", {15, 8, 0.4}}};
+  std::string obs = "id,image,x_px,y_px\n", gcps = "# frame: " + utm.to_string() + "\nid,role,x,y,z,sx,sy,sz\n";
+  const FrameConverter to_utm(enu, utm);
+  for (const auto& [id, x] : targets) {
+    for (int k = 0; k < 8; ++k)
+      if (const auto px = cam.project(truth[static_cast<std::size_t>(k)].cam_from_world_point(x)); px && cam.in_image(*px))
+        obs += fmt::format("{},img{}.jpg,{:.4f},{:.4f}\n", id, k, px->x(), px->y());
+    const Eigen::Vector3d u = to_utm(x);
+    gcps += fmt::format("{},{},{:.4f},{:.4f},{:.4f},0.02,0.02,0.04\n", id, id[0] == 'C' ? "check" : "control", u.x(), u.y(), u.z());
+  }
+  test::write_file(dir / "rec/targets.csv", obs);
+  test::write_file(dir / "gcps.csv", gcps);
+  for (const std::string method : {"helmert", "gcp-ba"}) {
+    const Result r = pitlab(dir, "--log-level warn georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " --method " +
+                                     method + " -o " + (dir / method).string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_THAT(r.out, ::testing::HasSubstr("check:   1 points"));
+    const GcpSet est = read_gcp_csv(dir / method / "targets_estimated_utm.csv"), in = read_gcp_csv(dir / "gcps.csv");
+    EXPECT_EQ(est.frame, utm);
+    EXPECT_LT((est.find("C1")->position - in.find("C1")->position).norm(), 1e-3) << method;
+  }
+  test::write_file(dir / "rec/targets.csv", obs + "G9,img0.jpg,1,1\n");
+  expect_one_line_error(pitlab(dir, "georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " -o " + (dir / "x").string()),
+                        {"G9"});
 }
 
 TEST(CliBadInput, BadFlightWritesNothing) {

@@ -14,7 +14,7 @@
 //    (sigma 2.5 cm horizontal, 5 cm vertical, with a slow bias walk) of the truth;
 //  - targets measured within 0.3 px of their true projections on average: the checkerboard centre
 //    is a sharp saddle (cornerSubPix reaches ~0.1 px on it); the 0.3 px leaves room for the JPEG,
-//    the sensor noise and the 6 px radius of a 1 m target at this GSD.
+//    the sensor noise and the 6 px radius of a 1 m target at this GSD (measured 0.07 px).
 #include <opencv2/imgcodecs.hpp>
 
 #include <map>

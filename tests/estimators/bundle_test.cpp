@@ -8,6 +8,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "synthetic_block.hpp"
 #include "pitlab/estimators/bundle.hpp"
 #include "pitlab/estimators/helmert.hpp"
 
@@ -24,14 +25,8 @@ Scene make_scene(double outlier_share, std::uint64_t seed) {
   std::uniform_real_distribution<double> ux(-20, 30), uy(-20, 25), uz(-10, 10), upx(0, 640), u01(0, 1);
   Scene s;
   Camera& c = s.truth.camera;
-  c.width_px = 640, c.height_px = 480, c.fx_px = c.fy_px = 800, c.cx_px = 319.5, c.cy_px = 239.5;
-  for (int line = 0; line < 2; ++line)
-    for (int k = 0; k < 5; ++k) {
-      Pose p;
-      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-      p.centre = {k * 8.0, line * 12.0, 50.0};
-      s.truth.poses.push_back(p);
-    }
+  c = test::pinhole(640, 480, 800);
+  s.truth.poses = test::nadir_lines(2, 5, 8.0, 12.0, 50.0);
   for (int i = 0; i < 400; ++i) s.truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
   for (int pt = 0; pt < 400; ++pt)
     for (int im = 0; im < 10; ++im) {

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "synthetic_block.hpp"
 #include "pitlab/estimators/georef.hpp"
 
 namespace pitlab::estimators {
@@ -29,14 +30,8 @@ Block make_block(std::uint64_t seed) {
   std::uniform_real_distribution<double> ux(-30, 80), uy(-30, 60), uz(-8, 8);
   Block b;
   Camera& c = b.truth.camera;
-  c.width_px = 1000, c.height_px = 750, c.fx_px = c.fy_px = 900, c.cx_px = 499.5, c.cy_px = 374.5;
-  for (int line = 0; line < 3; ++line)
-    for (int k = 0; k < 6; ++k) {
-      Pose p;
-      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-      p.centre = {k * 10.0, line * 16.0, 50.0};
-      b.truth.poses.push_back(p);
-    }
+  c = test::pinhole(1000, 750, 900);
+  b.truth.poses = test::nadir_lines(3, 6, 10.0, 16.0, 50.0);
   for (int i = 0; i < 300; ++i) b.truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
   for (std::size_t pt = 0; pt < b.truth.points.size(); ++pt)
     for (std::size_t im = 0; im < b.truth.poses.size(); ++im)

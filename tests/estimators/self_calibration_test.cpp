@@ -13,6 +13,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "synthetic_block.hpp"
 #include "pitlab/estimators/bundle.hpp"
 
 namespace pitlab::estimators {
@@ -24,18 +25,14 @@ BundleProblem block(bool obliques, const Distortion& distortion, std::uint64_t s
   std::uniform_real_distribution<double> ux(-40, 80), uy(-40, 60), uz(-0.3, 0.3);
   BundleProblem truth;
   Camera& c = truth.camera;
-  c.width_px = 1000, c.height_px = 750, c.fx_px = c.fy_px = 900, c.cx_px = 499.5, c.cy_px = 374.5;
+  c = test::pinhole(1000, 750, 900);
   c.distortion = distortion;
+  truth.poses = test::nadir_lines(3, 6, 10.0, 18.0, 50.0);
   for (int line = 0; line < 3; ++line)
-    for (int k = 0; k < 6; ++k) {
-      Pose p;
-      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // nadir, image top north
-      if (obliques && k % 2 == 1) {
-        const double pitch = (line % 2 ? 25.0 : -25.0) * 3.14159265358979 / 180;
-        p.world_from_cam = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix() * p.world_from_cam;
-      }
-      p.centre = {k * 10.0, line * 18.0, 50.0};
-      truth.poses.push_back(p);
+    for (int k = 1; k < 6 && obliques; k += 2) {
+      Pose& p = truth.poses[static_cast<std::size_t>(line * 6 + k)];
+      const double pitch = (line % 2 ? 25.0 : -25.0) * 3.14159265358979 / 180;
+      p.world_from_cam = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix() * p.world_from_cam;
     }
   for (int i = 0; i < 1500; ++i) truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
   for (std::size_t pt = 0; pt < truth.points.size(); ++pt)

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "synthetic_block.hpp"
 #include "pitlab/estimators/helmert.hpp"
 #include "pitlab/estimators/reconstruction.hpp"
 #include "pitlab/estimators/sfm.hpp"
@@ -17,16 +18,8 @@ TEST(Sfm, RegistersEveryImageOfASyntheticBlock) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 0.5);
   std::uniform_real_distribution<double> ux(-25, 45), uy(-25, 35), uz(-12, 12), u01(0, 1), upx(0, 640);
-  Camera cam;
-  cam.width_px = 640, cam.height_px = 480, cam.fx_px = cam.fy_px = 800, cam.cx_px = 319.5, cam.cy_px = 239.5;
-  std::vector<Pose> truth;
-  for (int line = 0; line < 2; ++line)
-    for (int k = 0; k < 6; ++k) {
-      Pose p;
-      p.world_from_cam << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-      p.centre = {k * 8.0, line * 14.0, 50.0};
-      truth.push_back(p);
-    }
+  const Camera cam = test::pinhole(640, 480, 800);
+  const std::vector<Pose> truth = test::nadir_lines(2, 6, 8.0, 14.0, 50.0);
   std::vector<Features> feats(truth.size());
   std::vector<std::vector<int>> feature_of(600, std::vector<int>(truth.size(), -1));
   for (int pt = 0; pt < 600; ++pt) {
@@ -81,8 +74,7 @@ namespace {
 TEST(SfmComponents, TwoDisjointBlocksGiveTwoComponents) {
   std::mt19937_64 rng(21);
   std::normal_distribution<double> noise(0.0, 0.3);
-  Camera cam;
-  cam.width_px = 640, cam.height_px = 480, cam.fx_px = cam.fy_px = 800, cam.cx_px = 319.5, cam.cy_px = 239.5;
+  const Camera cam = test::pinhole(640, 480, 800);
   std::vector<Pose> poses;
   std::vector<int> group;
   for (int g = 0; g < 2; ++g)

@@ -3,13 +3,13 @@
 // control points' fit and the check points' accuracy (validation/accuracy.hpp).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/config.hpp"
 #include "pitlab/core/csv.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/gcp_io.hpp"
@@ -87,8 +87,7 @@ Runner add_georef(CLI::App& app) {
     gcps.frame = work;
 
     // The reconstruction's record: image paths (for colours) and GNSS positions with their frame.
-    json rj;
-    if (std::ifstream in{recon / "reconstruction.json"}) rj = json::parse(in, nullptr, false);
+    const json rj = fs::exists(recon / "reconstruction.json") ? read_json(recon / "reconstruction.json") : json();
     std::map<std::string, fs::path> path_of;
     std::map<std::string, Eigen::Vector3d> position_of;
     if (rj.is_object() && rj.contains("images"))
@@ -122,17 +121,18 @@ Runner add_georef(CLI::App& app) {
       const Gcp* s = gcps.find(t.id);
       est.points.push_back({t.id, t.role, t.estimated, s ? s->sigma_m : Eigen::Vector3d::Zero()});
     }
-    std::vector<fs::path> files{out / "targets_estimated.csv", out / "targets_estimated_wgs84.csv", out / "targets_estimated_utm.csv"};
+    std::vector<fs::path> files{out / "targets_estimated.csv"};
     write_gcp_csv(files[0], est);
-    for (const Frame& f : {Frame::wgs84(), work.is_georeferenced() ? Frame::utm_for(work.anchor()) : Frame()}) {
-      if (!work.is_georeferenced()) break;
-      GcpSet c = est;
-      const FrameConverter conv(work, f);
-      for (auto& g : c.points) g.position = conv(g.position);
-      c.frame = f;
-      write_gcp_csv(f.kind() == FrameKind::Wgs84 ? files[1] : files[2], c);
-    }
-    if (!work.is_georeferenced()) files.resize(1);
+    if (work.is_georeferenced())
+      for (const auto& [f, name] : {std::pair{Frame::wgs84(), "targets_estimated_wgs84.csv"},
+                                    std::pair{Frame::utm_for(work.anchor()), "targets_estimated_utm.csv"}}) {
+        GcpSet c = est;
+        const FrameConverter conv(work, f);
+        for (auto& g : c.points) g.position = conv(g.position);
+        c.frame = f;
+        files.push_back(out / name);
+        write_gcp_csv(files.back(), c);
+      }
 
     json j;
     j["schema"] = "pitlab.georef";

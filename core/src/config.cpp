@@ -154,6 +154,16 @@ InputError ConfigNode::error_at(std::string_view key, const std::string& message
   return InputError(location_of(key), message);
 }
 
+nlohmann::json read_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError({path.string()}, "cannot open the file");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError({path.string(), 0, 0, fmt::format("byte {}", e.byte)}, "malformed JSON");
+  }
+}
+
 nlohmann::json yaml_to_json(const YAML::Node& n) {
   switch (n.Type()) {
     case YAML::NodeType::Map: {

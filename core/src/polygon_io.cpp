@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <fmt/format.h>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/config.hpp"
 #include "pitlab/core/csv.hpp"
 #include "pitlab/core/text.hpp"
 
@@ -61,14 +61,7 @@ Ring json_ring(const json& coords, const std::string& file) {
 }
 
 Polygon read_geojson_polygon(const fs::path& path, const Frame& default_frame) {
-  std::ifstream in(path);
-  if (!in) throw InputError({path.string()}, "cannot open");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError({path.string(), 0, 0, fmt::format("byte {}", e.byte)}, "malformed JSON");
-  }
+  const json doc = read_json(path);
   Polygon poly;
   poly.frame = default_frame.is_georeferenced() ? default_frame : Frame::wgs84();
   if (doc.contains("pitlab_frame") && doc["pitlab_frame"].is_string())

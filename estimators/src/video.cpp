@@ -30,7 +30,7 @@ cv::Vec3d ray(const Camera& cam, const cv::Point2f& p) {
 
 // Median triangulation angle (degrees) of the correspondences a[k] <-> b[k], rotation compensated;
 // -1 when the essential matrix cannot be estimated.
-double mean_angle_deg(const Camera& cam, const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b, double ransac_px) {
+double median_angle_deg(const Camera& cam, const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b, double ransac_px) {
   if (a.size() < 8) return -1;
   std::vector<cv::Point2f> na, nb;
   for (std::size_t k = 0; k < a.size(); ++k) {
@@ -120,7 +120,7 @@ VideoTracks track_video(const std::vector<std::filesystem::path>& frames, const 
     prev = kept_prev, at_key = kept_key, key_feature = kept_id;
     prev_grey = grey;
     progress.advance();
-    const double angle = mean_angle_deg(cam, at_key, prev, o.angle_ransac_px);
+    const double angle = median_angle_deg(cam, at_key, prev, o.angle_ransac_px);
     // A keyframe once the angle is reached, or when most tracks are lost (the last chance to
     // link the next stretch to this one).
     const bool starving = prev.size() < at_key_count / 4;

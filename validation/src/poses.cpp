@@ -4,13 +4,13 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <fmt/format.h>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "pitlab/core/colmap_io.hpp"
+#include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
 
 namespace pitlab::validation {
@@ -22,14 +22,7 @@ std::vector<NamedPose> read_poses(const std::filesystem::path& path) {
     for (const auto& im : read_colmap_text(path).images) out.push_back({im.name, im.pose});
     return out;
   }
-  std::ifstream in(path);
-  if (!in) throw InputError({path.string()}, "cannot open the file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError({path.string()}, std::string("not valid JSON: ") + e.what());
-  }
+  const json j = read_json(path);
   const std::string schema = j.value("schema", "");
   const char* list = schema == "pitlab.reconstruction" || schema == "pitlab.true_poses" ? "images" : nullptr;
   if (!list) throw InputError({path.string()}, "expected a pitlab.reconstruction or pitlab.true_poses file, schema is '" + schema + "'");

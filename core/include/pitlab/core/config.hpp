@@ -46,6 +46,10 @@ struct Range {
 // true/false become booleans, everything else stays a string.
 nlohmann::json yaml_to_json(const YAML::Node& node);
 
+// A JSON file (pitlab's own records, GeoJSON). Throws InputError naming the file: cannot open,
+// or "malformed JSON" at the byte where parsing failed.
+nlohmann::json read_json(const std::filesystem::path& path);
+
 class ConfigNode {
  public:
   // Loads a YAML file whose top level is a mapping. Syntax errors name file:line:column.

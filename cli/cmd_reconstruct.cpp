@@ -13,7 +13,6 @@
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/image_list.hpp"
 #include "pitlab/core/text.hpp"
-#include "pitlab/estimators/helmert.hpp"
 #include "pitlab/estimators/model_io.hpp"
 #include "pitlab/estimators/reconstruction.hpp"
 #include "pitlab/estimators/targets.hpp"
@@ -73,17 +72,7 @@ std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_
   // Targets are predicted in the model's frame: the GNSS frame itself when the priors put the
   // model there, else through the similarity from the model's camera centres onto the GNSS
   // positions (what a tool does with the EXIF GPS to find targets before any GCP is marked).
-  Similarity3 model_from_gnss;
-  if (!c.model.georeferenced) {
-    std::vector<estimators::PointPair> pairs;
-    for (int i : c.images)
-      if (const auto& p = rec.images[static_cast<std::size_t>(i)].position)
-        pairs.push_back({std::to_string(i), c.model.poses[static_cast<std::size_t>(i)]->centre, *p, Eigen::Vector3d::Zero(),
-                         Eigen::Vector3d::Constant(1.0)});
-    if (pairs.size() < 3 || !rec.positions_frame.is_georeferenced())
-      throw InputError({gcps_path}, "measuring targets needs the images' GNSS positions (an image list with positions) to predict them");
-    model_from_gnss = estimators::estimate_helmert(pairs).dst_from_src.inverse();
-  }
+  const Similarity3 model_from_gnss = estimators::model_from_positions(rec, c);
   const GcpSet gcps = read_gcp_csv(gcps_path);
   const FrameConverter to_gnss(gcps.frame, rec.positions_frame);
   std::vector<estimators::TargetPoint> targets;

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/estimators/helmert.hpp"
 #include "pitlab/estimators/video.hpp"
 
 namespace pitlab::estimators {
@@ -87,6 +88,18 @@ void sfm_components(Reconstruction& rec, const std::vector<Features>& feats, con
             [](const Component& a, const Component& b) { return a.images.size() > b.images.size(); });
   for (std::size_t i = 0; i < n; ++i)
     if (free[i]) rec.unregistered.push_back(static_cast<int>(i));
+}
+
+Similarity3 model_from_positions(const Reconstruction& rec, const Component& c) {
+  if (c.model.georeferenced) return {};
+  std::vector<PointPair> pairs;
+  for (int i : c.images)
+    if (const auto& p = rec.images[static_cast<std::size_t>(i)].position)
+      pairs.push_back({std::to_string(i), c.model.poses[static_cast<std::size_t>(i)]->centre, *p, Eigen::Vector3d::Zero(),
+                       Eigen::Vector3d::Constant(1.0)});
+  if (pairs.size() < 3 || !rec.positions_frame.is_georeferenced())
+    throw InputError({}, "predicting targets in the model needs the images' GNSS positions (an image list with positions)");
+  return estimate_helmert(pairs).dst_from_src.inverse();
 }
 
 std::vector<std::pair<int, int>> footprint_pairs(const std::vector<Eigen::Vector3d>& p, const Camera& c, double ground) {

@@ -112,10 +112,7 @@ TEST_F(PoolQuickFlight, EveryImageRegistersTheShapeIsTrueAndGcpsGeoreferenceIt) 
   // `reconstruct --targets` does without priors), measured, then Helmert after SfM and the
   // GCP-constrained adjustment. Check points against their true positions: the goal of seed 002's
   // rules of thumb, RMSE_H <= 0.5 GSD and RMSE_V <= 1 GSD (measured 0.23 / 0.27 and 0.24 / 0.29).
-  std::vector<PointPair> centres;
-  for (std::size_t i = 0; i < r.images.size(); ++i)
-    centres.push_back({r.images[i].name, m.poses[i]->centre, *r.images[i].position, Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(1.0)});
-  const Similarity3 model_from_enu = estimate_helmert(centres).dst_from_src.inverse();
+  const Similarity3 model_from_enu = model_from_positions(r, r.components.front());
   const GcpSet surveyed = read_gcp_csv(*dir_ / "flight/gcps.csv");
   std::vector<TargetPoint> predicted;
   for (const auto& g : surveyed.points) predicted.push_back({g.id, model_from_enu * g.position});

@@ -13,6 +13,7 @@
 
 #include "pitlab/core/frame.hpp"
 #include "pitlab/core/progress.hpp"
+#include "pitlab/core/transform.hpp"
 #include "pitlab/estimators/features.hpp"
 #include "pitlab/estimators/sfm.hpp"
 #include "pitlab/estimators/video.hpp"
@@ -88,6 +89,12 @@ Reconstruction reconstruct_video(const std::vector<ImageInput>& frames, const Fr
 // diagonal, whatever the yaw; pairs whose circles overlap (a superset of the overlapping
 // footprints that needs no attitude). The neighbourhood is bounded, so the cost grows linearly.
 std::vector<std::pair<int, int>> footprint_pairs(const std::vector<Eigen::Vector3d>& positions, const Camera& camera, double ground_height_m);
+
+// The similarity from the positions' frame into a component's model frame, fitted from its
+// camera centres onto the images' positions (identity for a georeferenced model): how targets
+// known in the GNSS frame are predicted in a free network. Throws InputError with fewer than 3
+// positioned images or no positions frame.
+Similarity3 model_from_positions(const Reconstruction& rec, const Component& component);
 
 // Each image with its k nearest neighbours by horizontal position, closer than max_distance_m
 // when it is > 0; pairs (i < j), each once.

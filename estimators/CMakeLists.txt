@@ -5,6 +5,7 @@ add_library(pitlab_estimators STATIC
   src/features.cpp
   src/georef.cpp
   src/helmert.cpp
+  src/icp.cpp
   src/model_io.cpp
   src/reconstruction.cpp
   src/sfm.cpp

@@ -44,6 +44,10 @@ target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_D
 pitlab_add_test_exe(estimators unit estimators/features_test.cpp estimators/helmert_test.cpp estimators/two_view_test.cpp estimators/bundle_test.cpp estimators/sfm_test.cpp estimators/model_io_test.cpp estimators/self_calibration_test.cpp estimators/georef_test.cpp core/test_util.cpp)
 target_link_libraries(estimators_tests PRIVATE pitlab::estimators opencv_imgproc opencv_imgcodecs)
 
+# Point-cloud estimators (ICP, DEMs, volumes) on clouds sampled from scenes/ truth surfaces.
+pitlab_add_test_exe(estimators_clouds unit estimators/icp_test.cpp core/test_util.cpp)
+target_link_libraries(estimators_clouds_tests PRIVATE pitlab::estimators pitlab::scenes)
+
 pitlab_add_test_exe(validation unit validation/accuracy_test.cpp validation/poses_test.cpp core/test_util.cpp)
 target_link_libraries(validation_tests PRIVATE pitlab::validation)
 

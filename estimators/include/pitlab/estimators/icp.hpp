@@ -1,0 +1,135 @@
+// Rigid ICP between two survey epochs: the transform ref_from_mov that puts the moving cloud onto
+// the reference, estimated on the unchanged ("rigid") part only, as the mine-volume method of seed
+// 000 requires (its epochs differ by a georeferencing offset; the excavation must be rejected, not
+// aligned: a non-rigid alignment would hide the change that is to be measured).
+//
+// Method (Besl & McKay 1992 point-to-point; Chen & Medioni 1992 point-to-plane):
+//   1. Both clouds are subsampled (random, or one point per voxel) and shifted to a local origin
+//      (the reference sample's centroid) so that UTM-sized coordinates keep full float64 precision.
+//      The moving sample is `sample_fraction` of the moving cloud (seed 000 uses 1 %); the
+//      reference sample is `reference_ratio` times larger, so that nearest neighbours lie close.
+//   2. Reference normals by PCA of the k nearest neighbours (nanoflann k-d tree).
+//   3. Each iteration pairs every moving sample point with its nearest reference point, drops pairs
+//      beyond the current maximum correspondence distance, sorts the residuals (point-to-plane
+//      distance, or Euclidean distance for point-to-point) and keeps the best fraction: a fixed
+//      `overlap`, or the overlap xi estimated by trimmed ICP (Chetverikov, Stepanov & Krsek 2005,
+//      "Robust Euclidean alignment of 3D point sets: the trimmed iterative closest point
+//      algorithm"), which minimises e(xi) / xi^(1 + lambda), lambda = 2, e the trimmed mean
+//      squared residual, over xi in [min_overlap, 1].
+//   4. The update is the closed-form Umeyama similarity (point-to-point; Eigen::umeyama) or the
+//      linearised point-to-plane least squares for a small rotation about the local origin and a
+//      translation (and a scale, if enabled), solved through Eigen's LDLT.
+//   5. An iteration whose update is below both tolerances ends the current stage of the distance
+//      schedule; the last stage's end is convergence.
+//
+// Outcomes are data (IcpResult::converged and status): too little overlap, a degenerate geometry
+// (a plane constrains only 3 of the 6 parameters) or no convergence in max_iterations never look
+// like success. Bad input (too few points, non-finite coordinates, different frames, invalid
+// options) throws pitlab::InputError.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pitlab/core/point_cloud.hpp"
+#include "pitlab/core/polygon.hpp"
+#include "pitlab/core/transform.hpp"
+
+namespace pitlab::estimators {
+
+enum class IcpMetric { PointToPoint, PointToPlane };
+const char* to_string(IcpMetric m);  // "point-to-point", "point-to-plane"
+
+struct IcpOptions {
+  IcpMetric metric = IcpMetric::PointToPlane;
+  // Fraction of pairs kept each iteration (the best ones). 0: estimated per iteration by trimmed
+  // ICP's objective; 1: untrimmed (every pair within the distance cap counts).
+  double overlap = 0.0;
+  double min_overlap = 0.4;  // lower bound of the estimated overlap, and of the accepted final overlap
+  // Maximum correspondence distance per stage (metres, decreasing); empty: no cap (trimming alone).
+  // It caps the residual: the Euclidean distance for point-to-point, the plane distance for
+  // point-to-plane (whose nearest neighbour may then lie up to cap + 3 reference sample spacings
+  // away along the plane).
+  std::vector<double> max_distance_m;
+  int max_iterations = 100;  // over all stages
+  // A stage ends when an update moves the inliers' centroid less than this and rotates less than
+  // this (1e-4 degrees is 0.35 mm at 200 m), or (point-to-plane) less than half the estimate's own
+  // sigma: noisy points re-paired each iteration make the estimate jitter by about its precision.
+  double tolerance_translation_m = 1e-4;
+  double tolerance_rotation_deg = 1e-4;
+  bool estimate_scale = false;  // a 7th parameter; off for epochs of one survey (a scale would absorb change)
+  // Moving points used only inside this polygon (the stable area outside a mine's contour, say).
+  std::optional<Polygon> stable_area;
+  // Subsampling. Random unless voxel_m > 0 (then one point per voxel, the first in input order).
+  double sample_fraction = 0.01;
+  std::size_t min_sample = 20000;   // moving sample at least this (or the whole cloud)
+  std::size_t max_sample = 500000;  // and at most this
+  double reference_ratio = 3.0;     // reference sample size / moving sample size
+  double voxel_m = 0.0;
+  int normal_neighbours = 12;
+  std::uint64_t seed = 1;  // subsampling
+  Similarity3 initial;     // ref_from_mov to start from
+  int histogram_bins = 40;
+
+  // Empty if usable, else the first broken rule naming the option.
+  std::string problem() const;
+};
+
+// The six parameters of a rigid transform ref = R mov + t, R = Rz(kappa) Ry(phi) Rx(omega)
+// (rotations about the frame's x, y, z axes, degrees), t in metres.
+struct RigidParameters {
+  Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();  // omega, phi, kappa
+  Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();
+};
+RigidParameters rigid_parameters(const Similarity3& t);
+Similarity3 rigid_transform(const RigidParameters& p);
+
+struct IcpIteration {
+  int iteration = 0;
+  int stage = 0;
+  double max_distance_m = 0.0;  // infinity when uncapped
+  std::size_t pairs = 0;        // within the distance cap
+  std::size_t inliers = 0;      // kept after trimming
+  double overlap = 0.0;         // inliers / moving sample
+  double rmse_m = 0.0;          // of the inliers before this iteration's update
+  double step_translation_m = 0.0;
+  double step_rotation_deg = 0.0;
+};
+
+struct Histogram {
+  double lower = 0.0, bin_width = 0.0;  // bin i covers [lower + i w, lower + (i + 1) w)
+  std::vector<std::size_t> counts;
+};
+
+struct IcpResult {
+  bool converged = false;
+  std::string status = "not run";  // "converged", or why not
+  Similarity3 ref_from_mov;
+  int iterations = 0;
+  std::size_t moving_sample = 0, reference_sample = 0;
+  double inlier_rmse_m = 0.0;       // point-to-plane or Euclidean residuals of the final inliers
+  double inlier_fraction = 0.0;     // final inliers / moving sample
+  double overlap = 0.0;             // moving sample points with a reference point within the support distance
+  // Covariance of a small correction [omega_x, omega_y, omega_z (rad), t_x, t_y, t_z (m)] of the
+  // result, the rotation about `centre` (the final inliers' centroid, reference frame):
+  // sigma0^2 (J^T J)^-1 with sigma0 from the inlier residuals. It assumes independent residuals,
+  // so it is the precision of the fit to this sample; spatially correlated errors of a
+  // photogrammetric cloud make the real uncertainty larger (treat it as a lower bound).
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_translation_m = Eigen::Vector3d::Zero();
+  Histogram residuals;  // signed residuals of every pair of the final iteration within the cap, metres
+  std::vector<IcpIteration> log;
+};
+
+IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOptions& options = {});
+
+// ref_from_mov applied to every point (and normal) of `cloud`, which keeps its frame.
+void transform_cloud(const Similarity3& t, PointCloud& cloud);
+
+}  // namespace pitlab::estimators

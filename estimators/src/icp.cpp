@@ -1,0 +1,457 @@
+#include "pitlab/estimators/icp.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "kdtree.hpp"
+#include "pitlab/core/error.hpp"
+#include <spdlog/spdlog.h>
+#include "pitlab/core/rng.hpp"
+
+namespace pitlab::estimators {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::size_t kMinPoints = 50;  // fewer cannot constrain 6 parameters robustly after trimming
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+void check_cloud(const PointCloud& c, const char* which) {
+  if (c.size() < kMinPoints)
+    throw InputError({}, fmt::format("the {} cloud has {} points; ICP needs at least {}", which, c.size(), kMinPoints));
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (!c.positions[i].allFinite()) throw InputError({}, fmt::format("the {} cloud has a non-finite coordinate at point {}", which, i));
+}
+
+// k distinct indices of [0, n) in increasing order, uniformly at random (Knuth's selection
+// sampling, TAOCP vol. 2, Algorithm S): O(n) time, no O(n) memory.
+std::vector<std::size_t> random_subset(const std::vector<std::size_t>* candidates, std::size_t n, std::size_t k, Rng& rng) {
+  std::vector<std::size_t> out;
+  k = std::min(k, n);
+  out.reserve(k);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t i = 0; i < n && out.size() < k; ++i)
+    if (static_cast<double>(n - i) * u(rng) < static_cast<double>(k - out.size())) out.push_back(candidates ? (*candidates)[i] : i);
+  return out;
+}
+
+std::vector<std::size_t> voxel_subset(const PointCloud& c, const std::vector<std::size_t>* candidates, double voxel) {
+  std::unordered_map<std::uint64_t, std::size_t> first;
+  const std::size_t n = candidates ? candidates->size() : c.size();
+  const Eigen::Vector3d lo = c.bounds().min;
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = candidates ? (*candidates)[k] : k;
+    const Eigen::Vector3d v = ((c.positions[i] - lo) / voxel).array().floor();
+    // 21 bits per axis: 2 million voxels along each, i.e. 2 km at 1 mm.
+    const std::uint64_t key = (static_cast<std::uint64_t>(v.x()) & 0x1FFFFF) | ((static_cast<std::uint64_t>(v.y()) & 0x1FFFFF) << 21) |
+                              ((static_cast<std::uint64_t>(v.z()) & 0x1FFFFF) << 42);
+    if (first.emplace(key, i).second) out.push_back(i);
+  }
+  return out;
+}
+
+// Unit normals by PCA of the k nearest neighbours, oriented upwards (+z) so that signed residuals
+// read "moving above reference" as positive.
+std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3d>& pts, const detail::KdTree3& tree, int k) {
+  std::vector<Eigen::Vector3d> normals(pts.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 1024), [&](const auto& range) {
+    std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
+    std::vector<double> d2(static_cast<std::size_t>(k));
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t found = tree.knn(pts[i], static_cast<std::size_t>(k), idx.data(), d2.data());
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (std::size_t j = 0; j < found; ++j) mean += pts[idx[j]];
+      mean /= static_cast<double>(found);
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (std::size_t j = 0; j < found; ++j) {
+        const Eigen::Vector3d d = pts[idx[j]] - mean;
+        cov += d * d.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      Eigen::Vector3d n = es.eigenvectors().col(0);
+      if (n.z() < 0) n = -n;
+      normals[i] = n;
+    }
+  });
+  return normals;
+}
+
+struct Pairing {
+  std::vector<std::uint32_t> nearest;  // per moving sample point
+  std::vector<double> distance;        // Euclidean, to the nearest reference point
+  std::vector<double> residual;        // signed point-to-plane distance, or the Euclidean distance
+};
+
+Pairing pair_up(const std::vector<Eigen::Vector3d>& mov, const std::vector<Eigen::Vector3d>& ref,
+                const std::vector<Eigen::Vector3d>& normals, const detail::KdTree3& tree, IcpMetric metric) {
+  Pairing p;
+  p.nearest.resize(mov.size());
+  p.distance.resize(mov.size());
+  p.residual.resize(mov.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mov.size(), 2048), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      double d2 = 0;
+      const std::uint32_t j = tree.nearest(mov[i], &d2);
+      p.nearest[i] = j;
+      p.distance[i] = std::sqrt(d2);
+      p.residual[i] = metric == IcpMetric::PointToPlane ? normals[j].dot(mov[i] - ref[j]) : p.distance[i];
+    }
+  });
+  return p;
+}
+
+// Indices of the pairs kept: within the cap, the best `overlap` fraction of the moving sample (or
+// trimmed ICP's estimate when overlap == 0). Sets *estimated to the fraction kept.
+std::vector<std::size_t> trim(const Pairing& p, double cap, double support, double overlap, double min_overlap, double* kept_fraction) {
+  std::vector<std::size_t> idx;
+  idx.reserve(p.residual.size());
+  for (std::size_t i = 0; i < p.residual.size(); ++i)
+    if (std::abs(p.residual[i]) <= cap && p.distance[i] <= cap + support) idx.push_back(i);
+  const std::size_t n = p.residual.size();
+  auto by_residual = [&](std::size_t a, std::size_t b) { return std::abs(p.residual[a]) < std::abs(p.residual[b]); };
+  std::size_t keep = idx.size();
+  if (overlap == 0.0) {
+    std::sort(idx.begin(), idx.end(), by_residual);
+    // psi(xi) = e(xi) / xi^3, e the mean squared residual of the best xi n pairs (Chetverikov et al. 2005, lambda = 2).
+    const auto first = static_cast<std::size_t>(std::ceil(min_overlap * static_cast<double>(n)));
+    double sum = 0, best = kInf;
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      sum += p.residual[idx[k]] * p.residual[idx[k]];
+      if (k + 1 < first) continue;
+      const double xi = static_cast<double>(k + 1) / static_cast<double>(n);
+      const double psi = sum / static_cast<double>(k + 1) / (xi * xi * xi);
+      if (psi < best) best = psi, keep = k + 1;
+    }
+  } else if (overlap < 1.0) {
+    keep = std::min(idx.size(), static_cast<std::size_t>(std::llround(overlap * static_cast<double>(n))));
+    std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(keep), idx.end(), by_residual);
+  }
+  idx.resize(keep);
+  *kept_fraction = static_cast<double>(keep) / static_cast<double>(n);
+  return idx;
+}
+
+Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& pts, const std::vector<std::size_t>& idx) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::size_t i : idx) c += pts[i];
+  return c / static_cast<double>(std::max<std::size_t>(idx.size(), 1));
+}
+
+struct Normal {
+  Eigen::MatrixXd a;  // J^T J
+  Eigen::VectorXd b;  // J^T r
+  double ssr = 0;     // sum of squared residuals
+};
+
+// Normal equations of the linearised point-to-plane problem for a correction x = [omega, t, (ds)]
+// about centre c: r_i(x) = n . ((1 + ds) R(omega) (q - c) + c + t - p) ~ r_i + [(q - c) x n, n, n . (q - c)] x.
+Normal plane_normal_equations(const std::vector<Eigen::Vector3d>& mov, const std::vector<Eigen::Vector3d>& normals, const Pairing& p, const std::vector<std::size_t>& kept,
+                              const Eigen::Vector3d& c, bool scale) {
+  const int dim = scale ? 7 : 6;
+  Normal ne{Eigen::MatrixXd::Zero(dim, dim), Eigen::VectorXd::Zero(dim), 0.0};
+  Eigen::VectorXd a(dim);
+  for (std::size_t i : kept) {
+    const Eigen::Vector3d& n = normals[p.nearest[i]];
+    const Eigen::Vector3d q = mov[i] - c;
+    a.head<3>() = q.cross(n);
+    a.segment<3>(3) = n;
+    if (scale) a(6) = n.dot(q);
+    const double r = p.residual[i];
+    ne.a.selfadjointView<Eigen::Lower>().rankUpdate(a);
+    ne.b += a * r;
+    ne.ssr += r * r;
+  }
+  ne.a = ne.a.selfadjointView<Eigen::Lower>();
+  return ne;
+}
+
+// Point-to-point normal equations (for the covariance): three rows per pair, r = q - p.
+Normal point_normal_equations(const std::vector<Eigen::Vector3d>& mov, const std::vector<Eigen::Vector3d>& ref, const Pairing& p,
+                              const std::vector<std::size_t>& kept, const Eigen::Vector3d& c) {
+  Normal ne{Eigen::MatrixXd::Zero(6, 6), Eigen::VectorXd::Zero(6), 0.0};
+  for (std::size_t i : kept) {
+    const Eigen::Vector3d q = mov[i] - c;
+    Eigen::Matrix<double, 3, 6> j;
+    j.leftCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;  // d(omega x q)/d omega = -[q]x
+    j.rightCols<3>().setIdentity();
+    const Eigen::Vector3d r = mov[i] - ref[p.nearest[i]];
+    ne.a += j.transpose() * j;
+    ne.b += j.transpose() * r;
+    ne.ssr += r.squaredNorm();
+  }
+  return ne;
+}
+
+// Smallest over largest eigenvalue of J^T J with the rotation columns scaled by the inliers' RMS
+// radius, so that both blocks are in metres: ~0 when the geometry leaves a parameter free.
+double conditioning(const Mat6& jtj, double radius) {
+  Vec6 s;
+  s << radius, radius, radius, 1, 1, 1;
+  const Mat6 scaled = s.asDiagonal().inverse() * jtj * s.asDiagonal().inverse();
+  Eigen::SelfAdjointEigenSolver<Mat6> es(scaled);
+  return es.eigenvalues()(0) / std::max(es.eigenvalues()(5), 1e-300);
+}
+
+// sigma0^2 (J^T J)^-1 for the 6 rigid parameters, sigma0 from the residuals (rows - 6 redundancy).
+Mat6 covariance_of(const Normal& ne, double rows) {
+  const double sigma0_2 = ne.ssr / std::max(rows - 6.0, 1.0);
+  const Mat6 jtj = ne.a.topLeftCorner<6, 6>();
+  return sigma0_2 * jtj.ldlt().solve(Mat6::Identity());
+}
+
+Similarity3 shift(const Eigen::Vector3d& t) { return Similarity3::rigid(Eigen::Matrix3d::Identity(), t); }
+
+}  // namespace
+
+const char* to_string(IcpMetric m) { return m == IcpMetric::PointToPlane ? "point-to-plane" : "point-to-point"; }
+
+std::string IcpOptions::problem() const {
+  if (!(overlap >= 0.0 && overlap <= 1.0)) return fmt::format("overlap must be in [0, 1] (0 = estimated), not {}", overlap);
+  if (!(min_overlap > 0.0 && min_overlap <= 1.0)) return fmt::format("min_overlap must be in (0, 1], not {}", min_overlap);
+  for (std::size_t i = 0; i < max_distance_m.size(); ++i) {
+    if (!(max_distance_m[i] > 0.0)) return fmt::format("max_distance_m[{}] must be > 0, not {}", i, max_distance_m[i]);
+    if (i > 0 && max_distance_m[i] > max_distance_m[i - 1]) return "max_distance_m must decrease from stage to stage";
+  }
+  if (max_iterations < 1) return "max_iterations must be >= 1";
+  if (!(tolerance_translation_m > 0.0) || !(tolerance_rotation_deg > 0.0)) return "tolerances must be > 0";
+  if (!(sample_fraction > 0.0 && sample_fraction <= 1.0)) return fmt::format("sample_fraction must be in (0, 1], not {}", sample_fraction);
+  if (min_sample < kMinPoints || max_sample < min_sample) return fmt::format("need {} <= min_sample <= max_sample", kMinPoints);
+  if (!(reference_ratio >= 1.0)) return "reference_ratio must be >= 1";
+  if (!(voxel_m >= 0.0)) return "voxel_m must be >= 0";
+  if (normal_neighbours < 3 || normal_neighbours > 256) return "normal_neighbours must be in [3, 256]";
+  if (histogram_bins < 1) return "histogram_bins must be >= 1";
+  if (stable_area) {
+    const std::string p = stable_area->problem();
+    if (!p.empty()) return "stable_area: " + p;
+  }
+  return "";
+}
+
+RigidParameters rigid_parameters(const Similarity3& t) {
+  // R = Rz(kappa) Ry(phi) Rx(omega): r20 = -sin(phi), r21 / r22 = tan(omega), r10 / r00 = tan(kappa).
+  const double phi = std::asin(std::clamp(-t.rotation(2, 0), -1.0, 1.0));
+  const double omega = std::atan2(t.rotation(2, 1), t.rotation(2, 2));
+  const double kappa = std::atan2(t.rotation(1, 0), t.rotation(0, 0));
+  return {Eigen::Vector3d(omega, phi, kappa) / kDeg, t.translation};
+}
+
+Similarity3 rigid_transform(const RigidParameters& p) {
+  const Eigen::Vector3d a = p.rotation_deg * kDeg;
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(a(2), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a(1), Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(a(0), Eigen::Vector3d::UnitX())).toRotationMatrix();
+  return Similarity3::rigid(r, p.translation_m);
+}
+
+void transform_cloud(const Similarity3& t, PointCloud& cloud) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 16), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) cloud.positions[i] = t * cloud.positions[i];
+    if (cloud.has_normals())
+      for (std::size_t i = range.begin(); i != range.end(); ++i)
+        cloud.normals[i] = (t.rotation.cast<float>() * cloud.normals[i]).normalized();
+  });
+}
+
+IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOptions& o) {
+  if (const std::string p = o.problem(); !p.empty()) throw InputError({}, "ICP options: " + p);
+  check_cloud(reference, "reference");
+  check_cloud(moving, "moving");
+  if (!(reference.frame == moving.frame))
+    throw InputError({}, fmt::format("the clouds are in different frames ({} and {}); convert one first", reference.frame.to_string(),
+                                 moving.frame.to_string()));
+  IcpResult res;
+  Rng rng = make_rng(o.seed, "icp.subsample");
+
+  // Moving sample: stable area first, then a random (or voxel) subset.
+  std::vector<std::size_t> stable;
+  const std::vector<std::size_t>* candidates = nullptr;
+  if (o.stable_area) {
+    for (std::size_t i = 0; i < moving.size(); ++i)
+      if (o.stable_area->contains((o.initial * moving.positions[i]).head<2>())) stable.push_back(i);
+    if (stable.size() < kMinPoints)
+      throw InputError({}, fmt::format("only {} moving points lie inside the stable area; ICP needs at least {}", stable.size(), kMinPoints));
+    candidates = &stable;
+  }
+  const std::size_t n_mov = candidates ? candidates->size() : moving.size();
+  const std::size_t k_mov = std::clamp(static_cast<std::size_t>(std::llround(o.sample_fraction * static_cast<double>(n_mov))),
+                                       std::min(o.min_sample, n_mov), std::min(o.max_sample, n_mov));
+  const auto k_ref = std::min(reference.size(), static_cast<std::size_t>(o.reference_ratio * static_cast<double>(k_mov)));
+  const std::vector<std::size_t> mov_idx = o.voxel_m > 0 ? voxel_subset(moving, candidates, o.voxel_m) : random_subset(candidates, n_mov, k_mov, rng);
+  const std::vector<std::size_t> ref_idx = o.voxel_m > 0 ? voxel_subset(reference, nullptr, o.voxel_m / std::cbrt(o.reference_ratio))
+                                                         : random_subset(nullptr, reference.size(), k_ref, rng);
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (std::size_t i : ref_idx) origin += reference.positions[i];
+  origin /= static_cast<double>(ref_idx.size());
+  std::vector<Eigen::Vector3d> ref(ref_idx.size()), mov(mov_idx.size()), mov0;
+  for (std::size_t k = 0; k < ref_idx.size(); ++k) ref[k] = reference.positions[ref_idx[k]] - origin;
+  for (std::size_t k = 0; k < mov_idx.size(); ++k) mov[k] = o.initial * moving.positions[mov_idx[k]] - origin;
+  mov0 = mov;
+  res.moving_sample = mov.size();
+  res.reference_sample = ref.size();
+  spdlog::info("ICP: {} of {} moving and {} of {} reference points, {}", mov.size(), moving.size(), ref.size(), reference.size(),
+               to_string(o.metric));
+
+  // No horizontal overlap of the extents at the start: nothing to align.
+  Eigen::Vector2d rlo = Eigen::Vector2d::Constant(kInf), rhi = -rlo, mlo = rlo, mhi = -rlo;
+  for (const auto& p : ref) rlo = rlo.cwiseMin(p.head<2>()), rhi = rhi.cwiseMax(p.head<2>());
+  for (const auto& p : mov) mlo = mlo.cwiseMin(p.head<2>()), mhi = mhi.cwiseMax(p.head<2>());
+  const Eigen::Vector2d ilo = rlo.cwiseMax(mlo), ihi = rhi.cwiseMin(mhi);
+  if ((ihi - ilo).minCoeff() <= 0) {
+    res.status = "no overlap: the moving cloud's horizontal extent does not meet the reference's";
+    return res;
+  }
+
+  const detail::KdTree3 tree(ref);
+  const std::vector<Eigen::Vector3d> normals = pca_normals(ref, tree, o.normal_neighbours);
+  // Typical reference spacing (median nearest-neighbour distance of 1000 sample points): sets the
+  // support distance of the final overlap measure.
+  std::vector<double> spacing;
+  for (std::size_t i = 0; i < ref.size(); i += std::max<std::size_t>(1, ref.size() / 1000)) {
+    std::uint32_t idx[2];
+    double d2[2];
+    if (tree.knn(ref[i], 2, idx, d2) == 2) spacing.push_back(std::sqrt(d2[1]));
+  }
+  std::nth_element(spacing.begin(), spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2), spacing.end());
+  const double ref_spacing = spacing[spacing.size() / 2];
+  // A point-to-plane pair is capped on its plane distance; its nearest neighbour may lie a few
+  // sample spacings away on the same plane.
+  const double pair_support = o.metric == IcpMetric::PointToPlane ? 3.0 * ref_spacing : 0.0;
+
+  const std::vector<double> caps = o.max_distance_m.empty() ? std::vector<double>{kInf} : o.max_distance_m;
+  Similarity3 acc;  // in the shifted frame: mov(now) = acc * mov0
+  int stage = 0;
+  Pairing pairs;
+  std::vector<std::size_t> kept;
+  double kept_fraction = 0;
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    const double cap = caps[static_cast<std::size_t>(stage)];
+    pairs = pair_up(mov, ref, normals, tree, o.metric);
+    kept = trim(pairs, cap, pair_support, o.overlap, o.min_overlap, &kept_fraction);
+    if (kept.size() < kMinPoints) {
+      res.status = fmt::format("no overlap: only {} pairs within {:.3g} m at iteration {}", kept.size(), cap, it);
+      res.iterations = it;
+      return res;
+    }
+    IcpIteration log{it, stage, cap, 0, kept.size(), kept_fraction, 0, 0, 0};
+    for (std::size_t i = 0; i < pairs.distance.size(); ++i)
+      log.pairs += std::abs(pairs.residual[i]) <= cap && pairs.distance[i] <= cap + pair_support ? 1 : 0;
+    double ssr = 0;
+    for (std::size_t i : kept) ssr += pairs.residual[i] * pairs.residual[i];
+    log.rmse_m = std::sqrt(ssr / static_cast<double>(kept.size()));
+
+    const Eigen::Vector3d c = centroid(mov, kept);
+    const bool plane = o.metric == IcpMetric::PointToPlane;
+    Similarity3 step;
+    Normal ne;
+    if (!plane) {
+      Eigen::Matrix3Xd src(3, kept.size()), dst(3, kept.size());
+      for (std::size_t k = 0; k < kept.size(); ++k) src.col(static_cast<Eigen::Index>(k)) = mov[kept[k]], dst.col(static_cast<Eigen::Index>(k)) = ref[pairs.nearest[kept[k]]];
+      const Eigen::Matrix4d m = Eigen::umeyama(src, dst, o.estimate_scale);
+      const double s = o.estimate_scale ? std::cbrt(m.topLeftCorner<3, 3>().determinant()) : 1.0;
+      step = {s, m.topLeftCorner<3, 3>() / s, m.topRightCorner<3, 1>()};
+    } else {
+      ne = plane_normal_equations(mov, normals, pairs, kept, c, o.estimate_scale);
+      double radius2 = 0;
+      for (std::size_t i : kept) radius2 += (mov[i] - c).squaredNorm();
+      if (conditioning(ne.a.topLeftCorner<6, 6>(), std::sqrt(radius2 / static_cast<double>(kept.size()))) < 1e-9) {
+        res.status = "degenerate geometry: the paired surfaces (a plane, a cylinder) leave part of the rigid motion free";
+        res.iterations = it;
+        res.log.push_back(log);
+        return res;
+      }
+      const Eigen::VectorXd x = ne.a.ldlt().solve(-ne.b);
+      const Eigen::Vector3d w = x.head<3>();
+      const Eigen::Matrix3d r = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+      const double s = o.estimate_scale ? 1.0 + x(6) : 1.0;
+      step = {s, r, c + x.segment<3>(3) - s * (r * c)};
+    }
+    for (auto& p : mov) p = step * p;
+    acc = step * acc;
+    log.step_rotation_deg = Eigen::AngleAxisd(step.rotation).angle() / kDeg;
+    log.step_translation_m = (step * c - c).norm();
+    res.log.push_back(log);
+    res.iterations = it;
+    spdlog::debug("ICP iteration {}: stage {}, {} of {} pairs kept, rmse {:.4f} m, step {:.2e} m {:.2e} deg", it, stage, kept.size(),
+                  log.pairs, log.rmse_m, log.step_translation_m, log.step_rotation_deg);
+    // Re-pairing noisy points makes the estimate jitter by about its own precision, so a
+    // point-to-plane (Gauss-Newton) step below half a sigma is as converged as the data allow.
+    // A point-to-point step is not an estimate of the remaining error (it converges linearly,
+    // in small steps), so only the tolerances end it.
+    double sigma_t = 0, sigma_r = 0;
+    if (plane) {
+      const Mat6 cov = covariance_of(ne, static_cast<double>(kept.size()));
+      sigma_t = std::sqrt(cov.diagonal().tail<3>().maxCoeff());
+      sigma_r = std::sqrt(cov.diagonal().head<3>().maxCoeff()) / kDeg;
+    }
+    if (log.step_translation_m < std::max(o.tolerance_translation_m, 0.5 * sigma_t) &&
+        log.step_rotation_deg < std::max(o.tolerance_rotation_deg, 0.5 * sigma_r)) {
+      if (++stage == static_cast<int>(caps.size())) {
+        res.converged = true;
+        break;
+      }
+    }
+  }
+  res.ref_from_mov = shift(origin) * acc * shift(-origin) * o.initial;
+
+  // Final evaluation at the result: inliers, residuals, overlap, covariance.
+  const double cap = caps.back();
+  pairs = pair_up(mov, ref, normals, tree, o.metric);
+  kept = trim(pairs, cap, pair_support, o.overlap, o.min_overlap, &kept_fraction);
+  double ssr = 0;
+  for (std::size_t i : kept) ssr += pairs.residual[i] * pairs.residual[i];
+  res.inlier_rmse_m = std::sqrt(ssr / static_cast<double>(std::max<std::size_t>(kept.size(), 1)));
+  res.inlier_fraction = kept_fraction;
+  const double support = 3.0 * ref_spacing + 3.0 * res.inlier_rmse_m;
+  std::size_t supported = 0;
+  for (double d : pairs.distance) supported += d <= support ? 1 : 0;
+  res.overlap = static_cast<double>(supported) / static_cast<double>(mov.size());
+
+  const Eigen::Vector3d c = centroid(mov, kept);
+  res.centre = c + origin;
+  const Normal ne = o.metric == IcpMetric::PointToPlane ? plane_normal_equations(mov, normals, pairs, kept, c, false)
+                                                        : point_normal_equations(mov, ref, pairs, kept, c);
+  res.covariance = covariance_of(ne, static_cast<double>(kept.size()) * (o.metric == IcpMetric::PointToPlane ? 1.0 : 3.0));
+  res.sigma_rotation_deg = res.covariance.diagonal().head<3>().cwiseSqrt() / kDeg;
+  res.sigma_translation_m = res.covariance.diagonal().tail<3>().cwiseSqrt();
+
+  // Signed residuals within the cap, the end bins holding the tails.
+  const double half = std::max(4.0 * res.inlier_rmse_m, 1e-6);
+  res.residuals.lower = -half;
+  res.residuals.bin_width = 2 * half / o.histogram_bins;
+  res.residuals.counts.assign(static_cast<std::size_t>(o.histogram_bins), 0);
+  for (std::size_t i = 0; i < pairs.residual.size(); ++i) {
+    if (std::abs(pairs.residual[i]) > cap || pairs.distance[i] > cap + pair_support) continue;
+    const double r = pairs.residual[i];
+    const auto b = static_cast<long>(std::floor((r - res.residuals.lower) / res.residuals.bin_width));
+    ++res.residuals.counts[static_cast<std::size_t>(std::clamp<long>(b, 0, o.histogram_bins - 1))];
+  }
+
+  if (!res.converged) {
+    res.status = fmt::format("did not converge in {} iterations (last step {:.2e} m, {:.2e} deg)", o.max_iterations,
+                             res.log.back().step_translation_m, res.log.back().step_rotation_deg);
+  } else if (res.overlap < o.min_overlap) {
+    res.converged = false;
+    res.status = fmt::format("no overlap: only {:.0f} % of the moving sample lies within {:.3g} m of the reference (min_overlap {:.0f} %)",
+                             100 * res.overlap, support, 100 * o.min_overlap);
+  } else {
+    res.status = "converged";
+  }
+  spdlog::info("ICP: {} after {} iterations; inlier rmse {:.4f} m, {:.1f} % inliers, overlap {:.1f} %", res.status, res.iterations,
+               res.inlier_rmse_m, 100 * res.inlier_fraction, 100 * res.overlap);
+  return res;
+}
+
+}  // namespace pitlab::estimators

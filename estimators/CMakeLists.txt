@@ -2,6 +2,7 @@
 # survey data as well as on simulated data.
 add_library(pitlab_estimators STATIC
   src/bundle.cpp
+  src/dem.cpp
   src/features.cpp
   src/georef.cpp
   src/helmert.cpp
@@ -12,6 +13,7 @@ add_library(pitlab_estimators STATIC
   src/targets.cpp
   src/two_view.cpp
   src/video.cpp
+  src/volume.cpp
 )
 add_library(pitlab::estimators ALIAS pitlab_estimators)
 target_include_directories(pitlab_estimators PUBLIC include)

@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -55,26 +56,34 @@ PointCloud raycast_cloud(const FlightPlan& plan, const RayCaster& ground, const 
     const Shot& ref = plan.shots[i];
     Rng rng(derive_seed(o.seed, "raycast:" + ref.name));
     std::normal_distribution<double> unit(0.0, 1.0);
+    auto sees = [&](std::size_t j, const Eigen::Vector3d& p) {
+      const auto px = ideal.project(plan.shots[j].pose.cam_from_world_point(p));
+      return px && ideal.in_image(*px) && ground.visible(plan.shots[j].pose.centre, p, 1e-3);
+    };
+    std::vector<std::pair<double, std::size_t>> nearer;
     for (double y = 0; y < cam.height_px; y += o.spacing_px)
       for (double x = 0; x < cam.width_px; x += o.spacing_px) {
         const Eigen::Vector3d d = ref.pose.world_from_cam * *ideal.ray({x, y});
         const auto hit = ground.first_hit(ref.pose.centre, d);
         if (!hit) continue;
         const Eigen::Vector3d p = hit->point;
-        // Keep the point only in the image whose centre is horizontally nearest to it.
-        bool nearest = true;
+        // Keep the point only in the image whose centre is horizontally nearest to it among the
+        // images that see it (dense matching takes the best view as reference; the nearest
+        // camera overall may not see the floor at the foot of a wall).
         const double own = (ref.pose.centre - p).head<2>().squaredNorm();
-        for (std::size_t j = 0; j < plan.shots.size() && nearest; ++j)
-          nearest = j == i || (plan.shots[j].pose.centre - p).head<2>().squaredNorm() >= own;
-        if (!nearest) continue;
+        nearer.clear();
+        for (std::size_t j = 0; j < plan.shots.size(); ++j) {
+          const double dj = (plan.shots[j].pose.centre - p).head<2>().squaredNorm();
+          if (j != i && (dj < own || (dj == own && j < i))) nearer.emplace_back(dj, j);
+        }
+        std::sort(nearer.begin(), nearer.end());
+        if (std::any_of(nearer.begin(), nearer.end(), [&](const auto& n) { return sees(n.second, p); })) continue;
         Sample s;
         s.truth = p;
         s.views = 1;
         double base = 0.0;
         for (std::size_t j = 0; j < plan.shots.size(); ++j) {
-          if (j == i) continue;
-          const auto px = ideal.project(plan.shots[j].pose.cam_from_world_point(p));
-          if (!px || !ideal.in_image(*px) || !ground.visible(plan.shots[j].pose.centre, p, 1e-3)) continue;
+          if (j == i || !sees(j, p)) continue;
           ++s.views;
           // The base perpendicular to the reference ray is what gives parallax.
           const Eigen::Vector3d b = plan.shots[j].pose.centre - ref.pose.centre;

@@ -6,7 +6,8 @@
 // Photogrammetry vol. 1, sec. 4.3; the same relation the seeds' 0.25-0.5 x GSD plan and 0.5-1 x GSD
 // height accuracies reflect):
 //   - each image samples the surface along its pixel rays every `spacing_px` pixels, and keeps
-//     the points it is the nearest camera to (horizontally), so the ground is sampled once at about
+//     the points it is the nearest camera to (horizontally) among the cameras that see them (the
+//     reference view of dense matching), so the ground is sampled once at about
 //     (spacing_px x GSD)^-2 points per m^2, vertical walls included where oblique rays reach them;
 //   - a point is kept when at least `min_views` images see it (in the image and unoccluded);
 //   - its error along the reference camera's ray is sigma_d = D^2 / (B f) x sigma_px, with D the

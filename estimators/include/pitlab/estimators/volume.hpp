@@ -1,0 +1,79 @@
+// DEM of difference (DoD) and volumes with their uncertainty.
+//
+// A DoD is after - before on a common grid (metres; > 0 = deposition/fill, < 0 = excavation/cut).
+// Its volume inside a mask polygon is the sum over cells of dz x cell area x the fraction of the
+// cell inside the mask (exact polygon clipping at the boundary cells). The volume of one surface
+// against a reference plane (a pool below its deck, a stockpile above its base) is the same sum
+// over dem - plane.
+//
+// Uncertainty (1 sigma), in three parts that add in quadrature, each stating its assumption:
+//   random      per-cell errors independent between cells: sigma_V = A_c sqrt(sum sigma_dz,i^2),
+//               sigma_dz,i = sqrt(sigma_before,i^2 + sigma_after,i^2). This understates the error
+//               of photogrammetric DEMs, whose errors are spatially correlated.
+//   correlated  a spatially correlated error of standard deviation correlated_sigma_m and range
+//               a = correlation_range_m (spherical variogram) averaged over the area A, taken as a
+//               disc of radius L = sqrt(A / pi): sigma_mean^2 = sigma_c^2 a^2 / (5 L^2) for L >= a,
+//               sigma_c^2 (1 - L / a + L^3 / (5 a^3)) for L < a (Rolstad, Haug & Denby 2009,
+//               J. Glaciol. 55(192); used for DoD volumes by Anderson 2019, ESPL 44).
+//   systematic  a vertical bias common to the whole area (the two epochs' vertical georeferencing
+//               difference) does not average out: sigma_V = A sigma_sys.
+// Level of detection (Wheaton et al. 2010, Earth Surf. Process. Landforms 35): a cell's change is
+// significant when |dz| > LoD_i = t sigma_dz,i; thresholded volumes count only those cells.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "pitlab/core/polygon.hpp"
+#include "pitlab/core/raster.hpp"
+
+namespace pitlab::estimators {
+
+// after - before cell by cell. The grids must coincide, or share resolution and cell edges (as
+// DEMs snapped by grid_dem do), in which case the DoD covers their intersection. Frames must be
+// equal. Throws InputError otherwise.
+Raster dem_difference(const Raster& after, const Raster& before);
+
+// dem - plane_z (the volume below a plane is then the DoD's cut).
+Raster minus_plane(const Raster& dem, double plane_z);
+
+// Fraction of each cell inside the polygon (1 inside, 0 outside, the exact clipped area fraction
+// on the boundary). The polygon must be valid (Polygon::problem) and in the raster's frame.
+Raster mask_fractions(const Raster& grid, const Polygon& mask);
+
+struct VolumeOptions {
+  std::optional<Polygon> mask;  // default: every valid cell
+  // Per-cell 1-sigma of each DEM (metres), as constants or as rasters on the DoD's grid.
+  double sigma_before_m = 0.0, sigma_after_m = 0.0;
+  std::optional<Raster> sigma_before, sigma_after;
+  double lod_t = 1.96;  // LoD = t sigma_dz (1.96: 95 % for normal errors); 0 = no thresholded volumes
+  double correlated_sigma_m = 0.0, correlation_range_m = 0.0;
+  double systematic_sigma_m = 0.0;
+
+  std::string problem() const;
+};
+
+struct VolumeUncertainty {
+  double random_m3 = 0.0, correlated_m3 = 0.0, systematic_m3 = 0.0, total_m3 = 0.0;
+};
+
+struct VolumeResult {
+  // Positive magnitudes: cut = material removed (dz < 0), fill = added (dz > 0); net = fill - cut.
+  double cut_m3 = 0.0, fill_m3 = 0.0, net_m3 = 0.0;
+  double mask_area_m2 = 0.0;    // of the mask (or of the grid)
+  double valid_area_m2 = 0.0;   // inside the mask with data
+  double nodata_area_m2 = 0.0;  // inside the mask without data: the volume there is unknown
+  VolumeUncertainty sigma;      // of net_m3 over valid_area_m2
+  // LoD-thresholded (cells with |dz| > t sigma_dz,i); all zero when lod_t == 0 or sigma_dz == 0.
+  double lod_t = 0.0;
+  double lod_cut_m3 = 0.0, lod_fill_m3 = 0.0, lod_net_m3 = 0.0;
+  double lod_area_m2 = 0.0;     // area of the significant cells
+  double mean_lod_m = 0.0;      // mean t sigma_dz over the valid area
+  VolumeUncertainty lod_sigma;  // of lod_net_m3 over lod_area_m2
+};
+
+// Volumes of a DoD (or of dem - plane). Throws InputError for a mask that is invalid, in another
+// frame, or that does not meet the raster's data.
+VolumeResult volume(const Raster& dod, const VolumeOptions& options = {});
+
+}  // namespace pitlab::estimators

@@ -1,0 +1,212 @@
+#include "pitlab/estimators/volume.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "pitlab/core/error.hpp"
+
+namespace pitlab::estimators {
+
+namespace {
+
+bool near_integer(double v) { return std::abs(v - std::round(v)) < 1e-6; }
+
+// Sutherland-Hodgman: the part of `ring` inside the axis-aligned box (a convex clip window, so the
+// result's area is exact even for a concave ring; degenerate connecting edges have no area).
+Ring clip_to_box(const Ring& ring, double x0, double x1, double y0, double y1) {
+  Ring out = ring;
+  auto clip = [&out](auto inside, auto cross) {
+    if (out.empty()) return;
+    Ring in;
+    in.swap(out);
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      const Eigen::Vector2d& a = in[i];
+      const Eigen::Vector2d& b = in[(i + 1) % in.size()];
+      const bool ia = inside(a), ib = inside(b);
+      if (ia) out.push_back(a);
+      if (ia != ib) out.push_back(cross(a, b));
+    }
+  };
+  auto at_x = [](double x) {
+    return [x](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return Eigen::Vector2d(x, a.y() + (b.y() - a.y()) * (x - a.x()) / (b.x() - a.x()));
+    };
+  };
+  auto at_y = [](double y) {
+    return [y](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return Eigen::Vector2d(a.x() + (b.x() - a.x()) * (y - a.y()) / (b.y() - a.y()), y);
+    };
+  };
+  clip([x0](const Eigen::Vector2d& p) { return p.x() >= x0; }, at_x(x0));
+  clip([x1](const Eigen::Vector2d& p) { return p.x() <= x1; }, at_x(x1));
+  clip([y0](const Eigen::Vector2d& p) { return p.y() >= y0; }, at_y(y0));
+  clip([y1](const Eigen::Vector2d& p) { return p.y() <= y1; }, at_y(y1));
+  return out;
+}
+
+double area_in_box(const Polygon& poly, double x0, double x1, double y0, double y1) {
+  double a = std::abs(signed_area(clip_to_box(poly.outer, x0, x1, y0, y1)));
+  for (const Ring& h : poly.holes) a -= std::abs(signed_area(clip_to_box(h, x0, x1, y0, y1)));
+  return std::max(a, 0.0);
+}
+
+// Variance factor of the mean of a spherically correlated error over a disc of area A (see header).
+double correlated_factor(double area, double range) {
+  if (!(range > 0) || !(area > 0)) return 0.0;
+  const double l = std::sqrt(area / std::numbers::pi);
+  if (l >= range) return range * range / (5 * l * l);
+  const double q = l / range;
+  return 1 - q + q * q * q / 5;
+}
+
+VolumeUncertainty combine(double random_var, double area, const VolumeOptions& o) {
+  VolumeUncertainty u;
+  u.random_m3 = std::sqrt(random_var);
+  u.correlated_m3 = area * o.correlated_sigma_m * std::sqrt(correlated_factor(area, o.correlation_range_m));
+  u.systematic_m3 = area * o.systematic_sigma_m;
+  u.total_m3 = std::sqrt(u.random_m3 * u.random_m3 + u.correlated_m3 * u.correlated_m3 + u.systematic_m3 * u.systematic_m3);
+  return u;
+}
+
+void check_same_grid(const Raster& a, const Raster& b, const char* what) {
+  if (a.width != b.width || a.height != b.height || std::abs(a.transform.origin_x - b.transform.origin_x) > 1e-9 ||
+      std::abs(a.transform.origin_y - b.transform.origin_y) > 1e-9 || a.transform.cell_width != b.transform.cell_width)
+    throw InputError({}, fmt::format("the {} raster is not on the DoD's grid", what));
+}
+
+}  // namespace
+
+Raster dem_difference(const Raster& after, const Raster& before) {
+  if (!(after.frame == before.frame))
+    throw InputError({}, fmt::format("the DEMs are in different frames ({} after, {} before); convert one first", after.frame.to_string(),
+                                     before.frame.to_string()));
+  const GeoTransform &ta = after.transform, &tb = before.transform;
+  const double rel = std::abs(ta.cell_width - tb.cell_width) + std::abs(ta.cell_height - tb.cell_height);
+  const double dc = (tb.origin_x - ta.origin_x) / ta.cell_width, dr = (tb.origin_y - ta.origin_y) / ta.cell_height;
+  if (rel > 1e-9 * std::abs(ta.cell_width) || !near_integer(dc) || !near_integer(dr))
+    throw InputError({}, fmt::format("the DEMs' grids do not share cells (cells {} x {} m and {} x {} m, origins ({}, {}) and ({}, {})); "
+                                     "grid both at one resolution, or onto one grid",
+                                     ta.cell_width, -ta.cell_height, tb.cell_width, -tb.cell_height, ta.origin_x, ta.origin_y, tb.origin_x,
+                                     tb.origin_y));
+  // before's cell (c, r) is after's (c + dc, r + dr).
+  const int oc = static_cast<int>(std::lround(dc)), orow = static_cast<int>(std::lround(dr));
+  const int c0 = std::max(0, oc), r0 = std::max(0, orow);
+  const int c1 = std::min(after.width, oc + before.width), r1 = std::min(after.height, orow + before.height);
+  if (c1 <= c0 || r1 <= r0) throw InputError({}, "the DEMs do not overlap");
+  GeoTransform t = ta;
+  t.origin_x += c0 * ta.cell_width;
+  t.origin_y += r0 * ta.cell_height;
+  Raster d = Raster::filled(c1 - c0, r1 - r0, t, after.frame);
+  for (int r = r0; r < r1; ++r)
+    for (int c = c0; c < c1; ++c) d.at(c - c0, r - r0) = after.at(c, r) - before.at(c - oc, r - orow);
+  return d;
+}
+
+Raster minus_plane(const Raster& dem, double plane_z) {
+  Raster d = dem;
+  for (double& v : d.values) v -= plane_z;
+  return d;
+}
+
+Raster mask_fractions(const Raster& grid, const Polygon& mask) {
+  if (const std::string p = mask.problem(); !p.empty()) throw InputError({}, "mask polygon: " + p);
+  if (!(mask.frame == grid.frame) && mask.frame.is_georeferenced())
+    throw InputError({}, fmt::format("the mask is in {} but the raster in {}", mask.frame.to_string(), grid.frame.to_string()));
+  Raster f = Raster::filled(grid.width, grid.height, grid.transform, grid.frame, 0.0);
+  const GeoTransform& t = grid.transform;
+  const Bounds2 b = bounds_of(mask.outer);
+  // Corner (c, r) is at origin + (c cw, r ch). Corners of the cells the mask's bounds touch:
+  const Eigen::Vector2d lo = t.col_row({b.min.x(), b.max.y()}), hi = t.col_row({b.max.x(), b.min.y()});
+  const int c0 = std::clamp(static_cast<int>(std::floor(std::min(lo.x(), hi.x()))), 0, grid.width);
+  const int c1 = std::clamp(static_cast<int>(std::ceil(std::max(lo.x(), hi.x()))), 0, grid.width);
+  const int r0 = std::clamp(static_cast<int>(std::floor(std::min(lo.y(), hi.y()))), 0, grid.height);
+  const int r1 = std::clamp(static_cast<int>(std::ceil(std::max(lo.y(), hi.y()))), 0, grid.height);
+  if (c1 <= c0 || r1 <= r0) return f;
+  const int nc = c1 - c0 + 1;
+  std::vector<char> inside(static_cast<std::size_t>(nc) * (r1 - r0 + 1));
+  for (int r = r0; r <= r1; ++r)
+    for (int c = c0; c <= c1; ++c)
+      inside[static_cast<std::size_t>(r - r0) * nc + (c - c0)] =
+          mask.contains({t.origin_x + c * t.cell_width, t.origin_y + r * t.cell_height});
+  const double cell_area = t.cell_area();
+  auto clipped = [&](int c, int r) {
+    const double xa = t.origin_x + c * t.cell_width, xb = xa + t.cell_width;
+    const double ya = t.origin_y + (r + 1) * t.cell_height, yb = t.origin_y + r * t.cell_height;
+    return area_in_box(mask, std::min(xa, xb), std::max(xa, xb), std::min(ya, yb), std::max(ya, yb)) / cell_area;
+  };
+  for (int r = r0; r < r1; ++r) {
+    for (int c = c0; c < c1; ++c) {
+      const std::size_t k = static_cast<std::size_t>(r - r0) * nc + (c - c0);
+      const int n = inside[k] + inside[k + 1] + inside[k + nc] + inside[k + nc + 1];
+      f.at(c, r) = n == 4 ? 1.0 : n == 0 ? 0.0 : clipped(c, r);
+    }
+  }
+  // A cell holding a vertex may have all four corners on one side: clip those too.
+  auto vertex_cells = [&](const Ring& ring) {
+    for (const auto& v : ring) {
+      const Eigen::Vector2d cr = t.col_row(v);
+      const int c = static_cast<int>(std::floor(cr.x())), r = static_cast<int>(std::floor(cr.y()));
+      if (c >= 0 && r >= 0 && c < grid.width && r < grid.height) f.at(c, r) = clipped(c, r);
+    }
+  };
+  vertex_cells(mask.outer);
+  for (const Ring& h : mask.holes) vertex_cells(h);
+  return f;
+}
+
+std::string VolumeOptions::problem() const {
+  if (!(sigma_before_m >= 0) || !(sigma_after_m >= 0)) return "the DEM sigmas must be >= 0";
+  if (!(lod_t >= 0)) return fmt::format("lod_t must be >= 0, not {}", lod_t);
+  if (!(correlated_sigma_m >= 0) || !(correlation_range_m >= 0)) return "the correlated error's sigma and range must be >= 0";
+  if (correlated_sigma_m > 0 && !(correlation_range_m > 0)) return "a correlated error needs its correlation range (> 0 m)";
+  if (!(systematic_sigma_m >= 0)) return "the systematic sigma must be >= 0";
+  return "";
+}
+
+VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
+  if (const std::string p = o.problem(); !p.empty()) throw InputError({}, "volume options: " + p);
+  if (o.sigma_before) check_same_grid(dod, *o.sigma_before, "before-sigma");
+  if (o.sigma_after) check_same_grid(dod, *o.sigma_after, "after-sigma");
+  const Raster weights = o.mask ? mask_fractions(dod, *o.mask) : Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 1.0);
+  const double ac = dod.transform.cell_area();
+  VolumeResult v;
+  v.lod_t = o.lod_t;
+  double random_var = 0, lod_random_var = 0, lod_sum = 0;
+  for (std::size_t i = 0; i < dod.values.size(); ++i) {
+    const double w = weights.values[i];
+    if (w <= 0) continue;
+    const double a = w * ac;
+    v.mask_area_m2 += a;
+    const double dz = dod.values[i];
+    if (std::isnan(dz)) {
+      v.nodata_area_m2 += a;
+      continue;
+    }
+    v.valid_area_m2 += a;
+    (dz > 0 ? v.fill_m3 : v.cut_m3) += std::abs(dz) * a;
+    const double sb = o.sigma_before ? o.sigma_before->values[i] : o.sigma_before_m;
+    const double sa = o.sigma_after ? o.sigma_after->values[i] : o.sigma_after_m;
+    const double s = std::sqrt(sb * sb + sa * sa);
+    random_var += (a * s) * (a * s);
+    const double lod = o.lod_t * s;
+    lod_sum += lod * a;
+    if (lod > 0 && std::abs(dz) > lod) {
+      (dz > 0 ? v.lod_fill_m3 : v.lod_cut_m3) += std::abs(dz) * a;
+      v.lod_area_m2 += a;
+      lod_random_var += (a * s) * (a * s);
+    }
+  }
+  if (o.mask && v.mask_area_m2 == 0) throw InputError({}, "the mask polygon lies outside the raster");
+  if (v.valid_area_m2 == 0) throw InputError({}, o.mask ? "the raster has no data inside the mask polygon" : "the raster has no data");
+  v.net_m3 = v.fill_m3 - v.cut_m3;
+  v.lod_net_m3 = v.lod_fill_m3 - v.lod_cut_m3;
+  v.mean_lod_m = lod_sum / v.valid_area_m2;
+  v.sigma = combine(random_var, v.valid_area_m2, o);
+  v.lod_sigma = combine(lod_random_var, v.lod_area_m2, o);
+  return v;
+}
+
+}  // namespace pitlab::estimators

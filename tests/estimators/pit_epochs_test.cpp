@@ -1,0 +1,172 @@
+// The mine-volume method of seed 000 end to end on known truth: two epochs of a terraced pit (the
+// second with its floor excavated by 5 m over 11 % of the area), sampled independently with 3 cm
+// noise, the second misregistered by a known 1.2 degree + 2.2 m error; trimmed ICP on a subsample,
+// the transform applied to the whole cloud, both gridded (TIN), differenced inside the crest, and
+// the volume compared with the scene's closed form.
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+
+#include "epoch_clouds.hpp"
+#include "pitlab/estimators/dem.hpp"
+#include "pitlab/estimators/icp.hpp"
+#include "pitlab/estimators/volume.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+// The bounds for trimmed ICP at 2-5 cm noise.
+constexpr double kTranslationTol_m = 0.01;
+constexpr double kRotationTol_deg = 0.002;
+
+// How far the estimate is from undoing the error: the residual transform's rotation angle and
+// its displacement at the centre of the sampled area (the origin) and at its farthest corner.
+struct Residual {
+  double rotation_deg, centre_m, corner_m;
+};
+Residual residual(const Similarity3& ref_from_mov, const Similarity3& mov_from_ref) {
+  const Similarity3 e = ref_from_mov * mov_from_ref;
+  const Eigen::Vector3d corner(test::kSampledHalfX_m, test::kSampledHalfY_m, 0);
+  return {Eigen::AngleAxisd(e.rotation).angle() / kDeg, e.translation.norm(), (e * corner - corner).norm()};
+}
+
+// 4 points / m^2 over 400 m x 320 m: 512,000 points per epoch.
+constexpr double kDensity = 4.0;
+// Seed 000 estimates on 1 % of a 15-20 million point cloud, 150-200 thousand points; 20 % of
+// these clouds is about the same sample (more points constrain the rotation better: its sigma is
+// ~0.002 degrees at 20,000 points and ~0.0008 degrees at 100,000).
+IcpOptions seed_sample() {
+  IcpOptions o;
+  o.sample_fraction = 0.2;
+  return o;
+}
+
+class PitEpochs : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    test::TempDir dir;
+    scene_ = new scenes::BuiltScene(test::pit_two_epochs(dir));
+    ref_ = new PointCloud(test::sample_surface(scene_->epochs[0].ground.mesh, scene_->frame, kDensity, 0.03, 11));
+    mov_ = new PointCloud(test::sample_surface(scene_->epochs[1].ground.mesh, scene_->frame, kDensity, 0.03, 12));
+    transform_cloud(test::epoch_misregistration(), *mov_);
+  }
+  static void TearDownTestSuite() {
+    delete scene_;
+    delete ref_;
+    delete mov_;
+  }
+  static scenes::BuiltScene* scene_;
+  static PointCloud *ref_, *mov_;
+};
+scenes::BuiltScene* PitEpochs::scene_ = nullptr;
+PointCloud* PitEpochs::ref_ = nullptr;
+PointCloud* PitEpochs::mov_ = nullptr;
+
+TEST_F(PitEpochs, TrimmedPointToPlaneRecoversTheMisregistration) {
+  const IcpResult r = icp(*ref_, *mov_, seed_sample());
+  ASSERT_TRUE(r.converged) << r.status;
+  const Residual e = residual(r.ref_from_mov, test::epoch_misregistration());
+  EXPECT_LT(e.rotation_deg, kRotationTol_deg);
+  EXPECT_LT(e.centre_m, kTranslationTol_m);
+  EXPECT_LT(e.corner_m, 2 * kTranslationTol_m);  // 0.002 degrees over 256 m is 9 mm
+  // The excavated floor (11 % of the points) is trimmed away, the rest kept: the estimated
+  // overlap lies between the unchanged share and 1, and the inliers fit at the noise level
+  // (point-to-plane: the noise of both clouds, sqrt(2) x 3 cm, projected on the normal).
+  EXPECT_GT(r.inlier_fraction, 0.6);
+  EXPECT_LT(r.inlier_fraction, 0.89);
+  EXPECT_LT(r.inlier_rmse_m, 0.05);
+  EXPECT_GT(r.overlap, 0.85);
+  // The reported precision is a lower bound (independent residuals) but of the right order: the
+  // actual error is within a few of its sigmas and the sigmas are below a millimetre.
+  EXPECT_LT(r.sigma_translation_m.maxCoeff(), 1e-3);
+  EXPECT_GT(r.sigma_translation_m.minCoeff(), 0.0);
+  // The log shows the descent: the first iteration's rmse is the misregistration's.
+  ASSERT_GE(r.log.size(), 3u);
+  EXPECT_GT(r.log.front().rmse_m, 10 * r.log.back().rmse_m);
+  std::size_t in_histogram = 0;
+  for (auto n : r.residuals.counts) in_histogram += n;
+  EXPECT_EQ(in_histogram, r.moving_sample);
+  const RigidParameters p = rigid_parameters(r.ref_from_mov);
+  EXPECT_LT((rigid_transform(p).matrix() - r.ref_from_mov.matrix()).norm(), 1e-12);
+}
+
+// Without trimming the 5 m deep floor drags the fit down: the "visibly fails".
+TEST_F(PitEpochs, UntrimmedIcpIsPulledByTheExcavation) {
+  IcpOptions o = seed_sample();
+  o.overlap = 1.0;
+  const IcpResult r = icp(*ref_, *mov_, o);
+  const Residual e = residual(r.ref_from_mov, test::epoch_misregistration());
+  EXPECT_GT(e.centre_m, 0.1) << "untrimmed ICP should be biased by the 11 % of points 5 m lower";
+}
+
+TEST_F(PitEpochs, FixedOverlapAndDistanceScheduleAlsoRecoverIt) {
+  IcpOptions o = seed_sample();
+  o.overlap = 0.8;
+  o.max_distance_m = {10.0, 1.0, 0.2};
+  const IcpResult r = icp(*ref_, *mov_, o);
+  ASSERT_TRUE(r.converged) << r.status;
+  const Residual e = residual(r.ref_from_mov, test::epoch_misregistration());
+  EXPECT_LT(e.rotation_deg, kRotationTol_deg);
+  EXPECT_LT(e.centre_m, kTranslationTol_m);
+  EXPECT_EQ(r.log.back().stage, 2);
+}
+
+TEST_F(PitEpochs, StableAreaOutsideTheCrestIsEnough) {
+  IcpOptions o = seed_sample();
+  o.stable_area = Polygon{scene_->frame, {{-200, -160}, {200, -160}, {200, 160}, {-200, 160}}, {scene_->mask.outer}};
+  const IcpResult r = icp(*ref_, *mov_, o);
+  ASSERT_TRUE(r.converged) << r.status;
+  const Residual e = residual(r.ref_from_mov, test::epoch_misregistration());
+  EXPECT_LT(e.rotation_deg, 5 * kRotationTol_deg);  // the gently undulating ground constrains less than the pit
+  EXPECT_LT(e.centre_m, 2 * kTranslationTol_m);
+}
+
+// Seed 000's whole method: the aligned epochs gridded at 0.25 m and differenced inside the crest
+// give the excavated volume (about 72,000 m^3) within the 0.5 %. Error budget at these
+// densities: ICP's 1-2 mm vertical error over the 68,000 m^2 crest area is ~0.1 %; the TIN
+// cutting the cut's top and bottom breaklines errs by opposite signs (< 0.05 %); the 3 cm point
+// noise averages to ~2 m^3.
+TEST_F(PitEpochs, AlignedDifferenceGivesTheExcavatedVolume) {
+  const IcpResult r = icp(*ref_, *mov_, seed_sample());
+  ASSERT_TRUE(r.converged) << r.status;
+  PointCloud aligned = *mov_;
+  transform_cloud(r.ref_from_mov, aligned);
+  DemOptions d;
+  d.resolution_m = 0.25;
+  const Dem before = grid_dem(*ref_, d), after = grid_dem(aligned, d);
+  VolumeOptions v;
+  v.mask = scene_->mask;
+  v.sigma_before_m = v.sigma_after_m = 0.03;
+  const VolumeResult vol = volume(dem_difference(after.heights, before.heights), v);
+  const double truth = scene_->epochs[1].excavated_m3;
+  ASSERT_GT(truth, 50000.0);
+  EXPECT_NEAR(-vol.net_m3 / truth, 1.0, 0.005);
+  // The gross cut also holds the noise's negative half over the unchanged 54,000 m^2: about
+  // 0.4 x 4 cm per m^2, 1.5 % of the truth, balanced by an equal fill.
+  EXPECT_GT(vol.cut_m3 / truth, 1.0);
+  EXPECT_LT(vol.cut_m3 / truth, 1.03);
+  EXPECT_NEAR(vol.cut_m3 - vol.fill_m3, -vol.net_m3, 1e-6);
+  EXPECT_LT(vol.nodata_area_m2, 1e-3 * vol.mask_area_m2);
+  EXPECT_NEAR(vol.mask_area_m2 / scene_->mask.area(), 1.0, 1e-9);
+  // Thresholded at LoD = 1.96 x sqrt(2) x 3 cm = 8.3 cm: the 5 m cut is all significant, the noise
+  // mostly not, so the thresholded net is within 1 % too and its cells cover about the floor.
+  EXPECT_NEAR(-vol.lod_net_m3 / truth, 1.0, 0.01);
+  EXPECT_NEAR(vol.mean_lod_m, 1.96 * std::sqrt(2.0) * 0.03, 1e-9);
+  std::printf("volume: truth %.1f, net %.1f (%.3f %%), lod net %.1f, random sigma %.1f m3\n", truth, vol.net_m3,
+              100 * (-vol.net_m3 / truth - 1), vol.lod_net_m3, vol.sigma.random_m3);
+}
+
+// Without ICP the 2.2 m + 1.2 degree misregistration swamps the change: the reason the seed aligns first.
+TEST_F(PitEpochs, MisregisteredEpochsGiveAWrongVolume) {
+  DemOptions d;
+  d.resolution_m = 0.5;
+  const Dem before = grid_dem(*ref_, d), after = grid_dem(*mov_, d);
+  VolumeOptions v;
+  v.mask = scene_->mask;
+  const VolumeResult vol = volume(dem_difference(after.heights, before.heights), v);
+  EXPECT_GT(std::abs(-vol.net_m3 / scene_->epochs[1].excavated_m3 - 1.0), 0.2);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

@@ -1,0 +1,192 @@
+// DoD volumes against analytic truth: exact mask fractions (the polygon's area), a constant and a
+// smooth change integrated over a polygon, the uncertainty parts by hand, LoD thresholding on
+// pure noise, grid alignment; and the pool below its deck from a simulated photogrammetric cloud.
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/core/ray_caster.hpp"
+#include "pitlab/estimators/dem.hpp"
+#include "pitlab/estimators/volume.hpp"
+#include "pitlab/scenes/scene.hpp"
+#include "pitlab/sim/survey.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+const Frame kEnu = Frame::enu({39.13, 27.58, 250});
+
+Raster grid(double res, int w, int h, double value = 0.0) { return Raster::filled(w, h, {-50, 50, res, -res}, kEnu, value); }
+
+// A rotated, concave polygon with a hole: an L shape.
+Polygon l_shape() {
+  Polygon p;
+  p.frame = kEnu;
+  const double a = 0.3;
+  auto rotated = [a](const Ring& ring) {
+    Ring out;
+    for (const auto& v : ring)
+      out.emplace_back(std::cos(a) * v.x() - std::sin(a) * v.y() + 0.123, std::sin(a) * v.x() + std::cos(a) * v.y() - 0.456);
+    return out;
+  };
+  p.outer = rotated({{-30, -20}, {25, -20}, {25, 0}, {0, 0}, {0, 30}, {-30, 30}});
+  p.holes.push_back(rotated({{-20, -10}, {-20, 0}, {-10, 0}, {-10, -10}}));
+  return p;
+}
+
+TEST(MaskFractions, SumToThePolygonArea) {
+  const Polygon p = l_shape();
+  const double truth = 55 * 20 + 30 * 30 - 100;  // shoelace by hand: 1900 m^2
+  ASSERT_NEAR(p.area(), truth, 1e-9);
+  for (const double res : {1.0, 0.37, 0.1}) {
+    const Raster g = grid(res, static_cast<int>(100 / res), static_cast<int>(100 / res));
+    const Raster f = mask_fractions(g, p);
+    double sum = 0;
+    for (double v : f.values) sum += v;
+    EXPECT_NEAR(sum * res * res / truth, 1.0, 1e-9) << res;
+  }
+}
+
+TEST(Volume, ConstantAndSmoothChangesOverAPolygon) {
+  const Polygon p = l_shape();
+  Raster dod = grid(0.5, 200, 200, -2.0);
+  VolumeOptions o;
+  o.mask = p;
+  VolumeResult v = volume(dod, o);
+  EXPECT_NEAR(v.net_m3, -2.0 * 1900, 1e-6);
+  EXPECT_NEAR(v.cut_m3, 2.0 * 1900, 1e-6);
+  EXPECT_EQ(v.fill_m3, 0.0);
+  EXPECT_NEAR(v.mask_area_m2, 1900, 1e-6);
+  // A heap dz = 3 exp(-r^2 / 2 s^2), s = 10 m, in a 100 m square: 3 x 2 pi s^2 = 1885 m^3 less the
+  // 1.1e-6 of it beyond 5 s (the midpoint rule on a smooth function errs far less).
+  for (int r = 0; r < dod.height; ++r)
+    for (int c = 0; c < dod.width; ++c) {
+      const Eigen::Vector2d xy = dod.transform.cell_center(c, r);
+      dod.at(c, r) = 3 * std::exp(-xy.squaredNorm() / 200);
+    }
+  v = volume(dod, {});
+  EXPECT_NEAR(v.fill_m3 / (3 * 2 * std::numbers::pi * 100), 1.0, 3e-6);
+  // Nodata inside the mask is reported, not counted as zero change silently.
+  dod.at(100, 100) = std::nan("");
+  v = volume(dod, {});
+  EXPECT_NEAR(v.nodata_area_m2, 0.25, 1e-12);
+}
+
+// The uncertainty parts for a 100 m x 100 m area of 1 m cells, sigma 3 cm and 4 cm per DEM
+// (5 cm per cell of the DoD): random 1 x sqrt(10,000) x 0.05 = 5 m^3; a correlated 5 cm error of
+// 50 m range over A = 10,000 m^2 (L = 56.4 m >= a): 10,000 x 0.05 x sqrt(2500 / (5 x 3183)) =
+// 198 m^3; a 2 cm systematic error: 200 m^3.
+TEST(Volume, UncertaintyPartsByHand) {
+  const Raster dod = Raster::filled(100, 100, {0, 100, 1, -1}, kEnu, 0.0);
+  VolumeOptions o;
+  o.sigma_before_m = 0.03, o.sigma_after_m = 0.04;
+  o.correlated_sigma_m = 0.05, o.correlation_range_m = 50;
+  o.systematic_sigma_m = 0.02;
+  const VolumeResult v = volume(dod, o);
+  EXPECT_NEAR(v.sigma.random_m3, 5.0, 1e-9);
+  const double l2 = 10000 / std::numbers::pi;
+  EXPECT_NEAR(v.sigma.correlated_m3, 10000 * 0.05 * std::sqrt(2500 / (5 * l2)), 1e-9);
+  EXPECT_NEAR(v.sigma.correlated_m3, 198.2, 0.1);
+  EXPECT_NEAR(v.sigma.systematic_m3, 200.0, 1e-9);
+  EXPECT_NEAR(v.sigma.total_m3, std::hypot(5.0, v.sigma.correlated_m3, 200.0), 1e-9);
+  // The correlated factor is continuous where the area's radius equals the range: 1/5 both ways.
+  o.correlation_range_m = std::sqrt(l2);
+  EXPECT_NEAR(volume(dod, o).sigma.correlated_m3, 10000 * 0.05 * std::sqrt(0.2), 1e-6);
+  o.correlation_range_m = std::sqrt(l2) * (1 + 1e-9);
+  EXPECT_NEAR(volume(dod, o).sigma.correlated_m3, 10000 * 0.05 * std::sqrt(0.2), 1e-3);
+}
+
+// Pure noise of 5 cm per cell (two DEMs of 3.54 cm each) and a real 1 m deep cut of 400 m^2. For
+// normal noise the expectations are closed forms (phi the standard normal density): LoD = 1.96
+// sigma flags 5 % of the noise cells; each tail adds sigma phi(1.96) = 0.0584 sigma per cell to
+// the thresholded cut and fill, against sigma phi(0) = 0.399 sigma per cell to the unthresholded
+// ones. Tolerances are 5 standard deviations of those sums over 39,600 cells.
+TEST(Volume, LevelOfDetectionRejectsNoiseAndKeepsChange) {
+  std::mt19937_64 rng(5);
+  const double sigma = 0.05;
+  std::normal_distribution<double> n(0, sigma);
+  Raster dod = Raster::filled(200, 200, {0, 200, 1, -1}, kEnu, 0.0);
+  for (double& v : dod.values) v = n(rng);
+  for (int r = 50; r < 70; ++r)
+    for (int c = 50; c < 70; ++c) dod.at(c, r) -= 1.0;
+  VolumeOptions o;
+  o.sigma_before_m = o.sigma_after_m = sigma / std::sqrt(2.0);
+  const VolumeResult v = volume(dod, o);
+  const double cells = 40000 - 400;
+  EXPECT_NEAR(v.lod_area_m2 - 400, cells * 0.05, 5 * std::sqrt(cells * 0.05 * 0.95));        // binomial
+  EXPECT_NEAR(v.lod_cut_m3, 400 + cells * sigma * 0.05844, 5 * 0.369 * sigma * std::sqrt(cells));
+  EXPECT_NEAR(v.lod_fill_m3, cells * sigma * 0.05844, 5 * 0.369 * sigma * std::sqrt(cells));
+  EXPECT_NEAR(v.cut_m3, 400 + cells * sigma * 0.39894, 5 * 0.584 * sigma * std::sqrt(cells));  // 2x the thresholded noise and more
+  EXPECT_NEAR(v.lod_net_m3, -400.0, 5 * std::sqrt(2.0) * 0.369 * sigma * std::sqrt(cells));
+  EXPECT_NEAR(v.mean_lod_m, 1.96 * sigma, 1e-12);
+}
+
+TEST(DemDifference, AlignedGridsDifferOnTheirIntersection) {
+  const Raster a = Raster::filled(10, 8, {100, 200, 0.5, -0.5}, kEnu, 3.0);
+  const Raster b = Raster::filled(10, 8, {101, 199.5, 0.5, -0.5}, kEnu, 1.0);  // 2 columns right, 1 row down
+  const Raster d = dem_difference(a, b);
+  EXPECT_EQ(d.width, 8);
+  EXPECT_EQ(d.height, 7);
+  EXPECT_DOUBLE_EQ(d.transform.origin_x, 101);
+  EXPECT_DOUBLE_EQ(d.transform.origin_y, 199.5);
+  for (double v : d.values) EXPECT_DOUBLE_EQ(v, 2.0);
+  const Raster shifted = Raster::filled(10, 8, {100.2, 200, 0.5, -0.5}, kEnu, 1.0);
+  PITLAB_EXPECT_INPUT_ERROR(dem_difference(a, shifted), "do not share cells");
+  Raster utm = b;
+  utm.frame = Frame::utm(35, true);
+  PITLAB_EXPECT_INPUT_ERROR(dem_difference(a, utm), "different frames", "UTM35N");
+  const Raster far = Raster::filled(10, 8, {500, 200, 0.5, -0.5}, kEnu, 1.0);
+  PITLAB_EXPECT_INPUT_ERROR(dem_difference(a, far), "do not overlap");
+}
+
+TEST(VolumeBadInput, EachErrorNamesTheProblem) {
+  const Raster dod = grid(1.0, 100, 100, 0.0);
+  VolumeOptions o;
+  o.mask = Polygon{kEnu, {{0, 0}, {10, 10}, {10, 0}, {0, 10}}, {}};  // a bow tie
+  PITLAB_EXPECT_INPUT_ERROR(volume(dod, o), "mask polygon", "self-intersect");
+  o.mask = Polygon{kEnu, {{500, 500}, {510, 500}, {510, 510}}, {}};
+  PITLAB_EXPECT_INPUT_ERROR(volume(dod, o), "outside the raster");
+  o.mask = Polygon{Frame::utm(35, true), {{0, 0}, {10, 0}, {10, 10}}, {}};
+  PITLAB_EXPECT_INPUT_ERROR(volume(dod, o), "the mask is in UTM35N");
+  o.mask.reset();
+  o.correlated_sigma_m = 0.1;
+  PITLAB_EXPECT_INPUT_ERROR(volume(dod, o), "correlation range");
+  PITLAB_EXPECT_INPUT_ERROR(volume(grid(1.0, 10, 10, std::nan("")), {}), "no data");
+}
+
+// Seed 000's pool test: the volume below the deck plane from a photogrammetric cloud (the ray-cast
+// path of sim/: each point's error is the stereo depth error of its cameras, 0.3 px matching)
+// of flights/pool_quick.yaml sampled every pixel (8.2 cm GSD, ~150 points / m^2), gridded by TIN at
+// 5 cm. The mask is the basin outline grown by 1 m, so that the walls lie wholly inside it and the
+// deck around adds only zero-mean noise.
+TEST(PoolVolume, BelowTheDeckFromASimulatedCloudWithinHalfAPercent) {
+  const std::filesystem::path src = PITLAB_SOURCE_DIR;
+  const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(src / "scenes/pool.yaml"));
+  sim::FlightSpec spec = sim::load_flight(src / "flights/pool_quick.yaml");
+  const RayCaster caster(s.ground.mesh);
+  const sim::FlightPlan plan = sim::plan_flight(spec.plan, spec.camera, s.extent.outer, caster);
+  sim::RaycastOptions ro;
+  ro.spacing_px = 1.0;
+  ro.matching_sigma_px = 0.3;
+  const PointCloud cloud = sim::raycast_cloud(plan, caster, ro, s.frame);
+  DemOptions d;
+  d.resolution_m = 0.05;
+  const Dem dem = grid_dem(cloud, d);
+  VolumeOptions o;
+  const Bounds2 b = bounds_of(s.mask.outer);
+  o.mask = Polygon{s.frame, {{b.min.x() - 1, b.min.y() - 1}, {b.max.x() + 1, b.min.y() - 1}, {b.max.x() + 1, b.max.y() + 1},
+                             {b.min.x() - 1, b.max.y() + 1}}, {}};
+  const VolumeResult v = volume(minus_plane(dem.heights, 0.0), o);
+  double truth = 0;
+  for (const auto& tv : s.volumes)
+    if (tv.name == "pool_below_deck") truth = tv.closed_form_m3.value();
+  ASSERT_NEAR(truth, 25 * 12.5 * (1.2 + 2.0) / 2, 1e-9);  // 500 m^3
+  EXPECT_NEAR(-v.net_m3 / truth, 1.0, 0.005);
+  EXPECT_LT(v.nodata_area_m2, 0.01 * v.mask_area_m2);
+  std::printf("pool: %zu points, truth %.2f m3, estimate %.2f m3 (%.3f %%)\n", cloud.size(), truth, -v.net_m3,
+              100 * (-v.net_m3 / truth - 1));
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

@@ -3,6 +3,10 @@ add_executable(pitlab
   main.cpp
   cmd_accuracy.cpp
   cmd_convert.cpp
+  cmd_dem.cpp
+  cmd_icp.cpp
+  cmd_profile.cpp
+  cmd_volume.cpp
   cmd_fly.cpp
   cmd_helmert.cpp
   cmd_georef.cpp

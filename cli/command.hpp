@@ -34,5 +34,9 @@ Runner add_accuracy(CLI::App& app);
 Runner add_reconstruct(CLI::App& app);
 Runner add_pose_accuracy(CLI::App& app);
 Runner add_georef(CLI::App& app);
+Runner add_icp(CLI::App& app);
+Runner add_dem(CLI::App& app);
+Runner add_volume(CLI::App& app);
+Runner add_profile(CLI::App& app);
 
 }  // namespace pitlab::cli

@@ -26,6 +26,10 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"reconstruct", pitlab::cli::add_reconstruct},
     {"pose-accuracy", pitlab::cli::add_pose_accuracy},
     {"georef", pitlab::cli::add_georef},
+    {"icp", pitlab::cli::add_icp},
+    {"dem", pitlab::cli::add_dem},
+    {"volume", pitlab::cli::add_volume},
+    {"profile", pitlab::cli::add_profile},
 };
 
 }  // namespace

@@ -9,6 +9,7 @@ add_library(pitlab_estimators STATIC
   src/icp.cpp
   src/model_io.cpp
   src/reconstruction.cpp
+  src/records.cpp
   src/sfm.cpp
   src/targets.cpp
   src/two_view.cpp

@@ -7,12 +7,19 @@
 #include <fmt/format.h>
 #include <sys/wait.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <nlohmann/json.hpp>
+#include <random>
+
 #include "../core/test_util.hpp"
 #include "pitlab/core/camera.hpp"
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/frame.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/pose.hpp"
+#include "pitlab/core/transform.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -384,6 +391,121 @@ TEST(CliBadInput, BadFlightWritesNothing) {
   test::write_file(dir / "cam.yaml", "name: x\ncamera: {preset: gopro}\nplan: {altitude_agl_m: 30}\n");
   expect_one_line_error(pitlab(dir, "fly " + src + "/scenes/pool.yaml " + (dir / "cam.yaml").string() + " -o " + (dir / "f").string()),
                         {"camera.preset", "unknown camera preset"});
+}
+
+// Two epochs of an analytic surface z = 2 sin(x / 15) cos(y / 11) on 100 m x 100 m, 40,000 points
+// each with 2 cm noise; the second has a 20 m x 16 m x 2 m box cut (640 m^3) and is misregistered
+// by 0.8 degrees about z and (0.7, -0.4, 0.3) m.
+Similarity3 cli_misregistration() {
+  return Similarity3::rigid(Eigen::AngleAxisd(0.8 * std::numbers::pi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix(), {0.7, -0.4, 0.3});
+}
+void write_epoch(const std::filesystem::path& path, bool cut, std::uint64_t seed, double shift_x = 0) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-50, 50);
+  std::normal_distribution<double> n(0, 0.02);
+  PointCloud c;
+  c.frame = Frame::enu({47.5, 19.04, 110});
+  for (int i = 0; i < 40000; ++i) {
+    const double x = u(rng), y = u(rng);
+    double z = 2 * std::sin(x / 15) * std::cos(y / 11) + n(rng);
+    if (cut && std::abs(x - 10) < 10 && std::abs(y + 5) < 8) z -= 2.0;
+    c.positions.emplace_back(x + shift_x, y, z);
+  }
+  if (cut)
+    for (auto& p : c.positions) p = cli_misregistration() * p;
+  write_cloud(path, c);
+}
+
+TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
+  TempDir dir;
+  write_epoch(dir / "ref.ply", false, 1);
+  write_epoch(dir / "mov.ply", true, 2);
+  test::write_file(dir / "mask.csv", "# frame: ENU(47.5,19.04,110)\nx,y\n-30,-30\n30,-30\n30,30\n-30,30\n");
+  const std::string d = dir.path().string();
+  Result r = pitlab(dir, fmt::format("icp {0}/ref.ply {0}/mov.ply -o {0}/icp --sample-fraction 0.5", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("converged"));
+  const auto j = nlohmann::json::parse(test::read_file(dir / "icp/icp.json"));
+  EXPECT_EQ(j["schema"], "pitlab.icp");
+  Eigen::Matrix4d m;
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 4; ++k) m(i, k) = j["transform"]["matrix"][i][k].get<double>();
+  const Eigen::Matrix4d e = m * cli_misregistration().matrix();  // identity when the error is undone
+  // The rotation about z is constrained only by the gentle slopes: its reported sigma is a few
+  // thousandths of a degree, and the error should be within 4 of them.
+  const double angle_deg = Eigen::AngleAxisd(Eigen::Matrix3d(e.topLeftCorner<3, 3>())).angle() * 180 / std::numbers::pi;
+  const double sigma_kappa_deg = j["uncertainty"]["sigma_rotation_deg"][2].get<double>();
+  EXPECT_LT(sigma_kappa_deg, 0.01);
+  EXPECT_LT(angle_deg, 4 * sigma_kappa_deg);
+  EXPECT_LT((e.topRightCorner<3, 1>()).norm(), 0.01);
+  EXPECT_TRUE(std::filesystem::exists(dir / "icp/aligned.ply"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "icp/icp_log.csv"));
+
+  r = pitlab(dir, fmt::format("dem {0}/ref.ply --res 0.25 -o {0}/ref.tif", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = pitlab(dir, fmt::format("dem {0}/icp/aligned.ply --like {0}/ref.tif -o {0}/mov.tif", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = pitlab(dir, fmt::format("volume --before {0}/ref.tif --after {0}/mov.tif --mask {0}/mask.csv --sigma-before 0.02 "
+                              "--sigma-after 0.02 -o {0}/vol",
+                              d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v = nlohmann::json::parse(test::read_file(dir / "vol/volume.json"));
+  EXPECT_NEAR(v["net_m3"].get<double>() / -640.0, 1.0, 0.01);  // the box's edges are smeared over one 0.5 m point spacing
+  EXPECT_NEAR(v["mask_area_m2"].get<double>(), 3600.0, 1e-6);
+  EXPECT_NEAR(v["lod"]["net_m3"].get<double>() / -640.0, 1.0, 0.01);
+  // The same from the clouds directly, and the reference surface above a plane 10 m down: 10 m x
+  // 3600 m^2 exactly, since the sine's integral over the symmetric square is zero.
+  r = pitlab(dir, fmt::format("volume --before {0}/ref.ply --after {0}/icp/aligned.ply --res 0.25 --mask {0}/mask.csv -o {0}/vol2", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "vol2/volume.json"))["net_m3"].get<double>() / -640.0, 1.0, 0.01);
+  r = pitlab(dir, fmt::format("volume --after {0}/ref.tif --plane -10 --mask {0}/mask.csv -o {0}/vol3", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "vol3/volume.json"))["fill_m3"].get<double>() / 36000.0, 1.0, 1e-4);
+
+  r = pitlab(dir, fmt::format("profile {0}/ref.tif {0}/vol/dod.tif --line \"-20,-5 40,-5\" --spacing 5 -o {0}/p.csv", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string p = test::read_file(dir / "p.csv");
+  EXPECT_THAT(p, ::testing::HasSubstr("station_m,x,y,ref,dod\n"));
+  std::istringstream lines(p);
+  std::string line;
+  int stations = 0;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    double st = 0, x = 0, y = 0, z = 0, dz = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &st, &x, &y, &z, &dz), 5) << line;
+    EXPECT_NEAR(z, 2 * std::sin(x / 15) * std::cos(y / 11), 0.05) << line;
+    if (x > 2 && x < 18) {
+      EXPECT_NEAR(dz, -2.0, 0.1) << line;  // inside the cut
+    }
+    if (x < -2 || x > 22) {
+      EXPECT_NEAR(dz, 0.0, 0.1) << line;
+    }
+    ++stations;
+  }
+  EXPECT_EQ(stations, 13);
+}
+
+TEST(CliBadInput, PointCloudEstimatorsNameTheProblem) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  write_epoch(dir / "a.ply", false, 1);
+  write_epoch(dir / "far.ply", false, 2, 500.0);
+  Result r = pitlab(dir, fmt::format("--log-level warn icp {0}/a.ply {0}/far.ply -o {0}/icp", d));
+  expect_one_line_error(r, {"no overlap"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "icp/aligned.ply"));
+  expect_one_line_error(pitlab(dir, fmt::format("dem {0}/a.ply --res 0.0001 -o {0}/x.tif", d)), {"cells", "GB", "coarser"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.tif"));
+  expect_one_line_error(pitlab(dir, fmt::format("dem {0}/a.ply --method kriging -o {0}/x.tif", d)), {"kriging"});
+  ASSERT_EQ(pitlab(dir, fmt::format("dem {0}/a.ply --res 1 -o {0}/a.tif", d)).code, 0);
+  test::write_file(dir / "bowtie.csv", "x,y\n0,0\n10,10\n10,0\n0,10\n");
+  expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.tif --plane 0 --mask {0}/bowtie.csv -o {0}/v", d)),
+                        {"bowtie.csv", "self-intersecting"});
+  expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.ply --before {0}/a.ply -o {0}/v", d)), {"--res"});
+  r = pitlab(dir, fmt::format("convert {0}/a.ply {0}/utm.ply --to UTM34N", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(pitlab(dir, fmt::format("dem {0}/utm.ply --res 1 -o {0}/utm.tif", d)).code, 0);
+  expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.tif --before {0}/utm.tif -o {0}/v", d)), {"different frames"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "v"));
 }
 
 }  // namespace

@@ -1,0 +1,112 @@
+// pitlab volume --before A --after B [--mask MASK] -o DIR: cut, fill and net volume of the DEM of
+// difference (estimators/volume.hpp) with LoD thresholding and its uncertainty; or the volume of
+// one surface against a plane (--after S --plane Z: a pool below its deck, a stockpile above its
+// base). A and B are DEM GeoTIFFs or point clouds, gridded on one snapped grid at --res.
+// Writes DIR/volume.json and DIR/dod.tif.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "command.hpp"
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/raster_io.hpp"
+#include "pitlab/estimators/dem.hpp"
+#include "pitlab/estimators/records.hpp"
+#include "pitlab/estimators/volume.hpp"
+
+namespace pitlab::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct VolumeArgs {
+  std::string before, after, mask, out, frame, sigma_before, sigma_after;
+  std::optional<double> plane;
+  double res = 0.0;
+  estimators::VolumeOptions o;
+};
+
+bool is_raster(const fs::path& p) {
+  const std::string e = p.extension().string();
+  return e == ".tif" || e == ".tiff" || e == ".TIF" || e == ".TIFF";
+}
+
+// A sigma option: a number of metres or a GeoTIFF path.
+void sigma_option(const std::string& text, double* constant, std::optional<Raster>* raster, const char* option) {
+  if (text.empty()) return;
+  try {
+    std::size_t used = 0;
+    *constant = std::stod(text, &used);
+    if (used == text.size()) return;
+  } catch (const std::exception&) {
+  }
+  if (!is_raster(text)) throw Error(fmt::format("{}: '{}' is neither a number of metres nor a GeoTIFF", option, text));
+  *raster = read_geotiff(text);
+}
+
+}  // namespace
+
+Runner add_volume(CLI::App& app) {
+  auto* sub = app.add_subcommand("volume", "cut/fill/net volume of a DEM of difference, or of a surface against a plane");
+  auto a = std::make_shared<VolumeArgs>();
+  sub->add_option("--after", a->after, "later surface (DEM GeoTIFF, or a cloud gridded at --res)")->required();
+  auto* before = sub->add_option("--before", a->before, "earlier surface (DEM GeoTIFF, or a cloud)");
+  sub->add_option("--plane", a->plane, "instead of --before: a horizontal plane at this height (m)")->excludes(before);
+  sub->add_option("--mask", a->mask, "mask polygon (GeoJSON or CSV), e.g. the mine contour");
+  sub->add_option("-o,--out", a->out, "output directory")->required();
+  sub->add_option("--res", a->res, "cell size for clouds, metres (seed 000: 0.1)");
+  sub->add_option("--frame", a->frame, "frame of inputs whose files name none");
+  sub->add_option("--sigma-before", a->sigma_before, "1-sigma of the earlier DEM per cell: metres or a GeoTIFF");
+  sub->add_option("--sigma-after", a->sigma_after, "1-sigma of the later DEM per cell: metres or a GeoTIFF");
+  sub->add_option("--lod-t", a->o.lod_t, "level of detection = t x sigma_dz (1.96: 95 %; 0: none)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--correlated-sigma", a->o.correlated_sigma_m, "spatially correlated error, 1-sigma, m");
+  sub->add_option("--correlation-range", a->o.correlation_range_m, "its range, m (spherical variogram)");
+  sub->add_option("--systematic-sigma", a->o.systematic_sigma_m, "vertical bias common to the area, 1-sigma, m");
+  return [a]() {
+    if (a->before.empty() && !a->plane) throw Error("volume: give --before (a second surface) or --plane (a height)");
+    estimators::VolumeOptions o = a->o;
+    sigma_option(a->sigma_before, &o.sigma_before_m, &o.sigma_before, "--sigma-before");
+    sigma_option(a->sigma_after, &o.sigma_after_m, &o.sigma_after, "--sigma-after");
+    if (const std::string p = o.problem(); !p.empty()) throw Error("volume: " + p);
+    const bool clouds = !is_raster(a->after) || (!a->before.empty() && !is_raster(a->before));
+    if (clouds && !(a->res > 0)) throw Error("volume: point-cloud inputs need --res (the DEM cell size, m)");
+    CloudReadOptions ro;
+    if (!a->frame.empty()) ro.default_frame = frame_option(a->frame, "--frame");
+    // Clouds are gridded (TIN) on one grid snapped to --res, so the epochs share cells.
+    auto surface = [&](const std::string& path) {
+      if (is_raster(path)) return read_geotiff(path);
+      estimators::DemOptions d;
+      d.resolution_m = a->res;
+      return estimators::grid_dem(read_cloud(path, ro), d).heights;
+    };
+    const Raster after = surface(a->after);
+    const Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, surface(a->before));
+    if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
+    const estimators::VolumeResult v = estimators::volume(dod, o);
+
+    const fs::path out = a->out;
+    fs::create_directories(out);
+    nlohmann::json j = estimators::volume_record(v, o, dod.frame);
+    j["inputs"] = {{"after", a->after}, {"before", a->plane ? nlohmann::json(nullptr) : nlohmann::json(a->before)},
+                   {"plane_m", a->plane ? nlohmann::json(*a->plane) : nlohmann::json(nullptr)}, {"mask", a->mask},
+                   {"cell_m", dod.transform.cell_width}};
+    write_text_atomically(out / "volume.json", j.dump(1) + "\n");
+    write_geotiff(out / "dod.tif", dod);
+    fmt::print("volume over {:.1f} m^2 ({:.1f} m^2 without data){}:\n", v.valid_area_m2, v.nodata_area_m2, o.mask ? " inside the mask" : "");
+    fmt::print("  cut {:.3f} m^3, fill {:.3f} m^3, net {:+.3f} m^3 +- {:.3f} m^3 (1 sigma: random {:.3f}, correlated {:.3f}, systematic {:.3f})\n",
+               v.cut_m3, v.fill_m3, v.net_m3, v.sigma.total_m3, v.sigma.random_m3, v.sigma.correlated_m3, v.sigma.systematic_m3);
+    if (v.mean_lod_m > 0)
+      fmt::print("  beyond LoD ({:.3f} m mean, t = {}): cut {:.3f} m^3, fill {:.3f} m^3, net {:+.3f} m^3 over {:.1f} m^2\n", v.mean_lod_m,
+                 v.lod_t, v.lod_cut_m3, v.lod_fill_m3, v.lod_net_m3, v.lod_area_m2);
+    if (a->plane) fmt::print("  below the plane z = {} m: {:.3f} m^3; above it: {:.3f} m^3\n", *a->plane, v.cut_m3, v.fill_m3);
+    fmt::print("wrote {}\n", (out / "volume.json").string());
+    return 0;
+  };
+}
+
+}  // namespace pitlab::cli

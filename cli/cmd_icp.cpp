@@ -48,6 +48,7 @@ Runner add_icp(CLI::App& app) {
       ->check(CLI::Range(1e-6, 1.0));
   sub->add_option("--min-sample", a->o.min_sample, "at least this many moving points (or all)");
   sub->add_option("--max-sample", a->o.max_sample, "at most this many moving points");
+  sub->add_option("--coarse-sample", a->o.coarse_sample, "points of the coarse phase (0 = none)");
   sub->add_option("--voxel", a->o.voxel_m, "voxel subsample of this size (m) instead of random")->check(CLI::NonNegativeNumber);
   sub->add_option("--stable-area", a->stable_area, "polygon (GeoJSON or CSV) of the unchanged area: only moving points inside are used");
   sub->add_flag("--scale", a->scale, "estimate a scale too (off: epochs of one survey)");
@@ -68,9 +69,9 @@ Runner add_icp(CLI::App& app) {
     const fs::path out = a->out;
     fs::create_directories(out);
     write_text_atomically(out / "icp.json", estimators::icp_record(r, o, ref.frame).dump(1) + "\n");
-    std::string log = "iteration,stage,max_distance_m,pairs,inliers,overlap,rmse_m,step_translation_m,step_rotation_deg\n";
+    std::string log = "iteration,stage,max_distance_m,points,pairs,inliers,overlap,rmse_m,step_translation_m,step_rotation_deg\n";
     for (const auto& it : r.log)
-      log += fmt::format("{},{},{},{},{},{:.6f},{:.6f},{:.3e},{:.3e}\n", it.iteration, it.stage, it.max_distance_m, it.pairs, it.inliers,
+      log += fmt::format("{},{},{},{},{},{},{:.6f},{:.6f},{:.3e},{:.3e}\n", it.iteration, it.stage, it.max_distance_m, it.points, it.pairs, it.inliers,
                          it.overlap, it.rmse_m, it.step_translation_m, it.step_rotation_deg);
     write_text_atomically(out / "icp_log.csv", log);
     std::string hist = "lower_m,upper_m,count\n";

@@ -4,6 +4,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -33,19 +35,18 @@ bool cell_of(const Grid& g, double x, double y, int* col, int* row) {
   return true;
 }
 
-// Linear interpolation on the Delaunay triangulation, written cell centre by cell centre. The
-// triangulation works in coordinates relative to the grid origin, so UTM-sized values keep their
-// precision.
-void rasterise_tin(const PointCloud& cloud, double max_edge, Raster& out) {
-  const GeoTransform& t = out.transform;
-  std::vector<std::pair<K::Point_2, double>> pts;
-  pts.reserve(cloud.size());
-  for (const auto& p : cloud.positions) pts.emplace_back(K::Point_2(p.x() - t.origin_x, p.y() - t.origin_y), p.z());
+// Cells [c0, c1] x [r0, r1] (inclusive) of a raster: the part one tile writes.
+struct Window {
+  int c0, c1, r0, r1;
+};
+
+// Linear interpolation on the Delaunay triangulation of `pts` (coordinates relative to the grid
+// origin), written cell centre by cell centre inside `win`.
+void rasterise_triangulation(std::vector<std::pair<K::Point_2, double>>& pts, double max_edge, const Window& win, Raster& out) {
   Delaunay dt;
   dt.insert(pts.begin(), pts.end());  // spatially sorted insertion
-  std::vector<std::pair<K::Point_2, double>>().swap(pts);
   const double max_edge2 = max_edge * max_edge;
-  const double cw = t.cell_width, ch = t.cell_height;
+  const double cw = out.transform.cell_width, ch = out.transform.cell_height;
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
     const K::Point_2 &a = f->vertex(0)->point(), &b = f->vertex(1)->point(), &c = f->vertex(2)->point();
     if (CGAL::squared_distance(a, b) > max_edge2 || CGAL::squared_distance(b, c) > max_edge2 || CGAL::squared_distance(c, a) > max_edge2)
@@ -54,10 +55,10 @@ void rasterise_tin(const PointCloud& cloud, double max_edge, Raster& out) {
     const double minx = std::min({a.x(), b.x(), c.x()}), maxx = std::max({a.x(), b.x(), c.x()});
     const double miny = std::min({a.y(), b.y(), c.y()}), maxy = std::max({a.y(), b.y(), c.y()});
     // Cells whose centre (col + 0.5) cw lies in [minx, maxx]; rows likewise with ch < 0.
-    const int c0 = std::max(0, static_cast<int>(std::ceil(minx / cw - 0.5)));
-    const int c1 = std::min(out.width - 1, static_cast<int>(std::floor(maxx / cw - 0.5)));
-    const int r0 = std::max(0, static_cast<int>(std::ceil(maxy / ch - 0.5)));
-    const int r1 = std::min(out.height - 1, static_cast<int>(std::floor(miny / ch - 0.5)));
+    const int c0 = std::max(win.c0, static_cast<int>(std::ceil(minx / cw - 0.5)));
+    const int c1 = std::min(win.c1, static_cast<int>(std::floor(maxx / cw - 0.5)));
+    const int r0 = std::max(win.r0, static_cast<int>(std::ceil(maxy / ch - 0.5)));
+    const int r1 = std::min(win.r1, static_cast<int>(std::floor(miny / ch - 0.5)));
     if (c0 > c1 || r0 > r1) continue;
     const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
     if (det == 0) continue;
@@ -75,6 +76,46 @@ void rasterise_tin(const PointCloud& cloud, double max_edge, Raster& out) {
       }
     }
   }
+}
+
+// The TIN in tiles of kTile x kTile cells, triangulated in parallel, each from the points within
+// its bounds grown by 2 x max_edge. A triangle of the whole cloud's Delaunay triangulation whose
+// edges are all <= max_edge and that covers a tile's cell has its vertices within max_edge of the
+// cell, and its empty circumcircle is empty of the tile's points too: it is a triangle of the
+// tile's triangulation, so the tiles reproduce the global TIN wherever it is interpolated (bar
+// slivers whose circumcircle reaches beyond the margin). Smaller triangulations also stay in
+// cache and reuse their memory, which is most of the gain on one core.
+void rasterise_tin(const PointCloud& cloud, double max_edge, Raster& out) {
+  constexpr int kTile = 512;
+  const GeoTransform& t = out.transform;
+  const double margin_cells = 2 * max_edge / std::abs(t.cell_width);
+  const bool one_tile = margin_cells > kTile / 2;
+  const int tile = one_tile ? std::max(out.width, out.height) : kTile;
+  const int tx = (out.width + tile - 1) / tile, ty = (out.height + tile - 1) / tile;
+  std::vector<std::vector<std::uint32_t>> buckets(static_cast<std::size_t>(tx) * ty);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector2d cr = t.col_row(cloud.positions[i].head<2>());
+    const int a0 = std::max(0, static_cast<int>(std::floor((cr.x() - margin_cells) / tile)));
+    const int a1 = std::min(tx - 1, static_cast<int>(std::floor((cr.x() + margin_cells) / tile)));
+    const int b0 = std::max(0, static_cast<int>(std::floor((cr.y() - margin_cells) / tile)));
+    const int b1 = std::min(ty - 1, static_cast<int>(std::floor((cr.y() + margin_cells) / tile)));
+    for (int b = b0; b <= b1; ++b)
+      for (int a = a0; a <= a1; ++a) buckets[static_cast<std::size_t>(b) * tx + a].push_back(static_cast<std::uint32_t>(i));
+  }
+  tbb::parallel_for(std::size_t(0), buckets.size(), [&](std::size_t k) {
+    std::vector<std::uint32_t>& idx = buckets[k];
+    if (idx.size() < 3) return;
+    std::vector<std::pair<K::Point_2, double>> pts;
+    pts.reserve(idx.size());
+    for (std::uint32_t i : idx) {
+      const Eigen::Vector3d& p = cloud.positions[i];
+      pts.emplace_back(K::Point_2(p.x() - t.origin_x, p.y() - t.origin_y), p.z());
+    }
+    std::vector<std::uint32_t>().swap(idx);
+    const int a = static_cast<int>(k % static_cast<std::size_t>(tx)), b = static_cast<int>(k / static_cast<std::size_t>(tx));
+    const Window win{a * tile, std::min(out.width, (a + 1) * tile) - 1, b * tile, std::min(out.height, (b + 1) * tile) - 1};
+    rasterise_triangulation(pts, max_edge, win, out);
+  });
 }
 
 void bin(const PointCloud& cloud, DemMethod method, Raster& out, const Raster& counts) {

@@ -49,6 +49,7 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
   j["uncertainty"]["covariance"] = cov;
   j["uncertainty"]["covariance_order"] = "omega_x, omega_y, omega_z (rad) about centre_m; t_x, t_y, t_z (m)";
   j["iterations"] = r.iterations;
+  j["time_s"] = r.seconds;
   j["moving_sample"] = r.moving_sample;
   j["reference_sample"] = r.reference_sample;
   j["inlier_rmse_m"] = r.inlier_rmse_m;
@@ -58,7 +59,7 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
                              {"note", "signed residuals of all pairs within the cap; the end bins hold the tails"}};
   json log = json::array();
   for (const auto& it : r.log)
-    log.push_back({{"iteration", it.iteration}, {"stage", it.stage}, {"max_distance_m", distance(it.max_distance_m)}, {"pairs", it.pairs},
+    log.push_back({{"iteration", it.iteration}, {"stage", it.stage}, {"max_distance_m", distance(it.max_distance_m)}, {"points", it.points}, {"pairs", it.pairs},
                    {"inliers", it.inliers}, {"overlap", it.overlap}, {"rmse_m", it.rmse_m},
                    {"step_translation_m", it.step_translation_m}, {"step_rotation_deg", it.step_rotation_deg}});
   j["log"] = log;
@@ -77,6 +78,7 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
                   {"min_sample", o.min_sample},
                   {"max_sample", o.max_sample},
                   {"reference_ratio", o.reference_ratio},
+                  {"coarse_sample", o.coarse_sample},
                   {"voxel_m", o.voxel_m},
                   {"normal_neighbours", o.normal_neighbours},
                   {"seed", o.seed}};

@@ -20,7 +20,8 @@
 //      linearised point-to-plane least squares for a small rotation about the local origin and a
 //      translation (and a scale, if enabled), solved through Eigen's LDLT.
 //   5. An iteration whose update is below both tolerances ends the current stage of the distance
-//      schedule; the last stage's end is convergence.
+//      schedule; the last stage's end is convergence. The first convergence is reached on a
+//      random 10,000 of the sample points (coarse phase), the rest on the whole sample.
 //
 // Outcomes are data (IcpResult::converged and status): too little overlap, a degenerate geometry
 // (a plane constrains only 3 of the 6 parameters) or no convergence in max_iterations never look
@@ -66,9 +67,12 @@ struct IcpOptions {
   std::optional<Polygon> stable_area;
   // Subsampling. Random unless voxel_m > 0 (then one point per voxel, the first in input order).
   double sample_fraction = 0.01;
-  std::size_t min_sample = 20000;   // moving sample at least this (or the whole cloud)
+  std::size_t min_sample = 100000;  // moving sample at least this (or the whole cloud)
   std::size_t max_sample = 500000;  // and at most this
   double reference_ratio = 3.0;     // reference sample size / moving sample size
+  // Coarse phase: iterate on this many of the sample points until converged, then on all
+  // (0: off). Cuts the cost of a large sample to that of its last few iterations.
+  std::size_t coarse_sample = 10000;
   double voxel_m = 0.0;
   int normal_neighbours = 12;
   std::uint64_t seed = 1;  // subsampling
@@ -92,6 +96,7 @@ struct IcpIteration {
   int iteration = 0;
   int stage = 0;
   double max_distance_m = 0.0;  // infinity when uncapped
+  std::size_t points = 0;       // moving sample points paired (the coarse phase uses a subset)
   std::size_t pairs = 0;        // within the distance cap
   std::size_t inliers = 0;      // kept after trimming
   double overlap = 0.0;         // inliers / moving sample
@@ -125,6 +130,7 @@ struct IcpResult {
   Eigen::Vector3d sigma_translation_m = Eigen::Vector3d::Zero();
   Histogram residuals;  // signed residuals of every pair of the final iteration within the cap, metres
   std::vector<IcpIteration> log;
+  double seconds = 0.0;  // wall time of icp(), subsampling included
 };
 
 IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOptions& options = {});

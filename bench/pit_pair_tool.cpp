@@ -1,0 +1,59 @@
+// Writes the issue-8 pit epoch pair for peer-tool runs, and scores a peer's transform:
+//   pit_pair_tool make N DIR [--no-change]   DIR/ref.ply, DIR/mov.ply (float32 PLY, ENU), DIR/truth.txt;
+//                                   --no-change samples epoch 0 for both (no excavation)
+//   pit_pair_tool error MATRIX.txt  rotation (degrees) and displacement errors (m) of a 4 x 4
+//                                   ref_from_mov matrix (whitespace-separated, row-major, or
+//                                   pitlab's icp.json)
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <string>
+
+#include "pit_pair.hpp"
+#include "pitlab/core/cloud_io.hpp"
+
+int main(int argc, char** argv) {
+  using namespace pitlab;
+  spdlog::set_default_logger(spdlog::stderr_color_mt("stderr"));
+  spdlog::set_level(spdlog::level::warn);
+  const std::string mode = argc > 1 ? argv[1] : "";
+  if (mode == "make" && (argc == 4 || (argc == 5 && std::string(argv[4]) == "--no-change"))) {
+    const int second = argc == 5 ? 0 : 1;  // --no-change: the second cloud samples epoch 0 again
+    const std::size_t n = std::stoull(argv[2]);
+    const std::filesystem::path dir = argv[3];
+    std::filesystem::create_directories(dir);
+    // float32 positions: what PCL, Open3D and CloudCompare read natively; the pit is within 400 m
+    // of the origin, where float32 keeps 0.03 mm.
+    write_cloud(dir / "ref.ply", bench::pit_epoch(0, n, 1, false), {false, true});
+    write_cloud(dir / "mov.ply", bench::pit_epoch(second, n, 2, true), {false, true});
+    std::ofstream t(dir / "truth.txt");
+    t << "excavated_m3 " << bench::pit_pair().excavated_m3 << "\n";
+    return 0;
+  }
+  if (mode == "error" && argc == 3) {
+    std::ifstream in(argv[2]);
+    Eigen::Matrix4d m;
+    const std::string path = argv[2];
+    if (path.size() > 5 && path.substr(path.size() - 5) == ".json") {  // pitlab's icp.json
+      const auto j = nlohmann::json::parse(in);
+      for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = j["transform"]["matrix"][i / 4][i % 4].get<double>();
+    } else {
+      for (int i = 0; i < 16; ++i)
+        if (!(in >> m(i / 4, i % 4))) {
+          std::cerr << argv[2] << ": not a 4 x 4 matrix\n";
+          return 1;
+        }
+    }
+    const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+    const double s = std::cbrt(r.determinant());
+    const Similarity3 t{s, r / s, m.topRightCorner<3, 1>()};
+    const bench::TransformError e = bench::transform_error(t);
+    std::printf("%.5f %.4f %.4f\n", e.rotation_deg, e.centre_m, e.corner_m);
+    return 0;
+  }
+  std::cerr << "usage: pit_pair_tool make N DIR [--no-change] | error MATRIX.txt\n";
+  return 2;
+}

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ICP on the issue-8 pit pair (bench/pit_pair.hpp: 3 cm noise, 7.5 % of the area excavated and
 # left in, 1.2 degrees + 2.2 m misregistration) by pitlab, PCL, Open3D and CloudCompare, in one run:
-# time and transform error side by side, and each peer's time as a ratio to pitlab's.
+# time and transform error side by side, and each peer's time as a ratio to pitlab's; then the 2.5D
+# volume of the aligned pair by pitlab and by CloudCompare's -VOLUME against the known excavation.
 #   bench/icp_vs_peers.sh BUILD_DIR [N ...]      (default N: 200000 1000000 2000000)
 # BUILD_DIR must be configured with -DPITLAB_BUILD_BENCH=ON; the peers need
 # scripts/install-deps --peers. Times are of the registration alone (after loading), except
@@ -18,6 +19,7 @@ work=${TMPDIR:-/tmp}/pitlab_icp_peers
 export QT_QPA_PLATFORM=offscreen
 now() { date +%s.%N; }
 printf '%-10s %-22s %10s %12s %12s %12s %10s\n' points tool time_s rot_err_deg centre_err_m corner_err_m ratio
+vols=()
 for n in "${sizes[@]}"; do
   d=$work/$n
   rm -rf "$d"
@@ -44,4 +46,19 @@ for n in "${sizes[@]}"; do
     t=$(awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN{print (c-b)-(b-a)}')
     if [ -n "$m" ]; then row cloudcompare-ov90 "$t" "$("$tool" error "$m")"; else echo "$n cloudcompare: no registration matrix (see $d/cc.log)"; fi
   fi
+  # 2.5D volume of the pitlab-aligned pair over the whole area (the unchanged ground nets to zero):
+  # pitlab's TIN at 0.1 m against CloudCompare's -VOLUME on a grid of about 3 points per cell
+  # (it leaves empty cells out).
+  t0=$(now); "$build/cli/pitlab" --log-level warn volume --before "$d/ref.ply" --after "$d/pitlab/aligned.ply" --res 0.1 -o "$d/vol" >/dev/null; t1=$(now)
+  vols+=("$(printf '%-10s %-22s %10.2f %14s %9s' "$n" pitlab-tin-0.1m "$(awk -v a="$t0" -v b="$t1" 'BEGIN{print b-a}')" $("$tool" volume "$d/vol/volume.json"))")
+  if command -v CloudCompare >/dev/null; then
+    step=$(awk -v n="$n" 'BEGIN{printf "%.2f", sqrt(3 * 480 * 390 / n)}')
+    rm -f "$d"/pitlab/VolumeCalculationReport_*.txt
+    t0=$(now); CloudCompare -SILENT -AUTO_SAVE OFF -O "$d/ref.ply" -O "$d/pitlab/aligned.ply" -VOLUME -GRID_STEP "$step" -GROUND_IS_FIRST >"$d/cc_vol.log" 2>&1; t1=$(now)
+    r=$(ls "$d"/pitlab/VolumeCalculationReport_*.txt | head -1)
+    vols+=("$(printf '%-10s %-22s %10.2f %14s %9s' "$n" "cloudcompare-${step}m" "$(awk -v a="$t0" -v b="$t1" 'BEGIN{print b-a}')" $("$tool" volume "$r"))")
+  fi
 done
+echo
+printf '%-10s %-22s %10s %14s %9s\n' points volume time_s net_m3 error_pct
+printf '%s\n' "${vols[@]}"

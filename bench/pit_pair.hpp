@@ -1,7 +1,7 @@
-// The benchmark epoch pair of issue 8: a terraced pit (6 benches of 10 m round a 90 m x 55 m
-// floor), its second epoch with the floor excavated 5 m deep (7.5 % of the 480 m x 390 m area,
-// left in: ICP must reject it), 3 cm noise per axis, the second epoch misregistered by 1.2
-// degrees and 2.2 m. Points are drawn at uniform random (x, y) on the bilinear surface of each
+// The benchmark epoch pair of issue 8 (scenes/pit_floor_cut.yaml): a terraced pit (6 benches of
+// 10 m round a 90 m x 55 m floor), its second epoch with the floor excavated 5 m deep (7.5 % of
+// the 480 m x 390 m area, left in: ICP must reject it), 3 cm noise per axis, the second epoch
+// misregistered by 1.2 degrees and 2.2 m. Points are drawn at uniform random (x, y) on the bilinear surface of each
 // epoch's 0.25 m DSM (ray cast once), so 20 million points take seconds to make; that surface is
 // the truth the volumes are checked against.
 #pragma once
@@ -9,7 +9,6 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <random>
 
@@ -38,21 +37,7 @@ inline Similarity3 misregistration() {
 inline const PitPair& pit_pair() {
   static const PitPair p = [] {
     PitPair q;
-    const auto dir = std::filesystem::temp_directory_path() / "pitlab_bench_pit";
-    std::filesystem::create_directories(dir);
-    std::ofstream(dir / "pit.yaml") << R"(name: bench_pit
-seed: 3
-anchor: {lat_deg: 39.13, lon_deg: 27.58, h_m: 250}
-open_pit:
-  outline: {shape: ellipse, semi_axis_x_m: 90, semi_axis_y_m: 55, sides: 28, rotation_deg: 20}
-  extent_m: [-300, -260, 300, 260]
-  ground: {amplitude_m: 3.0, wavelength_m: 220.0, apron_m: 25.0, grid_m: 10.0}
-epochs:
-  - name: floor_cut
-    edits:
-      - {type: cut, footprint: floor, inset_m: 3, depth_m: 5, wall_angle_deg: 60}
-)";
-    q.scene = scenes::build_scene(scenes::load_scene(dir / "pit.yaml"));
+    q.scene = scenes::build_scene(scenes::load_scene(std::filesystem::path(PITLAB_SOURCE_DIR) / "scenes/pit_floor_cut.yaml"));
     const GeoTransform g{-kHalfX_m - 1, kHalfY_m + 1, 0.25, -0.25};
     const int w = static_cast<int>((2 * kHalfX_m + 2) / 0.25), h = static_cast<int>((2 * kHalfY_m + 2) / 0.25);
     for (int e = 0; e < 2; ++e) q.dsm[e] = scenes::SurfaceSampler(q.scene.epochs[static_cast<std::size_t>(e)].ground.mesh).dsm(g, w, h, q.scene.frame);

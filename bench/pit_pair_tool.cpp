@@ -4,6 +4,8 @@
 //   pit_pair_tool error MATRIX.txt  rotation (degrees) and displacement errors (m) of a 4 x 4
 //                                   ref_from_mov matrix (whitespace-separated, row-major, or
 //                                   pitlab's icp.json)
+//   pit_pair_tool volume FILE       net volume (m^3) and its error (%) against the excavation, from
+//                                   pitlab's volume.json or CloudCompare's volume report
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -54,6 +56,28 @@ int main(int argc, char** argv) {
     std::printf("%.5f %.4f %.4f\n", e.rotation_deg, e.centre_m, e.corner_m);
     return 0;
   }
-  std::cerr << "usage: pit_pair_tool make N DIR [--no-change] | error MATRIX.txt\n";
+  if (mode == "volume" && argc == 3) {
+    // The net volume of pitlab's volume.json or of a CloudCompare VolumeCalculationReport, and its
+    // error against the excavation (the unchanged ground nets to zero).
+    std::ifstream in(argv[2]);
+    const std::string path = argv[2];
+    double net = 0;
+    if (path.size() > 5 && path.substr(path.size() - 5) == ".json") {
+      net = nlohmann::json::parse(in)["net_m3"].get<double>();
+    } else {
+      std::string line;
+      while (std::getline(in, line))
+        if (line.rfind("Volume:", 0) == 0) {
+          std::string digits;
+          for (char c : line.substr(7))
+            if (c != ',' && c != ' ') digits += c;
+          net = std::stod(digits);
+        }
+    }
+    const double truth = bench::pit_pair().excavated_m3;
+    std::printf("%.1f %.3f\n", net, 100 * (-net / truth - 1));
+    return 0;
+  }
+  std::cerr << "usage: pit_pair_tool make N DIR [--no-change] | error MATRIX.txt | volume FILE\n";
   return 2;
 }

@@ -38,5 +38,6 @@ Runner add_icp(CLI::App& app);
 Runner add_dem(CLI::App& app);
 Runner add_volume(CLI::App& app);
 Runner add_profile(CLI::App& app);
+Runner add_gate(CLI::App& app);
 
 }  // namespace pitlab::cli

@@ -30,6 +30,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"dem", pitlab::cli::add_dem},
     {"volume", pitlab::cli::add_volume},
     {"profile", pitlab::cli::add_profile},
+    {"gate", pitlab::cli::add_gate},
 };
 
 }  // namespace

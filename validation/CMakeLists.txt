@@ -1,6 +1,7 @@
-# validation: estimates compared with truth (accuracy statistics, later gates).
+# validation: estimates compared with truth (accuracy statistics, pose accuracy, accuracy gates).
 add_library(pitlab_validation STATIC
   src/accuracy.cpp
+  src/gates.cpp
   src/poses.cpp
 )
 add_library(pitlab::validation ALIAS pitlab_validation)

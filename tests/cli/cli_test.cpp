@@ -462,6 +462,21 @@ TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "vol3/volume.json"))["fill_m3"].get<double>() / 36000.0, 1.0, 1e-4);
 
+  // Gates on the volume record: the truth's 1 % passes; a bound the estimate cannot meet (the
+  // deliberately degraded gate) fails with exit 1 and a JUnit failure; a misspelt metric is an error.
+  test::write_file(dir / "ok.yaml", "gates:\n  - {metric: net_m3, min: -646.4, max: -633.6}\n  - {metric: nodata_area_m2, max: 1.0}\n");
+  r = pitlab(dir, fmt::format("gate {0}/vol/volume.json {0}/ok.yaml --junit {0}/ok.xml", d));
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("all 2 gates passed"));
+  EXPECT_THAT(test::read_file(dir / "ok.xml"), ::testing::HasSubstr("failures=\"0\""));
+  test::write_file(dir / "strict.yaml", "gates:\n  - {metric: net_m3, min: -640.001, max: -639.999}\n  - {metric: nodata_area_m2, max: 1.0}\n");
+  r = pitlab(dir, fmt::format("gate {0}/vol/volume.json {0}/strict.yaml --junit {0}/strict.xml", d));
+  expect_one_line_error(r, {"1 of 2 gates failed"});
+  EXPECT_THAT(r.out, ::testing::HasSubstr("FAIL"));
+  EXPECT_THAT(test::read_file(dir / "strict.xml"), ::testing::HasSubstr("<failure"));
+  test::write_file(dir / "typo.yaml", "gates:\n  - {metric: net_m3, max: 0}\n  - {metric: nett_m3, max: 0}\n");
+  expect_one_line_error(pitlab(dir, fmt::format("gate {0}/vol/volume.json {0}/typo.yaml", d)), {"typo.yaml:3", "'nett_m3'"});
+
   r = pitlab(dir, fmt::format("profile {0}/ref.tif {0}/vol/dod.tif --line \"-20,-5 40,-5\" --spacing 5 -o {0}/p.csv", d));
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string p = test::read_file(dir / "p.csv");

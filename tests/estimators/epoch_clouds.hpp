@@ -16,22 +16,11 @@
 
 namespace pitlab::test {
 
-// 6 benches of 10 m round a 90 m x 55 m elliptic floor; the second epoch deepens the floor by 5 m
-// (walls at 60 degrees, 3 m inside the toe): ~14,000 m^2, 11 % of the sampled 400 m x 320 m area.
-inline scenes::BuiltScene pit_two_epochs(const TempDir& dir) {
-  write_file(dir / "pit.yaml", R"(name: pit
-seed: 3
-anchor: {lat_deg: 39.13, lon_deg: 27.58, h_m: 250}
-open_pit:
-  outline: {shape: ellipse, semi_axis_x_m: 90, semi_axis_y_m: 55, sides: 28, rotation_deg: 20}
-  extent_m: [-260, -220, 260, 220]
-  ground: {amplitude_m: 3.0, wavelength_m: 220.0, apron_m: 25.0, grid_m: 10.0}
-epochs:
-  - name: floor_cut
-    edits:
-      - {type: cut, footprint: floor, inset_m: 3, depth_m: 5, wall_angle_deg: 60}
-)");
-  return scenes::build_scene(scenes::load_scene(dir / "pit.yaml"));
+// scenes/pit_floor_cut.yaml: 6 benches of 10 m round a 90 m x 55 m elliptic floor; the second
+// epoch deepens the floor by 5 m (walls at 60 degrees, 3 m inside the toe): ~14,000 m^2, 11 % of
+// the sampled 400 m x 320 m area.
+inline scenes::BuiltScene pit_two_epochs() {
+  return scenes::build_scene(scenes::load_scene(std::filesystem::path(PITLAB_SOURCE_DIR) / "scenes/pit_floor_cut.yaml"));
 }
 
 constexpr double kSampledHalfX_m = 200.0, kSampledHalfY_m = 160.0;

@@ -45,8 +45,7 @@ IcpOptions seed_sample() {
 class PitEpochs : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    test::TempDir dir;
-    scene_ = new scenes::BuiltScene(test::pit_two_epochs(dir));
+    scene_ = new scenes::BuiltScene(test::pit_two_epochs());
     ref_ = new PointCloud(test::sample_surface(scene_->epochs[0].ground.mesh, scene_->frame, kDensity, 0.03, 11));
     mov_ = new PointCloud(test::sample_surface(scene_->epochs[1].ground.mesh, scene_->frame, kDensity, 0.03, 12));
     transform_cloud(test::epoch_misregistration(), *mov_);

@@ -377,13 +377,18 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   // the first convergence is reached on a prefix of the sample and only the last iterations
   // pair the whole sample (the precision comes from those).
   std::size_t active = coarse;
+  // With the overlap estimated and no distance schedule, a final stage caps residuals at 3 robust
+  // sigmas (point-to-plane only: point-to-point residuals hold the sampling spacing, not noise).
+  const bool auto_refine = o.overlap == 0.0 && o.max_distance_m.empty() && o.metric == IcpMetric::PointToPlane;
+  bool refining = false;
+  double refine_cap = kInf;
   Pairing pairs;
   std::vector<std::size_t> kept;
   double kept_fraction = 0;
   for (int it = 1; it <= o.max_iterations; ++it) {
-    const double cap = caps[static_cast<std::size_t>(stage)];
+    const double cap = refining ? refine_cap : caps[static_cast<std::size_t>(stage)];
     pairs = pair_up(std::span(mov).first(active), ref, normals, tree, o.metric);
-    kept = trim(pairs, cap, pair_support, o.overlap, o.min_overlap, &kept_fraction);
+    kept = trim(pairs, cap, pair_support, refining ? 1.0 : o.overlap, o.min_overlap, &kept_fraction);
     if (kept.size() < kMinPoints) {
       res.status = fmt::format("no overlap: only {} pairs within {:.3g} m at iteration {}", kept.size(), cap, it);
       res.iterations = it;
@@ -444,7 +449,18 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
         log.step_rotation_deg < std::max(o.tolerance_rotation_deg, 0.5 * sigma_r)) {
       if (active < mov.size()) {
         active = mov.size();
-      } else if (++stage == static_cast<int>(caps.size())) {
+      } else if (auto_refine && !refining) {
+        // Trimmed ICP's overlap estimate errs low with noisy points (it kept 74 % of a pair whose
+        // unchanged share is 92 %), dropping steep faces that carry the rotation about the
+        // vertical. A last stage keeps every pair within 3 robust sigmas instead: the noise, not
+        // the change. Sigma from the median absolute residual of all pairs (robust to half of
+        // them being changed).
+        std::vector<double> a(pairs.residual.size());
+        for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::abs(pairs.residual[i]);
+        std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2), a.end());
+        refine_cap = 3.0 * 1.4826 * a[a.size() / 2];
+        refining = true;
+      } else if (refining || ++stage == static_cast<int>(caps.size())) {
         res.converged = true;
         break;
       }
@@ -453,9 +469,9 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   res.ref_from_mov = shift(origin) * acc * shift(-origin) * o.initial;
 
   // Final evaluation at the result: inliers, residuals, overlap, covariance.
-  const double cap = caps.back();
+  const double cap = refining ? refine_cap : caps.back();
   pairs = pair_up(mov, ref, normals, tree, o.metric);
-  kept = trim(pairs, cap, pair_support, o.overlap, o.min_overlap, &kept_fraction);
+  kept = trim(pairs, cap, pair_support, refining ? 1.0 : o.overlap, o.min_overlap, &kept_fraction);
   double ssr = 0;
   for (std::size_t i : kept) ssr += pairs.residual[i] * pairs.residual[i];
   res.inlier_rmse_m = std::sqrt(ssr / static_cast<double>(std::max<std::size_t>(kept.size(), 1)));
@@ -473,13 +489,12 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   res.sigma_rotation_deg = res.covariance.diagonal().head<3>().cwiseSqrt() / kDeg;
   res.sigma_translation_m = res.covariance.diagonal().tail<3>().cwiseSqrt();
 
-  // Signed residuals within the cap, the end bins holding the tails.
+  // Signed residuals of every pair, the end bins holding the tails (the changed area's, say).
   const double half = std::max(4.0 * res.inlier_rmse_m, 1e-6);
   res.residuals.lower = -half;
   res.residuals.bin_width = 2 * half / o.histogram_bins;
   res.residuals.counts.assign(static_cast<std::size_t>(o.histogram_bins), 0);
   for (std::size_t i = 0; i < pairs.residual.size(); ++i) {
-    if (std::abs(pairs.residual[i]) > cap || pairs.distance[i] > cap + pair_support) continue;
     const double r = pairs.residual[i];
     const auto b = static_cast<long>(std::floor((r - res.residuals.lower) / res.residuals.bin_width));
     ++res.residuals.counts[static_cast<std::size_t>(std::clamp<long>(b, 0, o.histogram_bins - 1))];

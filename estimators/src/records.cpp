@@ -56,7 +56,7 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
   j["inlier_fraction"] = r.inlier_fraction;
   j["overlap"] = r.overlap;
   j["residual_histogram"] = {{"lower_m", r.residuals.lower}, {"bin_width_m", r.residuals.bin_width}, {"counts", r.residuals.counts},
-                             {"note", "signed residuals of all pairs within the cap; the end bins hold the tails"}};
+                             {"note", "signed residuals of all pairs at the result; the end bins hold the tails"}};
   json log = json::array();
   for (const auto& it : r.log)
     log.push_back({{"iteration", it.iteration}, {"stage", it.stage}, {"max_distance_m", distance(it.max_distance_m)}, {"points", it.points}, {"pairs", it.pairs},

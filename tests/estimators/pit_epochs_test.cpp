@@ -69,10 +69,10 @@ TEST_F(PitEpochs, TrimmedPointToPlaneRecoversTheMisregistration) {
   EXPECT_LT(e.rotation_deg, kRotationTol_deg);
   EXPECT_LT(e.centre_m, kTranslationTol_m);
   EXPECT_LT(e.corner_m, 2 * kTranslationTol_m);  // 0.002 degrees over 256 m is 9 mm
-  // The excavated floor (11 % of the points) is trimmed away, the rest kept: the estimated
-  // overlap lies between the unchanged share and 1, and the inliers fit at the noise level
-  // (point-to-plane: the noise of both clouds, sqrt(2) x 3 cm, projected on the normal).
-  EXPECT_GT(r.inlier_fraction, 0.6);
+  // The excavated floor (11 % of the points) is rejected, nearly all the rest kept (the last
+  // stage keeps pairs within 3 robust sigmas: 99.7 % of normal noise), and the inliers fit at the
+  // noise level (point-to-plane: the noise of both clouds, sqrt(2) x 3 cm, along the normal).
+  EXPECT_GT(r.inlier_fraction, 0.8);
   EXPECT_LT(r.inlier_fraction, 0.89);
   EXPECT_LT(r.inlier_rmse_m, 0.05);
   EXPECT_GT(r.overlap, 0.85);

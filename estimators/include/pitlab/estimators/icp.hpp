@@ -15,7 +15,10 @@
 //      `overlap`, or the overlap xi estimated by trimmed ICP (Chetverikov, Stepanov & Krsek 2005,
 //      "Robust Euclidean alignment of 3D point sets: the trimmed iterative closest point
 //      algorithm"), which minimises e(xi) / xi^(1 + lambda), lambda = 2, e the trimmed mean
-//      squared residual, over xi in [min_overlap, 1].
+//      squared residual, over xi in [min_overlap, 1]. That estimate errs low with noisy points
+//      (74 % kept of a pair whose unchanged share is 89 %), so with the overlap estimated and no
+//      distance schedule, a last point-to-plane stage keeps every pair within 3 robust sigmas
+//      (1.4826 x the median absolute residual of all pairs) instead.
 //   4. The update is the closed-form Umeyama similarity (point-to-point; Eigen::umeyama) or the
 //      linearised point-to-plane least squares for a small rotation about the local origin and a
 //      translation (and a scale, if enabled), solved through Eigen's LDLT.
@@ -128,7 +131,7 @@ struct IcpResult {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_translation_m = Eigen::Vector3d::Zero();
-  Histogram residuals;  // signed residuals of every pair of the final iteration within the cap, metres
+  Histogram residuals;  // signed residuals of every pair at the result, metres; the end bins hold the tails
   std::vector<IcpIteration> log;
   double seconds = 0.0;  // wall time of icp(), subsampling included
 };

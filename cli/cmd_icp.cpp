@@ -49,6 +49,8 @@ Runner add_icp(CLI::App& app) {
   sub->add_option("--min-sample", a->o.min_sample, "at least this many moving points (or all)");
   sub->add_option("--max-sample", a->o.max_sample, "at most this many moving points");
   sub->add_option("--coarse-sample", a->o.coarse_sample, "points of the coarse phase (0 = none)");
+  sub->add_option("--reference-ratio", a->o.reference_ratio, "reference sample size / moving sample size")->check(CLI::Range(1.0, 1000.0));
+  sub->add_option("--normal-neighbours", a->o.normal_neighbours, "neighbours of the reference normals' PCA")->check(CLI::Range(3, 256));
   sub->add_option("--voxel", a->o.voxel_m, "voxel subsample of this size (m) instead of random")->check(CLI::NonNegativeNumber);
   sub->add_option("--stable-area", a->stable_area, "polygon (GeoJSON or CSV) of the unchanged area: only moving points inside are used");
   sub->add_flag("--scale", a->scale, "estimate a scale too (off: epochs of one survey)");

@@ -63,7 +63,7 @@ Runner add_volume(CLI::App& app) {
   sub->add_option("--frame", a->frame, "frame of inputs whose files name none");
   sub->add_option("--sigma-before", a->sigma_before, "1-sigma of the earlier DEM per cell: metres or a GeoTIFF");
   sub->add_option("--sigma-after", a->sigma_after, "1-sigma of the later DEM per cell: metres or a GeoTIFF");
-  sub->add_option("--lod-t", a->o.lod_t, "level of detection = t x sigma_dz (1.96: 95 %; 0: none)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--lod-t,--lod", a->o.lod_t, "level of detection = t x sigma_dz (1.96: 95 %; 0: none)")->check(CLI::NonNegativeNumber);
   sub->add_option("--correlated-sigma", a->o.correlated_sigma_m, "spatially correlated error, 1-sigma, m");
   sub->add_option("--correlation-range", a->o.correlation_range_m, "its range, m (spherical variogram)");
   sub->add_option("--systematic-sigma", a->o.systematic_sigma_m, "vertical bias common to the area, 1-sigma, m");

@@ -25,7 +25,6 @@ constexpr double kHalfX_m = 240.0, kHalfY_m = 195.0, kNoise_m = 0.03;
 struct PitPair {
   scenes::BuiltScene scene;
   Raster dsm[2];  // epochs 0 and 1 at 0.25 m
-  Similarity3 mov_from_truth;
   double excavated_m3 = 0.0;
 };
 
@@ -41,14 +40,13 @@ inline const PitPair& pit_pair() {
     const GeoTransform g{-kHalfX_m - 1, kHalfY_m + 1, 0.25, -0.25};
     const int w = static_cast<int>((2 * kHalfX_m + 2) / 0.25), h = static_cast<int>((2 * kHalfY_m + 2) / 0.25);
     for (int e = 0; e < 2; ++e) q.dsm[e] = scenes::SurfaceSampler(q.scene.epochs[static_cast<std::size_t>(e)].ground.mesh).dsm(g, w, h, q.scene.frame);
-    q.mov_from_truth = misregistration();
     q.excavated_m3 = q.scene.epochs[1].excavated_m3;
     return q;
   }();
   return p;
 }
 
-// n points of epoch e (0 or 1), misregistered when `misregistered` (epoch 1 by default).
+// n points of epoch e (0 or 1), moved by misregistration() when `misregistered`.
 inline PointCloud pit_epoch(int e, std::size_t n, std::uint64_t seed, bool misregistered) {
   const PitPair& p = pit_pair();
   std::mt19937_64 rng(seed);
@@ -57,12 +55,13 @@ inline PointCloud pit_epoch(int e, std::size_t n, std::uint64_t seed, bool misre
   PointCloud c;
   c.frame = p.scene.frame;
   c.positions.reserve(n);
+  const Similarity3 error = misregistration();
   while (c.positions.size() < n) {
     const double x = ux(rng), y = uy(rng);
     const double z = estimators::sample_bilinear(p.dsm[e], {x, y});
     if (std::isnan(z)) continue;
     Eigen::Vector3d q(x + noise(rng), y + noise(rng), z + noise(rng));
-    c.positions.push_back(misregistered == 1 ? p.mov_from_truth * q : q);
+    c.positions.push_back(misregistered ? error * q : q);
   }
   return c;
 }

@@ -15,6 +15,7 @@
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
+#include "pitlab/core/text.hpp"
 #include "pitlab/estimators/dem.hpp"
 #include "pitlab/estimators/records.hpp"
 #include "pitlab/estimators/volume.hpp"
@@ -32,8 +33,8 @@ struct VolumeArgs {
 };
 
 bool is_raster(const fs::path& p) {
-  const std::string e = p.extension().string();
-  return e == ".tif" || e == ".tiff" || e == ".TIF" || e == ".TIFF";
+  const std::string e = lower_extension(p);
+  return e == ".tif" || e == ".tiff";
 }
 
 // A sigma option: a number of metres or a GeoTIFF path.

@@ -12,12 +12,14 @@
 #include <numbers>
 #include <span>
 #include <unordered_map>
+#include <utility>
 
 #include <fmt/format.h>
 
+#include <spdlog/spdlog.h>
+
 #include "kdtree.hpp"
 #include "pitlab/core/error.hpp"
-#include <spdlog/spdlog.h>
 #include "pitlab/core/rng.hpp"
 
 namespace pitlab::estimators {
@@ -139,13 +141,22 @@ Pairing pair_up(std::span<const Eigen::Vector3d> mov, const std::vector<Eigen::V
   return p;
 }
 
-// Indices of the pairs kept: within the cap, the best `overlap` fraction of the moving sample (or
-// trimmed ICP's estimate when overlap == 0). Sets *estimated to the fraction kept.
-std::vector<std::size_t> trim(const Pairing& p, double cap, double support, double overlap, double min_overlap, double* kept_fraction) {
+struct Trimmed {
+  std::vector<std::size_t> kept;  // indices into the pairing
+  std::size_t in_cap = 0;         // pairs within the distance cap, before trimming
+  double fraction = 0.0;          // kept / moving sample points paired
+  double rmse_m = 0.0;            // of the kept residuals
+};
+
+// The pairs kept: within the cap, the best `overlap` fraction of the moving sample (or trimmed
+// ICP's estimate when overlap == 0).
+Trimmed trim(const Pairing& p, double cap, double support, double overlap, double min_overlap) {
   std::vector<std::size_t> idx;
   idx.reserve(p.residual.size());
   for (std::size_t i = 0; i < p.residual.size(); ++i)
     if (std::abs(p.residual[i]) <= cap && p.distance[i] <= cap + support) idx.push_back(i);
+  Trimmed t;
+  t.in_cap = idx.size();
   const std::size_t n = p.residual.size();
   auto by_residual = [&](std::size_t a, std::size_t b) { return std::abs(p.residual[a]) < std::abs(p.residual[b]); };
   std::size_t keep = idx.size();
@@ -166,8 +177,12 @@ std::vector<std::size_t> trim(const Pairing& p, double cap, double support, doub
     std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(keep), idx.end(), by_residual);
   }
   idx.resize(keep);
-  *kept_fraction = static_cast<double>(keep) / static_cast<double>(n);
-  return idx;
+  t.fraction = static_cast<double>(keep) / static_cast<double>(n);
+  double ssr = 0;
+  for (std::size_t i : idx) ssr += p.residual[i] * p.residual[i];
+  t.rmse_m = idx.empty() ? 0.0 : std::sqrt(ssr / static_cast<double>(idx.size()));
+  t.kept = std::move(idx);
+  return t;
 }
 
 Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& pts, const std::vector<std::size_t>& idx) {
@@ -383,23 +398,17 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   bool refining = false;
   double refine_cap = kInf;
   Pairing pairs;
-  std::vector<std::size_t> kept;
-  double kept_fraction = 0;
   for (int it = 1; it <= o.max_iterations; ++it) {
     const double cap = refining ? refine_cap : caps[static_cast<std::size_t>(stage)];
     pairs = pair_up(std::span(mov).first(active), ref, normals, tree, o.metric);
-    kept = trim(pairs, cap, pair_support, refining ? 1.0 : o.overlap, o.min_overlap, &kept_fraction);
+    const Trimmed t = trim(pairs, cap, pair_support, refining ? 1.0 : o.overlap, o.min_overlap);
+    const std::vector<std::size_t>& kept = t.kept;
     if (kept.size() < kMinPoints) {
       res.status = fmt::format("no overlap: only {} pairs within {:.3g} m at iteration {}", kept.size(), cap, it);
       res.iterations = it;
       return done();
     }
-    IcpIteration log{it, stage, cap, active, 0, kept.size(), kept_fraction, 0, 0, 0};
-    for (std::size_t i = 0; i < pairs.distance.size(); ++i)
-      log.pairs += std::abs(pairs.residual[i]) <= cap && pairs.distance[i] <= cap + pair_support ? 1 : 0;
-    double ssr = 0;
-    for (std::size_t i : kept) ssr += pairs.residual[i] * pairs.residual[i];
-    log.rmse_m = std::sqrt(ssr / static_cast<double>(kept.size()));
+    IcpIteration log{it, stage, cap, active, t.in_cap, kept.size(), t.fraction, t.rmse_m, 0, 0};
 
     const Eigen::Vector3d c = centroid(mov, kept);
     const bool plane = o.metric == IcpMetric::PointToPlane;
@@ -451,7 +460,7 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
         active = mov.size();
       } else if (auto_refine && !refining) {
         // Trimmed ICP's overlap estimate errs low with noisy points (it kept 74 % of a pair whose
-        // unchanged share is 92 %), dropping steep faces that carry the rotation about the
+        // unchanged share is 89 %), dropping steep faces that carry the rotation about the
         // vertical. A last stage keeps every pair within 3 robust sigmas instead: the noise, not
         // the change. Sigma from the median absolute residual of all pairs (robust to half of
         // them being changed).
@@ -471,11 +480,10 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   // Final evaluation at the result: inliers, residuals, overlap, covariance.
   const double cap = refining ? refine_cap : caps.back();
   pairs = pair_up(mov, ref, normals, tree, o.metric);
-  kept = trim(pairs, cap, pair_support, refining ? 1.0 : o.overlap, o.min_overlap, &kept_fraction);
-  double ssr = 0;
-  for (std::size_t i : kept) ssr += pairs.residual[i] * pairs.residual[i];
-  res.inlier_rmse_m = std::sqrt(ssr / static_cast<double>(std::max<std::size_t>(kept.size(), 1)));
-  res.inlier_fraction = kept_fraction;
+  const Trimmed final = trim(pairs, cap, pair_support, refining ? 1.0 : o.overlap, o.min_overlap);
+  const std::vector<std::size_t>& kept = final.kept;
+  res.inlier_rmse_m = final.rmse_m;
+  res.inlier_fraction = final.fraction;
   const double support = 3.0 * ref_spacing + 3.0 * res.inlier_rmse_m;
   std::size_t supported = 0;
   for (double d : pairs.distance) supported += d <= support ? 1 : 0;

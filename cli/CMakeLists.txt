@@ -8,6 +8,7 @@ add_executable(pitlab
   cmd_icp.cpp
   cmd_profile.cpp
   cmd_volume.cpp
+  cmd_filter.cpp
   cmd_fly.cpp
   cmd_helmert.cpp
   cmd_georef.cpp
@@ -16,6 +17,9 @@ add_executable(pitlab
   cmd_reconstruct.cpp
   cmd_scan.cpp
   cmd_scene.cpp
+  cmd_study.cpp
+  study.cpp
+  study_report.cpp
   options.cpp
 )
 target_link_libraries(pitlab PRIVATE pitlab_warnings opencv_imgcodecs pitlab::core pitlab::scenes pitlab::sim pitlab::estimators

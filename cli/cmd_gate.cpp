@@ -3,6 +3,7 @@
 // JUnit XML for CI systems, and exits 1 when a gate fails.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "command.hpp"
@@ -22,13 +23,8 @@ Runner add_gate(CLI::App& app) {
   return [=]() {
     const auto list = validation::read_gates(*gates);
     const auto results = validation::check_gates(read_json(*report), list);
-    std::size_t failed = 0;
-    fmt::print("{:6} {:>14} {:>24}  {}\n", "result", "measured", "bounds", "gate");
-    for (const auto& r : results) {
-      failed += r.passed ? 0 : 1;
-      fmt::print("{:6} {:>14.6g} {:>24}  {}\n", r.passed ? "pass" : "FAIL", r.value, fmt::format("[{:.6g}, {:.6g}]", r.lower, r.upper),
-                 r.gate.name);
-    }
+    fmt::print("{}", validation::gate_table(results));
+    const auto failed = std::count_if(results.begin(), results.end(), [](const auto& r) { return !r.passed; });
     if (!junit->empty()) write_text_atomically(*junit, validation::junit_xml(results, "pitlab gates: " + *gates));
     if (failed) throw Error(fmt::format("{} of {} gates failed ({})", failed, results.size(), *gates));
     fmt::print("all {} gates passed\n", results.size());

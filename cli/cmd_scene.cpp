@@ -38,7 +38,7 @@ Runner add_scene(CLI::App& app) {
   sub->require_subcommand(1, 1);
   auto path = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  auto* build = sub->add_subcommand("build", "write mesh.ply, truth.json, dsm.tif, mask.geojson, targets.csv");
+  auto* build = sub->add_subcommand("build", "write mesh.ply, truth.json, dsm.tif, mask.geojson, extent.geojson, targets.csv");
   build->add_option("SCENE", *path, "scene YAML, e.g. scenes/pool.yaml")->required();
   build->add_option("-o,--output", *out, "output directory")->required();
   auto* info = sub->add_subcommand("info", "summarise a scene (volumes, targets) without writing anything");
@@ -49,7 +49,7 @@ Runner add_scene(CLI::App& app) {
     if (build->parsed()) {
       const auto files = scenes::write_scene(s, *out);
       fmt::print("wrote:   {}\n", files.truth.string());
-      for (const auto& p : {files.mesh, files.dsm, files.mask, files.targets, files.pov_include, files.pov_preview})
+      for (const auto& p : {files.mesh, files.dsm, files.mask, files.extent, files.targets, files.pov_include, files.pov_preview})
         fmt::print("         {}\n", p.string());
     }
     return 0;

@@ -39,5 +39,8 @@ Runner add_dem(CLI::App& app);
 Runner add_volume(CLI::App& app);
 Runner add_profile(CLI::App& app);
 Runner add_gate(CLI::App& app);
+Runner add_filter(CLI::App& app);
+Runner add_study(CLI::App& app);
+Runner add_compare(CLI::App& app);
 
 }  // namespace pitlab::cli

@@ -4,6 +4,7 @@ add_library(pitlab_estimators STATIC
   src/bundle.cpp
   src/dem.cpp
   src/features.cpp
+  src/filter.cpp
   src/georef.cpp
   src/helmert.cpp
   src/icp.cpp

@@ -45,7 +45,7 @@ pitlab_add_test_exe(estimators unit estimators/features_test.cpp estimators/helm
 target_link_libraries(estimators_tests PRIVATE pitlab::estimators opencv_imgproc opencv_imgcodecs)
 
 # Point-cloud estimators (ICP, DEMs, volumes) on clouds sampled from scenes/ truth surfaces.
-pitlab_add_test_exe(estimators_clouds unit estimators/icp_test.cpp estimators/pit_epochs_test.cpp estimators/dem_test.cpp estimators/volume_test.cpp core/test_util.cpp)
+pitlab_add_test_exe(estimators_clouds unit estimators/filter_test.cpp estimators/icp_test.cpp estimators/pit_epochs_test.cpp estimators/dem_test.cpp estimators/volume_test.cpp core/test_util.cpp)
 target_link_libraries(estimators_clouds_tests PRIVATE pitlab::estimators pitlab::scenes pitlab::sim)
 target_compile_definitions(estimators_clouds_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -71,3 +71,19 @@ target_link_libraries(cli_tests PRIVATE pitlab::core opencv_core opencv_imgcodec
 target_include_directories(cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(cli_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>" PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests pitlab)
+
+# Studies end to end on the fast pool study, and the HTML report opened in headless Chromium
+# (tests/reports/html_check.py: no console errors, no broken images, every section shown; skipped,
+# exit 77, where chromium is not installed).
+pitlab_add_test_exe(study integration cli/study_test.cpp core/test_util.cpp)
+target_link_libraries(study_tests PRIVATE pitlab::core)
+target_compile_definitions(study_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>" PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(study_tests pitlab)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME reports/HtmlReportRendersInChromium
+         COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/test_study_html' && '$<TARGET_FILE:pitlab>' --log-level warn study '${PROJECT_SOURCE_DIR}/scenes/studies/pool_raycast.yaml' -o '${CMAKE_BINARY_DIR}/test_study_html' > /dev/null && '${Python3_EXECUTABLE}' '${CMAKE_CURRENT_SOURCE_DIR}/reports/html_check.py' '${CMAKE_BINARY_DIR}/test_study_html/report/report.html' --sections summary,flight,cloud,dsm,volume,stages,config")
+set_tests_properties(reports/HtmlReportRendersInChromium PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+pitlab_add_test_exe(reports unit reports/figures_test.cpp core/test_util.cpp)
+target_link_libraries(reports_tests PRIVATE pitlab::reports)
+target_include_directories(reports_tests PRIVATE ${PROJECT_SOURCE_DIR}/reports/src)

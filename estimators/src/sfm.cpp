@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <spdlog/spdlog.h>
 
@@ -254,10 +255,27 @@ class Incremental {
   }
 
   // Observations reprojecting worse than the threshold are rejected; a point left with fewer than
-  // two observations is removed from the model (its track may be triangulated again).
+  // two observations, or whose rays now meet at less than the triangulation angle (a bundle
+  // adjustment can slide a weakly observed point far along its nearly parallel rays: COLMAP's
+  // filter_min_tri_angle), is removed from the model (its track may be triangulated again).
   void filter_observations() {
     std::vector<int> count(points_.size(), 0);
-    for (const auto& ob : observations()) {
+    const auto obs = observations();
+    std::vector<std::vector<int>> seen_from(points_.size());
+    for (const auto& ob : obs) at(seen_from, ob.point).push_back(ob.image);
+    const double min_cos = std::cos(o_.checks.min_angle_deg * std::numbers::pi / 180.0);
+    std::vector<char> narrow(points_.size(), 0);
+    for (std::size_t p = 0; p < points_.size(); ++p) {
+      const auto& v = seen_from[p];
+      const std::size_t m = std::min<std::size_t>(v.size(), 8);
+      bool wide = false;
+      for (std::size_t a = 0; a < m && !wide; ++a)
+        for (std::size_t b = a + 1; b < m && !wide; ++b)
+          wide = (points_[p] - at(poses_, v[a])->centre).normalized().dot((points_[p] - at(poses_, v[b])->centre).normalized()) <= min_cos;
+      narrow[p] = !wide;
+    }
+    for (const auto& ob : obs) {
+      if (narrow[static_cast<std::size_t>(ob.point)]) continue;
       const auto px = cam_.project(at(poses_, ob.image)->cam_from_world_point(at(points_, ob.point)));
       if (!px || (*px - ob.pixel).norm() > o_.max_reprojection_px) {
         const int t = at(point_track_, ob.point);

@@ -476,7 +476,7 @@ json truth_json(const BuiltScene& b) {
 
 SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
   const PovFiles pov = write_povray(b, dir);
-  SceneFiles f{dir / "mesh.ply", dir / "truth.json", dir / "dsm.tif", dir / "mask.geojson", dir / "targets.csv",
+  SceneFiles f{dir / "mesh.ply", dir / "truth.json", dir / "dsm.tif", dir / "mask.geojson", dir / "extent.geojson", dir / "targets.csv",
                pov.include, pov.preview};
   write_mesh_ply(f.mesh, b.ground);
   const SurfaceSampler surface(b.ground.mesh);
@@ -486,6 +486,7 @@ SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
   const int h = static_cast<int>(std::ceil((hi.y() - lo.y()) / res));
   write_geotiff(f.dsm, surface.dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame));
   write_polygon_geojson(f.mask, b.mask);
+  write_polygon_geojson(f.extent, b.extent);
   write_gcp_csv(f.targets, b.targets);
   for (std::size_t e = 1; e < b.epochs.size(); ++e) {
     const fs::path d = dir / "epochs" / b.epochs[e].name;

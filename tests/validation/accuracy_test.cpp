@@ -65,5 +65,28 @@ TEST(Accuracy, NormalityTestSeparatesNormalFromSkewed) {
   EXPECT_THROW(accuracy_of({}), std::invalid_argument);
 }
 
+TEST(DemErrorStats, HandComputedSampleWithAnOutlier) {
+  // dz = 0.01 x (-2, -1, 0, 1, 2, 3, 4, 5, 6) + one 1 m outlier (a wall cell): n = 10,
+  // mean = (0.18 + 1) / 10 = 0.118; RMSE = sqrt((0.0096 + 1) / 10); median = rank 5 = 0.02;
+  // |dz - 0.02| sorted: 0, .01, .01, .02, .02, .03, .03, .04, .04, .98 -> median (rank 5) 0.02,
+  // NMAD 1.4826 x 0.02; |dz| sorted .00 .01 .01 .02 .02 .03 .04 .05 .06 1 -> q68.3 at rank 7 = 0.04,
+  // q95 at rank 10 = 1. The robust measures ignore the outlier, the RMSE does not.
+  std::vector<double> dz;
+  for (int k = -2; k <= 6; ++k) dz.push_back(0.01 * k);
+  dz.push_back(1.0);
+  const DemErrorStats r = dem_error_stats(dz);
+  EXPECT_EQ(r.n, 10u);
+  EXPECT_NEAR(r.mean, 0.118, 1e-12);
+  EXPECT_NEAR(r.rmse, std::sqrt(1.0096 / 10), 1e-12);
+  EXPECT_NEAR(r.median, 0.02, 1e-12);
+  EXPECT_NEAR(r.nmad, 1.4826 * 0.02, 1e-12);
+  EXPECT_NEAR(r.abs_q683, 0.04, 1e-12);
+  EXPECT_NEAR(r.abs_q95, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.min, -0.02);
+  EXPECT_DOUBLE_EQ(r.max, 1.0);
+  EXPECT_THROW(dem_error_stats({}), std::invalid_argument);
+  EXPECT_THROW(dem_error_stats({0.0, std::nan("")}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace pitlab::validation

@@ -71,4 +71,36 @@ AccuracyReport accuracy_of(const std::vector<Eigen::Vector3d>& errors, const Acc
   return r;
 }
 
+DemErrorStats dem_error_stats(std::vector<double> dz) {
+  if (dz.empty()) throw std::invalid_argument("dem_error_stats: no height errors");
+  DemErrorStats r;
+  r.n = dz.size();
+  double sum = 0.0, sum2 = 0.0;
+  r.min = r.max = dz.front();
+  for (double e : dz) {
+    if (!std::isfinite(e)) throw std::invalid_argument("dem_error_stats: non-finite height error");
+    sum += e, sum2 += e * e;
+    r.min = std::min(r.min, e), r.max = std::max(r.max, e);
+  }
+  const double n = static_cast<double>(r.n);
+  r.mean = sum / n;
+  r.rmse = std::sqrt(sum2 / n);
+  double ss = 0.0;
+  for (double e : dz) ss += (e - r.mean) * (e - r.mean);
+  r.sd = r.n > 1 ? std::sqrt(ss / (n - 1)) : 0.0;
+  // Rank ceil(p n) counted from 1: the smallest value with at least p of the sample at or below it.
+  auto quantile = [](std::vector<double>& v, double p) {
+    const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::max(1.0, std::ceil(p * static_cast<double>(v.size())))) - 1);
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+  };
+  r.median = quantile(dz, 0.5);
+  std::vector<double> dev(dz.size()), mag(dz.size());
+  for (std::size_t i = 0; i < dz.size(); ++i) dev[i] = std::abs(dz[i] - r.median), mag[i] = std::abs(dz[i]);
+  r.nmad = 1.4826 * quantile(dev, 0.5);
+  r.abs_q683 = quantile(mag, 0.683);
+  r.abs_q95 = quantile(mag, 0.95);
+  return r;
+}
+
 }  // namespace pitlab::validation

@@ -124,4 +124,12 @@ std::string junit_xml(const std::vector<GateResult>& results, const std::string&
   return x;
 }
 
+std::string gate_table(const std::vector<GateResult>& results) {
+  std::string t = fmt::format("{:6} {:>14} {:>24}  {}\n", "result", "measured", "bounds", "gate");
+  for (const auto& r : results)
+    t += fmt::format("{:6} {:>14.6g} {:>24}  {}\n", r.passed ? "pass" : "FAIL", r.value, fmt::format("[{:.6g}, {:.6g}]", r.lower, r.upper),
+                     r.gate.name);
+  return t;
+}
+
 }  // namespace pitlab::validation

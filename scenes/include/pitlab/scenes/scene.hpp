@@ -122,9 +122,10 @@ struct BuiltScene {
 BuiltScene build_scene(const SceneSpec& spec);
 
 struct SceneFiles {
-  std::filesystem::path mesh, truth, dsm, mask, targets, pov_include, pov_preview;
+  std::filesystem::path mesh, truth, dsm, mask, extent, targets, pov_include, pov_preview;
 };
-// Writes mesh.ply, truth.json, dsm.tif, mask.geojson, targets.csv, and the POV-Ray files scene.inc
+// Writes mesh.ply, truth.json, dsm.tif, mask.geojson, extent.geojson (the scene's area, what the
+// DSM covers), targets.csv, and the POV-Ray files scene.inc
 // and preview.pov (povray.hpp) into `dir`, each atomically; later epochs go to
 // dir/epochs/<name>/ (mesh.ply, dsm.tif, scene.inc).
 SceneFiles write_scene(const BuiltScene& scene, const std::filesystem::path& dir);

@@ -46,4 +46,17 @@ struct AccuracyReport {
 // Throws std::invalid_argument for an empty set or non-finite errors.
 AccuracyReport accuracy_of(const std::vector<Eigen::Vector3d>& errors, const AccuracyOptions& options = {});
 
+// Accuracy measures of a DEM/DSM from its height errors dz = estimate - truth (metres) at the cells
+// both hold, as Hoehle & Hoehle (2009, ISPRS J. 64:398) recommend for photogrammetric DEMs, whose
+// errors are not normal (outliers at breaklines, walls and vegetation): the normal-theory mean, sd
+// and RMSE beside the robust median, NMAD = 1.4826 x median(|dz - median|) and the 68.3 % and 95 %
+// quantiles of |dz|. Quantiles are taken at rank ceil(p n) (the empirical quantile, no
+// interpolation). Throws std::invalid_argument for no errors or non-finite ones.
+struct DemErrorStats {
+  std::size_t n = 0;
+  double mean = 0.0, sd = 0.0, rmse = 0.0, min = 0.0, max = 0.0;
+  double median = 0.0, nmad = 0.0, abs_q683 = 0.0, abs_q95 = 0.0;
+};
+DemErrorStats dem_error_stats(std::vector<double> dz);
+
 }  // namespace pitlab::validation

@@ -46,6 +46,9 @@ std::optional<double> metric_value(const nlohmann::json& report, const std::stri
 // Throws InputError (at the gate's line) for a metric or `per` missing from the report.
 std::vector<GateResult> check_gates(const nlohmann::json& report, const std::vector<Gate>& gates);
 
+// A fixed-width table: result, measured value, bounds as applied, gate name; one line per gate.
+std::string gate_table(const std::vector<GateResult>& results);
+
 // JUnit XML (one testsuite, one testcase per gate, <failure> for a failed one) for CI systems.
 std::string junit_xml(const std::vector<GateResult>& results, const std::string& suite);
 

@@ -1,0 +1,490 @@
+// The study runner: config, stage plan, cached execution. Each stage is a pitlab subcommand run as
+// a child process in the study directory, so that a stage's command line in its manifest re-runs
+// it by hand, a crashing stage cannot take the runner down, and stages meet only through files.
+#include "study.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/rng.hpp"
+#include "pitlab/core/version.hpp"
+#include "pitlab/scenes/scene.hpp"
+#include "pitlab/sim/survey.hpp"
+#include "pitlab/validation/gates.hpp"
+
+namespace pitlab::cli::study {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A YAML scalar from a JSON value (the override's value as the study file gave it).
+YAML::Node yaml_of(const YAML::Node& v) { return YAML::Clone(v); }
+
+// Sets `path` (dotted, below the document root) in `doc`, creating mappings on the way.
+void set_dotted(YAML::Node doc, const std::string& path, const YAML::Node& value, const Location& where) {
+  std::vector<std::string> keys;
+  std::stringstream ss(path);
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (k.empty()) throw InputError(where, fmt::format("'{}' has an empty key", path));
+    keys.push_back(k);
+  }
+  // yaml-cpp nodes are handles: walking by assignment would rebind them, so descend by reset().
+  YAML::Node node;
+  node.reset(doc);
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+    YAML::Node next = node[keys[i]];
+    if (next.IsDefined() && !next.IsNull() && !next.IsMap())
+      throw InputError(where, fmt::format("'{}': '{}' is not a mapping", path, keys[i]));
+    if (!next.IsDefined() || next.IsNull()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
+    YAML::Node child = node[keys[i]];
+    node.reset(child);
+  }
+  node[keys.back()] = value;
+}
+
+// Checks a resolved scene or flight text with its own loader; a problem is reported at the study's
+// `set` key when overrides were applied (the resolved file is not the user's).
+template <class Loader>
+void check_resolved(const std::string& text, const fs::path& original, bool overridden, const Location& set_where, Loader load) {
+  if (!overridden) {
+    load(original);
+    return;
+  }
+  const fs::path tmp = fs::temp_directory_path() / fmt::format("pitlab-study-{}-{:016x}.yaml", ::getpid(), fnv1a64(text));
+  write_text_atomically(tmp, text);
+  try {
+    load(tmp);
+  } catch (const InputError& e) {
+    fs::remove(tmp);
+    std::string m = e.what();
+    if (const auto at = m.find(tmp.string()); at != std::string::npos) m.replace(at, tmp.string().size(), original.filename().string() + " (with overrides)");
+    throw InputError(set_where, m);
+  }
+  fs::remove(tmp);
+}
+
+std::uint64_t hash_path(const fs::path& p) {
+  if (fs::is_regular_file(p)) return fnv1a64(read_text(p));
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(p))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::string all;
+  for (const auto& f : files) all += fmt::format("{}:{:016x}\n", fs::relative(f, p).string(), fnv1a64(read_text(f)));
+  return fnv1a64(all);
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+struct ChildResult {
+  int exit_code = 0;
+  std::string error;  // the child's last "error" line on stderr
+};
+
+// Runs this executable with `args` in `cwd`, copying its stdout and stderr to ours and to `log`.
+ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& log) {
+  const fs::path self = fs::read_symlink("/proc/self/exe");
+  int out_pipe[2], err_pipe[2];
+  if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw Error("study: cannot create pipes for a stage");
+  std::vector<std::string> argv_s{self.string()};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw Error("study: cannot start a stage (fork failed)");
+  if (pid == 0) {
+    ::dup2(out_pipe[1], 1);
+    ::dup2(err_pipe[1], 2);
+    ::close(out_pipe[0]), ::close(err_pipe[0]), ::close(out_pipe[1]), ::close(err_pipe[1]);
+    if (::chdir(cwd.c_str()) != 0) ::_exit(127);
+    // /proc/self/exe, not its target's path: it still runs this binary when a rebuild has
+    // replaced the file since the study started.
+    ::execv("/proc/self/exe", argv.data());
+    ::_exit(127);
+  }
+  ::close(out_pipe[1]), ::close(err_pipe[1]);
+  std::ofstream file(log, std::ios::binary);
+  pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+  std::string err_line, last_error;
+  int open = 2;
+  char buf[4096];
+  while (open > 0) {
+    if (::poll(fds, 2, -1) < 0) break;
+    for (int k = 0; k < 2; ++k) {
+      if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      const ssize_t n = ::read(fds[k].fd, buf, sizeof buf);
+      if (n <= 0) {
+        ::close(fds[k].fd);
+        fds[k].fd = -1;
+        --open;
+        continue;
+      }
+      file.write(buf, n);
+      if (k == 0) {
+        std::fwrite(buf, 1, static_cast<std::size_t>(n), stdout);
+        std::fflush(stdout);
+        continue;
+      }
+      // stderr by line (a pipe: progress comes as log lines, not redrawn bars). The child's own
+      // one-line error is held back: the runner's error line repeats it with the stage's name.
+      for (ssize_t i = 0; i < n; ++i) {
+        err_line += buf[i];
+        if (buf[i] != '\n') continue;
+        if (err_line.rfind("pitlab: ", 0) == 0 && err_line.find("error") != std::string::npos)
+          last_error = err_line.substr(0, err_line.size() - 1);
+        else
+          std::fputs(err_line.c_str(), stderr);
+        err_line.clear();
+      }
+      std::fflush(stderr);
+    }
+  }
+  if (err_line.rfind("pitlab: ", 0) == 0 && err_line.find("error") != std::string::npos) last_error = err_line;
+  else if (!err_line.empty()) std::fputs(err_line.c_str(), stderr);
+  // "pitlab: error: " is the runner's own prefix too.
+  for (const char* prefix : {"pitlab: error: ", "pitlab: "})
+    if (last_error.rfind(prefix, 0) == 0) {
+      last_error = last_error.substr(std::string(prefix).size());
+      break;
+    }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ChildResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  r.error = last_error;
+  if (r.exit_code == 127 && last_error.empty()) r.error = "could not run " + self.string();
+  return r;
+}
+
+std::string stage_key(const Stage& st, const fs::path& out) {
+  std::string text = st.name + "\n";
+  for (const auto& a : st.args) text += a + "\n";
+  for (const auto& in : st.inputs) text += fmt::format("{}:{:016x}\n", in.string(), hash_path(out / in));
+  text += std::string(kVersion) + " " + kGitRevision;
+  return fmt::format("{:016x}", fnv1a64(text));
+}
+
+std::string shell_line(const std::vector<std::string>& args) {
+  std::string s = "pitlab";
+  for (const auto& a : args) s += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
+  return s;
+}
+
+void print_headlines(const json& report) {
+  auto get = [&](const char* a, const char* b) -> std::optional<double> {
+    if (!report.contains(a) || !report[a].contains(b) || !report[a][b].is_number()) return std::nullopt;
+    return report[a][b].get<double>();
+  };
+  if (auto v = get("volume", "error_pct"))
+    fmt::print("volume:  {:.3f} m^3 estimated, {:.3f} m^3 true: error {:+.3f} %\n", report["volume"]["estimate_m3"].get<double>(),
+               report["volume"]["truth_m3"].get<double>(), *v);
+  if (auto h = get("check", "rmse_h_m"))
+    fmt::print("check:   {} points: RMSE_H {:.4f} m ({:.2f} GSD), RMSE_V {:.4f} m ({:.2f} GSD)\n", report["check"]["n"].get<int>(), *h,
+               *get("check", "rmse_h_gsd"), *get("check", "rmse_v_m"), *get("check", "rmse_v_gsd"));
+  if (auto p = get("reconstruction", "reprojection_rmse_px")) fmt::print("reproj:  {:.3f} px RMSE\n", *p);
+  if (report.contains("dsm") && report["dsm"].contains("error"))
+    fmt::print("dsm:     error median {:+.4f} m, NMAD {:.4f} m, RMSE {:.4f} m; {:.1f} % of the truth's cells covered\n",
+               report["dsm"]["error"]["median_m"].get<double>(), report["dsm"]["error"]["nmad_m"].get<double>(),
+               report["dsm"]["error"]["rmse_m"].get<double>(), 100 * report["dsm"]["coverage_fraction"].get<double>());
+}
+
+bool print_gate_table(const std::vector<validation::GateResult>& results) {
+  fmt::print("gates:\n{}", validation::gate_table(results));
+  const auto failed = std::count_if(results.begin(), results.end(), [](const auto& r) { return !r.passed; });
+  if (failed) fmt::print(stderr, "pitlab: error: study: {} of {} gates failed\n", failed, results.size());
+  return failed == 0;
+}
+
+}  // namespace
+
+const std::vector<std::string>& stage_names() {
+  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "cloud", "dsm", "volume", "report"};
+  return names;
+}
+
+Study load_study(const fs::path& file) {
+  const ConfigNode root = ConfigNode::load(file);
+  const fs::path base = file.parent_path();
+  Study s;
+  s.file = file;
+  s.config = yaml_to_json(root.yaml());
+  s.name = root.require<std::string>("name");
+  if (root.has("seed")) s.seed = root.require<std::uint64_t>("seed");
+  s.scene_file = base / root.require<std::string>("scene");
+  s.flight_file = base / root.require<std::string>("flight");
+  for (const auto& [key, path] : {std::pair{"scene", &s.scene_file}, std::pair{"flight", &s.flight_file}})
+    if (!fs::is_regular_file(*path)) throw root.error_at(key, fmt::format("no such file: {}", path->string()));
+  const std::string sim = root.get<std::string>("simulation", "raycast");
+  if (sim != "raycast" && sim != "render") throw root.error_at("simulation", "expected raycast or render (got '" + sim + "')");
+  s.simulation = sim == "render" ? Simulation::Render : Simulation::Raycast;
+
+  // Overrides: loaded documents, edited, dumped; each then read by its own loader.
+  YAML::Node scene_doc = YAML::LoadFile(s.scene_file.string()), flight_doc = YAML::LoadFile(s.flight_file.string());
+  bool scene_set = false, flight_set = false;
+  Location set_where = root.location();
+  if (auto set = root.child("set")) {
+    set_where = root.location_of("set");
+    s.set = yaml_to_json(set->yaml());
+    for (const auto& kv : set->yaml()) {
+      const std::string key = kv.first.as<std::string>();
+      const Location where = set->location_of(key);
+      if (key.rfind("scene.", 0) == 0) {
+        set_dotted(scene_doc, key.substr(6), yaml_of(kv.second), where), scene_set = true;
+      } else if (key.rfind("flight.", 0) == 0) {
+        set_dotted(flight_doc, key.substr(7), yaml_of(kv.second), where), flight_set = true;
+      } else {
+        throw InputError(where, fmt::format("override '{}' must start with 'scene.' or 'flight.'", key));
+      }
+    }
+  }
+  if (s.seed) flight_doc["seed"] = *s.seed, flight_set = true;
+  s.scene_yaml = YAML::Dump(scene_doc) + "\n";
+  s.flight_yaml = YAML::Dump(flight_doc) + "\n";
+  check_resolved(s.scene_yaml, s.scene_file, scene_set, set_where, [](const fs::path& p) { (void)scenes::load_scene(p); });
+  sim::FlightSpec flight;
+  check_resolved(s.flight_yaml, s.flight_file, flight_set, set_where, [&](const fs::path& p) { flight = sim::load_flight(p); });
+
+  if (auto r = root.child("reconstruction")) {
+    if (s.simulation != Simulation::Render) throw root.error_at("reconstruction", "a ray-cast study has no reconstruction stage");
+    const std::string method = r->get<std::string>("method", "pitlab");
+    if (method != "pitlab") throw r->error_at("method", "unknown reconstruction method '" + method + "' (known: pitlab)");
+    auto& o = s.reconstruction;
+    o.features = r->get<std::string>("features", o.features);
+    if (o.features != "sift" && o.features != "orb" && o.features != "akaze")
+      throw r->error_at("features", "expected sift, orb or akaze (got '" + o.features + "')");
+    o.max_features = r->get("max_features", o.max_features, Range::closed(100, 100000));
+    if (r->has("refine")) o.refine = r->list<std::string>("refine");
+    for (const auto& x : o.refine)
+      if (x != "focal" && x != "principal" && x != "radial") throw r->error_at("refine", "unknown parameter '" + x + "' (focal, principal, radial)");
+    o.prior_sigma_h_m = r->get("prior_sigma_h_m", o.prior_sigma_h_m, Range::positive());
+    o.prior_sigma_v_m = r->get("prior_sigma_v_m", o.prior_sigma_v_m, Range::positive());
+    r->finish();
+  }
+  if (auto g = root.child("georeferencing")) {
+    if (s.simulation != Simulation::Render)
+      throw root.error_at("georeferencing", "a ray-cast study has no georeferencing stage (its error is drawn by the ray caster)");
+    s.georef.method = g->get<std::string>("method", s.georef.method);
+    if (s.georef.method != "helmert" && s.georef.method != "gcp-ba")
+      throw g->error_at("method", "unknown georeferencing method '" + s.georef.method + "' (known: helmert, gcp-ba)");
+    s.georef.gnss_sigma_h_m = g->get("gnss_sigma_h_m", s.georef.gnss_sigma_h_m, Range::positive());
+    s.georef.gnss_sigma_v_m = g->get("gnss_sigma_v_m", s.georef.gnss_sigma_v_m, Range::positive());
+    g->finish();
+  }
+  if (auto c = root.child("cloud")) {
+    const std::string clip = c->get<std::string>("clip", "extent");
+    if (clip != "extent" && clip != "none") throw c->error_at("clip", "expected extent or none (got '" + clip + "')");
+    s.cloud.clip = clip == "extent";
+    if (c->has("outliers")) {
+      if (c->yaml()["outliers"].IsScalar()) {
+        const std::string v = c->require<std::string>("outliers");
+        if (v != "none") throw c->error_at("outliers", "expected none or {neighbours, n_sigma} (got '" + v + "')");
+        s.cloud.outliers = false;
+      } else {
+        const ConfigNode o = c->require_child("outliers");
+        s.cloud.neighbours = o.get("neighbours", s.cloud.neighbours, Range::closed(1, 1000));
+        s.cloud.n_sigma = o.get("n_sigma", s.cloud.n_sigma, Range::positive());
+        o.finish();
+      }
+    }
+    c->finish();
+  }
+  if (auto d = root.child("dsm")) {
+    if (d->has("resolution_m")) s.dsm.resolution_m = d->require<double>("resolution_m", Range::positive());
+    if (d->has("max_edge_m")) s.dsm.max_edge_m = d->require<double>("max_edge_m", Range::positive());
+    s.dsm.method = d->get<std::string>("method", s.dsm.method);
+    if (s.dsm.method != "tin" && s.dsm.method != "mean" && s.dsm.method != "median" && s.dsm.method != "min" && s.dsm.method != "max")
+      throw d->error_at("method", "expected tin, mean, median, min or max (got '" + s.dsm.method + "')");
+    d->finish();
+  }
+  if (auto v = root.child("volume")) {
+    VolumeSpec vs;
+    vs.truth = v->require<std::string>("truth");
+    vs.plane_z_m = v->get("plane_z_m", vs.plane_z_m);
+    const std::string area = v->get<std::string>("area", "extent");
+    if (area != "extent" && area != "mask") throw v->error_at("area", "expected extent or mask (got '" + area + "')");
+    vs.inside_mask = area == "mask";
+    v->finish();
+    s.volume = vs;
+  }
+  if (root.has("gates")) {
+    s.gates = base / root.require<std::string>("gates");
+    if (!fs::is_regular_file(s.gates)) throw root.error_at("gates", "no such file: " + s.gates.string());
+    (void)validation::read_gates(s.gates);  // a malformed gates file fails before hours of work
+  }
+  root.finish();
+  return s;
+}
+
+std::vector<Stage> plan_stages(const Study& s, const fs::path& out) {
+  (void)out;
+  const bool render = s.simulation == Simulation::Render;
+  std::vector<Stage> st;
+  st.push_back({"scene", {"scene", "build", "config/scene.yaml", "-o", "scene"}, {"config/scene.yaml"}, {"scene/truth.json", "scene/dsm.tif", "scene/mask.geojson", "scene/extent.geojson"}});
+  Stage fly{"flight", {"fly", "config/scene.yaml", "config/flight.yaml", "-o", "flight"}, {"config/scene.yaml", "config/flight.yaml"}, {"flight/plan.json"}};
+  if (render) {
+    fly.outputs.insert(fly.outputs.end(), {"flight/images.csv", "flight/gcps.csv", "flight/truth/targets.csv", "flight/flight.json"});
+  } else {
+    fly.args.push_back("--raycast");
+    fly.outputs.push_back("flight/raycast.ply");
+  }
+  st.push_back(fly);
+  fs::path cloud = "flight/raycast.ply";
+  if (render) {
+    const auto& r = s.reconstruction;
+    Stage rec{"reconstruct",
+              {"reconstruct", "flight/images", "--images-csv", "flight/images.csv", "--camera", "config/flight.yaml", "--targets", "flight/gcps.csv",
+               "--features", r.features, "--max-features", std::to_string(r.max_features), "--prior-sigma-h", fmt::format("{}", r.prior_sigma_h_m),
+               "--prior-sigma-v", fmt::format("{}", r.prior_sigma_v_m), "--cache", "cache/features", "-o", "reconstruct"},
+              {"flight/images", "flight/images.csv", "flight/gcps.csv", "config/flight.yaml"},
+              {"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv"}};
+    if (!r.refine.empty()) {
+      std::string list;
+      for (const auto& x : r.refine) list += (list.empty() ? "" : ",") + x;
+      rec.args.insert(rec.args.end() - 2, {"--refine", list});
+    }
+    st.push_back(rec);
+    const auto& g = s.georef;
+    st.push_back({"georef",
+                  {"georef", "reconstruct", "--gcps", "flight/gcps.csv", "--method", g.method, "--gnss-sigma-h", fmt::format("{}", g.gnss_sigma_h_m),
+                   "--gnss-sigma-v", fmt::format("{}", g.gnss_sigma_v_m), "-o", "georef"},
+                  {"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv", "flight/gcps.csv"},
+                  {"georef/georef.json", "georef/targets_estimated.csv", "georef/model/sparse.ply"}});
+    cloud = "georef/model/sparse.ply";
+  }
+  Stage clean{"cloud", {"filter", cloud.string(), "-o", "cloud/cloud.ply"}, {cloud}, {"cloud/cloud.ply"}};
+  if (s.cloud.clip) clean.args.insert(clean.args.end(), {"--clip", "scene/extent.geojson"}), clean.inputs.push_back("scene/extent.geojson");
+  if (s.cloud.outliers)
+    clean.args.insert(clean.args.end(), {"--sor-k", std::to_string(s.cloud.neighbours), "--sor-sigma", fmt::format("{}", s.cloud.n_sigma)});
+  else
+    clean.args.push_back("--no-sor");
+  st.push_back(clean);
+  cloud = "cloud/cloud.ply";
+  Stage dsm{"dsm", {"dem", cloud.string(), "--method", s.dsm.method, "-o", "dsm/dsm.tif"}, {cloud}, {"dsm/dsm.tif"}};
+  if (s.dsm.max_edge_m) dsm.args.insert(dsm.args.end(), {"--max-edge", fmt::format("{}", *s.dsm.max_edge_m)});
+  if (s.dsm.resolution_m) {
+    dsm.args.insert(dsm.args.end(), {"--res", fmt::format("{}", *s.dsm.resolution_m)});
+  } else {
+    dsm.args.insert(dsm.args.end(), {"--like", "scene/dsm.tif"});
+    dsm.inputs.push_back("scene/dsm.tif");
+  }
+  st.push_back(dsm);
+  if (s.volume) {
+    Stage v{"volume", {"volume", "--after", "dsm/dsm.tif", "--plane", fmt::format("{}", s.volume->plane_z_m), "-o", "volume"}, {"dsm/dsm.tif"},
+            {"volume/volume.json", "volume/dod.tif"}};
+    const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
+    v.args.insert(v.args.end() - 2, {"--mask", area}), v.inputs.push_back(area);
+    st.push_back(v);
+  }
+  return st;
+}
+
+int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
+  const auto& names = stage_names();
+  if (!options.from.empty() && std::find(names.begin(), names.end(), options.from) == names.end())
+    throw Error(fmt::format("study: --from: unknown stage '{}' (stages: {})", options.from, fmt::format("{}", fmt::join(names, ", "))));
+  fs::create_directories(out / "config");
+  // The resolved configs are the stages' inputs: written only when changed, so that their
+  // content, not their time stamps, decides what re-runs.
+  for (const auto& [name, text] : {std::pair{"scene.yaml", &s.scene_yaml}, std::pair{"flight.yaml", &s.flight_yaml}})
+    if (!fs::exists(out / "config" / name) || read_text(out / "config" / name) != *text) write_text_atomically(out / "config" / name, *text);
+  write_text_atomically(out / "config" / "study.json", s.config.dump(1) + "\n");
+
+  const std::vector<Stage> stages = plan_stages(s, out);
+  if (!options.from.empty() && options.from != "report" &&
+      std::none_of(stages.begin(), stages.end(), [&](const Stage& x) { return x.name == options.from; }))
+    throw Error(fmt::format("study: --from: this study has no '{}' stage", options.from));
+  bool forced = false;
+  json stage_log = json::array();
+  fmt::print("study:   {} ({} simulation), {} stages, output {}\n", s.name, s.simulation == Simulation::Render ? "render" : "ray-cast",
+             stages.size() + 1, out.string());
+  std::vector<std::string> global{"--log-level", options.log_level};
+  if (options.threads > 0) global.insert(global.end(), {"--threads", std::to_string(options.threads)});
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const Stage& st = stages[i];
+    if (st.name == options.from) forced = true;
+    const fs::path dir = out / st.name, manifest = dir / "manifest.json";
+    const std::string key = stage_key(st, out);
+    bool cached = !forced && fs::exists(manifest);
+    if (cached) {
+      const json m = read_json(manifest);
+      cached = m.value("status", "") == "ok" && m.value("key", "") == key &&
+               std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); });
+      if (cached) {
+        fmt::print("[{}/{}] {}: unchanged, skipped (ran {} in {:.1f} s)\n", i + 1, stages.size() + 1, st.name, m.value("finished_utc", "?"),
+                   m.value("seconds", 0.0));
+        stage_log.push_back({{"stage", st.name}, {"cached", true}, {"seconds", m.value("seconds", 0.0)}, {"command", shell_line(st.args)}});
+        continue;
+      }
+    }
+    // A stage that runs invalidates what follows even when its outputs come out identical.
+    forced = true;
+    fs::create_directories(dir);
+    fs::remove(manifest);
+    fmt::print("[{}/{}] {}: {}\n", i + 1, stages.size() + 1, st.name, shell_line(st.args));
+    std::vector<std::string> args = global;
+    args.insert(args.end(), st.args.begin(), st.args.end());
+    const auto t0 = std::chrono::steady_clock::now();
+    const ChildResult r = run_child(args, out, dir / "log.txt");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    json m{{"schema", "pitlab.stage_manifest"}, {"schema_version", 1}, {"stage", st.name}, {"key", key},
+           {"command", shell_line(st.args)}, {"working_directory", "the study directory"}, {"seconds", seconds},
+           {"finished_utc", utc_now()}, {"pitlab_version", kVersion}, {"git_revision", kGitRevision}, {"exit_code", r.exit_code}};
+    json inputs = json::object();
+    for (const auto& in : st.inputs) inputs[in.string()] = fs::exists(out / in) ? fmt::format("{:016x}", hash_path(out / in)) : "missing";
+    m["inputs_fnv1a64"] = inputs;
+    const bool produced = std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); });
+    m["status"] = r.exit_code == 0 && produced ? "ok" : "failed";
+    if (r.exit_code != 0) m["error"] = r.error;
+    write_text_atomically(manifest, m.dump(1) + "\n");
+    if (r.exit_code != 0 || !produced) {
+      const std::string why = r.exit_code != 0 ? (r.error.empty() ? fmt::format("exit code {}", r.exit_code) : r.error)
+                                               : "it did not write its outputs";
+      throw Error(fmt::format("study: stage '{}' failed: {} (log: {}; earlier stages' outputs are kept)", st.name, why,
+                              (dir / "log.txt").string()));
+    }
+    stage_log.push_back({{"stage", st.name}, {"cached", false}, {"seconds", seconds}, {"command", shell_line(st.args)}});
+  }
+  fmt::print("[{}/{}] report\n", stages.size() + 1, stages.size() + 1);
+  const auto t0 = std::chrono::steady_clock::now();
+  json report = build_report(s, out, stage_log);
+  fmt::print("report:  {} ({:.1f} s)\n", (out / "report" / "report.html").string(),
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  print_headlines(report);
+  if (s.gates.empty()) return 0;
+  const auto results = validation::check_gates(report, validation::read_gates(s.gates));
+  write_text_atomically(out / "report" / "gates.xml", validation::junit_xml(results, s.name));
+  return print_gate_table(results) ? 0 : 1;
+}
+
+}  // namespace pitlab::cli::study

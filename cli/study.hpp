@@ -1,0 +1,119 @@
+// End-to-end accuracy studies: a study YAML names a scene, a flight and the survey's processing;
+// the runner takes them through the stages in order, each stage a pitlab subcommand writing into
+// its own folder of the study directory with a manifest, and the report stage compares everything
+// with the truth (docs/studies.md).
+//
+// Study YAML (unknown keys are errors; paths are relative to the study file):
+//   name: pool_raycast
+//   seed: 5                          # optional: replaces the flight's seed (noise, telemetry)
+//   scene: ../pool.yaml              # scene YAML (scenes/scene.hpp)
+//   flight: ../../flights/pool_quick.yaml   # flight YAML (sim/survey.hpp)
+//   set: {flight.plan.altitude_agl_m: 40}   # optional overrides of the two files by dotted key
+//   simulation: raycast              # raycast (the fast path, sim/raycast.hpp) | render (POV-Ray)
+//   reconstruction: {method: pitlab, features: sift, max_features: 4000, refine: [],
+//                    prior_sigma_h_m: 0.025, prior_sigma_v_m: 0.05}        # render only
+//   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
+//   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
+//   dsm: {resolution_m: 0.1, method: tin}
+//   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
+//   gates: ../gates/pool.yaml        # optional: accuracy gates on report.json (validation/gates.hpp)
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pitlab::cli::study {
+
+enum class Simulation { Raycast, Render };
+
+struct ReconstructionSpec {
+  std::string features = "sift";
+  int max_features = 4000;
+  std::vector<std::string> refine;  // focal, principal, radial
+  double prior_sigma_h_m = 0.025, prior_sigma_v_m = 0.05;
+};
+
+struct GeorefSpec {
+  std::string method = "gcp-ba";  // helmert | gcp-ba
+  double gnss_sigma_h_m = 0.025, gnss_sigma_v_m = 0.05;
+};
+
+// The cloud the DSM is made from, cleaned: clipped to the scene's extent, statistical outliers
+// removed (estimators/filter.hpp).
+struct CloudSpec {
+  bool clip = true;
+  bool outliers = true;
+  int neighbours = 8;
+  double n_sigma = 3.0;
+};
+
+struct DsmSpec {
+  std::optional<double> resolution_m;  // default: the truth DSM's cells (scene dsm_resolution_m)
+  std::optional<double> max_edge_m;    // TIN: longest interpolated edge (default: 5 x the mean point spacing)
+  std::string method = "tin";
+};
+
+// The volume between a horizontal reference plane and the surface below it, net of what lies
+// above it (-net of the DoD surface - plane), over the DSM's whole extent or inside the scene's
+// volume mask. Over the extent, a basin's smeared walls and the noise of the flat ground around it
+// cancel (both are zero-mean about the plane); inside the exact outline they do not: the cells
+// just inside the rim lose the depth the TIN spreads across the wall (about 1 % for the pool).
+struct VolumeSpec {
+  std::string truth;  // name of the scene's truth volume
+  double plane_z_m = 0.0;
+  bool inside_mask = false;  // area: extent (default) | mask
+};
+
+struct Study {
+  std::filesystem::path file;
+  std::string name;
+  std::optional<std::uint64_t> seed;
+  std::filesystem::path scene_file, flight_file;
+  nlohmann::json set;        // dotted key -> value, as given
+  std::string scene_yaml, flight_yaml;  // the resolved files' text (overrides and seed applied)
+  Simulation simulation = Simulation::Raycast;
+  ReconstructionSpec reconstruction;
+  GeorefSpec georef;
+  CloudSpec cloud;
+  DsmSpec dsm;
+  std::optional<VolumeSpec> volume;
+  std::filesystem::path gates;  // empty: none
+  nlohmann::json config;        // the study file as read, for the report
+};
+
+// Reads and checks a study, its scene and its flight (errors name file:line:column and the key).
+Study load_study(const std::filesystem::path& file);
+
+// One step of a study: a pitlab subcommand (args after "pitlab"), run in `dir`, whose result is
+// valid while the hash of its command line and of the contents of `inputs` is unchanged.
+struct Stage {
+  std::string name;
+  std::vector<std::string> args;
+  std::vector<std::filesystem::path> inputs;  // files or folders the stage reads
+  std::vector<std::filesystem::path> outputs; // what must exist for a cached result to count
+};
+
+// The stages of `s` in order, writing under `out`.
+std::vector<Stage> plan_stages(const Study& s, const std::filesystem::path& out);
+
+struct RunOptions {
+  std::string from;            // re-run from this stage on (empty: only what changed)
+  std::string log_level = "info";
+  int threads = 0;
+};
+
+// Runs the study into `out`; returns the process exit code (0, or 1 when a stage or a gate
+// failed). Throws InputError for bad studies.
+int run_study(const Study& s, const std::filesystem::path& out, const RunOptions& options);
+
+// All stage names a study can have, in order (for --from and messages).
+const std::vector<std::string>& stage_names();
+
+// report.json of a finished study (the report stage): every number against the truth.
+nlohmann::json build_report(const Study& s, const std::filesystem::path& out, const nlohmann::json& stages);
+
+}  // namespace pitlab::cli::study

@@ -1,0 +1,65 @@
+#include "pitlab/estimators/filter.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "kdtree.hpp"
+#include "pitlab/core/error.hpp"
+
+namespace pitlab::estimators {
+
+std::string OutlierOptions::problem() const {
+  if (neighbours < 1) return fmt::format("outlier filter: neighbours must be >= 1 (got {})", neighbours);
+  if (!(n_sigma > 0) || !std::isfinite(n_sigma)) return fmt::format("outlier filter: n_sigma must be > 0 (got {})", n_sigma);
+  return {};
+}
+
+OutlierResult statistical_outliers(const PointCloud& cloud, const OutlierOptions& o) {
+  if (const std::string p = o.problem(); !p.empty()) throw InputError({}, p);
+  const std::size_t n = cloud.size(), k = static_cast<std::size_t>(o.neighbours);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!cloud.positions[i].allFinite()) throw InputError({}, fmt::format("outlier filter: point {} has a non-finite coordinate", i));
+  OutlierResult r;
+  if (n <= k) {
+    for (std::size_t i = 0; i < n; ++i) r.kept.push_back(i);
+    return r;
+  }
+  const detail::KdTree3 tree(cloud.positions);
+  std::vector<double> mean(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
+    std::vector<std::uint32_t> idx(k + 1);
+    std::vector<double> d2(k + 1);
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      // k + 1: the point itself is its own nearest neighbour.
+      const std::size_t found = tree.knn(cloud.positions[i], k + 1, idx.data(), d2.data());
+      double s = 0.0;
+      std::size_t m = 0;
+      for (std::size_t j = 0; j < found; ++j)
+        if (idx[j] != i) s += std::sqrt(d2[j]), ++m;
+      mean[i] = m ? s / static_cast<double>(m) : 0.0;
+    }
+  });
+  double sum = 0.0, sum2 = 0.0;
+  for (double m : mean) sum += m;
+  r.mean_m = sum / static_cast<double>(n);
+  for (double m : mean) sum2 += (m - r.mean_m) * (m - r.mean_m);
+  r.sd_m = std::sqrt(sum2 / static_cast<double>(n - 1));
+  r.threshold_m = r.mean_m + o.n_sigma * r.sd_m;
+  for (std::size_t i = 0; i < n; ++i)
+    if (mean[i] <= r.threshold_m) r.kept.push_back(i);
+  r.removed = n - r.kept.size();
+  return r;
+}
+
+std::vector<std::size_t> inside(const PointCloud& cloud, const Polygon& area) {
+  if (area.frame.is_georeferenced() && cloud.frame.is_georeferenced() && !(area.frame == cloud.frame))
+    throw InputError({}, fmt::format("clip: the area is in {}, the cloud in {}", area.frame.to_string(), cloud.frame.to_string()));
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (area.contains(cloud.positions[i].head<2>())) kept.push_back(i);
+  return kept;
+}
+
+}  // namespace pitlab::estimators

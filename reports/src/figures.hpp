@@ -1,0 +1,34 @@
+// Building blocks of the HTML reports (internal to reports/): gnuplot charts, colour-mapped raster
+// maps and the small text helpers the page needs.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "pitlab/core/raster.hpp"
+
+namespace pitlab::reports {
+
+// Base64 (RFC 4648) of `bytes`, for data: URIs.
+std::string base64(const std::string& bytes);
+// Text safe inside HTML elements and attribute values.
+std::string escape_html(const std::string& text);
+
+// Runs gnuplot on `script` (after `set terminal svg size W,H` and `set output`), with `data`
+// written beside it as (file name, content) so the script refers to them by name; returns the
+// chart as an <img> with an SVG data URI. Throws pitlab::Error naming gnuplot's first error line.
+std::string gnuplot_chart(const std::string& script, const std::vector<std::pair<std::string, std::string>>& data, int width_px,
+                          int height_px, const std::string& alt);
+
+enum class Palette { Heights, Diverging };
+
+// A raster as an <img> (PNG data URI) coloured over [lo, hi] (nodata light grey), scaled up to
+// about `width_px`, with `outlines` (rings in the raster's frame) drawn in black, followed by a
+// colour bar with its labels in `unit`.
+std::string raster_map(const Raster& raster, Palette palette, double lo, double hi, const std::vector<std::vector<Eigen::Vector2d>>& outlines,
+                       int width_px, const std::string& unit, const std::string& alt);
+
+}  // namespace pitlab::reports

@@ -1,0 +1,366 @@
+#include "pitlab/reports/html.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "figures.hpp"
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/raster_io.hpp"
+
+namespace pitlab::reports {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+constexpr const char* kStyle = R"(
+body { font-family: 'DejaVu Sans', sans-serif; margin: 2em auto; max-width: 1100px; color: #222; line-height: 1.4; }
+h1 { margin-bottom: 0.2em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: 0.2em; margin-top: 2em; }
+table { border-collapse: collapse; margin: 0.8em 0; } th, td { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: right; }
+th { background: #f0f0f0; } td.l, th.l { text-align: left; }
+.headline td.v { font-weight: bold; font-size: 1.1em; }
+.maps { display: flex; flex-wrap: wrap; gap: 1.5em; } figure.map { margin: 0; }
+figure.map img { image-rendering: pixelated; border: 1px solid #999; display: block; }
+.colorbar { height: 14px; border: 1px solid #999; margin-top: 4px; }
+.colorbar-labels { display: flex; justify-content: space-between; font-size: 0.85em; }
+figcaption { font-size: 0.9em; color: #555; } img.chart { max-width: 100%; }
+pre { background: #f7f7f7; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
+.note { color: #555; font-size: 0.92em; }
+)";
+
+const json* find(const json& j, const std::string& path) {
+  const json* p = &j;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!p->is_object() || !p->contains(key)) return nullptr;
+    p = &(*p)[key];
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return p;
+}
+
+std::string num(const json* v, int digits = 4) {
+  if (!v || v->is_null()) return "&ndash;";
+  if (v->is_number_integer() || v->is_number_unsigned()) return fmt::format("{}", v->get<long long>());
+  if (!v->is_number()) return escape_html(v->dump());
+  const double x = v->get<double>();
+  if (x != 0 && std::abs(x) < 1e-3) return fmt::format("{:.3e}", x);
+  return fmt::format("{:.{}f}", x, std::abs(x) >= 1000 ? 1 : digits);
+}
+
+std::string row(const std::string& label, const std::string& value, const std::string& unit) {
+  return fmt::format("<tr><td class=\"l\">{}</td><td class=\"v\">{}</td><td class=\"l\">{}</td></tr>\n", label, value, unit);
+}
+
+std::string section(const std::string& id, const std::string& title, const std::string& body) {
+  return fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n{}</section>\n", id, title, body);
+}
+
+std::vector<std::vector<Eigen::Vector2d>> polygon_rings(const Polygon& p) {
+  std::vector<std::vector<Eigen::Vector2d>> out{p.outer};
+  for (const auto& h : p.holes) out.push_back(h);
+  return out;
+}
+
+std::string ring_data(const json& ring) {
+  std::string d;
+  for (const auto& p : ring) d += fmt::format("{} {}\n", p[0].get<double>(), p[1].get<double>());
+  if (!ring.empty()) d += fmt::format("{} {}\n", ring[0][0].get<double>(), ring[0][1].get<double>());
+  return d + "\n";
+}
+
+std::string ring_data(const std::vector<Eigen::Vector2d>& ring) {
+  std::string d;
+  for (const auto& p : ring) d += fmt::format("{} {}\n", p.x(), p.y());
+  if (!ring.empty()) d += fmt::format("{} {}\n", ring.front().x(), ring.front().y());
+  return d + "\n";
+}
+
+std::string flight_section(const json& r, const std::optional<Polygon>& mask) {
+  const json& f = r.at("flight");
+  std::string footprints, centres, extent = ring_data(r.at("scene").at("extent_m")), masks, control, check;
+  for (const auto& s : f.at("shots")) {
+    footprints += ring_data(s.at("footprint_m"));
+    centres += fmt::format("{} {}\n", s.at("centre_m")[0].get<double>(), s.at("centre_m")[1].get<double>());
+  }
+  if (mask)
+    for (const auto& ring : polygon_rings(*mask)) masks += ring_data(ring);
+  if (r.at("scene").contains("targets_m"))
+    for (const auto& t : r.at("scene").at("targets_m"))
+      (t.at("role") == "check" ? check : control) += fmt::format("{} {} {}\n", t.at("enu_m")[0].get<double>(), t.at("enu_m")[1].get<double>(),
+                                                                   t.at("id").get<std::string>());
+  std::string plot = "plot 'footprints.dat' with lines lc rgb '#a0b4c8' lw 0.6 title 'image footprints', "
+                     "'centres.dat' with linespoints lc rgb '#1f5fa0' pt 7 ps 0.5 lw 1 title 'camera centres (flight line)', "
+                     "'extent.dat' with lines lc rgb '#000000' lw 2 title 'scene extent'";
+  std::vector<std::pair<std::string, std::string>> data{{"footprints.dat", footprints}, {"centres.dat", centres}, {"extent.dat", extent}};
+  if (!masks.empty()) plot += ", 'mask.dat' with lines lc rgb '#c03020' lw 2 title 'volume mask'", data.emplace_back("mask.dat", masks);
+  if (!control.empty())
+    plot += ", 'control.dat' using 1:2 with points pt 9 ps 1.6 lc rgb '#208020' title 'control points (GCPs)'", data.emplace_back("control.dat", control);
+  if (!check.empty())
+    plot += ", 'check.dat' using 1:2 with points pt 6 ps 1.6 lw 2 lc rgb '#d07000' title 'check points'", data.emplace_back("check.dat", check);
+  const std::string chart = gnuplot_chart("set size ratio -1\nset key outside right top\nset xlabel 'east (m)'\nset ylabel 'north (m)'\nset grid\n" + plot,
+                                          data, 950, 560, "flight plan and image footprints over the scene");
+  std::string t = "<table>\n";
+  t += row("images", num(find(f, "images")), "") + row("flight lines", num(find(f, "lines")), "");
+  t += row("GSD as processed", num(find(f, "gsd_m")), "m") + row("GSD at full resolution", num(find(f, "gsd_full_resolution_m")), "m");
+  t += row("forward / side overlap", num(find(f, "forward_overlap"), 2) + " / " + num(find(f, "side_overlap"), 2), "");
+  t += row("line spacing", num(find(f, "line_spacing_m"), 2), "m") + row("flight length", num(find(f, "length_m"), 1), "m");
+  t += row("area in &ge; 2 / &ge; 3 images", num(find(f, "coverage.at_least_2"), 3) + " / " + num(find(f, "coverage.at_least_3"), 3), "fraction");
+  t += "</table>\n";
+  return section("flight", "Flight plan", chart + t);
+}
+
+std::string targets_section(const json& r) {
+  const json& pts = r.at("targets");
+  double max_h = 0.0;
+  for (const auto& p : pts) max_h = std::max(max_h, std::hypot(p["error_m"][0].get<double>(), p["error_m"][1].get<double>()));
+  // Vectors scaled so the largest horizontal error draws 4 m long (a fraction of a small scene).
+  const double scale = max_h > 0 ? 4.0 / max_h : 1.0;
+  std::string control, check;
+  std::string table = "<table>\n<tr><th class=\"l\">id</th><th class=\"l\">role</th><th>dx (m)</th><th>dy (m)</th><th>dz (m)</th><th>horizontal (m)</th></tr>\n";
+  for (const auto& p : pts) {
+    const double x = p["true_m"][0], y = p["true_m"][1], dx = p["error_m"][0], dy = p["error_m"][1], dz = p["error_m"][2];
+    (p["role"] == "check" ? check : control) += fmt::format("{} {} {} {} {:+.3f}\n", x, y, dx * scale, dy * scale, dz);
+    table += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{:+.4f}</td><td>{:+.4f}</td><td>{:+.4f}</td><td>{:.4f}</td></tr>\n",
+                         escape_html(p["id"].get<std::string>()), escape_html(p["role"].get<std::string>()), dx, dy, dz, std::hypot(dx, dy));
+  }
+  table += "</table>\n";
+  std::string plot = "plot 'extent.dat' with lines lc rgb '#888888' lw 1 notitle";
+  std::vector<std::pair<std::string, std::string>> data{{"extent.dat", ring_data(r.at("scene").at("extent_m"))}};
+  if (!control.empty())
+    plot += ", 'control.dat' using 1:2:3:4 with vectors head filled lw 2 lc rgb '#208020' title 'control points', "
+            "'control.dat' using 1:2:5 with labels offset 0,-1 font ',9' tc rgb '#208020' notitle",
+        data.emplace_back("control.dat", control);
+  if (!check.empty())
+    plot += ", 'check.dat' using 1:2:3:4 with vectors head filled lw 2 lc rgb '#d07000' title 'check points', "
+            "'check.dat' using 1:2:5 with labels offset 0,-1 font ',9' tc rgb '#d07000' notitle",
+        data.emplace_back("check.dat", check);
+  const std::string chart =
+      gnuplot_chart(fmt::format("set size ratio -1\nset key outside right top\nset xlabel 'east (m)'\nset ylabel 'north (m)'\nset grid\n"
+                                "set title 'horizontal error vectors x {:.0f} (labels: vertical error dz, m)'\n{}",
+                                scale, plot),
+                    data, 950, 560, "target residual vectors");
+  std::string acc = "<table>\n<tr><th class=\"l\">points</th><th>n</th><th>RMSE_x (m)</th><th>RMSE_y (m)</th><th>RMSE_H (m)</th><th>RMSE_V (m)</th>"
+                    "<th>RMSE_H (GSD)</th><th>RMSE_V (GSD)</th></tr>\n";
+  for (const char* k : {"check", "control"}) {
+    if (!r.contains(k)) continue;
+    const json& a = r.at(k);
+    acc += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", k,
+                       num(find(a, "n")), num(find(a, "rmse_x_m")), num(find(a, "rmse_y_m")), num(find(a, "rmse_h_m")), num(find(a, "rmse_v_m")),
+                       num(find(a, "rmse_h_gsd"), 2), num(find(a, "rmse_v_gsd"), 2));
+  }
+  acc += "</table>\n<p class=\"note\">Errors are the georeferenced target centres minus their true positions (not the surveyed ones), "
+         "so the check points' own survey error is part of the figures. Control points constrained the fit: their residuals are not an accuracy.</p>\n";
+  return section("targets", "Control and check points", chart + acc + table);
+}
+
+std::string histogram_chart(const json& h, const std::string& xlabel, const std::string& alt) {
+  const double lo = h.at("lower_m"), w = h.at("bin_width_m");
+  std::string d;
+  std::size_t i = 0;
+  for (const auto& c : h.at("counts")) d += fmt::format("{} {}\n", lo + (static_cast<double>(i++) + 0.5) * w, c.get<long long>());
+  return gnuplot_chart(fmt::format("set style fill solid 0.7 border lc rgb '#333333'\nset boxwidth {}\nset xlabel '{}'\nset ylabel 'cells'\n"
+                                   "set grid ytics\nplot 'h.dat' using 1:2 with boxes lc rgb '#4a7fb0' notitle",
+                                   w, xlabel),
+                       {{"h.dat", d}}, 700, 360, alt);
+}
+
+std::string dsm_section(const json& r, const HtmlAssets& a, const std::optional<Polygon>& mask) {
+  const json& d = r.at("dsm");
+  std::vector<std::vector<Eigen::Vector2d>> outlines;
+  if (mask) outlines = polygon_rings(*mask);
+  std::string maps = "<div class=\"maps\">\n";
+  if (!a.dsm.empty() && fs::exists(a.dsm)) {
+    const Raster dsm = read_geotiff(a.dsm);
+    double lo = INFINITY, hi = -INFINITY;
+    for (double v : dsm.values)
+      if (!std::isnan(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (std::isfinite(lo)) maps += raster_map(dsm, Palette::Heights, lo, hi, outlines, 480, "m", "estimated DSM heights");
+  }
+  if (!a.dsm_error.empty() && fs::exists(a.dsm_error) && d.contains("error")) {
+    const double q = std::max(1e-3, d.at("error").at("abs_q95_m").get<double>());
+    maps += raster_map(read_geotiff(a.dsm_error), Palette::Diverging, -q, q, outlines, 480, "m",
+                       "DSM error (estimate - truth), colour range +- its 95 % quantile of |dz|");
+  }
+  maps += "</div>\n";
+  std::string t = "<table>\n";
+  t += row("cell size", num(find(d, "resolution_m")), "m") + row("gridding", escape_html(d.value("method", "")), "");
+  t += row("coverage of the truth DSM's cells", num(find(d, "coverage_fraction")), "fraction");
+  if (d.contains("error")) {
+    const json& e = d.at("error");
+    t += row("cells compared", num(find(e, "cells")), "") + row("mean error", num(find(e, "mean_m")), "m");
+    t += row("standard deviation", num(find(e, "sd_m")), "m") + row("RMSE", num(find(e, "rmse_m")), "m");
+    t += row("median", num(find(e, "median_m")), "m") + row("NMAD", num(find(e, "nmad_m")), "m");
+    t += row("68.3 % / 95 % quantile of |dz|", num(find(e, "abs_q683_m")) + " / " + num(find(e, "abs_q95_m")), "m");
+  }
+  t += "</table>\n<p class=\"note\">Accuracy measures of Hoehle &amp; Hoehle (2009): photogrammetric DSM errors have heavy tails at "
+       "walls and breaklines, so the robust median and NMAD describe the bulk and the RMSE the tails.</p>\n";
+  std::string hist;
+  if (d.contains("error") && d.at("error").contains("histogram"))
+    hist = histogram_chart(d.at("error").at("histogram"), "DSM error dz = estimate - truth (m)", "DSM error histogram");
+  return section("dsm", "DSM against the truth", maps + hist + t);
+}
+
+std::string volume_section(const json& r, const HtmlAssets& a, const std::optional<Polygon>& mask) {
+  const json& v = r.at("volume");
+  std::string t = "<table>\n<tr><th class=\"l\">volume</th><th>truth (m&sup3;)</th><th>estimate (m&sup3;)</th><th>error (m&sup3;)</th>"
+                  "<th>error (%)</th><th>&plusmn; 1&sigma; stated (m&sup3;)</th></tr>\n";
+  t += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n</table>\n",
+                   escape_html(v.value("name", "")), num(find(v, "truth_m3"), 3), num(find(v, "estimate_m3"), 3), num(find(v, "error_m3"), 3),
+                   num(find(v, "error_pct"), 3), num(find(v, "sigma_m3"), 3));
+  t += fmt::format("<p class=\"note\">{}. Estimated from the DSM as the volume below the plane z = {} m net of what lies above it, over {}; "
+                   "cut {} m&sup3;, fill {} m&sup3;; {} m&sup2; without data.</p>\n",
+                   escape_html(v.value("definition", "")), num(find(v, "plane_z_m"), 3), escape_html(v.value("area", "")), num(find(v, "cut_m3"), 3),
+                   num(find(v, "fill_m3"), 3), num(find(v, "nodata_area_m2"), 2));
+  std::string map;
+  if (!a.dod.empty() && fs::exists(a.dod)) {
+    const Raster dod = read_geotiff(a.dod);
+    double m = 0.0;
+    for (double x : dod.values)
+      if (!std::isnan(x)) m = std::max(m, std::abs(x));
+    std::vector<std::vector<Eigen::Vector2d>> outlines;
+    if (mask) outlines = polygon_rings(*mask);
+    map = "<div class=\"maps\">" + raster_map(dod, Palette::Diverging, -m, m, outlines, 640, "m", "DoD: surface - reference plane, mask outlined") + "</div>\n";
+  }
+  return section("volume", "Volume", t + map);
+}
+
+std::string reconstruction_section(const json& r) {
+  const json& c = r.at("reconstruction");
+  std::string t = "<table>\n";
+  t += row("method", escape_html(c.value("method", "")), "") + row("images registered", num(find(c, "registered_images")) + " of " + num(find(c, "images")), "");
+  t += row("components", num(find(c, "components")), "") + row("sparse points", num(find(c, "points")), "");
+  t += row("reprojection RMSE", num(find(c, "reprojection_rmse_px"), 3), "px");
+  t += row("pairs verified / candidates", num(find(c, "pairs.verified")) + " / " + num(find(c, "pairs.candidate")), "");
+  if (r.contains("georef")) t += row("georeferencing", escape_html(r.at("georef").value("method", "")), "");
+  t += "</table>\n";
+  return section("reconstruction", "Reconstruction", t);
+}
+
+std::string cloud_section(const json& r) {
+  const json& c = r.at("cloud");
+  std::string t = "<table>\n" + row("file", escape_html(c.value("file", "")), "") + row("points", num(find(c, "points")), "");
+  if (c.contains("error")) {
+    const json& e = c.at("error");
+    t += row("point error RMSE_H", num(find(e, "rmse_h_m")), "m") + row("point error RMSE_V", num(find(e, "rmse_v_m")), "m");
+    t += row("mean error (x, y, z)", escape_html(fmt::format("{:+.4f}, {:+.4f}, {:+.4f}", e["mean_m"][0].get<double>(), e["mean_m"][1].get<double>(),
+                                                             e["mean_m"][2].get<double>())),
+             "m");
+  }
+  t += "</table>\n";
+  return section("cloud", "Point cloud", t);
+}
+
+std::string stages_section(const json& r) {
+  std::string t = "<table>\n<tr><th class=\"l\">stage</th><th>seconds</th><th class=\"l\">run</th><th class=\"l\">command (in the study folder)</th></tr>\n";
+  std::string d;
+  int i = 0;
+  for (const auto& s : r.at("stages")) {
+    t += fmt::format("<tr><td class=\"l\">{}</td><td>{:.1f}</td><td class=\"l\">{}</td><td class=\"l\"><code>{}</code></td></tr>\n",
+                     escape_html(s.at("stage").get<std::string>()), s.at("seconds").get<double>(), s.at("cached").get<bool>() ? "cached (earlier run)" : "this run",
+                     escape_html(s.at("command").get<std::string>()));
+    d += fmt::format("{} \"{}\" {}\n", i++, s.at("stage").get<std::string>(), s.at("seconds").get<double>());
+  }
+  t += "</table>\n";
+  const std::string chart = gnuplot_chart("set style fill solid 0.7\nset boxwidth 0.6\nset ylabel 'seconds'\nset grid ytics\nset yrange [0:*]\n"
+                                          "plot 'stages.dat' using 1:3:xtic(2) with boxes lc rgb '#4a7fb0' notitle",
+                                          {{"stages.dat", d}}, 700, 320, "time per stage");
+  return section("stages", "Time per stage", chart + t);
+}
+
+}  // namespace
+
+const std::vector<Headline>& headlines() {
+  static const std::vector<Headline> h{
+      {"volume error", "volume.error_pct", "%"},
+      {"volume estimate", "volume.estimate_m3", "m^3"},
+      {"volume truth", "volume.truth_m3", "m^3"},
+      {"check points RMSE_H", "check.rmse_h_m", "m"},
+      {"check points RMSE_V", "check.rmse_v_m", "m"},
+      {"check points RMSE_H", "check.rmse_h_gsd", "GSD"},
+      {"check points RMSE_V", "check.rmse_v_gsd", "GSD"},
+      {"reprojection RMSE", "reconstruction.reprojection_rmse_px", "px"},
+      {"cloud point RMSE_V", "cloud.error.rmse_v_m", "m"},
+      {"DSM error NMAD", "dsm.error.nmad_m", "m"},
+      {"DSM error RMSE", "dsm.error.rmse_m", "m"},
+      {"DSM coverage", "dsm.coverage_fraction", ""},
+      {"GSD", "gsd_m", "m"},
+  };
+  return h;
+}
+
+void check_report_schema(const json& report, const std::string& file) {
+  if (!report.is_object() || report.value("schema", "") != "pitlab.report")
+    throw InputError({file}, "not a pitlab report (schema 'pitlab.report' expected)");
+  const int v = report.value("schema_version", 0);
+  if (v > 1) throw InputError({file}, fmt::format("report schema version {} is newer than this pitlab reads (1): use a newer pitlab", v));
+  if (v < 1) throw InputError({file}, fmt::format("report schema version {} is not one pitlab ever wrote", v));
+}
+
+void write_report_html(const json& r, const HtmlAssets& a, const fs::path& path) {
+  std::optional<Polygon> mask;
+  if (!a.mask.empty() && fs::exists(a.mask)) mask = read_polygon(a.mask);
+  const json& study = r.at("study");
+  std::string html = fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>pitlab report: {}</title>\n<style>{}</style>\n</head>\n<body>\n",
+                                 escape_html(study.value("name", "")), kStyle);
+  html += fmt::format("<h1>pitlab report: {}</h1>\n<p class=\"note\">{} simulation of scene <b>{}</b>; frame {}; generated {} by pitlab {} ({}).</p>\n",
+                      escape_html(study.value("name", "")), escape_html(study.value("simulation", "")), escape_html(r.at("scene").value("name", "")),
+                      escape_html(r.value("frame", "")), escape_html(r.value("generated_utc", "")), escape_html(r.at("versions").value("pitlab", "")),
+                      escape_html(r.at("versions").value("git_revision", "")));
+  std::string summary = "<table class=\"headline\">\n";
+  for (const auto& h : headlines())
+    if (const json* v = find(r, h.metric)) summary += row(h.label, num(v), h.unit);
+  summary += "</table>\n";
+  html += section("summary", "Summary", summary);
+  html += flight_section(r, mask);
+  if (r.contains("reconstruction")) html += reconstruction_section(r);
+  if (r.contains("targets")) html += targets_section(r);
+  html += cloud_section(r);
+  html += dsm_section(r, a, mask);
+  if (r.contains("volume")) html += volume_section(r, a, mask);
+  html += stages_section(r);
+  json cfg{{"study", study.at("config")}, {"scene", study.at("scene")}, {"flight", study.at("flight")}, {"versions", r.at("versions")}};
+  html += section("config", "Configuration, seeds and versions",
+                  "<details open><summary>study, scene and flight as run (overrides applied)</summary><pre>" + escape_html(cfg.dump(2)) + "</pre></details>\n");
+  html += "</body>\n</html>\n";
+  write_text_atomically(path, html);
+}
+
+Comparison compare_reports(const std::vector<json>& reports, const std::vector<std::string>& labels) {
+  Comparison c;
+  std::vector<const Headline*> rows;
+  for (const auto& h : headlines())
+    if (std::any_of(reports.begin(), reports.end(), [&](const json& r) { return find(r, h.metric) != nullptr; })) rows.push_back(&h);
+  auto value = [](const json* v) { return v && v->is_number() ? fmt::format("{:.4f}", v->get<double>()) : std::string("-"); };
+  c.csv = "metric,unit";
+  c.html = "<table>\n<tr><th class=\"l\">metric</th><th class=\"l\">unit</th>";
+  c.text = fmt::format("{:<28} {:<5}", "metric", "unit");
+  for (const auto& l : labels) {
+    c.csv += "," + l;
+    c.html += "<th>" + escape_html(l) + "</th>";
+    c.text += fmt::format(" {:>16}", l.size() > 16 ? l.substr(l.size() - 16) : l);
+  }
+  c.csv += "\n", c.html += "</tr>\n", c.text += "\n";
+  for (const Headline* h : rows) {
+    c.csv += fmt::format("{} ({}),{}", h->label, h->metric, h->unit);
+    c.html += fmt::format("<tr><td class=\"l\">{} <code>{}</code></td><td class=\"l\">{}</td>", h->label, h->metric, h->unit);
+    c.text += fmt::format("{:<28} {:<5}", h->label, h->unit);
+    for (const auto& r : reports) {
+      const std::string v = value(find(r, h->metric));
+      c.csv += "," + v, c.html += "<td>" + v + "</td>", c.text += fmt::format(" {:>16}", v);
+    }
+    c.csv += "\n", c.html += "</tr>\n", c.text += "\n";
+  }
+  c.html = fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>pitlab comparison</title>\n<style>{}</style>\n</head>\n"
+                       "<body>\n<h1>pitlab comparison</h1>\n<section id=\"comparison\">\n{}</table>\n</section>\n</body>\n</html>\n",
+                       kStyle, c.html);
+  return c;
+}
+
+}  // namespace pitlab::reports

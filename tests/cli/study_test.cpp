@@ -1,0 +1,199 @@
+// `pitlab study` end to end on the fast pool study (scenes/studies/pool_raycast.yaml): the report's
+// numbers checked against the truth by computations of this test (the closed-form pool volume, the
+// scene's truth DSM and the ray-cast points' true positions, read from the files), the stage cache
+// and --from, a deliberately degraded config failing its gates, `pitlab compare`, and bad studies.
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "../core/test_util.hpp"
+#include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/raster_io.hpp"
+
+namespace pitlab {
+namespace {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using test::TempDir;
+using ::testing::HasSubstr;
+
+const fs::path kSource = PITLAB_SOURCE_DIR;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result pitlab(const TempDir& dir, const std::string& args) {
+  const auto out = dir / ".stdout", err = dir / ".stderr";
+  const std::string cmd = std::string(PITLAB_EXE) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, test::read_file(out), test::read_file(err)};
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+json read_json_file(const fs::path& p) { return json::parse(test::read_file(p)); }
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// A study file in `dir` on the shipped pool scene and quick flight, with `extra` appended.
+fs::path write_study(const TempDir& dir, const std::string& name, const std::string& extra) {
+  const fs::path p = dir / (name + ".yaml");
+  test::write_file(p, fmt::format("name: {}\nscene: {}\nflight: {}\nsimulation: raycast\n{}", name, (kSource / "scenes/pool.yaml").string(),
+                                  (kSource / "flights/pool_quick.yaml").string(), extra));
+  return p;
+}
+
+TEST(Study, FastPoolStudyAgainstTheTruthCachedAndForced) {
+  TempDir dir;
+  const fs::path out = dir / "pool";
+  const Result r = pitlab(dir, "study " + (kSource / "scenes/studies/pool_raycast.yaml").string() + " -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, HasSubstr("report:  " + (out / "report/report.html").string()));
+  const json rep = read_json_file(out / "report/report.json");
+  EXPECT_EQ(rep["schema"], "pitlab.report");
+  EXPECT_EQ(rep["schema_version"], 1);
+
+  // The volume: the truth is the closed form of the pool (25 x 12.5 m, floor from 1.2 to 2.0 m
+  // deep: a trapezoid in section); the estimate is recomputed here from the DSM GeoTIFF as the
+  // sum over its cells (all inside the scene's extent: the DSM is gridded like the truth DSM) of
+  // the depth below the deck plane, net. Tolerance 1 %: the ray-cast error model's georeferencing
+  // draw moves the cloud 3 mm up (0.45 % of the volume) and the TIN smears the walls (0.1 %).
+  const double truth = 25.0 * 12.5 * (1.2 + 2.0) / 2.0;
+  EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), truth, 1e-9);
+  const Raster dsm = read_geotiff(out / "dsm/dsm.tif");
+  double depth = 0.0;
+  for (double z : dsm.values)
+    if (!std::isnan(z)) depth -= z * dsm.transform.cell_area();
+  EXPECT_NEAR(rep["volume"]["estimate_m3"].get<double>(), depth, 1e-6 * truth);
+  EXPECT_NEAR(depth / truth, 1.0, 0.01);
+  EXPECT_NEAR(rep["volume"]["error_pct"].get<double>(), 100.0 * (depth - truth) / truth, 1e-6);
+
+  // The DSM against the scene's truth DSM (same cells): the median error recomputed here, and
+  // below a tenth of the GSD (the depth noise averages out; the bias is the georeferencing draw).
+  const Raster tdsm = read_geotiff(out / "scene/dsm.tif");
+  ASSERT_EQ(tdsm.values.size(), dsm.values.size());
+  std::vector<double> dz;
+  for (std::size_t i = 0; i < dsm.values.size(); ++i)
+    if (!std::isnan(dsm.values[i]) && !std::isnan(tdsm.values[i])) dz.push_back(dsm.values[i] - tdsm.values[i]);
+  ASSERT_FALSE(dz.empty());
+  std::nth_element(dz.begin(), dz.begin() + static_cast<std::ptrdiff_t>((dz.size() + 1) / 2 - 1), dz.end());
+  const double median = dz[(dz.size() + 1) / 2 - 1];
+  const double gsd = rep["gsd_m"].get<double>();
+  EXPECT_NEAR(gsd, 0.0822, 0.0005);  // flights/pool_quick.yaml: 8.2 cm/px as rendered
+  EXPECT_NEAR(rep["dsm"]["error"]["median_m"].get<double>(), median, 1e-9);
+  EXPECT_LT(std::abs(median), 0.1 * gsd);
+  EXPECT_GT(rep["dsm"]["coverage_fraction"].get<double>(), 0.999);  // the clipped cloud stops at the extent's edge
+
+  // The cloud's vertical point error from the true positions the ray caster stored per point
+  // (the cloud as gridded: clipped to the scene's extent).
+  const PointCloud cloud = read_cloud(out / "cloud/cloud.ply");
+  const auto* tz = cloud.field("true_z");
+  ASSERT_NE(tz, nullptr);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) ss += std::pow(cloud.positions[i].z() - tz->values[i], 2);
+  const double rmse_v = std::sqrt(ss / static_cast<double>(cloud.size()));
+  EXPECT_NEAR(rep["cloud"]["error"]["rmse_v_m"].get<double>(), rmse_v, 1e-9);
+  EXPECT_EQ(rep["cloud"]["points"].get<std::size_t>(), cloud.size());
+
+  // Report, tables, gates, manifests.
+  const std::string html = test::read_file(out / "report/report.html");
+  for (const char* id : {"summary", "flight", "cloud", "dsm", "volume", "stages", "config"})
+    EXPECT_THAT(html, HasSubstr(fmt::format("<section id=\"{}\">", id))) << id;
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_THAT(test::read_file(out / "report/stages.csv"), HasSubstr("volume,false,"));
+  const std::string junit = test::read_file(out / "report/gates.xml");
+  EXPECT_THAT(junit, HasSubstr("tests=\"4\""));
+  EXPECT_EQ(junit.find("<failure"), std::string::npos);
+  const json m = read_json_file(out / "flight/manifest.json");
+  EXPECT_EQ(m["status"], "ok");
+  EXPECT_EQ(m["command"], "pitlab fly config/scene.yaml config/flight.yaml -o flight --raycast");
+  EXPECT_EQ(rep["stages"].size(), 5u);
+
+  // Re-run: every stage unchanged; --from dsm re-runs dsm and volume only.
+  const Result again = pitlab(dir, "study " + (kSource / "scenes/studies/pool_raycast.yaml").string() + " -o " + out.string());
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(count(again.out, "unchanged, skipped"), 5u) << again.out;
+  const Result from = pitlab(dir, "study " + (kSource / "scenes/studies/pool_raycast.yaml").string() + " -o " + out.string() + " --from dsm");
+  ASSERT_EQ(from.code, 0) << from.err;
+  EXPECT_EQ(count(from.out, "unchanged, skipped"), 3u) << from.out;
+  EXPECT_THAT(from.out, HasSubstr("[4/6] dsm: pitlab dem"));
+  EXPECT_NEAR(read_json_file(out / "report/report.json")["volume"]["estimate_m3"].get<double>(), depth, 1e-9 * truth);
+
+  // compare: the same report twice, labelled; and what compare refuses.
+  const Result cmp = pitlab(dir, "compare " + (out / "report/report.json").string() + " " + (out / "report/report.json").string() +
+                                     " --label a --label b -o " + (dir / "cmp").string());
+  ASSERT_EQ(cmp.code, 0) << cmp.err;
+  EXPECT_THAT(cmp.out, HasSubstr("volume error"));
+  EXPECT_THAT(test::read_file(dir / "cmp/comparison.csv"),
+              HasSubstr(fmt::format("volume error (volume.error_pct),%,{:.4f},{:.4f}", rep["volume"]["error_pct"].get<double>(),
+                                    rep["volume"]["error_pct"].get<double>())));
+  test::write_file(dir / "newer.json", R"({"schema": "pitlab.report", "schema_version": 2})");
+  const Result newer = pitlab(dir, "--log-level warn compare " + (dir / "newer.json").string());
+  EXPECT_EQ(newer.code, 1);
+  EXPECT_THAT(newer.err, HasSubstr("newer than this pitlab reads"));
+  const Result other = pitlab(dir, "--log-level warn compare " + (out / "volume/volume.json").string());
+  EXPECT_EQ(other.code, 1);
+  EXPECT_THAT(other.err, HasSubstr("not a pitlab report"));
+}
+
+// Ten times the matching noise of the quick flight: the DSM's NMAD passes 0.5 GSD and the gate
+// fails the run (exit 1) with the failure in the JUnit file, as it would fail a CI job.
+TEST(Study, DegradedConfigFailsItsGates) {
+  TempDir dir;
+  const fs::path study = write_study(dir, "degraded", fmt::format("set: {{flight.raycast.matching_sigma_px: 3.0}}\nvolume: {{truth: pool_below_deck}}\n"
+                                                                  "gates: {}\n",
+                                                                  (kSource / "scenes/studies/gates_pool_raycast.yaml").string()));
+  const Result r = pitlab(dir, "study " + study.string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("FAIL"));
+  EXPECT_THAT(r.err, HasSubstr("gates failed"));
+  EXPECT_THAT(test::read_file(dir / "out/report/gates.xml"), HasSubstr("<failure"));
+  EXPECT_GT(read_json_file(dir / "out/report/report.json")["dsm"]["error"]["nmad_m"].get<double>(), 0.5 * 0.082);
+}
+
+TEST(Study, BadStudiesAndFailedStagesNameTheProblem) {
+  TempDir dir;
+  auto run = [&](const fs::path& study, const std::string& extra = "") {
+    return pitlab(dir, "--log-level warn study " + study.string() + " -o " + (dir / "out").string() + extra);
+  };
+  auto one_line = [](const Result& r, std::initializer_list<std::string> parts) {
+    EXPECT_EQ(r.code, 1) << r.out << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    for (const auto& p : parts) EXPECT_THAT(r.err, HasSubstr(p));
+  };
+  one_line(run(write_study(dir, "a", "colour: blue\n")), {"a.yaml:5", "colour"});
+  one_line(run(write_study(dir, "b", "set: {flight.plan.altitude: 40}\n")), {"b.yaml:5", "altitude"});
+  one_line(run(write_study(dir, "c", "set: {camera.scale: 1}\n")), {"c.yaml:5", "'scene.' or 'flight.'"});
+  one_line(run(write_study(dir, "d", "reconstruction: {method: pitlab}\n")), {"d.yaml:5", "no reconstruction stage"});
+  test::write_file(dir / "e.yaml", "name: e\nscene: " + (kSource / "scenes/pool.yaml").string() + "\nflight: " +
+                                       (kSource / "flights/pool_quick.yaml").string() + "\nsimulation: lidar\n");
+  one_line(run(dir / "e.yaml"), {"e.yaml:4", "simulation", "lidar"});
+  one_line(run(write_study(dir, "f", "gates: nowhere.yaml\n")), {"f.yaml:5", "nowhere.yaml"});
+  one_line(run(write_study(dir, "g", "dsm: {method: kriging}\n")), {"g.yaml:5", "kriging"});
+  test::write_file(dir / "i.yaml", "name: i\nscene: missing.yaml\nflight: missing.yaml\n");
+  one_line(run(dir / "i.yaml"), {"i.yaml:2", "missing.yaml"});
+  one_line(run(write_study(dir, "j", ""), " --from bogus"), {"unknown stage 'bogus'"});
+  // A stage that fails (a DSM of 3 billion cells) stops the study there, says which and why, and
+  // leaves the earlier stages' outputs and manifests intact.
+  const Result r = run(write_study(dir, "k", "dsm: {resolution_m: 0.0005}\n"));
+  one_line(r, {"stage 'dsm' failed", "cells", "dsm/log.txt"});
+  EXPECT_EQ(read_json_file(dir / "out/flight/manifest.json")["status"], "ok");
+  EXPECT_TRUE(fs::exists(dir / "out/flight/raycast.ply"));
+  EXPECT_EQ(read_json_file(dir / "out/dsm/manifest.json")["status"], "failed");
+  EXPECT_FALSE(fs::exists(dir / "out/report/report.json"));
+}
+
+}  // namespace
+}  // namespace pitlab

@@ -1,0 +1,56 @@
+// The statistical outlier filter and clipping on a cloud whose outliers are known by
+// construction: a noisy plane sampled at random plus planted blunders (a mismatched pair's
+// two points 57 m below it, as a sparse reconstruction makes them, and isolated far points).
+#include <random>
+
+#include "../core/test_util.hpp"
+#include "pitlab/estimators/filter.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+TEST(OutlierFilter, RemovesThePlantedBlundersAndAlmostNoSurface) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 20.0);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  PointCloud c;
+  const std::size_t surface = 20000;
+  for (std::size_t i = 0; i < surface; ++i) c.positions.emplace_back(u(rng), u(rng), noise(rng));
+  const std::vector<Eigen::Vector3d> blunders{{5, 5, -57}, {5.02, 5.01, -57.01}, {12, 3, 9}, {30, 30, 0}, {-8, 10, 2}};
+  for (const auto& b : blunders) c.positions.push_back(b);
+  const OutlierResult r = statistical_outliers(c, {8, 3.0});
+  for (std::size_t b = 0; b < blunders.size(); ++b)
+    EXPECT_FALSE(std::binary_search(r.kept.begin(), r.kept.end(), surface + b)) << "blunder " << b << " kept";
+  // Surface points removed: the sparsest corners of a random sample; under 1 % of it.
+  EXPECT_LT(r.removed - blunders.size(), surface / 100);
+  EXPECT_TRUE(std::is_sorted(r.kept.begin(), r.kept.end()));
+  EXPECT_EQ(r.kept.size() + r.removed, c.size());
+  // Mean distance to the 8 nearest of a Poisson process of density rho = 50 / m^2: the j-th
+  // neighbour lies on average at Gamma(j + 1/2) / (Gamma(j) sqrt(pi rho)), whose mean over j = 1..8
+  // is 1.972 / 12.53 = 0.157 m; the five blunders add about 132 m / 20005 = 0.007 m. The plane's
+  // border (neighbours only on one side) adds a little; 0.01 m covers it.
+  EXPECT_NEAR(r.mean_m, 0.164, 0.01);
+}
+
+TEST(OutlierFilter, SmallCloudsAndBadInput) {
+  PointCloud c;
+  c.positions = {{0, 0, 0}, {1, 0, 0}, {100, 0, 0}};
+  EXPECT_EQ(statistical_outliers(c, {8, 3.0}).kept.size(), 3u);  // no statistics for 3 points
+  PITLAB_EXPECT_INPUT_ERROR(statistical_outliers(c, {0, 3.0}), "neighbours");
+  PITLAB_EXPECT_INPUT_ERROR(statistical_outliers(c, {8, -1.0}), "n_sigma");
+  c.positions[1].x() = std::nan("");
+  PITLAB_EXPECT_INPUT_ERROR(statistical_outliers(c, {2, 3.0}), "point 1", "non-finite");
+}
+
+TEST(Clip, KeepsThePointsInsideThePolygon) {
+  PointCloud c;
+  c.frame = Frame::enu({47.5, 19.0, 100.0});
+  c.positions = {{0.5, 0.5, 0}, {1.5, 0.5, 0}, {0.2, 0.9, 5}, {-0.1, 0.5, 0}};
+  const Polygon square{c.frame, {{0, 0}, {1, 0}, {1, 1}, {0, 1}}, {}};
+  EXPECT_EQ(inside(c, square), (std::vector<std::size_t>{0, 2}));
+  const Polygon elsewhere{Frame::utm(34, true), {{0, 0}, {1, 0}, {1, 1}, {0, 1}}, {}};
+  PITLAB_EXPECT_INPUT_ERROR(inside(c, elsewhere), "UTM");
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

@@ -19,7 +19,7 @@ Runner add_study(CLI::App& app) {
   auto o = std::make_shared<study::RunOptions>();
   sub->add_option("STUDY", *file, "study YAML, e.g. scenes/studies/pool.yaml")->required();
   sub->add_option("-o,--output", *out, "study folder (one subfolder per stage; re-runs skip unchanged stages)")->required();
-  sub->add_option("--from", o->from, "re-run from this stage on even if unchanged: scene, flight, reconstruct, georef, cloud, dsm, volume, report");
+  sub->add_option("--from", o->from, "re-run from this stage on even if unchanged: scene, flight, reconstruct, georef, dense, cloud, dsm, volume, report");
   return [=, &app]() {
     // The stages run as child processes: they get the global options this process was given.
     if (const auto* l = app.get_option("--log-level"); !l->empty()) o->log_level = l->as<std::string>();

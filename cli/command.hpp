@@ -40,6 +40,7 @@ Runner add_volume(CLI::App& app);
 Runner add_profile(CLI::App& app);
 Runner add_gate(CLI::App& app);
 Runner add_filter(CLI::App& app);
+Runner add_densify(CLI::App& app);
 Runner add_study(CLI::App& app);
 Runner add_compare(CLI::App& app);
 

@@ -31,6 +31,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"volume", pitlab::cli::add_volume},
     {"profile", pitlab::cli::add_profile},
     {"gate", pitlab::cli::add_gate},
+    {"densify", pitlab::cli::add_densify},
     {"filter", pitlab::cli::add_filter},
     {"study", pitlab::cli::add_study},
     {"compare", pitlab::cli::add_compare},

@@ -22,6 +22,7 @@
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/rng.hpp"
+#include "pitlab/core/text.hpp"
 #include "pitlab/core/version.hpp"
 #include "pitlab/scenes/scene.hpp"
 #include "pitlab/sim/survey.hpp"
@@ -32,13 +33,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 namespace {
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A YAML scalar from a JSON value (the override's value as the study file gave it).
 YAML::Node yaml_of(const YAML::Node& v) { return YAML::Clone(v); }
@@ -87,21 +81,14 @@ void check_resolved(const std::string& text, const fs::path& original, bool over
 }
 
 std::uint64_t hash_path(const fs::path& p) {
-  if (fs::is_regular_file(p)) return fnv1a64(read_text(p));
+  if (fs::is_regular_file(p)) return fnv1a64(read_file(p));
   std::vector<fs::path> files;
   for (const auto& e : fs::recursive_directory_iterator(p))
     if (e.is_regular_file()) files.push_back(e.path());
   std::sort(files.begin(), files.end());
   std::string all;
-  for (const auto& f : files) all += fmt::format("{}:{:016x}\n", fs::relative(f, p).string(), fnv1a64(read_text(f)));
+  for (const auto& f : files) all += fmt::format("{}:{:016x}\n", fs::relative(f, p).string(), fnv1a64(read_file(f)));
   return fnv1a64(all);
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
 }
 
 struct ChildResult {
@@ -229,7 +216,7 @@ bool print_gate_table(const std::vector<validation::GateResult>& results) {
 }  // namespace
 
 const std::vector<std::string>& stage_names() {
-  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "cloud", "dsm", "volume", "report"};
+  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "volume", "report"};
   return names;
 }
 
@@ -300,6 +287,18 @@ Study load_study(const fs::path& file) {
     s.georef.gnss_sigma_h_m = g->get("gnss_sigma_h_m", s.georef.gnss_sigma_h_m, Range::positive());
     s.georef.gnss_sigma_v_m = g->get("gnss_sigma_v_m", s.georef.gnss_sigma_v_m, Range::positive());
     g->finish();
+  }
+  if (root.has("dense")) {
+    if (s.simulation != Simulation::Render) throw root.error_at("dense", "a ray-cast study has no dense matching stage");
+    if (root.yaml()["dense"].IsScalar()) {
+      const std::string v = root.require<std::string>("dense");
+      if (v != "none") throw root.error_at("dense", "expected none or {step_px} (got '" + v + "')");
+      s.dense.enabled = false;
+    } else {
+      const ConfigNode d = root.require_child("dense");
+      s.dense.step_px = d.get("step_px", s.dense.step_px, Range::closed(1, 64));
+      d.finish();
+    }
   }
   if (auto c = root.child("cloud")) {
     const std::string clip = c->get<std::string>("clip", "extent");
@@ -381,6 +380,13 @@ std::vector<Stage> plan_stages(const Study& s, const fs::path& out) {
                   {"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv", "flight/gcps.csv"},
                   {"georef/georef.json", "georef/targets_estimated.csv", "georef/model/sparse.ply"}});
     cloud = "georef/model/sparse.ply";
+    if (s.dense.enabled) {
+      st.push_back({"dense",
+                    {"densify", "georef/model", "--step", std::to_string(s.dense.step_px), "-o", "dense"},
+                    {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images"},
+                    {"dense/dense.ply", "dense/dense.json"}});
+      cloud = "dense/dense.ply";
+    }
   }
   Stage clean{"cloud", {"filter", cloud.string(), "-o", "cloud/cloud.ply"}, {cloud}, {"cloud/cloud.ply"}};
   if (s.cloud.clip) clean.args.insert(clean.args.end(), {"--clip", "scene/extent.geojson"}), clean.inputs.push_back("scene/extent.geojson");
@@ -417,7 +423,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
   // The resolved configs are the stages' inputs: written only when changed, so that their
   // content, not their time stamps, decides what re-runs.
   for (const auto& [name, text] : {std::pair{"scene.yaml", &s.scene_yaml}, std::pair{"flight.yaml", &s.flight_yaml}})
-    if (!fs::exists(out / "config" / name) || read_text(out / "config" / name) != *text) write_text_atomically(out / "config" / name, *text);
+    if (!fs::exists(out / "config" / name) || read_file(out / "config" / name) != *text) write_text_atomically(out / "config" / name, *text);
   write_text_atomically(out / "config" / "study.json", s.config.dump(1) + "\n");
 
   const std::vector<Stage> stages = plan_stages(s, out);
@@ -459,7 +465,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     json m{{"schema", "pitlab.stage_manifest"}, {"schema_version", 1}, {"stage", st.name}, {"key", key},
            {"command", shell_line(st.args)}, {"working_directory", "the study directory"}, {"seconds", seconds},
-           {"finished_utc", utc_now()}, {"pitlab_version", kVersion}, {"git_revision", kGitRevision}, {"exit_code", r.exit_code}};
+           {"finished_utc", utc_now_iso8601()}, {"pitlab_version", kVersion}, {"git_revision", kGitRevision}, {"exit_code", r.exit_code}};
     json inputs = json::object();
     for (const auto& in : st.inputs) inputs[in.string()] = fs::exists(out / in) ? fmt::format("{:016x}", hash_path(out / in)) : "missing";
     m["inputs_fnv1a64"] = inputs;

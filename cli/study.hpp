@@ -13,6 +13,7 @@
 //   reconstruction: {method: pitlab, features: sift, max_features: 4000, refine: [],
 //                    prior_sigma_h_m: 0.025, prior_sigma_v_m: 0.05}        # render only
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
+//   dense: {step_px: 2}                # render only; or dense: none (DSM from the sparse points)
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
 //   dsm: {resolution_m: 0.1, method: tin}
 //   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
@@ -40,6 +41,13 @@ struct ReconstructionSpec {
 struct GeorefSpec {
   std::string method = "gcp-ba";  // helmert | gcp-ba
   double gnss_sigma_h_m = 0.025, gnss_sigma_v_m = 0.05;
+};
+
+// Dense matching of the georeferenced model (render only; estimators/dense.hpp); off: the DSM is
+// made from the sparse points.
+struct DenseSpec {
+  bool enabled = true;
+  int step_px = 2;
 };
 
 // The cloud the DSM is made from, cleaned: clipped to the scene's extent, statistical outliers
@@ -78,6 +86,7 @@ struct Study {
   Simulation simulation = Simulation::Raycast;
   ReconstructionSpec reconstruction;
   GeorefSpec georef;
+  DenseSpec dense;
   CloudSpec cloud;
   DsmSpec dsm;
   std::optional<VolumeSpec> volume;

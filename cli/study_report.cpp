@@ -14,6 +14,7 @@
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
+#include "pitlab/core/text.hpp"
 #include "pitlab/core/version.hpp"
 #include "pitlab/estimators/dem.hpp"
 #include "pitlab/reports/html.hpp"
@@ -111,12 +112,7 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
   json j;
   j["schema"] = "pitlab.report";
   j["schema_version"] = 1;
-  j["generated_utc"] = [] {
-    const std::time_t t = std::time(nullptr);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-    return std::string(buf);
-  }();
+  j["generated_utc"] = utc_now_iso8601();
   j["units"] = "SI with the unit in each key's suffix: _m metres, _m2, _m3, _pct percent, _px pixels, _deg degrees, _s seconds, "
                "_gsd multiples of gsd_m; positions and errors in `frame`; errors are estimate - truth";
   j["frame"] = frame.to_string();
@@ -176,6 +172,13 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     if (t.contains("control")) j["control"] = t["control"];
     j["targets"] = t["points"];
     cloud_path = out / "georef/model/sparse.ply";
+    if (s.dense.enabled) {
+      const json d = read_json(out / "dense/dense.json");
+      j["dense"] = {{"method", "semi-global matching of rectified pairs (estimators/dense.hpp)"}, {"points", d.at("points")},
+                    {"images_paired", d.at("images_paired")}, {"seconds", d.at("seconds")}, {"seconds_per_image", d.at("seconds_per_image")},
+                    {"points_per_second", d.at("points_per_second")}, {"step_px", s.dense.step_px}};
+      cloud_path = out / "dense/dense.ply";
+    }
   }
 
   // The cloud the DSM is made from: its size and, for the ray-cast cloud, its point errors.

@@ -3,6 +3,7 @@
 add_library(pitlab_estimators STATIC
   src/bundle.cpp
   src/dem.cpp
+  src/dense.cpp
   src/features.cpp
   src/filter.cpp
   src/georef.cpp

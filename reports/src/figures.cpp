@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab::reports {
 namespace fs = std::filesystem;
@@ -37,28 +38,7 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
-std::string escape_html(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 namespace {
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A scratch folder removed when the chart is done.
 struct TempDir {
@@ -115,16 +95,16 @@ std::string gnuplot_chart(const std::string& script, const std::vector<std::pair
       width_px, height_px, script);
   const std::string cmd = fmt::format("cd '{}' && gnuplot chart.gp > gnuplot.log 2>&1", dir.path.string());
   const int rc = std::system(cmd.c_str());
-  const std::string svg = fs::exists(dir.path / "chart.svg") ? read_all(dir.path / "chart.svg") : "";
+  const std::string svg = fs::exists(dir.path / "chart.svg") ? read_file(dir.path / "chart.svg") : "";
   if (rc != 0 || svg.find("<svg") == std::string::npos) {
-    std::string log = read_all(dir.path / "gnuplot.log"), first;
+    std::string log = fs::exists(dir.path / "gnuplot.log") ? read_file(dir.path / "gnuplot.log") : "", first;
     std::istringstream lines(log);
     for (std::string l; std::getline(lines, l);)
       if (!l.empty() && l.find_first_not_of(" ^") != std::string::npos) first = l;
     throw Error(fmt::format("report: gnuplot failed for the chart '{}'{}", alt,
                             first.empty() ? " (is gnuplot installed? scripts/install-deps installs it)" : ": " + first));
   }
-  return fmt::format("<img class=\"chart\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">", escape_html(alt), base64(svg.substr(svg.find("<svg"))));
+  return fmt::format("<img class=\"chart\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">", xml_escape(alt), base64(svg.substr(svg.find("<svg"))));
 }
 
 std::string raster_map(const Raster& raster, Palette palette, double lo, double hi, const std::vector<std::vector<Eigen::Vector2d>>& outlines,
@@ -171,8 +151,8 @@ std::string raster_map(const Raster& raster, Palette palette, double lo, double 
       "<div class=\"colorbar\" style=\"background: linear-gradient(to right, {})\"></div>"
       "<div class=\"colorbar-labels\"><span>{} {}</span><span>{} {}</span><span>{} {}</span></div>"
       "<figcaption>{}; grey: no data</figcaption></figure>",
-      img.cols, escape_html(alt), img.cols, base64(std::string(png.begin(), png.end())), gradient, label(lo), unit, label(0.5 * (lo + hi)), unit, label(hi),
-      unit, escape_html(alt));
+      img.cols, xml_escape(alt), img.cols, base64(std::string(png.begin(), png.end())), gradient, label(lo), unit, label(0.5 * (lo + hi)), unit, label(hi),
+      unit, xml_escape(alt));
 }
 
 }  // namespace pitlab::reports

@@ -9,13 +9,12 @@
 #include <vector>
 
 #include "pitlab/core/raster.hpp"
+#include "pitlab/core/text.hpp"  // xml_escape
 
 namespace pitlab::reports {
 
 // Base64 (RFC 4648) of `bytes`, for data: URIs.
 std::string base64(const std::string& bytes);
-// Text safe inside HTML elements and attribute values.
-std::string escape_html(const std::string& text);
 
 // Runs gnuplot on `script` (after `set terminal svg size W,H` and `set output`), with `data`
 // written beside it as (file name, content) so the script refers to them by name; returns the

@@ -48,7 +48,7 @@ const json* find(const json& j, const std::string& path) {
 std::string num(const json* v, int digits = 4) {
   if (!v || v->is_null()) return "&ndash;";
   if (v->is_number_integer() || v->is_number_unsigned()) return fmt::format("{}", v->get<long long>());
-  if (!v->is_number()) return escape_html(v->dump());
+  if (!v->is_number()) return xml_escape(v->dump());
   const double x = v->get<double>();
   if (x != 0 && std::abs(x) < 1e-3) return fmt::format("{:.3e}", x);
   return fmt::format("{:.{}f}", x, std::abs(x) >= 1000 ? 1 : digits);
@@ -128,7 +128,7 @@ std::string targets_section(const json& r) {
     const double x = p["true_m"][0], y = p["true_m"][1], dx = p["error_m"][0], dy = p["error_m"][1], dz = p["error_m"][2];
     (p["role"] == "check" ? check : control) += fmt::format("{} {} {} {} {:+.3f}\n", x, y, dx * scale, dy * scale, dz);
     table += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{:+.4f}</td><td>{:+.4f}</td><td>{:+.4f}</td><td>{:.4f}</td></tr>\n",
-                         escape_html(p["id"].get<std::string>()), escape_html(p["role"].get<std::string>()), dx, dy, dz, std::hypot(dx, dy));
+                         xml_escape(p["id"].get<std::string>()), xml_escape(p["role"].get<std::string>()), dx, dy, dz, std::hypot(dx, dy));
   }
   table += "</table>\n";
   std::string plot = "plot 'extent.dat' with lines lc rgb '#888888' lw 1 notitle";
@@ -190,7 +190,7 @@ std::string dsm_section(const json& r, const HtmlAssets& a, const std::optional<
   }
   maps += "</div>\n";
   std::string t = "<table>\n";
-  t += row("cell size", num(find(d, "resolution_m")), "m") + row("gridding", escape_html(d.value("method", "")), "");
+  t += row("cell size", num(find(d, "resolution_m")), "m") + row("gridding", xml_escape(d.value("method", "")), "");
   t += row("coverage of the truth DSM's cells", num(find(d, "coverage_fraction")), "fraction");
   if (d.contains("error")) {
     const json& e = d.at("error");
@@ -212,11 +212,11 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
   std::string t = "<table>\n<tr><th class=\"l\">volume</th><th>truth (m&sup3;)</th><th>estimate (m&sup3;)</th><th>error (m&sup3;)</th>"
                   "<th>error (%)</th><th>&plusmn; 1&sigma; stated (m&sup3;)</th></tr>\n";
   t += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n</table>\n",
-                   escape_html(v.value("name", "")), num(find(v, "truth_m3"), 3), num(find(v, "estimate_m3"), 3), num(find(v, "error_m3"), 3),
+                   xml_escape(v.value("name", "")), num(find(v, "truth_m3"), 3), num(find(v, "estimate_m3"), 3), num(find(v, "error_m3"), 3),
                    num(find(v, "error_pct"), 3), num(find(v, "sigma_m3"), 3));
   t += fmt::format("<p class=\"note\">{}. Estimated from the DSM as the volume below the plane z = {} m net of what lies above it, over {}; "
                    "cut {} m&sup3;, fill {} m&sup3;; {} m&sup2; without data.</p>\n",
-                   escape_html(v.value("definition", "")), num(find(v, "plane_z_m"), 3), escape_html(v.value("area", "")), num(find(v, "cut_m3"), 3),
+                   xml_escape(v.value("definition", "")), num(find(v, "plane_z_m"), 3), xml_escape(v.value("area", "")), num(find(v, "cut_m3"), 3),
                    num(find(v, "fill_m3"), 3), num(find(v, "nodata_area_m2"), 2));
   std::string map;
   if (!a.dod.empty() && fs::exists(a.dod)) {
@@ -234,22 +234,27 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
 std::string reconstruction_section(const json& r) {
   const json& c = r.at("reconstruction");
   std::string t = "<table>\n";
-  t += row("method", escape_html(c.value("method", "")), "") + row("images registered", num(find(c, "registered_images")) + " of " + num(find(c, "images")), "");
+  t += row("method", xml_escape(c.value("method", "")), "") + row("images registered", num(find(c, "registered_images")) + " of " + num(find(c, "images")), "");
   t += row("components", num(find(c, "components")), "") + row("sparse points", num(find(c, "points")), "");
   t += row("reprojection RMSE", num(find(c, "reprojection_rmse_px"), 3), "px");
   t += row("pairs verified / candidates", num(find(c, "pairs.verified")) + " / " + num(find(c, "pairs.candidate")), "");
-  if (r.contains("georef")) t += row("georeferencing", escape_html(r.at("georef").value("method", "")), "");
+  if (r.contains("georef")) t += row("georeferencing", xml_escape(r.at("georef").value("method", "")), "");
+  if (r.contains("dense")) {
+    const json& d = r.at("dense");
+    t += row("dense points", num(find(d, "points")), "") + row("images paired for dense matching", num(find(d, "images_paired")), "");
+    t += row("dense matching time per image", num(find(d, "seconds_per_image"), 3), "s");
+  }
   t += "</table>\n";
   return section("reconstruction", "Reconstruction", t);
 }
 
 std::string cloud_section(const json& r) {
   const json& c = r.at("cloud");
-  std::string t = "<table>\n" + row("file", escape_html(c.value("file", "")), "") + row("points", num(find(c, "points")), "");
+  std::string t = "<table>\n" + row("file", xml_escape(c.value("file", "")), "") + row("points", num(find(c, "points")), "");
   if (c.contains("error")) {
     const json& e = c.at("error");
     t += row("point error RMSE_H", num(find(e, "rmse_h_m")), "m") + row("point error RMSE_V", num(find(e, "rmse_v_m")), "m");
-    t += row("mean error (x, y, z)", escape_html(fmt::format("{:+.4f}, {:+.4f}, {:+.4f}", e["mean_m"][0].get<double>(), e["mean_m"][1].get<double>(),
+    t += row("mean error (x, y, z)", xml_escape(fmt::format("{:+.4f}, {:+.4f}, {:+.4f}", e["mean_m"][0].get<double>(), e["mean_m"][1].get<double>(),
                                                              e["mean_m"][2].get<double>())),
              "m");
   }
@@ -263,8 +268,8 @@ std::string stages_section(const json& r) {
   int i = 0;
   for (const auto& s : r.at("stages")) {
     t += fmt::format("<tr><td class=\"l\">{}</td><td>{:.1f}</td><td class=\"l\">{}</td><td class=\"l\"><code>{}</code></td></tr>\n",
-                     escape_html(s.at("stage").get<std::string>()), s.at("seconds").get<double>(), s.at("cached").get<bool>() ? "cached (earlier run)" : "this run",
-                     escape_html(s.at("command").get<std::string>()));
+                     xml_escape(s.at("stage").get<std::string>()), s.at("seconds").get<double>(), s.at("cached").get<bool>() ? "cached (earlier run)" : "this run",
+                     xml_escape(s.at("command").get<std::string>()));
     d += fmt::format("{} \"{}\" {}\n", i++, s.at("stage").get<std::string>(), s.at("seconds").get<double>());
   }
   t += "</table>\n";
@@ -308,11 +313,11 @@ void write_report_html(const json& r, const HtmlAssets& a, const fs::path& path)
   if (!a.mask.empty() && fs::exists(a.mask)) mask = read_polygon(a.mask);
   const json& study = r.at("study");
   std::string html = fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>pitlab report: {}</title>\n<style>{}</style>\n</head>\n<body>\n",
-                                 escape_html(study.value("name", "")), kStyle);
+                                 xml_escape(study.value("name", "")), kStyle);
   html += fmt::format("<h1>pitlab report: {}</h1>\n<p class=\"note\">{} simulation of scene <b>{}</b>; frame {}; generated {} by pitlab {} ({}).</p>\n",
-                      escape_html(study.value("name", "")), escape_html(study.value("simulation", "")), escape_html(r.at("scene").value("name", "")),
-                      escape_html(r.value("frame", "")), escape_html(r.value("generated_utc", "")), escape_html(r.at("versions").value("pitlab", "")),
-                      escape_html(r.at("versions").value("git_revision", "")));
+                      xml_escape(study.value("name", "")), xml_escape(study.value("simulation", "")), xml_escape(r.at("scene").value("name", "")),
+                      xml_escape(r.value("frame", "")), xml_escape(r.value("generated_utc", "")), xml_escape(r.at("versions").value("pitlab", "")),
+                      xml_escape(r.at("versions").value("git_revision", "")));
   std::string summary = "<table class=\"headline\">\n";
   for (const auto& h : headlines())
     if (const json* v = find(r, h.metric)) summary += row(h.label, num(v), h.unit);
@@ -327,7 +332,7 @@ void write_report_html(const json& r, const HtmlAssets& a, const fs::path& path)
   html += stages_section(r);
   json cfg{{"study", study.at("config")}, {"scene", study.at("scene")}, {"flight", study.at("flight")}, {"versions", r.at("versions")}};
   html += section("config", "Configuration, seeds and versions",
-                  "<details open><summary>study, scene and flight as run (overrides applied)</summary><pre>" + escape_html(cfg.dump(2)) + "</pre></details>\n");
+                  "<details open><summary>study, scene and flight as run (overrides applied)</summary><pre>" + xml_escape(cfg.dump(2)) + "</pre></details>\n");
   html += "</body>\n</html>\n";
   write_text_atomically(path, html);
 }
@@ -343,7 +348,7 @@ Comparison compare_reports(const std::vector<json>& reports, const std::vector<s
   c.text = fmt::format("{:<28} {:<5}", "metric", "unit");
   for (const auto& l : labels) {
     c.csv += "," + l;
-    c.html += "<th>" + escape_html(l) + "</th>";
+    c.html += "<th>" + xml_escape(l) + "</th>";
     c.text += fmt::format(" {:>16}", l.size() > 16 ? l.substr(l.size() - 16) : l);
   }
   c.csv += "\n", c.html += "</tr>\n", c.text += "\n";

@@ -10,7 +10,6 @@ flight: ../../flights/pool_rtk.yaml
 simulation: render
 reconstruction: {method: pitlab, features: sift, max_features: 4000, prior_sigma_h_m: 0.025, prior_sigma_v_m: 0.05}
 georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}
-# Sparse points only until dense matching lands (issue 6): the pool floor's few features leave
-# holes, which the TIN bridges up to 10 m.
-dsm: {method: tin, max_edge_m: 10}
+dense: {step_px: 2}
+dsm: {method: tin}
 volume: {truth: pool_below_deck, plane_z_m: 0.0}

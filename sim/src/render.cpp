@@ -13,6 +13,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 #include "pitlab/core/progress.hpp"
 #include "pitlab/core/rng.hpp"
 
@@ -28,12 +29,6 @@ std::string quoted(const fs::path& p) {
   return s + "'";
 }
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The last `lines` lines of a log, joined into one line for an error message.
 std::string tail(const std::string& text, std::size_t lines) {
@@ -73,7 +68,7 @@ RenderStats render_images(const fs::path& scene_include, const std::vector<Rende
   if (version.empty()) throw Error("POV-Ray (the povray program) is not installed or does not run: run scripts/install-deps");
   if (!fs::exists(scene_include)) throw Error(fmt::format("{}: scene include not found", scene_include.string()));
   const fs::path include = fs::absolute(scene_include);
-  const std::string scene_hash = fmt::format("{:016x}", fnv1a64(read_all(include)));
+  const std::string scene_hash = fmt::format("{:016x}", fnv1a64(read_file(include)));
   fs::create_directories(o.cache_dir);
   RenderStats stats;
   std::atomic<int> rendered{0}, cached{0};
@@ -98,7 +93,7 @@ RenderStats render_images(const fs::path& scene_include, const std::vector<Rende
           std::ofstream(work / "view.pov") << "#version 3.7;\n#include \"" << include.string() << "\"\n" << camera;
           const std::string cmd = fmt::format("cd {} && povray +Iview.pov +Oview.png {} >povray.log 2>&1", quoted(work), flags);
           if (std::system(cmd.c_str()) != 0 || !fs::exists(work / "view.png")) {
-            const std::string log = read_all(work / "povray.log");
+            const std::string log = fs::exists(work / "povray.log") ? read_file(work / "povray.log") : "";
             fs::remove_all(work);
             throw Error(fmt::format("povray failed on {} ({}): ...{}", job.name, (work / "view.pov").string(), tail(log, 6)));
           }

@@ -14,6 +14,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "run_pitlab.hpp"
 #include "pitlab/core/camera.hpp"
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/frame.hpp"
@@ -27,20 +28,8 @@ namespace pitlab {
 namespace {
 using test::TempDir;
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result pitlab(const TempDir& dir, const std::string& args) {
-  const auto out = dir / ".stdout", err = dir / ".stderr";
-  const std::string cmd = std::string(PITLAB_EXE) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, test::read_file(out), test::read_file(err)};
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
+using test::pitlab;
+using test::Result;
 
 // One line on stderr, naming what it must name.
 void expect_one_line_error(const Result& r, std::initializer_list<std::string> parts) {

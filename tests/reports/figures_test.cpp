@@ -19,7 +19,7 @@ TEST(Figures, Base64OfTheRfc4648Vectors) {
   EXPECT_EQ(base64("fooba"), "Zm9vYmE=");
   EXPECT_EQ(base64("foobar"), "Zm9vYmFy");
   EXPECT_EQ(base64(std::string("\xff\x00\x10", 3)), "/wAQ");
-  EXPECT_EQ(escape_html("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
+  EXPECT_EQ(xml_escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
 }
 
 TEST(Figures, GnuplotChartIsAnSvgImageAndErrorsNameTheChart) {

@@ -6,26 +6,13 @@
 #include <fmt/format.h>
 
 #include "pitlab/core/config.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab::validation {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string default_name(const Gate& g) {
   const std::string unit = g.per.empty() ? "" : " x " + g.per;

@@ -11,5 +11,11 @@ namespace pitlab {
 std::string to_lower(std::string_view s);
 // A path's extension in lower case, with its dot (".ply"), empty when it has none.
 std::string lower_extension(const std::filesystem::path& path);
+// Text safe inside XML and HTML elements and attribute values (& < > " escaped).
+std::string xml_escape(std::string_view text);
+// The whole content of a file, bytes as they are; InputError naming the file if it cannot be read.
+std::string read_file(const std::filesystem::path& path);
+// The current time in UTC as ISO 8601 with seconds ("2026-12-15T20:31:15Z"), for records.
+std::string utc_now_iso8601();
 
 }  // namespace pitlab

@@ -1,0 +1,90 @@
+// pitlab densify RECON_DIR -o DIR [--step 2]: dense matching of a reconstruction's oriented images
+// (estimators/dense.hpp). RECON_DIR is the output of pitlab reconstruct or pitlab georef
+// (reconstruction.json for the image paths and frame, colmap/ for the poses and sparse points).
+// Writes DIR/dense.ply and DIR/dense.json (the pairs and their counts).
+#include <fmt/format.h>
+
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/error.hpp"
+#include "pitlab/estimators/dense.hpp"
+#include "pitlab/estimators/model_io.hpp"
+
+namespace pitlab::cli {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+Runner add_densify(CLI::App& app) {
+  auto* sub = app.add_subcommand("densify", "dense matching of a reconstruction's oriented images (semi-global matching of rectified pairs)");
+  struct Args {
+    std::string recon, out;
+    estimators::DenseOptions o;
+  };
+  auto a = std::make_shared<Args>();
+  sub->add_option("RECON_DIR", a->recon, "output folder of pitlab reconstruct or pitlab georef (reconstruction.json, colmap/)")->required();
+  sub->add_option("-o,--output", a->out, "output directory")->required();
+  sub->add_option("--step", a->o.step_px, "one point per STEP x STEP reference pixels")->check(CLI::PositiveNumber);
+  sub->add_option("--block", a->o.block_size, "SGBM block size (odd)")->check(CLI::PositiveNumber);
+  sub->add_flag("--all-points", [a](std::int64_t) { a->o.nearest_only = false; }, "keep every pair's points, not only those of the nearest image");
+  sub->add_option("--p1", a->o.p1, "SGM penalty P1 per block pixel")->check(CLI::PositiveNumber);
+  sub->add_option("--p2", a->o.p2, "SGM penalty P2 per block pixel")->check(CLI::PositiveNumber);
+  sub->add_flag("--all-paths", a->o.all_paths, "SGM along 8 paths (slower)");
+  sub->add_option("--upsample", a->o.upsample, "match at this multiple of the image resolution (1-4)")->check(CLI::Range(1, 4));
+  sub->add_option("--matching-sigma-px", a->o.matching_sigma_px, "matching precision for the sigma_depth_m field")->check(CLI::PositiveNumber);
+  return [a]() {
+    const fs::path recon(a->recon), out(a->out);
+    const fs::path rj_path = recon / "reconstruction.json";
+    if (!fs::exists(rj_path)) throw InputError({rj_path.string()}, "no reconstruction.json (is this a pitlab reconstruct or georef folder?)");
+    const json rj = read_json(rj_path);
+    std::map<std::string, fs::path> path_of;
+    for (const auto& e : rj.at("images"))
+      if (e.contains("name") && e.contains("path")) path_of[e["name"].get<std::string>()] = e["path"].get<std::string>();
+    std::vector<std::string> names;
+    const estimators::BundleProblem model = estimators::bundle_problem_of(recon / "colmap", names);
+    std::vector<estimators::DenseImage> images;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const auto it = path_of.find(names[i]);
+      if (it == path_of.end() || it->second.empty())
+        throw InputError({rj_path.string()}, fmt::format("image '{}' of the model has no path in reconstruction.json", names[i]));
+      images.push_back({it->second, names[i], model.poses[i]});
+    }
+    const estimators::DenseResult r = estimators::densify(model.camera, images, model.points, a->o);
+    PointCloud cloud = r.cloud;
+    const std::string frame = rj.value("frame", "");
+    try {
+      cloud.frame = Frame::parse(frame);
+    } catch (const std::exception&) {
+      cloud.frame = Frame{};  // an arbitrary model frame
+    }
+    fs::create_directories(out);
+    write_cloud(out / "dense.ply", cloud);
+    json pairs = json::array();
+    std::size_t used = 0;
+    for (const auto& p : r.pairs) {
+      used += p.neighbour >= 0;
+      pairs.push_back({{"reference", names[static_cast<std::size_t>(p.reference)]},
+                       {"neighbour", p.neighbour >= 0 ? json(names[static_cast<std::size_t>(p.neighbour)]) : json(nullptr)},
+                       {"base_m", p.base_m}, {"depth_m", p.depth_m}, {"overlap", p.overlap}, {"min_disparity", p.min_disparity},
+                       {"disparities", p.disparities}, {"vertical", p.vertical}, {"matched", p.matched}, {"kept", p.kept}});
+    }
+    const json j{{"schema", "pitlab.dense"}, {"schema_version", 1}, {"frame", cloud.frame.to_string()}, {"points", cloud.size()},
+                 {"images", names.size()}, {"images_paired", used}, {"seconds", r.seconds},
+                 {"seconds_per_image", r.seconds / static_cast<double>(names.size())},
+                 {"points_per_second", r.seconds > 0 ? static_cast<double>(cloud.size()) / r.seconds : 0.0},
+                 {"options", {{"step_px", a->o.step_px}, {"block_size", a->o.block_size}, {"matching_sigma_px", a->o.matching_sigma_px}}},
+                 {"pairs", pairs}};
+    write_text_atomically(out / "dense.json", j.dump(1) + "\n");
+    fmt::print("dense:   {} points from {} of {} images in {:.1f} s ({:.2f} s per image)\n", cloud.size(), used, names.size(), r.seconds,
+               r.seconds / static_cast<double>(names.size()));
+    fmt::print("wrote:   {}\n         {}\n", (out / "dense.ply").string(), (out / "dense.json").string());
+    return 0;
+  };
+}
+
+}  // namespace pitlab::cli

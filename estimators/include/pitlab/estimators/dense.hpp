@@ -1,0 +1,75 @@
+// Dense matching of oriented images: for each image, the neighbour that best combines overlap and
+// intersection geometry; the pair rectified (cv::stereoRectify, epipolar lines horizontal or, for
+// a baseline along the image's y axis, vertical and matched transposed), semi-global matching
+// (Hirschmueller 2008, IEEE TPAMI 30(2); OpenCV StereoSGBM with its left-right consistency check,
+// uniqueness test and speckle filter), and each matched pixel triangulated from its disparity.
+//
+// Each image contributes the points it is the reference view of, those whose nearest camera
+// centre (horizontally) is its own, so that neighbouring pairs do not stack layers of noise on
+// the same ground. The disparity search range of a pair comes from the sparse points both images
+// see (a margin of 16 px either side), which is also what keeps a wrong match within the scene.
+//
+// Per point: colour from the reference image, "sigma_depth_m" = Z^2 / (f B) x sigma_px (the
+// depth precision of a stereo pair with base B at depth Z, f in pixels; sigma_px the matching
+// precision assumed), "views" (2) and "image" (the reference image's index). Units: the model's
+// (metres when georeferenced); frame: the poses'.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pitlab/core/camera.hpp"
+#include "pitlab/core/point_cloud.hpp"
+#include "pitlab/core/pose.hpp"
+#include "pitlab/core/progress.hpp"
+
+namespace pitlab::estimators {
+
+struct DenseImage {
+  std::filesystem::path path;
+  std::string name;
+  Pose pose;
+};
+
+struct DenseOptions {
+  int step_px = 2;                 // one point per step x step reference pixels (density control)
+  int block_size = 7;              // SGBM matching block, odd (in upsampled pixels)
+  bool nearest_only = true;        // keep a point only in the image nearest to it
+  int upsample = 1;                // match at this multiple of the image resolution (sub-pixel locking)
+  int uniqueness_pct = 10;         // SGBM uniqueness ratio
+  int p1 = 8, p2 = 32;             // SGM smoothness penalties per block pixel (OpenCV's suggested 8 and 32)
+  bool all_paths = false;          // SGM along 8 paths (MODE_HH) instead of 5
+  int speckle_window = 100;        // SGBM speckle filter: region size (px) and disparity range
+  int speckle_range = 2;
+  double min_base_to_depth = 0.08; // pair geometry: B / Z at least this (about 4.6 degrees)
+  double max_base_to_depth = 0.6;
+  double min_overlap = 0.5;        // share of the reference's sparse points the neighbour sees
+  double matching_sigma_px = 0.3;  // for sigma_depth_m
+  ProgressStyle progress = ProgressStyle::Auto;
+  std::string problem() const;     // empty when usable
+};
+
+struct DensePair {
+  int reference = -1, neighbour = -1;  // image indices; neighbour -1: no pair found
+  double base_m = 0.0, depth_m = 0.0, overlap = 0.0;
+  int min_disparity = 0, disparities = 0;
+  bool vertical = false;               // epipolar lines along the image's y axis
+  std::size_t matched = 0, kept = 0;   // pixels with a disparity; points kept as the reference's
+};
+
+struct DenseResult {
+  PointCloud cloud;
+  std::vector<DensePair> pairs;  // one per image; neighbour -1: none found
+  double seconds = 0.0;
+};
+
+// `sparse` are the model's sparse points (same frame as the poses). Images are read with OpenCV;
+// a missing or unreadable image, fewer than two images, or no image with a partner is an
+// InputError naming the problem.
+DenseResult densify(const Camera& camera, const std::vector<DenseImage>& images, const std::vector<Eigen::Vector3d>& sparse,
+                    const DenseOptions& options = {});
+
+}  // namespace pitlab::estimators

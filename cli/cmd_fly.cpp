@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "pitlab/core/error.hpp"
 #include "pitlab/scenes/scene.hpp"
 #include "pitlab/sim/survey.hpp"
 
@@ -13,18 +14,29 @@ Runner add_fly(CLI::App& app) {
   auto* sub = app.add_subcommand("fly", "simulate a survey flight over a scene: plan, render, export the dataset");
   auto scene = std::make_shared<std::string>(), flight = std::make_shared<std::string>(), out = std::make_shared<std::string>();
   auto plan_only = std::make_shared<bool>(false), raycast = std::make_shared<bool>(false);
+  auto epoch = std::make_shared<std::string>();
   sub->add_option("SCENE", *scene, "scene YAML, e.g. scenes/pool.yaml")->required();
   sub->add_option("FLIGHT", *flight, "flight YAML, e.g. flights/pool_rtk.yaml")->required();
   sub->add_option("-o,--output", *out, "output directory")->required();
   sub->add_flag("--plan-only", *plan_only, "plan only: image count, GSD, coverage, estimated render time");
   sub->add_flag("--raycast", *raycast, "no rendering: a point cloud ray-cast from the plan with the error model (raycast.ply)")
       ->excludes(sub->get_option("--plan-only"));
+  sub->add_option("--epoch", *epoch, "fly over this later epoch of the scene (its name in the scene YAML) instead of the first");
   return [=]() {
     const sim::FlightSpec spec = sim::load_flight(*flight);  // flight errors before the scene's work
     const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(*scene));
     const std::filesystem::path dir(*out);
     const scenes::SceneFiles files = scenes::write_scene(s, dir / "scene");
     sim::SurveyInputs in{s.frame, &s.ground.mesh, s.targets, s.extent.outer, s.mask.outer, files.pov_include};
+    if (!epoch->empty()) {
+      std::string known;
+      for (std::size_t e = 1; e < s.epochs.size(); ++e) {
+        known += (known.empty() ? "" : ", ") + s.epochs[e].name;
+        if (s.epochs[e].name == *epoch) in.ground = &s.epochs[e].ground.mesh, in.pov_include = dir / "scene" / "epochs" / *epoch / "scene.inc";
+      }
+      if (in.ground == &s.ground.mesh)
+        throw Error(fmt::format("fly: --epoch: scene {} has no later epoch '{}' (epochs: {})", s.spec.name, *epoch, known.empty() ? "none" : known));
+    }
     const sim::FlightMode mode = *plan_only ? sim::FlightMode::PlanOnly : *raycast ? sim::FlightMode::Raycast : sim::FlightMode::Render;
     const sim::FlightResult r = sim::run_flight(in, spec, dir, mode);
     const sim::FlightPlan& p = r.plan;

@@ -216,7 +216,7 @@ bool print_gate_table(const std::vector<validation::GateResult>& results) {
 }  // namespace
 
 const std::vector<std::string>& stage_names() {
-  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "volume", "report"};
+  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "flight_epoch", "cloud_epoch", "icp", "dsm_epoch", "volume", "report"};
   return names;
 }
 
@@ -326,9 +326,21 @@ Study load_study(const fs::path& file) {
       throw d->error_at("method", "expected tin, mean, median, min or max (got '" + s.dsm.method + "')");
     d->finish();
   }
+  if (root.has("epoch")) {
+    if (s.simulation != Simulation::Raycast) throw root.error_at("epoch", "two-epoch studies are ray-cast studies for now");
+    s.epoch = root.require<std::string>("epoch");
+    const scenes::BuiltScene built = scenes::build_scene(scenes::load_scene(s.scene_file));
+    std::string known;
+    bool found = false;
+    for (std::size_t e = 1; e < built.epochs.size(); ++e) known += (known.empty() ? "" : ", ") + built.epochs[e].name, found |= built.epochs[e].name == s.epoch;
+    if (!found) throw root.error_at("epoch", fmt::format("the scene has no later epoch '{}' (epochs: {})", s.epoch, known.empty() ? "none" : known));
+    YAML::Node later = YAML::Load(s.flight_yaml);
+    later["seed"] = later["seed"] ? later["seed"].as<std::uint64_t>() + 1000 : 1001;
+    s.flight_epoch_yaml = YAML::Dump(later) + "\n";
+  }
   if (auto v = root.child("volume")) {
     VolumeSpec vs;
-    vs.truth = v->require<std::string>("truth");
+    vs.truth = s.epoch.empty() ? v->require<std::string>("truth") : v->get<std::string>("truth", "");
     vs.plane_z_m = v->get("plane_z_m", vs.plane_z_m);
     const std::string area = v->get<std::string>("area", "extent");
     if (area != "extent" && area != "mask") throw v->error_at("area", "expected extent or mask (got '" + area + "')");
@@ -405,7 +417,33 @@ std::vector<Stage> plan_stages(const Study& s, const fs::path& out) {
     dsm.inputs.push_back("scene/dsm.tif");
   }
   st.push_back(dsm);
-  if (s.volume) {
+  if (!s.epoch.empty()) {
+    st.push_back({"flight_epoch",
+                  {"fly", "config/scene.yaml", "config/flight_epoch.yaml", "--epoch", s.epoch, "-o", "flight_epoch", "--raycast"},
+                  {"config/scene.yaml", "config/flight_epoch.yaml"},
+                  {"flight_epoch/raycast.ply"}});
+    Stage c2 = clean;
+    c2.name = "cloud_epoch";
+    c2.args[1] = "flight_epoch/raycast.ply";
+    c2.args[3] = "cloud_epoch/cloud.ply";
+    c2.inputs[0] = "flight_epoch/raycast.ply";
+    c2.outputs = {"cloud_epoch/cloud.ply"};
+    st.push_back(c2);
+    st.push_back({"icp", {"icp", "cloud/cloud.ply", "cloud_epoch/cloud.ply", "-o", "icp"}, {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
+                  {"icp/icp.json", "icp/aligned.ply"}});
+    // On the first epoch's cells, so that the DoD compares the same cells.
+    Stage d2{"dsm_epoch", {"dem", "icp/aligned.ply", "--method", s.dsm.method, "-o", "dsm_epoch/dsm.tif", "--like", "dsm/dsm.tif"},
+             {"icp/aligned.ply", "dsm/dsm.tif"}, {"dsm_epoch/dsm.tif"}};
+    if (s.dsm.max_edge_m) d2.args.insert(d2.args.end(), {"--max-edge", fmt::format("{}", *s.dsm.max_edge_m)});
+    st.push_back(d2);
+  }
+  if (s.volume && !s.epoch.empty()) {
+    const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
+    st.push_back({"volume",
+                  {"volume", "--before", "dsm/dsm.tif", "--after", "dsm_epoch/dsm.tif", "--mask", area, "-o", "volume"},
+                  {"dsm/dsm.tif", "dsm_epoch/dsm.tif", area},
+                  {"volume/volume.json", "volume/dod.tif"}});
+  } else if (s.volume) {
     Stage v{"volume", {"volume", "--after", "dsm/dsm.tif", "--plane", fmt::format("{}", s.volume->plane_z_m), "-o", "volume"}, {"dsm/dsm.tif"},
             {"volume/volume.json", "volume/dod.tif"}};
     const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
@@ -422,8 +460,10 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
   fs::create_directories(out / "config");
   // The resolved configs are the stages' inputs: written only when changed, so that their
   // content, not their time stamps, decides what re-runs.
-  for (const auto& [name, text] : {std::pair{"scene.yaml", &s.scene_yaml}, std::pair{"flight.yaml", &s.flight_yaml}})
-    if (!fs::exists(out / "config" / name) || read_file(out / "config" / name) != *text) write_text_atomically(out / "config" / name, *text);
+  for (const auto& [name, text] : {std::pair{"scene.yaml", &s.scene_yaml}, std::pair{"flight.yaml", &s.flight_yaml},
+                                   std::pair{"flight_epoch.yaml", &s.flight_epoch_yaml}})
+    if (!text->empty() && (!fs::exists(out / "config" / name) || read_file(out / "config" / name) != *text))
+      write_text_atomically(out / "config" / name, *text);
   write_text_atomically(out / "config" / "study.json", s.config.dump(1) + "\n");
 
   const std::vector<Stage> stages = plan_stages(s, out);

@@ -17,6 +17,7 @@
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
 //   dsm: {resolution_m: 0.1, method: tin}
 //   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
+//   epoch: floor_cut                  # optional: a later epoch, flown, ICP-aligned, differenced
 //   gates: ../gates/pool.yaml        # optional: accuracy gates on report.json (validation/gates.hpp)
 #pragma once
 
@@ -70,6 +71,8 @@ struct DsmSpec {
 // volume mask. Over the extent, a basin's smeared walls and the noise of the flat ground around it
 // cancel (both are zero-mean about the plane); inside the exact outline they do not: the cells
 // just inside the rim lose the depth the TIN spreads across the wall (about 1 % for the pool).
+// With a later epoch (Study::epoch), the volume is the DoD later - first over the extent and
+// its truth the epoch's net change (scene truth.json); `truth` and `plane_z_m` are not used.
 struct VolumeSpec {
   std::string truth;  // name of the scene's truth volume
   double plane_z_m = 0.0;
@@ -90,6 +93,10 @@ struct Study {
   CloudSpec cloud;
   DsmSpec dsm;
   std::optional<VolumeSpec> volume;
+  // A later epoch of the scene, flown again (seed + 1000: independent noise and georeferencing
+  // draw), aligned onto the first by trimmed ICP and differenced (ray-cast studies).
+  std::string epoch;
+  std::string flight_epoch_yaml;
   std::filesystem::path gates;  // empty: none
   nlohmann::json config;        // the study file as read, for the report
 };

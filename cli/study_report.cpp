@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/cloud_io.hpp"
@@ -222,7 +223,60 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
   }
   j["dsm"] = dsm;
 
-  if (s.volume) {
+  if (!s.epoch.empty()) {
+    // ICP: its own record, and its error against the truth. Each epoch's ray-cast cloud keeps
+    // every point's true position, so the misregistration left after ICP is the mean point
+    // error of the aligned later epoch minus that of the first (both carry a georeferencing
+    // draw, a translation common to the cloud; the noise averages out over the points).
+    const json icp = read_json(out / "icp/icp.json");
+    auto mean_error = [](const PointCloud& c) -> std::optional<Eigen::Vector3d> {
+      const auto *x = c.field("true_x"), *y = c.field("true_y"), *z = c.field("true_z");
+      if (!x || !y || !z || c.size() == 0) return std::nullopt;
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < c.size(); ++i) m += c.positions[i] - Eigen::Vector3d(x->values[i], y->values[i], z->values[i]);
+      return m / static_cast<double>(c.size());
+    };
+    j["icp"] = {{"converged", icp.at("converged")}, {"status", icp.at("status")}, {"iterations", icp.at("iterations")},
+                {"inlier_rmse_m", icp.at("inlier_rmse_m")}, {"inlier_fraction", icp.at("inlier_fraction")}, {"overlap", icp.at("overlap")},
+                {"rotation_deg", icp.at("transform").at("rotation_deg")}, {"translation_m", icp.at("transform").at("translation_m")},
+                {"sigma_rotation_deg", icp.at("uncertainty").at("sigma_rotation_deg")},
+                {"sigma_translation_m", icp.at("uncertainty").at("sigma_translation_m")}, {"time_s", icp.at("time_s")},
+                {"log", icp.at("log")}, {"residual_histogram", icp.at("residual_histogram")}};
+    const auto e1 = mean_error(cloud), e2 = mean_error(read_cloud(out / "icp/aligned.ply"));
+    if (e1 && e2) {
+      const Eigen::Vector3d d = *e2 - *e1;
+      j["icp"]["registration_error_m"] = vec(d);
+      j["icp"]["registration_error_h_m"] = d.head<2>().norm();
+      j["icp"]["registration_error_v_m"] = std::abs(d.z());
+      j["icp"]["before_m"] = vec(*mean_error(read_cloud(out / "cloud_epoch/cloud.ply")) - *e1);
+    }
+  }
+
+  if (s.volume && !s.epoch.empty()) {
+    const json v = read_json(out / "volume/volume.json");
+    const json* te = nullptr;
+    for (const auto& x : truth.at("epochs"))
+      if (x.value("name", "") == s.epoch) te = &x;
+    if (!te) throw InputError({(out / "scene/truth.json").string()}, fmt::format("the scene has no epoch '{}'", s.epoch));
+    const double t = te->at("net_change_m3").get<double>(), e = v.at("net_m3").get<double>();
+    j["volume"] = {{"name", "epoch " + s.epoch + " - first epoch"},
+                   {"definition", "net change of the surface (fill - cut) between the first epoch and " + s.epoch +
+                                      "; truth: the epoch's edits in closed form (excavated " + fmt::format("{:.1f}", te->at("excavated_m3").get<double>()) +
+                                      " m^3, deposited " + fmt::format("{:.1f}", te->at("deposited_m3").get<double>()) + " m^3)"},
+                   {"truth_m3", t},
+                   {"estimate_m3", e},
+                   {"error_m3", e - t},
+                   {"error_pct", 100.0 * (e - t) / std::abs(t)},
+                   {"abs_error_pct", 100.0 * std::abs(e - t) / std::abs(t)},
+                   {"sigma_m3", v.at("sigma_net").value("total_m3", 0.0)},
+                   {"truth_excavated_m3", te->at("excavated_m3")},
+                   {"truth_deposited_m3", te->at("deposited_m3")},
+                   {"area", s.volume->inside_mask ? "the scene's volume mask" : "the DSM's extent"},
+                   {"cut_m3", v.at("cut_m3")},
+                   {"fill_m3", v.at("fill_m3")},
+                   {"valid_area_m2", v.at("valid_area_m2")},
+                   {"nodata_area_m2", v.at("nodata_area_m2")}};
+  } else if (s.volume) {
     const json v = read_json(out / "volume/volume.json");
     const json* tv = nullptr;
     for (const auto& x : truth.at("volumes"))

@@ -125,8 +125,11 @@ std::string raster_map(const Raster& raster, Palette palette, double lo, double 
     }
   cv::Mat img = colour(gray, palette);
   img.setTo(cv::Scalar(220, 220, 220), nodata);
-  const int k = std::max(1, static_cast<int>(std::lround(static_cast<double>(width_px) / raster.width)));
+  // Small rasters are scaled up by whole cells (crisp), large ones down to the width (averaged).
+  double k = std::max(1.0, std::round(static_cast<double>(width_px) / raster.width));
+  if (raster.width > width_px) k = static_cast<double>(width_px) / raster.width;
   if (k > 1) cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
+  if (k < 1) cv::resize(img, img, cv::Size(), k, k, cv::INTER_AREA);
   for (const auto& ring : outlines) {
     std::vector<cv::Point> pts;
     for (const auto& p : ring) {

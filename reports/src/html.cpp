@@ -214,19 +214,32 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
   t += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n</table>\n",
                    xml_escape(v.value("name", "")), num(find(v, "truth_m3"), 3), num(find(v, "estimate_m3"), 3), num(find(v, "error_m3"), 3),
                    num(find(v, "error_pct"), 3), num(find(v, "sigma_m3"), 3));
-  t += fmt::format("<p class=\"note\">{}. Estimated from the DSM as the volume below the plane z = {} m net of what lies above it, over {}; "
-                   "cut {} m&sup3;, fill {} m&sup3;; {} m&sup2; without data.</p>\n",
-                   xml_escape(v.value("definition", "")), num(find(v, "plane_z_m"), 3), xml_escape(v.value("area", "")), num(find(v, "cut_m3"), 3),
-                   num(find(v, "fill_m3"), 3), num(find(v, "nodata_area_m2"), 2));
+  if (v.contains("plane_z_m"))
+    t += fmt::format("<p class=\"note\">{}. Estimated from the DSM as the volume below the plane z = {} m net of what lies above it, over {}; "
+                     "cut {} m&sup3;, fill {} m&sup3;; {} m&sup2; without data.</p>\n",
+                     xml_escape(v.value("definition", "")), num(find(v, "plane_z_m"), 3), xml_escape(v.value("area", "")), num(find(v, "cut_m3"), 3),
+                     num(find(v, "fill_m3"), 3), num(find(v, "nodata_area_m2"), 2));
+  else
+    t += fmt::format("<p class=\"note\">{}. Estimated as the net of the DEM of difference over {}: cut {} m&sup3;, fill {} m&sup3;; "
+                     "{} m&sup2; without data.</p>\n",
+                     xml_escape(v.value("definition", "")), xml_escape(v.value("area", "")), num(find(v, "cut_m3"), 3), num(find(v, "fill_m3"), 3),
+                     num(find(v, "nodata_area_m2"), 2));
   std::string map;
   if (!a.dod.empty() && fs::exists(a.dod)) {
     const Raster dod = read_geotiff(a.dod);
-    double m = 0.0;
+    // Colour range: the 99.5 % quantile of |dz|, so a few wall cells do not wash the map out.
+    std::vector<double> mag;
     for (double x : dod.values)
-      if (!std::isnan(x)) m = std::max(m, std::abs(x));
+      if (!std::isnan(x)) mag.push_back(std::abs(x));
+    double m = 1e-3;
+    if (!mag.empty()) {
+      const auto q = mag.begin() + static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(mag.size() - 1));
+      std::nth_element(mag.begin(), q, mag.end());
+      m = std::max(m, *q);
+    }
     std::vector<std::vector<Eigen::Vector2d>> outlines;
     if (mask) outlines = polygon_rings(*mask);
-    map = "<div class=\"maps\">" + raster_map(dod, Palette::Diverging, -m, m, outlines, 640, "m", "DoD: surface - reference plane, mask outlined") + "</div>\n";
+    map = "<div class=\"maps\">" + raster_map(dod, Palette::Diverging, -m, m, outlines, 640, "m", v.contains("plane_z_m") ? "DoD: surface - reference plane, mask outlined" : "DoD: later epoch - first epoch, mask outlined") + "</div>\n";
   }
   return section("volume", "Volume", t + map);
 }
@@ -262,6 +275,36 @@ std::string cloud_section(const json& r) {
   return section("cloud", "Point cloud", t);
 }
 
+std::string icp_section(const json& r) {
+  const json& c = r.at("icp");
+  std::string t = "<table>\n" + row("status", xml_escape(c.value("status", "")), "") + row("iterations", num(find(c, "iterations")), "");
+  t += row("inlier RMSE", num(find(c, "inlier_rmse_m")), "m") + row("inlier fraction / overlap", num(find(c, "inlier_fraction"), 3) + " / " + num(find(c, "overlap"), 3), "");
+  auto v3 = [](const json& a, int digits) {
+    return fmt::format("{:+.{}f}, {:+.{}f}, {:+.{}f}", a[0].get<double>(), digits, a[1].get<double>(), digits, a[2].get<double>(), digits);
+  };
+  t += row("rotation omega, phi, kappa", v3(c.at("rotation_deg"), 5), "deg") + row("translation", v3(c.at("translation_m"), 4), "m");
+  if (c.contains("registration_error_m")) {
+    t += row("misregistration before ICP (truth)", v3(c.at("before_m"), 4), "m");
+    t += row("misregistration after ICP (truth)", v3(c.at("registration_error_m"), 4), "m");
+  }
+  t += "</table>\n";
+  std::string d;
+  for (const auto& it : c.at("log")) d += fmt::format("{} {}\n", it.at("iteration").get<int>(), it.at("rmse_m").get<double>());
+  const std::string conv = gnuplot_chart("set logscale y\nset xlabel 'iteration'\nset ylabel 'inlier RMSE (m)'\nset grid\n"
+                                         "plot 'log.dat' using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#4a7fb0' notitle",
+                                         {{"log.dat", d}}, 620, 320, "ICP convergence");
+  const json& h = c.at("residual_histogram");
+  std::string hd;
+  std::size_t i = 0;
+  for (const auto& n : h.at("counts"))
+    hd += fmt::format("{} {}\n", h.at("lower_m").get<double>() + (static_cast<double>(i++) + 0.5) * h.at("bin_width_m").get<double>(), n.get<long long>());
+  const std::string hist = gnuplot_chart(fmt::format("set style fill solid 0.7\nset boxwidth {}\nset xlabel 'signed residual (m)'\nset ylabel 'pairs'\n"
+                                                     "set grid ytics\nplot 'h.dat' using 1:2 with boxes lc rgb '#4a7fb0' notitle",
+                                                     h.at("bin_width_m").get<double>()),
+                                         {{"h.dat", hd}}, 620, 320, "ICP residual histogram");
+  return section("icp", "ICP between the epochs", "<div class=\"maps\">" + conv + hist + "</div>\n" + t);
+}
+
 std::string stages_section(const json& r) {
   std::string t = "<table>\n<tr><th class=\"l\">stage</th><th>seconds</th><th class=\"l\">run</th><th class=\"l\">command (in the study folder)</th></tr>\n";
   std::string d;
@@ -284,6 +327,9 @@ std::string stages_section(const json& r) {
 const std::vector<Headline>& headlines() {
   static const std::vector<Headline> h{
       {"volume error", "volume.error_pct", "%"},
+      {"ICP misregistration left (horizontal)", "icp.registration_error_h_m", "m"},
+      {"ICP misregistration left (vertical)", "icp.registration_error_v_m", "m"},
+      {"ICP inlier RMSE", "icp.inlier_rmse_m", "m"},
       {"volume estimate", "volume.estimate_m3", "m^3"},
       {"volume truth", "volume.truth_m3", "m^3"},
       {"check points RMSE_H", "check.rmse_h_m", "m"},
@@ -328,6 +374,7 @@ void write_report_html(const json& r, const HtmlAssets& a, const fs::path& path)
   if (r.contains("targets")) html += targets_section(r);
   html += cloud_section(r);
   html += dsm_section(r, a, mask);
+  if (r.contains("icp")) html += icp_section(r);
   if (r.contains("volume")) html += volume_section(r, a, mask);
   html += stages_section(r);
   json cfg{{"study", study.at("config")}, {"scene", study.at("scene")}, {"flight", study.at("flight")}, {"versions", r.at("versions")}};

@@ -14,6 +14,7 @@
 #include "run_pitlab.hpp"
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/polygon.hpp"
 #include "pitlab/core/raster_io.hpp"
 
 namespace pitlab {
@@ -185,6 +186,44 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   EXPECT_LT(std::abs(rep["volume"]["error_pct"].get<double>()), 5.0);
   const std::string html = test::read_file(out / "report/report.html");
   for (const char* id : {"reconstruction", "targets", "dsm", "volume"}) EXPECT_THAT(html, HasSubstr(fmt::format("<section id=\"{}\">", id)));
+}
+
+// Two epochs of the terraced pit (scenes/pit_floor_cut.yaml, floor excavated 5 m: 67,179.5 m^3
+// in closed form), each ray-cast from its own flight with its own noise and georeferencing draw
+// (here at half the shipped study's resolution: 200,000 points per epoch, 1 m DSM cells), ICP, the
+// DoD inside the pit's crest. The volume is recomputed here from the two DSM GeoTIFFs over the
+// cells whose centres lie inside the crest polygon (the boundary cells, which the estimator
+// weighs by their exact inside fraction, lie on the unchanged ground: 0.1 %). Tolerances: volume
+// 1 % (measured +0.33 %), vertical misregistration after ICP 1 cm (measured 1 mm; the draw before
+// it is 3 mm, so this checks that ICP does not make it worse by more than a few millimetres).
+TEST(Study, TwoEpochPitStudyAlignsAndDifferences) {
+  TempDir dir;
+  const fs::path study = dir / "pit.yaml";
+  test::write_file(study, fmt::format("name: pit_small\nscene: {}\nflight: {}\nset: {{flight.camera.scale: 0.05, flight.raycast.spacing_px: 2.0}}\n"
+                                      "simulation: raycast\nepoch: floor_cut\ncloud: {{clip: extent, outliers: none}}\n"
+                                      "dsm: {{method: tin, resolution_m: 1.0}}\nvolume: {{area: mask}}\n",
+                                      (kSource / "scenes/pit_floor_cut.yaml").string(), (kSource / "flights/pit_raycast.yaml").string()));
+  const fs::path out = dir / "pit";
+  const Result r = pitlab(dir, "--log-level warn study " + study.string() + " -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const json rep = read_json_file(out / "report/report.json");
+  EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), -67179.5, 0.1);
+  const Raster a = read_geotiff(out / "dsm/dsm.tif"), b = read_geotiff(out / "dsm_epoch/dsm.tif");
+  ASSERT_EQ(a.values.size(), b.values.size());
+  const json mask = read_json_file(out / "scene/mask.geojson");
+  Polygon crest;
+  for (const auto& v : mask["geometry"]["coordinates"][0]) crest.outer.emplace_back(v[0].get<double>(), v[1].get<double>());
+  crest.outer.pop_back();  // GeoJSON repeats the first vertex
+  double net = 0.0;
+  for (int row = 0; row < a.height; ++row)
+    for (int col = 0; col < a.width; ++col)
+      if (crest.contains(a.transform.cell_center(col, row)) && !std::isnan(a.at(col, row)) && !std::isnan(b.at(col, row)))
+        net += (b.at(col, row) - a.at(col, row)) * a.transform.cell_area();
+  EXPECT_NEAR(rep["volume"]["estimate_m3"].get<double>(), net, 0.002 * std::abs(net));
+  EXPECT_NEAR(net / -67179.5, 1.0, 0.01);
+  EXPECT_TRUE(rep["icp"]["converged"].get<bool>());
+  EXPECT_LT(rep["icp"]["registration_error_v_m"].get<double>(), 0.01);
+  EXPECT_THAT(test::read_file(out / "report/report.html"), HasSubstr("<section id=\"icp\">"));
 }
 
 // Ten times the matching noise of the quick flight: the DSM's NMAD passes 0.5 GSD and the gate

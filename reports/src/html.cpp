@@ -392,20 +392,23 @@ Comparison compare_reports(const std::vector<json>& reports, const std::vector<s
   auto value = [](const json* v) { return v && v->is_number() ? fmt::format("{:.4f}", v->get<double>()) : std::string("-"); };
   c.csv = "metric,unit";
   c.html = "<table>\n<tr><th class=\"l\">metric</th><th class=\"l\">unit</th>";
-  c.text = fmt::format("{:<28} {:<5}", "metric", "unit");
+  std::size_t wl = 6, wc = 12;
+  for (const Headline* h : rows) wl = std::max(wl, std::string(h->label).size());
+  for (const auto& l : labels) wc = std::max(wc, l.size());
+  c.text = fmt::format("{:<{}} {:<5}", "metric", wl, "unit");
   for (const auto& l : labels) {
     c.csv += "," + l;
     c.html += "<th>" + xml_escape(l) + "</th>";
-    c.text += fmt::format(" {:>16}", l.size() > 16 ? l.substr(l.size() - 16) : l);
+    c.text += fmt::format(" {:>{}}", l, wc);
   }
   c.csv += "\n", c.html += "</tr>\n", c.text += "\n";
   for (const Headline* h : rows) {
     c.csv += fmt::format("{} ({}),{}", h->label, h->metric, h->unit);
     c.html += fmt::format("<tr><td class=\"l\">{} <code>{}</code></td><td class=\"l\">{}</td>", h->label, h->metric, h->unit);
-    c.text += fmt::format("{:<28} {:<5}", h->label, h->unit);
+    c.text += fmt::format("{:<{}} {:<5}", h->label, wl, h->unit);
     for (const auto& r : reports) {
       const std::string v = value(find(r, h->metric));
-      c.csv += "," + v, c.html += "<td>" + v + "</td>", c.text += fmt::format(" {:>16}", v);
+      c.csv += "," + v, c.html += "<td>" + v + "</td>", c.text += fmt::format(" {:>{}}", v, wc);
     }
     c.csv += "\n", c.html += "</tr>\n", c.text += "\n";
   }

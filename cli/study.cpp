@@ -34,9 +34,6 @@ using json = nlohmann::json;
 
 namespace {
 
-// A YAML scalar from a JSON value (the override's value as the study file gave it).
-YAML::Node yaml_of(const YAML::Node& v) { return YAML::Clone(v); }
-
 // Sets `path` (dotted, below the document root) in `doc`, creating mappings on the way.
 void set_dotted(YAML::Node doc, const std::string& path, const YAML::Node& value, const Location& where) {
   std::vector<std::string> keys;
@@ -247,9 +244,9 @@ Study load_study(const fs::path& file) {
       const std::string key = kv.first.as<std::string>();
       const Location where = set->location_of(key);
       if (key.rfind("scene.", 0) == 0) {
-        set_dotted(scene_doc, key.substr(6), yaml_of(kv.second), where), scene_set = true;
+        set_dotted(scene_doc, key.substr(6), YAML::Clone(kv.second), where), scene_set = true;
       } else if (key.rfind("flight.", 0) == 0) {
-        set_dotted(flight_doc, key.substr(7), yaml_of(kv.second), where), flight_set = true;
+        set_dotted(flight_doc, key.substr(7), YAML::Clone(kv.second), where), flight_set = true;
       } else {
         throw InputError(where, fmt::format("override '{}' must start with 'scene.' or 'flight.'", key));
       }
@@ -357,8 +354,7 @@ Study load_study(const fs::path& file) {
   return s;
 }
 
-std::vector<Stage> plan_stages(const Study& s, const fs::path& out) {
-  (void)out;
+std::vector<Stage> plan_stages(const Study& s) {
   const bool render = s.simulation == Simulation::Render;
   std::vector<Stage> st;
   st.push_back({"scene", {"scene", "build", "config/scene.yaml", "-o", "scene"}, {"config/scene.yaml"}, {"scene/truth.json", "scene/dsm.tif", "scene/mask.geojson", "scene/extent.geojson"}});
@@ -466,7 +462,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
       write_text_atomically(out / "config" / name, *text);
   write_text_atomically(out / "config" / "study.json", s.config.dump(1) + "\n");
 
-  const std::vector<Stage> stages = plan_stages(s, out);
+  const std::vector<Stage> stages = plan_stages(s);
   if (!options.from.empty() && options.from != "report" &&
       std::none_of(stages.begin(), stages.end(), [&](const Stage& x) { return x.name == options.from; }))
     throw Error(fmt::format("study: --from: this study has no '{}' stage", options.from));

@@ -113,8 +113,8 @@ struct Stage {
   std::vector<std::filesystem::path> outputs; // what must exist for a cached result to count
 };
 
-// The stages of `s` in order, writing under `out`.
-std::vector<Stage> plan_stages(const Study& s, const std::filesystem::path& out);
+// The stages of `s` in order; paths are relative to the study folder.
+std::vector<Stage> plan_stages(const Study& s);
 
 struct RunOptions {
   std::string from;            // re-run from this stage on (empty: only what changed)

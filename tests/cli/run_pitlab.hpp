@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "../core/test_util.hpp"
 
 namespace pitlab::test {
@@ -26,5 +28,7 @@ inline Result pitlab(const TempDir& dir, const std::string& args) {
   std::filesystem::remove(err);
   return r;
 }
+
+inline nlohmann::json read_json_file(const std::filesystem::path& p) { return nlohmann::json::parse(read_file(p)); }
 
 }  // namespace pitlab::test

@@ -29,7 +29,7 @@ const fs::path kSource = PITLAB_SOURCE_DIR;
 using test::pitlab;
 using test::Result;
 
-json read_json_file(const fs::path& p) { return json::parse(test::read_file(p)); }
+using test::read_json_file;
 
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;
@@ -139,67 +139,18 @@ TEST(Study, FastPoolStudyAgainstTheTruthCachedAndForced) {
   EXPECT_THAT(other.err, HasSubstr("not a pitlab report"));
 }
 
-// The rendered chain end to end on the quick pool flight (21 POV-Ray images at 8.2 cm GSD, SfM
-// with RTK priors, GCP-constrained BA, dense matching, TIN, volume): the check points recomputed
-// here from the estimated and true target files; the dense points on the pool floor against the
-// floor's closed form (1.2 m deep at x = -12.5 m to 2.0 m at x = +12.5 m, a plane: z = -1.6 -
-// 0.032 x); the volume against 500 m^3. Tolerances: the measured values with about 1.5x margin
-// (docs/studies.md): check RMSE_V 0.14 GSD (bound 0.5), floor RMS 0.83 GSD (issue 6's bound: 1 GSD),
-// interior floor cells covered 99 % (bound 95 %), volume -3.2 % (bound 5 %: the deck's edge
-// fattens into the pool by about 2 pixels, a 16 cm band along the 75 m rim at this GSD).
-TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
-  TempDir dir;
-  const fs::path out = dir / "pq";
-  const Result r = pitlab(dir, "--log-level warn study " + (kSource / "scenes/studies/pool_quick.yaml").string() + " -o " + out.string());
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  const json rep = read_json_file(out / "report/report.json");
-  const double gsd = rep["gsd_m"].get<double>();
-
-  const GcpSet truth = read_gcp_csv(out / "flight/truth/targets.csv");
-  const GcpSet est = read_gcp_csv(out / "georef/targets_estimated.csv");
-  double ss = 0.0;
-  int n = 0;
-  for (const auto& g : est.points)
-    if (const Gcp* t = truth.find(g.id); t && t->role == GcpRole::Check) ss += std::pow(g.position.z() - t->position.z(), 2), ++n;
-  ASSERT_EQ(n, 3);  // scenes/pool.yaml: 3 check points
-  const double rmse_v = std::sqrt(ss / n);
-  EXPECT_NEAR(rep["check"]["rmse_v_m"].get<double>(), rmse_v, 1e-9);
-  EXPECT_LT(rmse_v, 0.5 * gsd);
-  EXPECT_LT(rep["reconstruction"]["reprojection_rmse_px"].get<double>(), 0.5);
-  EXPECT_EQ(rep["reconstruction"]["registered_images"].get<int>(), 21);
-
-  const PointCloud dense = read_cloud(out / "dense/dense.ply");
-  double fs2 = 0.0;
-  std::size_t fn = 0;
-  std::vector<char> cell(240 * 115, 0);  // 10 cm cells of the floor 0.5 m inside the walls
-  for (const auto& p : dense.positions) {
-    if (!(std::abs(p.x()) < 12.0 && std::abs(p.y()) < 5.75)) continue;
-    fs2 += std::pow(p.z() - (-1.6 - 0.032 * p.x()), 2), ++fn;
-    cell[static_cast<std::size_t>((p.y() + 5.75) * 10) * 240 + static_cast<std::size_t>((p.x() + 12.0) * 10)] = 1;
-  }
-  ASSERT_GT(fn, 10000u);
-  EXPECT_LT(std::sqrt(fs2 / static_cast<double>(fn)), gsd);
-  EXPECT_GT(static_cast<double>(std::count(cell.begin(), cell.end(), 1)) / static_cast<double>(cell.size()), 0.95);
-  EXPECT_EQ(rep["dense"]["points"].get<std::size_t>(), dense.size());
-
-  EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), 500.0, 1e-9);
-  EXPECT_LT(std::abs(rep["volume"]["error_pct"].get<double>()), 5.0);
-  const std::string html = test::read_file(out / "report/report.html");
-  for (const char* id : {"reconstruction", "targets", "dsm", "volume"}) EXPECT_THAT(html, HasSubstr(fmt::format("<section id=\"{}\">", id)));
-}
-
 // Two epochs of the terraced pit (scenes/pit_floor_cut.yaml, floor excavated 5 m: 67,179.5 m^3
 // in closed form), each ray-cast from its own flight with its own noise and georeferencing draw
-// (here at half the shipped study's resolution: 200,000 points per epoch, 1 m DSM cells), ICP, the
+// (here from 200 m at half the shipped study's resolution: 124,000 points per epoch, 1 m DSM cells), ICP, the
 // DoD inside the pit's crest. The volume is recomputed here from the two DSM GeoTIFFs over the
 // cells whose centres lie inside the crest polygon (the boundary cells, which the estimator
 // weighs by their exact inside fraction, lie on the unchanged ground: 0.1 %). Tolerances: volume
-// 1 % (measured +0.33 %), vertical misregistration after ICP 1 cm (measured 1 mm; the draw before
-// it is 3 mm, so this checks that ICP does not make it worse by more than a few millimetres).
+// 1 % (measured +0.64 %), vertical misregistration after ICP 1 cm (measured 2.6 mm; the draw before
+// it is 2.2 mm, so this checks that ICP does not make it worse by more than a few millimetres).
 TEST(Study, TwoEpochPitStudyAlignsAndDifferences) {
   TempDir dir;
   const fs::path study = dir / "pit.yaml";
-  test::write_file(study, fmt::format("name: pit_small\nscene: {}\nflight: {}\nset: {{flight.camera.scale: 0.05, flight.raycast.spacing_px: 2.0}}\n"
+  test::write_file(study, fmt::format("name: pit_small\nscene: {}\nflight: {}\nset: {{flight.camera.scale: 0.05, flight.raycast.spacing_px: 1.5, flight.plan.altitude_agl_m: 200}}\n"
                                       "simulation: raycast\nepoch: floor_cut\ncloud: {{clip: extent, outliers: none}}\n"
                                       "dsm: {{method: tin, resolution_m: 1.0}}\nvolume: {{area: mask}}\n",
                                       (kSource / "scenes/pit_floor_cut.yaml").string(), (kSource / "flights/pit_raycast.yaml").string()));

@@ -396,13 +396,18 @@ std::vector<Stage> plan_stages(const Study& s) {
       cloud = "dense/dense.ply";
     }
   }
-  Stage clean{"cloud", {"filter", cloud.string(), "-o", "cloud/cloud.ply"}, {cloud}, {"cloud/cloud.ply"}};
-  if (s.cloud.clip) clean.args.insert(clean.args.end(), {"--clip", "scene/extent.geojson"}), clean.inputs.push_back("scene/extent.geojson");
-  if (s.cloud.outliers)
-    clean.args.insert(clean.args.end(), {"--sor-k", std::to_string(s.cloud.neighbours), "--sor-sigma", fmt::format("{}", s.cloud.n_sigma)});
-  else
-    clean.args.push_back("--no-sor");
-  st.push_back(clean);
+  // The cloud stage of an epoch: the same cleaning for every epoch's cloud.
+  auto clean_stage = [&s](const std::string& name, const fs::path& source) {
+    const std::string dst = name + "/cloud.ply";
+    Stage c{name, {"filter", source.string(), "-o", dst}, {source}, {dst}};
+    if (s.cloud.clip) c.args.insert(c.args.end(), {"--clip", "scene/extent.geojson"}), c.inputs.push_back("scene/extent.geojson");
+    if (s.cloud.outliers)
+      c.args.insert(c.args.end(), {"--sor-k", std::to_string(s.cloud.neighbours), "--sor-sigma", fmt::format("{}", s.cloud.n_sigma)});
+    else
+      c.args.push_back("--no-sor");
+    return c;
+  };
+  st.push_back(clean_stage("cloud", cloud));
   cloud = "cloud/cloud.ply";
   Stage dsm{"dsm", {"dem", cloud.string(), "--method", s.dsm.method, "-o", "dsm/dsm.tif"}, {cloud}, {"dsm/dsm.tif"}};
   if (s.dsm.max_edge_m) dsm.args.insert(dsm.args.end(), {"--max-edge", fmt::format("{}", *s.dsm.max_edge_m)});
@@ -418,13 +423,7 @@ std::vector<Stage> plan_stages(const Study& s) {
                   {"fly", "config/scene.yaml", "config/flight_epoch.yaml", "--epoch", s.epoch, "-o", "flight_epoch", "--raycast"},
                   {"config/scene.yaml", "config/flight_epoch.yaml"},
                   {"flight_epoch/raycast.ply"}});
-    Stage c2 = clean;
-    c2.name = "cloud_epoch";
-    c2.args[1] = "flight_epoch/raycast.ply";
-    c2.args[3] = "cloud_epoch/cloud.ply";
-    c2.inputs[0] = "flight_epoch/raycast.ply";
-    c2.outputs = {"cloud_epoch/cloud.ply"};
-    st.push_back(c2);
+    st.push_back(clean_stage("cloud_epoch", "flight_epoch/raycast.ply"));
     st.push_back({"icp", {"icp", "cloud/cloud.ply", "cloud_epoch/cloud.ply", "-o", "icp"}, {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
                   {"icp/icp.json", "icp/aligned.ply"}});
     // On the first epoch's cells, so that the DoD compares the same cells.

@@ -13,6 +13,7 @@
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/frame.hpp"
 #include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/ply.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
 #include "pitlab/core/text.hpp"
@@ -76,6 +77,23 @@ json targets_section(const fs::path& out, const Frame& frame, double gsd_m, std:
   if (!check.empty()) j["check"] = accuracy_json(check, gsd_m);
   if (!control.empty()) j["control"] = accuracy_json(control, gsd_m);
   return j;
+}
+
+// Each point's error (position - the true position the ray caster stored in true_x/y/z), or
+// nothing for a cloud without them (a reconstruction's).
+std::optional<std::vector<Eigen::Vector3d>> point_errors(const PointCloud& c) {
+  const auto *x = c.field("true_x"), *y = c.field("true_y"), *z = c.field("true_z");
+  if (!x || !y || !z || c.size() == 0) return std::nullopt;
+  std::vector<Eigen::Vector3d> e(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) e[i] = c.positions[i] - Eigen::Vector3d(x->values[i], y->values[i], z->values[i]);
+  return e;
+}
+
+// The number of points of a cloud file: a PLY's header says it without reading the points.
+std::size_t point_count(const fs::path& p) {
+  if (lower_extension(p) == ".ply")
+    if (const PlyElement* v = read_ply_header(p).element("vertex")) return v->count;
+  return read_cloud(p).size();
 }
 
 // Estimated DSM minus the truth DSM at the estimate's cells (truth sampled bilinearly, exact at
@@ -185,16 +203,9 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
   // The cloud the DSM is made from: its size and, for the ray-cast cloud, its point errors.
   const PointCloud cloud = read_cloud(out / "cloud/cloud.ply");
   json c{{"file", "cloud/cloud.ply"}, {"source", fs::relative(cloud_path, out).string()}, {"points", cloud.size()},
-         {"source_points", read_cloud(cloud_path).size()}};
-  const auto* tx = cloud.field("true_x");
-  const auto* ty = cloud.field("true_y");
-  const auto* tz = cloud.field("true_z");
-  if (tx && ty && tz && cloud.size() > 0) {
-    std::vector<Eigen::Vector3d> e(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-      e[i] = cloud.positions[i] - Eigen::Vector3d(tx->values[i], ty->values[i], tz->values[i]);
-    c["error"] = accuracy_json(e, gsd_m);
-  }
+         {"source_points", point_count(cloud_path)}};
+  const auto errors = point_errors(cloud);
+  if (errors) c["error"] = accuracy_json(*errors, gsd_m);
   j["cloud"] = c;
 
   // DSM error against the truth DSM.
@@ -229,12 +240,11 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     // error of the aligned later epoch minus that of the first (both carry a georeferencing
     // draw, a translation common to the cloud; the noise averages out over the points).
     const json icp = read_json(out / "icp/icp.json");
-    auto mean_error = [](const PointCloud& c) -> std::optional<Eigen::Vector3d> {
-      const auto *x = c.field("true_x"), *y = c.field("true_y"), *z = c.field("true_z");
-      if (!x || !y || !z || c.size() == 0) return std::nullopt;
+    auto mean_error = [](const std::optional<std::vector<Eigen::Vector3d>>& e) -> std::optional<Eigen::Vector3d> {
+      if (!e) return std::nullopt;
       Eigen::Vector3d m = Eigen::Vector3d::Zero();
-      for (std::size_t i = 0; i < c.size(); ++i) m += c.positions[i] - Eigen::Vector3d(x->values[i], y->values[i], z->values[i]);
-      return m / static_cast<double>(c.size());
+      for (const auto& v : *e) m += v;
+      return m / static_cast<double>(e->size());
     };
     j["icp"] = {{"converged", icp.at("converged")}, {"status", icp.at("status")}, {"iterations", icp.at("iterations")},
                 {"inlier_rmse_m", icp.at("inlier_rmse_m")}, {"inlier_fraction", icp.at("inlier_fraction")}, {"overlap", icp.at("overlap")},
@@ -242,13 +252,13 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                 {"sigma_rotation_deg", icp.at("uncertainty").at("sigma_rotation_deg")},
                 {"sigma_translation_m", icp.at("uncertainty").at("sigma_translation_m")}, {"time_s", icp.at("time_s")},
                 {"log", icp.at("log")}, {"residual_histogram", icp.at("residual_histogram")}};
-    const auto e1 = mean_error(cloud), e2 = mean_error(read_cloud(out / "icp/aligned.ply"));
+    const auto e1 = mean_error(errors), e2 = mean_error(point_errors(read_cloud(out / "icp/aligned.ply")));
     if (e1 && e2) {
       const Eigen::Vector3d d = *e2 - *e1;
       j["icp"]["registration_error_m"] = vec(d);
       j["icp"]["registration_error_h_m"] = d.head<2>().norm();
       j["icp"]["registration_error_v_m"] = std::abs(d.z());
-      j["icp"]["before_m"] = vec(*mean_error(read_cloud(out / "cloud_epoch/cloud.ply")) - *e1);
+      j["icp"]["before_m"] = vec(*mean_error(point_errors(read_cloud(out / "cloud_epoch/cloud.ply"))) - *e1);
     }
   }
 

@@ -1,6 +1,7 @@
 find_package(benchmark REQUIRED)
-add_executable(pitlab_bench clouds_bench.cpp georef_bench.cpp helmert_bench.cpp io_bench.cpp scene_bench.cpp sim_bench.cpp)
-target_link_libraries(pitlab_bench PRIVATE pitlab_warnings pitlab::core pitlab::scenes pitlab::sim pitlab::estimators benchmark::benchmark)
+find_package(TBB REQUIRED)
+add_executable(pitlab_bench clouds_bench.cpp georef_bench.cpp helmert_bench.cpp io_bench.cpp m3c2_bench.cpp scene_bench.cpp sim_bench.cpp)
+target_link_libraries(pitlab_bench PRIVATE pitlab_warnings pitlab::core pitlab::scenes pitlab::sim pitlab::estimators benchmark::benchmark TBB::tbb)
 target_compile_definitions(pitlab_bench PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The issue-8 epoch pair as files for the peer tools, and the scorer of their transforms.

@@ -10,6 +10,8 @@ add_executable(pitlab
   cmd_profile.cpp
   cmd_volume.cpp
   cmd_filter.cpp
+  cmd_m3c2.cpp
+  cmd_orient.cpp
   cmd_fly.cpp
   cmd_helmert.cpp
   cmd_georef.cpp

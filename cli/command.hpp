@@ -41,6 +41,8 @@ Runner add_profile(CLI::App& app);
 Runner add_gate(CLI::App& app);
 Runner add_filter(CLI::App& app);
 Runner add_densify(CLI::App& app);
+Runner add_m3c2(CLI::App& app);
+Runner add_orient(CLI::App& app);
 Runner add_study(CLI::App& app);
 Runner add_compare(CLI::App& app);
 

@@ -33,6 +33,8 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"gate", pitlab::cli::add_gate},
     {"densify", pitlab::cli::add_densify},
     {"filter", pitlab::cli::add_filter},
+    {"m3c2", pitlab::cli::add_m3c2},
+    {"orient", pitlab::cli::add_orient},
     {"study", pitlab::cli::add_study},
     {"compare", pitlab::cli::add_compare},
 };

@@ -9,7 +9,9 @@ add_library(pitlab_estimators STATIC
   src/georef.cpp
   src/helmert.cpp
   src/icp.cpp
+  src/m3c2.cpp
   src/model_io.cpp
+  src/planes.cpp
   src/reconstruction.cpp
   src/records.cpp
   src/sfm.cpp

@@ -35,6 +35,16 @@ class KdTree3 {
   std::size_t knn(const Eigen::Vector3d& q, std::size_t k, std::uint32_t* indices, double* squared_distances) const {
     return tree_.knnSearch(q.data(), k, indices, squared_distances);
   }
+  // Every point strictly within sqrt(squared_radius) of q, unsorted, into `out` (cleared first).
+  void radius(const Eigen::Vector3d& q, double squared_radius, std::vector<std::pair<std::uint32_t, double>>& out) const {
+    tree_.radiusSearch(q.data(), squared_radius, out, nanoflann::SearchParams(32, 0.0f, false));
+  }
+  // The same search with a caller's result set (nanoflann's RadiusResultSet interface: addPoint,
+  // worstDist, full, size), so that points can be filtered or reduced without being stored.
+  template <class ResultSet>
+  void search(const Eigen::Vector3d& q, ResultSet& result) const {
+    tree_.findNeighbors(result, q.data(), nanoflann::SearchParams(32, 0.0f, false));
+  }
 
  private:
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor, 3,

@@ -17,20 +17,6 @@ constexpr double kDeg = std::numbers::pi / 180;
 constexpr int kFloor = 0, kTop = 1;  // facet ids of the floor and the bench top; cells follow
 }  // namespace
 
-Eigen::Vector3d upward_normal(const JointSet& j) {
-  const double d = j.dip_deg * kDeg, a = j.dip_direction_deg * kDeg;
-  return {std::sin(d) * std::sin(a), std::sin(d) * std::cos(a), std::cos(d)};
-}
-
-JointSet orientation_of(const Eigen::Vector3d& normal) {
-  Eigen::Vector3d n = normal.normalized();
-  if (n.z() < 0) n = -n;
-  JointSet j;
-  j.dip_deg = std::acos(std::clamp(n.z(), -1.0, 1.0)) / kDeg;
-  j.dip_direction_deg = std::fmod(std::atan2(n.x(), n.y()) / kDeg + 360.0, 360.0);
-  return j;
-}
-
 RockFaceOptions parse_rock_face(const ConfigNode& n) {
   RockFaceOptions o;
   o.length_m = n.get("length_m", o.length_m, Range::positive());

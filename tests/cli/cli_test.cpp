@@ -18,6 +18,7 @@
 #include "pitlab/core/camera.hpp"
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/frame.hpp"
+#include "pitlab/core/orientation.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/pose.hpp"
 #include "pitlab/core/transform.hpp"
@@ -510,6 +511,84 @@ TEST(CliBadInput, PointCloudEstimatorsNameTheProblem) {
   ASSERT_EQ(pitlab(dir, fmt::format("dem {0}/utm.ply --res 1 -o {0}/utm.tif", d)).code, 0);
   expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.tif --before {0}/utm.tif -o {0}/v", d)), {"different frames"});
   EXPECT_FALSE(std::filesystem::exists(dir / "v"));
+}
+
+// Two epochs of a 10 m square: the later one 0.3 m higher over its east half. M3C2 through the
+// CLI: the distances, the summary JSON, the external test from given check-point accuracies, and
+// the errors users meet.
+TEST(Cli, M3C2BetweenTwoEpochs) {
+  TempDir dir;
+  std::string a = "x,y,z\n", b = "x,y,z\n";
+  for (int i = 0; i <= 100; ++i)
+    for (int j = 0; j <= 100; ++j) {
+      const double x = 0.1 * i, y = 0.1 * j + 0.03 * ((i * 7 + j * 3) % 5);  // a little irregular
+      a += fmt::format("{},{},{}\n", x, y, 0.0);
+      b += fmt::format("{},{},{}\n", x + 0.05, y, x >= 5 ? 0.3 : 0.0);
+    }
+  test::write_file(dir / "e1.csv", a);
+  test::write_file(dir / "e2.csv", b);
+  const std::string clouds = (dir / "e1.csv").string() + " " + (dir / "e2.csv").string();
+  const Result r = pitlab(dir, "m3c2 " + clouds + " --normal-scale 1 --projection-scale 0.6 --max-depth 1 --core grid:1 " +
+                                   "--check-ref 0.02,0.02,0.03,4 --check-comp 0.02,0.02,0.04,4 -o " + (dir / "m.ply").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("F(3, 8; 0.95) = 4.066"));  // NIST table 1.3.6.7.2: 4.066
+  const PointCloud m = read_cloud(dir / "m.ply");
+  ASSERT_EQ(m.size(), 121u);  // 1 m cells from the first point (0, 0) over 10.0 m x 10.1 m
+  const auto* d = m.field("distance_m");
+  ASSERT_NE(d, nullptr);
+  for (const char* f : {"lod95_m", "significant", "significant_external", "c_ratio", "n1", "n2"}) EXPECT_NE(m.field(f), nullptr) << f;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const double x = m.positions[i].x(), y = m.positions[i].y();
+    if ((x < 4 || (x > 6 && x < 9.5)) && y < 9.6) {
+      EXPECT_NEAR(d->values[i], x < 5 ? 0.0 : 0.3, 1e-6) << m.positions[i].transpose();
+    }
+  }
+  const auto j = test::read_json_file(dir / "m.json");
+  EXPECT_EQ(j["schema"], "pitlab.m3c2");
+  EXPECT_EQ(j["summary"]["core_points"], 121);
+  // Half the area moved 0.3 m: T = 0.09 / (3 (0.03^2 + 0.04^2 + 0.03^2 + 0.05^2)) = 5.77 > 4.07.
+  EXPECT_GE(j["external"]["significant"].get<int>(), 40);
+
+  const std::string base = "m3c2 " + clouds + " --projection-scale 0.6 -o " + (dir / "x.ply").string();
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 0"), {"normal scale D must be > 0"});
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --check-ref 0.02,0.02,0.03,4"), {"needs both --check-ref and --check-comp"});
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --check-ref 0.02,0.02,4 --check-comp 0.02,0.02,0.03,4"), {"--check-ref", "got 3 values"});
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --external " + clouds), {"e1.csv"});
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --orient towards:1,2"), {"--orient", "towards:X,Y,Z"});
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --orient sensor"), {"sensor_x"});
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --core grid:x"), {"--core grid:x"});
+  test::write_file(dir / "utm.csv", "# frame: UTM35N\nx,y,z\n1,2,3\n4,5,6\n7,8,9\n");
+  expect_one_line_error(pitlab(dir, "m3c2 " + (dir / "e1.csv").string() + " " + (dir / "utm.csv").string() +
+                                        " --normal-scale 1 --projection-scale 1 -o " + (dir / "x.ply").string()),
+                        {"different frames"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.ply"));
+}
+
+TEST(Cli, OrientFindsTheRockFacesJointSets) {
+  TempDir dir;
+  const std::string src = PITLAB_SOURCE_DIR;
+  ASSERT_EQ(pitlab(dir, "scan " + src + "/scenes/rock_face.yaml --station=5,0,2.3 --step-deg 0.4 -o " + (dir / "scan.ply").string()).code, 0);
+  const Result r = pitlab(dir, "orient " + (dir / "scan.ply").string() + " --radius 0.3 --spacing 0.2 -o " + (dir / "o.ply").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = test::read_json_file(dir / "o.json");
+  EXPECT_EQ(j["schema"], "pitlab.orient");
+  ASSERT_GE(j["joint_sets"].size(), 3u);
+  // Seed 003's sets as dip direction / dip: 59/85, 273/8, 122/78 (each within 3 degrees here).
+  for (const auto& [dipdir, dip] : {std::pair{59.0, 85.0}, std::pair{273.0, 8.0}, std::pair{122.0, 78.0}}) {
+    double best = 90;
+    for (const auto& s : j["joint_sets"])
+      best = std::min(best, angle_between_planes_deg(upward_normal({s["dip_direction_deg"].get<double>(), s["dip_deg"].get<double>()}),
+                                                     upward_normal({dipdir, dip})));
+    EXPECT_LT(best, 3.0) << dipdir << "/" << dip;
+  }
+  const PointCloud o = read_cloud(dir / "o.ply");
+  EXPECT_TRUE(o.has_colors());
+  for (const char* f : {"dip_deg", "dip_direction_deg", "strike_deg", "fit_rms_m", "planarity", "joint_set"}) EXPECT_NE(o.field(f), nullptr) << f;
+  expect_one_line_error(pitlab(dir, "orient " + (dir / "scan.ply").string() + " --radius 0.001 -o " + (dir / "y.ply").string()),
+                        {"no plane could be fitted", "--radius"});
+  expect_one_line_error(pitlab(dir, "orient " + (dir / "scan.ply").string() + " --radius 0.3 --cone 50 -o " + (dir / "y.ply").string()),
+                        {"cone"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "y.ply"));
 }
 
 }  // namespace

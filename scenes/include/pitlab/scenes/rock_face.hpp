@@ -3,10 +3,7 @@
 // 003_a8feef27fab69d1b.txt: the Canadian Wollastonite Mine trench, walls 7-8 m high, joint sets
 // 329/85, 183/8 and 32/78 given there as strike/dip).
 //
-// Orientation conventions: dip_deg is the angle of steepest descent below the horizontal;
-// dip_direction_deg the azimuth (clockwise from north) of that descent; strike_deg follows the
-// right-hand rule, strike = dip direction - 90. The upward unit normal of a plane is
-//   n = (sin(dip) sin(dipdir), sin(dip) cos(dipdir), cos(dip))   (ENU).
+// Orientation conventions (dip, dip direction, right-hand-rule strike): core/orientation.hpp.
 //
 // Geometry in local ENU metres. The face runs along `strike` of the wall, faces
 // `facing_azimuth_deg` and rises height_m from its foot (z = 0 at the face centre) at face_dip_deg.
@@ -23,17 +20,13 @@
 
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/mesh.hpp"
+#include "pitlab/core/orientation.hpp"
 #include "pitlab/core/polygon.hpp"
 
 namespace pitlab::scenes {
 
-struct JointSet {
-  double dip_direction_deg = 0.0;
-  double dip_deg = 0.0;
-};
-Eigen::Vector3d upward_normal(const JointSet& j);
-// The orientation of a plane with (any-signed) unit normal n: dip direction in [0, 360), dip in [0, 90].
-JointSet orientation_of(const Eigen::Vector3d& normal);
+// A joint set's mean orientation (core/orientation.hpp: upward_normal, orientation_of).
+using JointSet = PlaneOrientation;
 
 struct RockFaceOptions {
   double length_m = 30.0;

@@ -61,7 +61,7 @@ struct ScanOptions {
   double sigma_range_m = 0.015, sigma_angle_deg = 0.0005;
   std::uint64_t seed = 1;
 };
-// Fields: "range_m" (measured) and "true_x/y/z".
+// Fields: "range_m" (measured), "sensor_x/y/z" (the station) and "true_x/y/z".
 PointCloud laser_scan(const RayCaster& ground, const ScanOptions& options, const Frame& frame);
 
 }  // namespace pitlab::sim

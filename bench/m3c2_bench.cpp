@@ -8,9 +8,11 @@
 #include <benchmark/benchmark.h>
 #include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <cmath>
 #include <map>
+#include <memory>
 
 #include "pit_pair.hpp"
 #include "pitlab/estimators/m3c2.hpp"
@@ -45,10 +47,17 @@ void BM_M3C2(benchmark::State& state) {
   o.normal_scales_m = {kScale_m};
   o.projection_scale_m = kScale_m;
   o.max_depth_m = kMaxDepth_m;
-  estimators::M3C2Summary s;
-  for (auto _ : state) s = estimators::summarise(estimators::m3c2(p.ref, p.cmp, core, o));
-  // One sphere for the normal, and per cloud one per slice of the cylinder (ceil(h / r) of them).
-  const double queries = 1 + 2 * std::ceil(kMaxDepth_m / (kScale_m / 2));
+  std::vector<estimators::M3C2Point> r;
+  for (auto _ : state) r = estimators::m3c2(p.ref, p.cmp, core, o);
+  const estimators::M3C2Summary s = estimators::summarise(r);
+  // One sphere for the normal, and per cloud one per slice of the cylinder: slices of 2 r, or of r
+  // where a cylinder holds more than 64 points (estimators/src/m3c2.cpp, CylinderQuery).
+  double mean_n1 = 0;
+  for (const auto& x : r) mean_n1 += x.n1;
+  mean_n1 /= static_cast<double>(r.size());
+  const double slice_m = (mean_n1 > 64 ? 1.0 : 2.0) * kScale_m / 2;
+  const double queries = 1 + 2 * std::ceil(2 * kMaxDepth_m / slice_m);
+  state.counters["points_per_cylinder"] = mean_n1;
   state.counters["core_per_s"] = benchmark::Counter(static_cast<double>(core.size()), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["queries_per_s"] = benchmark::Counter(queries * static_cast<double>(core.size()), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["computed_pct"] = 100.0 * static_cast<double>(s.computed) / static_cast<double>(s.core_points);
@@ -73,8 +82,11 @@ void BM_RadiusQueryLoop(benchmark::State& state) {
   const Adaptor ar{p.ref.positions}, ac{p.cmp.positions};
   std::size_t found = 0;
   for (auto _ : state) {
-    // Building the trees is part of M3C2's time too.
-    Tree tr(3, ar, nanoflann::KDTreeSingleIndexAdaptorParams(16)), tc(3, ac, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    // Building the trees is part of M3C2's time too, side by side as M3C2 builds them.
+    std::unique_ptr<Tree> trp, tcp;
+    tbb::parallel_invoke([&] { trp = std::make_unique<Tree>(3, ar, nanoflann::KDTreeSingleIndexAdaptorParams(16)); },
+                         [&] { tcp = std::make_unique<Tree>(3, ac, nanoflann::KDTreeSingleIndexAdaptorParams(16)); });
+    const Tree &tr = *trp, &tc = *tcp;
     std::vector<std::size_t> per(core.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, core.size(), 256), [&](const auto& range) {
       std::vector<std::pair<std::uint32_t, double>> hits;

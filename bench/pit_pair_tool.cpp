@@ -1,6 +1,7 @@
 // Writes the issue-8 pit epoch pair for peer-tool runs, and scores a peer's transform:
-//   pit_pair_tool make N DIR [--no-change]   DIR/ref.ply, DIR/mov.ply (float32 PLY, ENU), DIR/truth.txt;
-//                                   --no-change samples epoch 0 for both (no excavation)
+//   pit_pair_tool make N DIR [--no-change] [--registered]   DIR/ref.ply, DIR/mov.ply (float32 PLY, ENU),
+//                                   DIR/truth.txt; --no-change samples epoch 0 for both (no
+//                                   excavation); --registered leaves mov.ply where it belongs (M3C2)
 //   pit_pair_tool error MATRIX.txt  rotation (degrees) and displacement errors (m) of a 4 x 4
 //                                   ref_from_mov matrix (whitespace-separated, row-major, or
 //                                   pitlab's icp.json)
@@ -22,15 +23,22 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("stderr"));
   spdlog::set_level(spdlog::level::warn);
   const std::string mode = argc > 1 ? argv[1] : "";
-  if (mode == "make" && (argc == 4 || (argc == 5 && std::string(argv[4]) == "--no-change"))) {
-    const int second = argc == 5 ? 0 : 1;  // --no-change: the second cloud samples epoch 0 again
+  bool no_change = false, registered = false, flags_ok = true;
+  for (int i = 4; i < argc; ++i) {
+    const std::string f = argv[i];
+    no_change = no_change || f == "--no-change";
+    registered = registered || f == "--registered";
+    flags_ok = flags_ok && (f == "--no-change" || f == "--registered");
+  }
+  if (mode == "make" && argc >= 4 && flags_ok) {
+    const int second = no_change ? 0 : 1;  // --no-change: the second cloud samples epoch 0 again
     const std::size_t n = std::stoull(argv[2]);
     const std::filesystem::path dir = argv[3];
     std::filesystem::create_directories(dir);
     // float32 positions: what PCL, Open3D and CloudCompare read natively; the pit is within 400 m
     // of the origin, where float32 keeps 0.03 mm.
     write_cloud(dir / "ref.ply", bench::pit_epoch(0, n, 1, false), {false, true});
-    write_cloud(dir / "mov.ply", bench::pit_epoch(second, n, 2, true), {false, true});
+    write_cloud(dir / "mov.ply", bench::pit_epoch(second, n, 2, !registered), {false, true});
     std::ofstream t(dir / "truth.txt");
     t << "excavated_m3 " << bench::pit_pair().excavated_m3 << "\n";
     return 0;

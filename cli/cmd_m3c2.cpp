@@ -4,6 +4,7 @@
 // row per core point with the scalar fields CloudCompare shows) and a summary OUT.json.
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -142,7 +143,9 @@ Runner add_m3c2(CLI::App& app) {
     fmt::print("m3c2:    {} reference, {} compared points; {} core points; D {} m, d {} m, max depth {} m\n", ref.size(), comp.size(),
                core.size(), fmt::join(a->o.normal_scales_m, "/"), a->o.projection_scale_m, a->o.max_depth_m);
     const auto* ext = external ? &a->ext : nullptr;
+    const auto t0 = std::chrono::steady_clock::now();
     const auto results = estimators::m3c2(ref, comp, core, a->o, ext);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto s = estimators::summarise(results, ext);
 
     json j;
@@ -158,7 +161,7 @@ Runner add_m3c2(CLI::App& app) {
                     {"core", a->core_file.empty() ? a->core : a->core_file}};
     j["summary"] = {{"core_points", s.core_points}, {"computed", s.computed}, {"no_normal", s.no_normal},
                     {"few_reference", s.few_reference}, {"few_compared", s.few_compared}, {"significant", s.significant},
-                    {"median_distance_m", s.median_distance_m}, {"median_lod95_m", s.median_lod95_m}};
+                    {"median_distance_m", s.median_distance_m}, {"median_lod95_m", s.median_lod95_m}, {"time_s", seconds}};
     if (ext) {
       j["external"] = {{"reference", {{"rmse_x_m", ext->reference.rmse_x_m}, {"rmse_y_m", ext->reference.rmse_y_m}, {"rmse_z_m", ext->reference.rmse_z_m}, {"count", ext->reference.count}}},
                        {"compared", {{"rmse_x_m", ext->compared.rmse_x_m}, {"rmse_y_m", ext->compared.rmse_y_m}, {"rmse_z_m", ext->compared.rmse_z_m}, {"count", ext->compared.count}}},

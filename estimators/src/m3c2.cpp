@@ -1,6 +1,7 @@
 #include "pitlab/estimators/m3c2.hpp"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
+#include <memory>
 #include <tuple>
 
 #include "kdtree.hpp"
@@ -34,15 +36,21 @@ std::vector<Eigen::Vector3d> localised(const std::vector<Eigen::Vector3d>& p, co
 
 // Positions along the axis of the cylinder through `centre` along unit `axis`, of the points within
 // `radius` of the axis and `half_length` of the centre. The cylinder is searched as a chain of
-// spheres, each covering one slice of the axis of length <= 2 radius; a point is taken from the
-// slice its axial position falls in, so each point is counted once and the result is exact.
+// spheres, each covering one slice of the axis; a point is taken from the slice its axial position
+// falls in, so each point is counted once and the result is exact. Slices of 2 radius (spheres of
+// radius sqrt(2) r) need few queries but visit twice the points of the cylinder where they cut the
+// surface; slices of 1 radius (spheres of 1.12 r) visit 1.25 times as many with twice the queries.
+// The shorter slices win once a cylinder holds more than ~64 points (measured on the bench pair:
+// -14 % at 170 points per cylinder, +13 % at 17).
 class CylinderQuery {
  public:
   CylinderQuery(const std::vector<Eigen::Vector3d>& points, const detail::KdTree3& tree) : points_(points), tree_(tree) {}
 
-  void run(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, double half_length, std::vector<double>& t) {
+  void run(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, double half_length, double expected_points,
+           std::vector<double>& t) {
     t.clear();
-    const int slices = std::max(1, static_cast<int>(std::ceil(half_length / radius)));
+    const double slice_radii = expected_points > 64 ? 1.0 : 2.0;
+    const int slices = std::max(1, static_cast<int>(std::ceil(2 * half_length / (slice_radii * radius))));
     const double slice = 2 * half_length / slices;
     Slice s{*this, t};
     s.centre = &centre;
@@ -115,6 +123,7 @@ Spread spread_of(std::vector<double>& t, CentralValue c) {
 struct Normal {
   Eigen::Vector3d n = Eigen::Vector3d::Constant(kNaN);
   double scale = kNaN;
+  std::size_t count = 0;  // points within scale / 2
 };
 
 // PCA normal of the points within each scale's D/2 of `centre`; the most planar scale wins.
@@ -145,6 +154,7 @@ Normal pca_normal(const Eigen::Vector3d& centre, const std::vector<Eigen::Vector
       best_variation = variation;
       best.n = es.eigenvectors().col(0);
       best.scale = D;
+      best.count = hits.size();
     }
   }
   return best;
@@ -209,9 +219,20 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
   }
 
   const Eigen::Vector3d origin = reference.positions.front();
-  const std::vector<Eigen::Vector3d> ref = localised(reference.positions, origin, "reference");
-  const std::vector<Eigen::Vector3d> cmp = localised(compared.positions, origin, "compared");
-  const detail::KdTree3 ref_tree(ref), cmp_tree(cmp);
+  // The two clouds' copies and trees are independent: built side by side (nanoflann builds on one
+  // thread, and at 10M points a tree takes seconds).
+  std::vector<Eigen::Vector3d> ref, cmp;
+  std::unique_ptr<detail::KdTree3> ref_tree_ptr, cmp_tree_ptr;
+  tbb::parallel_invoke(
+      [&] {
+        ref = localised(reference.positions, origin, "reference");
+        ref_tree_ptr = std::make_unique<detail::KdTree3>(ref);
+      },
+      [&] {
+        cmp = localised(compared.positions, origin, "compared");
+        cmp_tree_ptr = std::make_unique<detail::KdTree3>(cmp);
+      });
+  const detail::KdTree3 &ref_tree = *ref_tree_ptr, &cmp_tree = *cmp_tree_ptr;
   const double radius = 0.5 * o.projection_scale_m;
   const double f_critical = external ? external->critical_value() : kNaN;
   const double t95 = 1.96;
@@ -245,8 +266,11 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
       }
       r.normal = n;
       r.normal_scale_m = nm.scale;
-      q1.run(c, n, radius, o.max_depth_m, t1);
-      q2.run(c, n, radius, o.max_depth_m, t2);
+      // Points expected in a cylinder, from the density in the normal's neighbourhood (a disc of
+      // diameter D through a surface), to choose the slicing.
+      const double expected = static_cast<double>(nm.count) * (o.projection_scale_m / nm.scale) * (o.projection_scale_m / nm.scale);
+      q1.run(c, n, radius, o.max_depth_m, expected, t1);
+      q2.run(c, n, radius, o.max_depth_m, expected, t2);
       r.n1 = static_cast<std::uint32_t>(t1.size());
       r.n2 = static_cast<std::uint32_t>(t2.size());
       const auto min_n = static_cast<std::size_t>(o.min_cylinder_points);

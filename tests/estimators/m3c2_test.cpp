@@ -104,9 +104,9 @@ M3C2Point brute_force(const PointCloud& ref, const PointCloud& cmp, const Eigen:
 // A bumpy surface and a compared epoch that is raised and tilted, so that distances vary.
 double bumps(double x, double y) { return 0.4 * std::sin(0.7 * x) * std::cos(0.5 * y) + 0.05 * x; }
 
-void expect_agreement(const M3C2Options& o, const Eigen::Vector3d& shift) {
-  PointCloud ref = noisy_surface(bumps, 12.0, 40.0, 0.02, 1);
-  PointCloud cmp = noisy_surface([](double x, double y) { return bumps(x, y) + 0.02 * y; }, 12.0, 40.0, 0.02, 2, 0.15);
+void expect_agreement(const M3C2Options& o, const Eigen::Vector3d& shift, double density = 40.0) {
+  PointCloud ref = noisy_surface(bumps, 12.0, density, 0.02, 1);
+  PointCloud cmp = noisy_surface([](double x, double y) { return bumps(x, y) + 0.02 * y; }, 12.0, density, 0.02, 2, 0.15);
   std::vector<Eigen::Vector3d> core = core_points(ref, CoreLayout::Subsample, 0.9);
   ASSERT_GT(core.size(), 150u);
   core.emplace_back(30, 30, 0);  // far outside: no normal
@@ -148,6 +148,15 @@ TEST(M3C2, AgreesWithABruteForceReferenceOnEveryCorePoint) {
   o.max_depth_m = 1.5;  // several cylinder slices per side (half length / radius = 3.75)
   o.registration_error_m = 0.004;
   expect_agreement(o, {500000.0, 4300000.0, 300.0});
+}
+
+// Dense enough (~150 points per cylinder) for the cylinder search's shorter slices.
+TEST(M3C2, DenseCloudsAgreeWithTheBruteForceReference) {
+  M3C2Options o;
+  o.normal_scales_m = {1.0};
+  o.projection_scale_m = 0.8;
+  o.max_depth_m = 1.0;
+  expect_agreement(o, {500000.0, 4300000.0, 300.0}, 300.0);
 }
 
 TEST(M3C2, MultiScaleAndMedianAgreeWithTheBruteForceReference) {

@@ -21,7 +21,7 @@ Runner add_orient(CLI::App& app) {
   auto* sub = app.add_subcommand("orient", "plane fits, dip / dip direction per point and joint sets of a point cloud (rock faces)");
   struct Args {
     std::string cloud, out, frame;
-    double spacing_m = 0.0, min_planarity = 0.8;
+    double spacing_m = 0.0, min_planarity = 0.85;
     estimators::PlaneFitOptions fit;
     estimators::JointSetOptions sets;
   };

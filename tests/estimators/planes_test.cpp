@@ -151,17 +151,24 @@ TEST(JointSets, RockFaceScanRecoversTheSeedsJointSets) {
   // Fits straddling a crease between facets are no joint's plane: keep the planar ones.
   std::vector<Eigen::Vector3d> poles;
   for (const auto& f : fits)
-    if (f.ok() && f.planarity > 0.8) poles.push_back(f.normal);
+    if (f.ok() && f.planarity > 0.9) poles.push_back(f.normal);
   ASSERT_GT(poles.size(), 1000u);
   const JointSetResult r = joint_sets(poles, {});
   ASSERT_GE(r.sets.size(), 3u);
   for (std::size_t t = 0; t < b.spec.rock_face.joint_sets.size(); ++t) {
     const Eigen::Vector3d truth = upward_normal(b.spec.rock_face.joint_sets[t]);
     double best = 90;
-    for (const auto& e : r.sets) best = std::min(best, angle_between_planes_deg(e.mean_normal, truth));
+    const JointSetEstimate* match = nullptr;
+    for (const auto& e : r.sets)
+      if (const double a = angle_between_planes_deg(e.mean_normal, truth); a < best) best = a, match = &e;
     // Seed 003 Table 2: at most 2 degrees at its dense sites (0.09-0.10 points per cm^2).
     EXPECT_LT(best, 2.0) << "joint set " << t;
-    std::cout << "joint set " << t << " angular error " << best << " deg\n";
+    // A row of seed 003's Table 2: truth strike/dip, estimate strike/dip, poles, angular difference.
+    const PlaneOrientation& o = b.spec.rock_face.joint_sets[t];
+    if (match)
+      std::cout << "joint set " << t << ": truth " << o.strike_deg() << "/" << o.dip_deg << ", estimate " << match->orientation.strike_deg()
+                << "/" << match->orientation.dip_deg << ", " << match->count << " fits, alpha95 " << match->alpha95_deg << ", angular error "
+                << best << " deg\n";
   }
 }
 

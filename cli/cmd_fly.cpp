@@ -27,7 +27,7 @@ Runner add_fly(CLI::App& app) {
     const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(*scene));
     const std::filesystem::path dir(*out);
     const scenes::SceneFiles files = scenes::write_scene(s, dir / "scene");
-    sim::SurveyInputs in{s.frame, &s.ground.mesh, s.targets, s.extent.outer, s.mask.outer, files.pov_include};
+    sim::SurveyInputs in{s.frame, &s.ground.mesh, s.targets, s.extent.outer, s.mask.outer, files.pov_include, s.spec.targets.size_m};
     if (!epoch->empty()) {
       std::string known;
       for (std::size_t e = 1; e < s.epochs.size(); ++e) {

@@ -213,7 +213,7 @@ bool print_gate_table(const std::vector<validation::GateResult>& results) {
 }  // namespace
 
 const std::vector<std::string>& stage_names() {
-  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "flight_epoch", "cloud_epoch", "icp", "dsm_epoch", "volume", "report"};
+  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "flight_epoch", "cloud_epoch", "icp", "dsm_epoch", "volume", "m3c2", "report"};
   return names;
 }
 
@@ -335,6 +335,35 @@ Study load_study(const fs::path& file) {
     later["seed"] = later["seed"] ? later["seed"].as<std::uint64_t>() + 1000 : 1001;
     s.flight_epoch_yaml = YAML::Dump(later) + "\n";
   }
+  if (auto m = root.child("m3c2")) {
+    if (s.epoch.empty()) throw root.error_at("m3c2", "M3C2 compares two epochs: give the later one as epoch");
+    M3C2Spec ms;
+    if (m->has("normal_scale_m")) {
+      if (m->yaml()["normal_scale_m"].IsSequence())
+        ms.normal_scales_m = m->list<double>("normal_scale_m", Range::positive());
+      else
+        ms.normal_scales_m = {m->require<double>("normal_scale_m", Range::positive())};
+      if (ms.normal_scales_m.empty()) throw m->error_at("normal_scale_m", "give at least one scale");
+    }
+    ms.projection_scale_m = m->get("projection_scale_m", ms.projection_scale_m, Range::positive());
+    ms.max_depth_m = m->get("max_depth_m", ms.max_depth_m, Range::positive());
+    ms.core_spacing_m = m->get("core_spacing_m", ms.core_spacing_m, Range::positive());
+    if (m->has("external")) {
+      if (m->yaml()["external"].IsScalar()) {
+        const std::string v = m->require<std::string>("external");
+        if (v != "none") throw m->error_at("external", "expected none or {rtk_sigma_xy_m, rtk_sigma_z_m, alpha} (got '" + v + "')");
+        ms.external = false;
+      } else {
+        const ConfigNode e = m->require_child("external");
+        ms.rtk_sigma_xy_m = e.get("rtk_sigma_xy_m", ms.rtk_sigma_xy_m, Range::closed(0, 10));
+        ms.rtk_sigma_z_m = e.get("rtk_sigma_z_m", ms.rtk_sigma_z_m, Range::closed(0, 10));
+        ms.alpha = e.get("alpha", ms.alpha, Range{0.0, 0.5, false, true});
+        e.finish();
+      }
+    }
+    m->finish();
+    s.m3c2 = ms;
+  }
   if (auto v = root.child("volume")) {
     VolumeSpec vs;
     vs.truth = s.epoch.empty() ? v->require<std::string>("truth") : v->get<std::string>("truth", "");
@@ -444,6 +473,21 @@ std::vector<Stage> plan_stages(const Study& s) {
     const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
     v.args.insert(v.args.end() - 2, {"--mask", area}), v.inputs.push_back(area);
     st.push_back(v);
+  }
+  if (s.m3c2) {
+    const M3C2Spec& m = *s.m3c2;
+    const std::string scales = fmt::format("{}", fmt::join(m.normal_scales_m, ","));
+    Stage st_m{"m3c2",
+               {"m3c2", "cloud/cloud.ply", "cloud_epoch/cloud.ply", "--normal-scale", scales, "--projection-scale", fmt::format("{}", m.projection_scale_m),
+                "--max-depth", fmt::format("{}", m.max_depth_m), "--core", fmt::format("grid:{}", m.core_spacing_m), "-o", "m3c2/m3c2.ply"},
+               {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
+               {"m3c2/m3c2.ply", "m3c2/m3c2.json"}};
+    if (m.external) {
+      st_m.args.insert(st_m.args.end() - 2, {"--external", "flight/georef.json", "flight_epoch/georef.json", "--rtk-sigma-xy", fmt::format("{}", m.rtk_sigma_xy_m),
+                                              "--rtk-sigma-z", fmt::format("{}", m.rtk_sigma_z_m), "--alpha", fmt::format("{}", m.alpha)});
+      st_m.inputs.insert(st_m.inputs.end(), {"flight/georef.json", "flight_epoch/georef.json"});
+    }
+    st.push_back(st_m);
   }
   return st;
 }

@@ -18,6 +18,8 @@
 //   dsm: {resolution_m: 0.1, method: tin}
 //   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
 //   epoch: floor_cut                  # optional: a later epoch, flown, ICP-aligned, differenced
+//   m3c2: {normal_scale_m: 3, projection_scale_m: 2, max_depth_m: 6, core_spacing_m: 2,
+//          external: {rtk_sigma_xy_m: 0.03, rtk_sigma_z_m: 0.05, alpha: 0.05}}   # with epoch; or external: none
 //   gates: ../gates/pool.yaml        # optional: accuracy gates on report.json (validation/gates.hpp)
 #pragma once
 
@@ -79,6 +81,17 @@ struct VolumeSpec {
   bool inside_mask = false;  // area: extent (default) | mask
 };
 
+// M3C2 between the two epochs (estimators/m3c2.hpp; needs Study::epoch), as seed 002 runs it: the
+// two independently georeferenced clouds, without fine registration, core points on a grid, and
+// the external test from each epoch's check points (flight/georef.json, flight_epoch/georef.json)
+// with the RTK sigmas of the check points themselves.
+struct M3C2Spec {
+  std::vector<double> normal_scales_m = {3.0};
+  double projection_scale_m = 2.0, max_depth_m = 6.0, core_spacing_m = 2.0;
+  bool external = true;
+  double rtk_sigma_xy_m = 0.03, rtk_sigma_z_m = 0.05, alpha = 0.05;
+};
+
 struct Study {
   std::filesystem::path file;
   std::string name;
@@ -97,6 +110,7 @@ struct Study {
   // draw), aligned onto the first by trimmed ICP and differenced (ray-cast studies).
   std::string epoch;
   std::string flight_epoch_yaml;
+  std::optional<M3C2Spec> m3c2;
   std::filesystem::path gates;  // empty: none
   nlohmann::json config;        // the study file as read, for the report
 };

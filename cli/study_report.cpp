@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "pitlab/core/atomic_file.hpp"
@@ -15,7 +16,10 @@
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/ply.hpp"
 #include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/mesh.hpp"
+#include "pitlab/core/polygon.hpp"
 #include "pitlab/core/raster_io.hpp"
+#include "pitlab/core/ray_caster.hpp"
 #include "pitlab/core/text.hpp"
 #include "pitlab/core/version.hpp"
 #include "pitlab/estimators/dem.hpp"
@@ -115,6 +119,153 @@ Raster dsm_error(const Raster& est, const Raster& truth) {
       if (!std::isnan(t)) err.at(c, r) = z - t;
     }
   return err;
+}
+
+// Signed distance along unit n from p to the surface (the nearer hit of the rays along +n and -n,
+// within max_m); nullopt where neither ray meets it.
+std::optional<double> along_normal(const RayCaster& surface, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double max_m) {
+  const auto up = surface.first_hit(p, n), down = surface.first_hit(p, -n);
+  const double a = up ? up->distance : std::numeric_limits<double>::infinity(), b = down ? down->distance : std::numeric_limits<double>::infinity();
+  if (std::min(a, b) > max_m) return std::nullopt;
+  return a <= b ? a : -b;
+}
+
+// M3C2 against the truth: each core point's true distance is measured along its estimated normal
+// between the two epochs' true surfaces (ray casts on the scene's meshes), so the estimate's error,
+// both tests' false alarms on unchanged ground and their detections of real change, and the
+// honesty of each test's interval are known. Writes the maps' rasters into `dir`.
+json m3c2_report(const Study& s, const fs::path& out, const json& truth, const fs::path& dir) {
+  const json m = read_json(out / "m3c2/m3c2.json");
+  const PointCloud c = read_cloud(out / "m3c2/m3c2.ply");
+  const auto* dist = c.field("distance_m");
+  const auto* lod = c.field("lod95_m");
+  const auto* sig = c.field("significant");
+  const auto* ratio = c.field("c_ratio");
+  const auto* status = c.field("status");
+  const auto* sig_ext = c.field("significant_external");
+  const auto* sigma_cr = c.field("sigma_cr_m");
+  if (!dist || !lod || !sig || !ratio || !status) throw Error("report: m3c2/m3c2.ply lacks the M3C2 fields");
+  const json* te = nullptr;
+  for (const auto& x : truth.at("epochs"))
+    if (x.value("name", "") == s.epoch) te = &x;
+  if (!te) throw InputError({(out / "scene/truth.json").string()}, fmt::format("the scene has no epoch '{}'", s.epoch));
+  const FramedMesh before = read_mesh_ply(out / "scene/mesh.ply"), after = read_mesh_ply(out / "scene" / te->at("mesh").get<std::string>());
+  const RayCaster r0(before.mesh), r1(after.mesh);
+  const double max_depth = s.m3c2->max_depth_m;
+  const bool external = sig_ext && m.contains("external");
+  // The external test as an interval: |c| above sqrt(3 F) sigma_cr is significant.
+  const double f_crit = external ? m.at("external").at("f_critical").get<double>() : 0.0;
+
+  // Unchanged ground: true |distance| below 2 cm; real change: at least 0.5 m (a survey-relevant
+  // change: benches are cut back metres, landslides move metres).
+  constexpr double kUnchanged_m = 0.02, kChanged_m = 0.5;
+  std::vector<double> truth_d(c.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> err;
+  std::size_t unchanged = 0, changed = 0, fp_int = 0, fp_ext = 0, det_int = 0, det_ext = 0, in_lod = 0, in_ext = 0, with_truth = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (status->values[i] != 0) continue;
+    const Eigen::Vector3d n = c.normals[i].cast<double>();
+    const auto t0 = along_normal(r0, c.positions[i], n, max_depth), t1 = along_normal(r1, c.positions[i], n, max_depth);
+    if (!t0 || !t1) continue;
+    const double t = *t1 - *t0, e = dist->values[i] - t;
+    truth_d[i] = t;
+    err.push_back(e);
+    ++with_truth;
+    in_lod += std::abs(e) <= lod->values[i];
+    const bool si = sig->values[i] != 0, se = external && sig_ext->values[i] != 0;
+    if (external) in_ext += std::abs(e) <= std::sqrt(3 * f_crit) * sigma_cr->values[i];
+    if (std::abs(t) < kUnchanged_m) ++unchanged, fp_int += si, fp_ext += se;
+    if (std::abs(t) >= kChanged_m) ++changed, det_int += si, det_ext += se;
+  }
+  auto rate = [](std::size_t k, std::size_t n) -> json { return n ? json(static_cast<double>(k) / static_cast<double>(n)) : json(); };
+  json r;
+  r["method"] = "M3C2 (Lague et al. 2013) between the two georeferenced epochs, no fine registration (seed 002)";
+  r["options"] = m.at("options");
+  r["summary"] = m.at("summary");
+  if (external) r["external"] = m.at("external");
+  r["truth"] = {{"definition", "distance along each core point's estimated normal between the two epochs' true surfaces (scene meshes)"},
+                {"core_points", with_truth},
+                {"unchanged_below_m", kUnchanged_m},
+                {"changed_from_m", kChanged_m},
+                {"unchanged", unchanged},
+                {"changed", changed}};
+  if (!err.empty()) {
+    const validation::DemErrorStats st = validation::dem_error_stats(err);
+    r["error"] = {{"n", st.n}, {"mean_m", st.mean}, {"sd_m", st.sd}, {"rmse_m", st.rmse}, {"median_m", st.median}, {"nmad_m", st.nmad},
+                  {"abs_q95_m", st.abs_q95}};
+  }
+  r["internal"] = {{"false_positive_rate", rate(fp_int, unchanged)}, {"detection_rate", rate(det_int, changed)},
+                   {"interval_coverage", rate(in_lod, with_truth)}};
+  if (external)
+    r["external_test"] = {{"false_positive_rate", rate(fp_ext, unchanged)}, {"detection_rate", rate(det_ext, changed)},
+                          {"interval_coverage", rate(in_ext, with_truth)}};
+
+  // Per edit of the scene up to this epoch: where it acted (a landslide also where it went).
+  json edits = json::array();
+  for (const auto& ep : truth.at("epochs")) {
+    for (const auto& ed : ep.value("edits", json::array())) {
+      Polygon from, to;
+      for (const auto& q : ed.at("footprint_enu_m")) from.outer.emplace_back(q[0].get<double>(), q[1].get<double>());
+      if (from.outer.size() < 3) continue;  // a bench cut acts along faces, not on a footprint
+      const Eigen::Vector2d shift(ed.at("displacement_enu_m")[0].get<double>(), ed.at("displacement_enu_m")[1].get<double>());
+      for (const auto& q : from.outer) to.outer.push_back(q + shift);
+      std::vector<double> d, t, rt;
+      std::size_t n = 0, si = 0, se = 0, steep = 0;
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        const Eigen::Vector2d xy = c.positions[i].head<2>();
+        if (status->values[i] != 0 || !(from.contains(xy) || to.contains(xy))) continue;
+        ++n;
+        d.push_back(dist->values[i]);
+        if (!std::isnan(truth_d[i])) t.push_back(truth_d[i]);
+        const bool s_i = sig->values[i] != 0, s_e = external && sig_ext->values[i] != 0;
+        si += s_i, se += s_e;
+        if (external ? s_e : s_i) {
+          rt.push_back(ratio->values[i]);
+          steep += std::abs(ratio->values[i]) >= 0.7;
+        }
+      }
+      auto median = [](std::vector<double> v) -> json {
+        if (v.empty()) return json();
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+        return v[v.size() / 2];
+      };
+      edits.push_back({{"epoch", ep.at("name")}, {"type", ed.at("type")}, {"name", ed.at("name")}, {"core_points", n},
+                       {"median_distance_m", median(d)}, {"median_true_distance_m", median(t)},
+                       {"significant_internal", n ? json(static_cast<double>(si) / static_cast<double>(n)) : json()},
+                       {"significant_external", external && n ? json(static_cast<double>(se) / static_cast<double>(n)) : json()},
+                       {"median_ratio_significant", median(rt)},
+                       {"ratio_at_least_0_7", rt.empty() ? json() : json(static_cast<double>(steep) / static_cast<double>(rt.size()))}});
+    }
+    if (ep.value("name", "") == s.epoch) break;
+  }
+  r["edits"] = edits;
+
+  // Maps on the core points' grid (core layout grid: one core point per cell, at its centre).
+  const double sp = s.m3c2->core_spacing_m;
+  Bounds3 b = c.bounds();
+  if (!b.empty()) {
+    const GeoTransform g{b.min.x() - sp / 2, b.max.y() + sp / 2, sp, -sp};
+    const int w = static_cast<int>(std::lround((b.max.x() - b.min.x()) / sp)) + 1, h = static_cast<int>(std::lround((b.max.y() - b.min.y()) / sp)) + 1;
+    Raster rd = Raster::filled(w, h, g, c.frame), ri = rd, re = rd, rr = rd, rerr = rd;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (status->values[i] != 0) continue;
+      const Eigen::Vector2d cr = g.col_row(c.positions[i].head<2>());
+      const int col = static_cast<int>(std::floor(cr.x())), row = static_cast<int>(std::floor(cr.y()));
+      if (col < 0 || row < 0 || col >= w || row >= h) continue;
+      rd.at(col, row) = dist->values[i];
+      if (sig->values[i] != 0) ri.at(col, row) = dist->values[i];
+      if (external && sig_ext->values[i] != 0) re.at(col, row) = dist->values[i];
+      // The ratio of noise is noise (sign(c) |n_xy|): mapped where a test finds change.
+      if (external ? sig_ext->values[i] != 0 : sig->values[i] != 0) rr.at(col, row) = ratio->values[i];
+      rerr.at(col, row) = dist->values[i] - truth_d[i];
+    }
+    write_geotiff(dir / "m3c2_distance.tif", rd);
+    write_geotiff(dir / "m3c2_internal.tif", ri);
+    if (external) write_geotiff(dir / "m3c2_external.tif", re);
+    write_geotiff(dir / "m3c2_ratio.tif", rr);
+    write_geotiff(dir / "m3c2_error.tif", rerr);
+  }
+  return r;
 }
 
 }  // namespace
@@ -264,23 +415,32 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
 
   if (s.volume && !s.epoch.empty()) {
     const json v = read_json(out / "volume/volume.json");
-    const json* te = nullptr;
-    for (const auto& x : truth.at("epochs"))
-      if (x.value("name", "") == s.epoch) te = &x;
-    if (!te) throw InputError({(out / "scene/truth.json").string()}, fmt::format("the scene has no epoch '{}'", s.epoch));
-    const double t = te->at("net_change_m3").get<double>(), e = v.at("net_m3").get<double>();
+    // Epochs are cumulative: the change since the first survey sums every epoch's edits up to
+    // this one.
+    double t = 0, excavated = 0, deposited = 0;
+    bool found = false;
+    const json& epochs = truth.at("epochs");
+    for (std::size_t k = 1; k < epochs.size() && !found; ++k) {  // epochs[0] is the first survey's
+      const json& x = epochs[k];
+      t += x.at("net_change_m3").get<double>();
+      excavated += x.at("excavated_m3").get<double>();
+      deposited += x.at("deposited_m3").get<double>();
+      found = x.value("name", "") == s.epoch;
+    }
+    if (!found) throw InputError({(out / "scene/truth.json").string()}, fmt::format("the scene has no epoch '{}'", s.epoch));
+    const double e = v.at("net_m3").get<double>();
     j["volume"] = {{"name", "epoch " + s.epoch + " - first epoch"},
                    {"definition", "net change of the surface (fill - cut) between the first epoch and " + s.epoch +
-                                      "; truth: the epoch's edits in closed form (excavated " + fmt::format("{:.1f}", te->at("excavated_m3").get<double>()) +
-                                      " m^3, deposited " + fmt::format("{:.1f}", te->at("deposited_m3").get<double>()) + " m^3)"},
+                                      "; truth: the edits of every epoch up to it in closed form (excavated " + fmt::format("{:.1f}", excavated) +
+                                      " m^3, deposited " + fmt::format("{:.1f}", deposited) + " m^3)"},
                    {"truth_m3", t},
                    {"estimate_m3", e},
                    {"error_m3", e - t},
                    {"error_pct", 100.0 * (e - t) / std::abs(t)},
                    {"abs_error_pct", 100.0 * std::abs(e - t) / std::abs(t)},
                    {"sigma_m3", v.at("sigma_net").value("total_m3", 0.0)},
-                   {"truth_excavated_m3", te->at("excavated_m3")},
-                   {"truth_deposited_m3", te->at("deposited_m3")},
+                   {"truth_excavated_m3", excavated},
+                   {"truth_deposited_m3", deposited},
                    {"area", s.volume->inside_mask ? "the scene's volume mask" : "the DSM's extent"},
                    {"cut_m3", v.at("cut_m3")},
                    {"fill_m3", v.at("fill_m3")},
@@ -312,6 +472,8 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                    {"nodata_area_m2", v.at("nodata_area_m2")}};
   }
 
+  if (s.m3c2) j["m3c2"] = m3c2_report(s, out, truth, dir);
+
   j["stages"] = stages;
   write_text_atomically(dir / "report.json", j.dump(1) + "\n");
 
@@ -326,6 +488,13 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
   a.dsm_error = dir / "dsm_error.tif";
   if (s.volume) a.dod = out / "volume/dod.tif";
   a.mask = out / "scene/mask.geojson";
+  if (s.m3c2) {
+    a.m3c2_distance = dir / "m3c2_distance.tif";
+    a.m3c2_internal = dir / "m3c2_internal.tif";
+    a.m3c2_external = dir / "m3c2_external.tif";
+    a.m3c2_ratio = dir / "m3c2_ratio.tif";
+    a.m3c2_error = dir / "m3c2_error.tif";
+  }
   reports::write_report_html(j, a, dir / "report.html");
   return j;
 }

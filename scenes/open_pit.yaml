@@ -31,9 +31,10 @@ epochs:
       - {type: spoil_heap, centre_m: [42.3, 15.4], size_m: [25.0, 18.0], rotation_deg: 20.0, height_m: 5.0, repose_angle_deg: 35.0}
   - name: epoch_2
     edits:
-      # A block at the toe of the north-west faces slides 3.5 m towards the pit centre.
+      # A block at the toe of the north-west faces, with 60-degree scarps, slides 3.5 m towards the
+      # pit centre (seed 002: 3.3-4.0 m; its ratios of 0.7 and above need faces steeper than 44 degrees).
       - {type: landslide, centre_m: [-12.0, 32.9], size_m: [16.0, 10.0], rotation_deg: 20.0, height_m: 3.0,
-         repose_angle_deg: 38.0, displacement_m: [1.2, -3.29]}
+         repose_angle_deg: 60.0, displacement_m: [1.2, -3.29]}
       # Benches 4 and 5 are cut back 2.5 m along the faces looking east-south-east, where the ramp
       # runs above them (the outline has 13-degree corners, so the cut ends taper along the
       # neighbouring faces).

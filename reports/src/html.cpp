@@ -305,6 +305,73 @@ std::string icp_section(const json& r) {
   return section("icp", "ICP between the epochs", "<div class=\"maps\">" + conv + hist + "</div>\n" + t);
 }
 
+// The 99.5 % quantile of |values| (a colour range a few outliers do not wash out), at least `floor`.
+double abs_quantile(const std::vector<double>& values, double floor) {
+  std::vector<double> mag;
+  for (double x : values)
+    if (!std::isnan(x)) mag.push_back(std::abs(x));
+  if (mag.empty()) return floor;
+  const auto q = mag.begin() + static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(mag.size() - 1));
+  std::nth_element(mag.begin(), q, mag.end());
+  return std::max(floor, *q);
+}
+
+std::string m3c2_section(const json& r, const HtmlAssets& a, const std::optional<Polygon>& mask) {
+  const json& m = r.at("m3c2");
+  const bool ext = m.contains("external_test");
+  auto pct = [](const json* v) { return v && v->is_number() ? fmt::format("{:.1f}", 100 * v->get<double>()) : std::string("&ndash;"); };
+  std::string t = "<table>\n<tr><th class=\"l\">test</th><th>false alarms on unchanged ground (%)</th><th>detections of real change (%)</th>"
+                  "<th>truth inside the interval (%)</th></tr>\n";
+  for (const auto& [label, key] : {std::pair{"internal (LoD95)", "internal"}, std::pair{"external (seed 002)", "external_test"}}) {
+    if (!m.contains(key)) continue;
+    const json& x = m.at(key);
+    t += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", label, pct(find(x, "false_positive_rate")),
+                     pct(find(x, "detection_rate")), pct(find(x, "interval_coverage")));
+  }
+  t += "</table>\n";
+  const json& tr = m.at("truth");
+  t += fmt::format("<p class=\"note\">{} core points compared with the truth ({}: {} unchanged, |true distance| &lt; {} m; {} changed by "
+                   "&ge; {} m).",
+                   num(find(tr, "core_points")), xml_escape(tr.value("definition", "")), num(find(tr, "unchanged")), num(find(tr, "unchanged_below_m"), 2),
+                   num(find(tr, "changed")), num(find(tr, "changed_from_m"), 2));
+  if (m.contains("error"))
+    t += fmt::format(" Distance error: median {} m, NMAD {} m, RMSE {} m.", num(find(m, "error.median_m")), num(find(m, "error.nmad_m")),
+                     num(find(m, "error.rmse_m")));
+  if (ext)
+    t += fmt::format(" External test: F(3, f1 + f2; 1 - alpha) = {}.", num(find(m, "external.f_critical"), 3));
+  t += "</p>\n";
+  t += "<table>\n<tr><th class=\"l\">edit</th><th class=\"l\">type</th><th>core points</th><th>median distance (m)</th>"
+       "<th>median true distance (m)</th><th>significant, internal (%)</th><th>significant, external (%)</th><th>median ratio</th>"
+       "<th>|ratio| &ge; 0.7 (%)</th></tr>\n";
+  for (const auto& e : m.at("edits"))
+    t += fmt::format("<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                     xml_escape(e.value("name", "")), xml_escape(e.value("type", "")), num(find(e, "core_points")), num(find(e, "median_distance_m"), 3),
+                     num(find(e, "median_true_distance_m"), 3), pct(find(e, "significant_internal")), pct(find(e, "significant_external")),
+                     num(find(e, "median_ratio_significant"), 2), pct(find(e, "ratio_at_least_0_7")));
+  t += "</table>\n";
+  std::vector<std::vector<Eigen::Vector2d>> outlines;
+  if (mask) outlines = polygon_rings(*mask);
+  std::string maps;
+  if (!a.m3c2_distance.empty() && fs::exists(a.m3c2_distance)) {
+    const Raster d = read_geotiff(a.m3c2_distance);
+    const double lim = abs_quantile(d.values, 1e-3);
+    maps += raster_map(d, Palette::Diverging, -lim, lim, outlines, 480, "m", "M3C2 distance (later - first, along the normal)");
+    for (const auto& [path, label] : {std::pair{&a.m3c2_internal, "significant by the internal test (LoD95)"},
+                                      std::pair{&a.m3c2_external, "significant by the external test (seed 002)"}})
+      if (!path->empty() && fs::exists(*path)) maps += raster_map(read_geotiff(*path), Palette::Diverging, -lim, lim, outlines, 480, "m", label);
+  }
+  if (!a.m3c2_ratio.empty() && fs::exists(a.m3c2_ratio))
+    maps += raster_map(read_geotiff(a.m3c2_ratio), Palette::Diverging, -1, 1, outlines, 480, "",
+                       std::string("change ratio c_xy / c (seed 002 Eq. 8; sign of the distance) where the ") +
+                           (ext ? "external" : "internal") + " test finds change");
+  if (!a.m3c2_error.empty() && fs::exists(a.m3c2_error)) {
+    const Raster e = read_geotiff(a.m3c2_error);
+    const double lim = abs_quantile(e.values, 1e-3);
+    maps += raster_map(e, Palette::Diverging, -lim, lim, outlines, 480, "m", "M3C2 distance - true distance");
+  }
+  return section("m3c2", "M3C2 change between the epochs", t + (maps.empty() ? "" : "<div class=\"maps\">" + maps + "</div>\n"));
+}
+
 std::string stages_section(const json& r) {
   std::string t = "<table>\n<tr><th class=\"l\">stage</th><th>seconds</th><th class=\"l\">run</th><th class=\"l\">command (in the study folder)</th></tr>\n";
   std::string d;
@@ -316,7 +383,8 @@ std::string stages_section(const json& r) {
     d += fmt::format("{} \"{}\" {}\n", i++, s.at("stage").get<std::string>(), s.at("seconds").get<double>());
   }
   t += "</table>\n";
-  const std::string chart = gnuplot_chart("set style fill solid 0.7\nset boxwidth 0.6\nset ylabel 'seconds'\nset grid ytics\nset yrange [0:*]\n"
+  // noenhanced: stage names hold underscores, which gnuplot's enhanced text reads as subscripts.
+  const std::string chart = gnuplot_chart("set termoption noenhanced\nset xtics rotate by -30\nset style fill solid 0.7\nset boxwidth 0.6\nset ylabel 'seconds'\nset grid ytics\nset yrange [0:*]\n"
                                           "plot 'stages.dat' using 1:3:xtic(2) with boxes lc rgb '#4a7fb0' notitle",
                                           {{"stages.dat", d}}, 700, 320, "time per stage");
   return section("stages", "Time per stage", chart + t);
@@ -376,6 +444,7 @@ void write_report_html(const json& r, const HtmlAssets& a, const fs::path& path)
   html += dsm_section(r, a, mask);
   if (r.contains("icp")) html += icp_section(r);
   if (r.contains("volume")) html += volume_section(r, a, mask);
+  if (r.contains("m3c2")) html += m3c2_section(r, a, mask);
   html += stages_section(r);
   json cfg{{"study", study.at("config")}, {"scene", study.at("scene")}, {"flight", study.at("flight")}, {"versions", r.at("versions")}};
   html += section("config", "Configuration, seeds and versions",

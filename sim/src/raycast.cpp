@@ -9,6 +9,7 @@
 #include <numbers>
 #include <random>
 
+#include "pitlab/core/error.hpp"
 #include "pitlab/core/rng.hpp"
 
 namespace pitlab::sim {
@@ -115,6 +116,27 @@ PointCloud raycast_cloud(const FlightPlan& plan, const RayCaster& ground, const 
       all.push_back(s);
     }
   return to_cloud(all, frame, true);
+}
+
+std::vector<CloudCheckPoint> cloud_check_points(const PointCloud& cloud, const GcpSet& truth, const GcpSet& surveyed, double radius_m) {
+  const auto *tx = cloud.field("true_x"), *ty = cloud.field("true_y"), *tz = cloud.field("true_z");
+  if (!tx || !ty || !tz) throw Error("cloud_check_points: the cloud has no true_x/y/z fields (not a ray-cast cloud)");
+  std::vector<CloudCheckPoint> out;
+  for (const Gcp* g : truth.with_role(GcpRole::Check)) {
+    const Gcp* s = surveyed.find(g->id);
+    if (!s) continue;
+    CloudCheckPoint c;
+    c.id = g->id;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if ((cloud.positions[i].head<2>() - g->position.head<2>()).squaredNorm() <= radius_m * radius_m) {
+        c.error += cloud.positions[i] - Eigen::Vector3d(tx->values[i], ty->values[i], tz->values[i]);
+        ++c.points;
+      }
+    if (c.points == 0) continue;
+    c.error = g->position + c.error / static_cast<double>(c.points) - s->position;
+    out.push_back(c);
+  }
+  return out;
 }
 
 PointCloud laser_scan(const RayCaster& ground, const ScanOptions& o, const Frame& frame) {

@@ -181,10 +181,33 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
   if (mode == FlightMode::Raycast) {
     RaycastOptions ro = spec.raycast;
     ro.control_points = static_cast<int>(in.targets.with_role(GcpRole::Control).size());
-    const PointCloud cloud = raycast_cloud(r.plan, ground, ro, in.frame);
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    const PointCloud cloud = raycast_cloud(r.plan, ground, ro, in.frame, &offset);
     write_cloud(dir / "raycast.ply", cloud);
     r.raycast_points = cloud.size();
     r.files.push_back(dir / "raycast.ply");
+    // The georeferencing as the survey would report it: check points picked in the cloud against
+    // their surveyed positions (the same survey draw the rendered path writes to gcps.csv).
+    const GcpSet surveyed = survey_targets(in.targets, spec.survey, spec.seed);
+    const auto checks = cloud_check_points(cloud, in.targets, surveyed, in.target_size_m / 2);
+    nlohmann::json g;
+    g["schema"] = "pitlab.georef";
+    g["method"] = "raycast";
+    g["frame"] = in.frame.to_string();
+    g["georef_offset_m"] = {offset.x(), offset.y(), offset.z()};
+    g["check_points"] = nlohmann::json::array();
+    Eigen::Vector3d ss = Eigen::Vector3d::Zero();
+    for (const auto& c : checks) {
+      g["check_points"].push_back({{"id", c.id}, {"error_m", {c.error.x(), c.error.y(), c.error.z()}}, {"points", c.points}});
+      ss += c.error.cwiseProduct(c.error);
+    }
+    if (!checks.empty()) {
+      const Eigen::Vector3d rmse = (ss / static_cast<double>(checks.size())).cwiseSqrt();
+      g["check_accuracy"] = {{"n", checks.size()}, {"rmse_x_m", rmse.x()}, {"rmse_y_m", rmse.y()}, {"rmse_z_m", rmse.z()},
+                             {"rmse_h_m", rmse.head<2>().norm()}, {"rmse_3d_m", rmse.norm()}};
+    }
+    write_text_atomically(dir / "georef.json", g.dump(1) + "\n");
+    r.files.push_back(dir / "georef.json");
     return r;
   }
 

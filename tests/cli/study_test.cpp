@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <regex>
 
 #include "../core/test_util.hpp"
 #include "run_pitlab.hpp"
@@ -147,18 +148,38 @@ TEST(Study, FastPoolStudyAgainstTheTruthCachedAndForced) {
 // weighs by their exact inside fraction, lie on the unchanged ground: 0.1 %). Tolerances: volume
 // 1 % (measured +0.64 %), vertical misregistration after ICP 1 cm (measured 2.6 mm; the draw before
 // it is 2.2 mm, so this checks that ICP does not make it worse by more than a few millimetres).
-TEST(Study, TwoEpochPitStudyAlignsAndDifferences) {
+// The open pit's two-epoch study (scenes/studies/open_pit_two_epochs_raycast.yaml: cut, spoil heap,
+// landslide, bench cut) made small: a 400 m x 360 m scene flown at 240 m (1 m point spacing).
+// Checked against the truth independently of the report's own code: the DoD net recomputed from
+// the two DSMs, its truth as the sum of the epochs' closed-form changes, M3C2 on the cut's floor
+// against the scene's 5 m depth, and the seed 002 claim that the internal test flags far more
+// than the external one.
+TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
   TempDir dir;
   const fs::path study = dir / "pit.yaml";
-  test::write_file(study, fmt::format("name: pit_small\nscene: {}\nflight: {}\nset: {{flight.camera.scale: 0.05, flight.raycast.spacing_px: 1.5, flight.plan.altitude_agl_m: 200}}\n"
-                                      "simulation: raycast\nepoch: floor_cut\ncloud: {{clip: extent, outliers: none}}\n"
-                                      "dsm: {{method: tin, resolution_m: 1.0}}\nvolume: {{area: mask}}\n",
-                                      (kSource / "scenes/pit_floor_cut.yaml").string(), (kSource / "flights/pit_raycast.yaml").string()));
+  std::string yaml = test::read_file(kSource / "scenes/studies/open_pit_two_epochs_raycast.yaml");
+  yaml = std::regex_replace(yaml, std::regex("scene: \\.\\./open_pit.yaml"), "scene: " + (kSource / "scenes/open_pit.yaml").string());
+  yaml = std::regex_replace(yaml, std::regex("flight: \\.\\./\\.\\./flights/pit_raycast.yaml"), "flight: " + (kSource / "flights/pit_raycast.yaml").string());
+  yaml = std::regex_replace(yaml, std::regex("set: \\{flight.plan.area: mask\\}"),
+                            "set: {flight.plan.area: mask, flight.plan.altitude_agl_m: 240, scene.open_pit.extent_m: [-200, -180, 200, 180]}");
+  yaml = std::regex_replace(yaml, std::regex("dsm: \\{method: tin\\}"), "dsm: {method: tin, resolution_m: 1.0}");
+  yaml = std::regex_replace(yaml, std::regex("normal_scale_m: 3.0"), "normal_scale_m: 4.0");
+  yaml = std::regex_replace(yaml, std::regex("projection_scale_m: 2.0"), "projection_scale_m: 3.0");
+  yaml = std::regex_replace(yaml, std::regex("core_spacing_m: 2.0"), "core_spacing_m: 3.0");
+  ASSERT_THAT(yaml, HasSubstr("altitude_agl_m: 240"));
+  ASSERT_THAT(yaml, HasSubstr("normal_scale_m: 4.0"));
+  test::write_file(study, yaml);
   const fs::path out = dir / "pit";
   const Result r = pitlab(dir, "--log-level warn study " + study.string() + " -o " + out.string());
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const json rep = read_json_file(out / "report/report.json");
-  EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), -67179.5, 0.1);
+
+  // The truth: epochs are cumulative, so the change since the first survey is the sum of every
+  // later epoch's closed-form net change.
+  const json truth = read_json_file(out / "scene/truth.json");
+  double truth_net = 0;
+  for (std::size_t e = 1; e < truth["epochs"].size(); ++e) truth_net += truth["epochs"][e]["net_change_m3"].get<double>();
+  EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), truth_net, 1e-6);
   const Raster a = read_geotiff(out / "dsm/dsm.tif"), b = read_geotiff(out / "dsm_epoch/dsm.tif");
   ASSERT_EQ(a.values.size(), b.values.size());
   const json mask = read_json_file(out / "scene/mask.geojson");
@@ -171,10 +192,33 @@ TEST(Study, TwoEpochPitStudyAlignsAndDifferences) {
       if (crest.contains(a.transform.cell_center(col, row)) && !std::isnan(a.at(col, row)) && !std::isnan(b.at(col, row)))
         net += (b.at(col, row) - a.at(col, row)) * a.transform.cell_area();
   EXPECT_NEAR(rep["volume"]["estimate_m3"].get<double>(), net, 0.002 * std::abs(net));
-  EXPECT_NEAR(net / -67179.5, 1.0, 0.01);
+  // A net of -7,400 m^3 over 61,000 m^2: 5 % is 6 mm of height over the pit, at 1 m cells.
+  EXPECT_NEAR(net / truth_net, 1.0, 0.05);
   EXPECT_TRUE(rep["icp"]["converged"].get<bool>());
   EXPECT_LT(rep["icp"]["registration_error_v_m"].get<double>(), 0.01);
-  EXPECT_THAT(test::read_file(out / "report/report.html"), HasSubstr("<section id=\"icp\">"));
+
+  // M3C2 on the cut's floor (scenes/open_pit.yaml: centre (-47, -17.1), 30 m x 20 m, 5 m deep,
+  // walls at 60 degrees, so the floor reaches 7 m from the centre across): -5 m along vertical normals.
+  const PointCloud m = read_cloud(out / "m3c2/m3c2.ply");
+  const auto* d = m.field("distance_m");
+  ASSERT_NE(d, nullptr);
+  std::vector<double> floor;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    if ((m.positions[i].head<2>() - Eigen::Vector2d(-47.0, -17.1)).norm() < 5.0 && !std::isnan(d->values[i])) floor.push_back(d->values[i]);
+  ASSERT_GT(floor.size(), 5u);
+  std::nth_element(floor.begin(), floor.begin() + static_cast<std::ptrdiff_t>(floor.size() / 2), floor.end());
+  EXPECT_NEAR(floor[floor.size() / 2], -5.0, 0.1);
+  const json mj = read_json_file(out / "m3c2/m3c2.json");
+  EXPECT_LT(mj["external"]["significant"].get<int>(), mj["summary"]["significant"].get<int>());
+  // On unchanged ground the internal test's false alarms sit near its alpha; the external test,
+  // sized by the check points' centimetres, almost never fires there.
+  EXPECT_GT(rep["m3c2"]["internal"]["false_positive_rate"].get<double>(), 0.02);
+  EXPECT_LT(rep["m3c2"]["internal"]["false_positive_rate"].get<double>(), 0.12);
+  EXPECT_LT(rep["m3c2"]["external_test"]["false_positive_rate"].get<double>(), 0.01);
+  EXPECT_GT(rep["m3c2"]["external_test"]["detection_rate"].get<double>(), 0.9);
+  const std::string html = test::read_file(out / "report/report.html");
+  EXPECT_THAT(html, HasSubstr("<section id=\"icp\">"));
+  EXPECT_THAT(html, HasSubstr("<section id=\"m3c2\">"));
 }
 
 // Ten times the matching noise of the quick flight: the DSM's NMAD passes 0.5 GSD and the gate
@@ -206,6 +250,7 @@ TEST(Study, BadStudiesAndFailedStagesNameTheProblem) {
   one_line(run(write_study(dir, "b", "set: {flight.plan.altitude: 40}\n")), {"b.yaml:5", "altitude"});
   one_line(run(write_study(dir, "c", "set: {camera.scale: 1}\n")), {"c.yaml:5", "'scene.' or 'flight.'"});
   one_line(run(write_study(dir, "d", "reconstruction: {method: pitlab}\n")), {"d.yaml:5", "no reconstruction stage"});
+  one_line(run(write_study(dir, "m", "m3c2: {normal_scale_m: 3}\n")), {"m.yaml:5", "M3C2 compares two epochs"});
   test::write_file(dir / "e.yaml", "name: e\nscene: " + (kSource / "scenes/pool.yaml").string() + "\nflight: " +
                                        (kSource / "flights/pool_quick.yaml").string() + "\nsimulation: lidar\n");
   one_line(run(dir / "e.yaml"), {"e.yaml:4", "simulation", "lidar"});

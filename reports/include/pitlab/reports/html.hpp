@@ -18,6 +18,9 @@ struct HtmlAssets {
   std::filesystem::path dsm_error;  // estimated - true DSM
   std::filesystem::path dod;        // the volume's DEM of difference (surface - reference)
   std::filesystem::path mask;       // volume mask polygon, outlined on the maps
+  // M3C2 on the core points' grid: distance; distance where each test finds it significant;
+  // change ratio; distance - true distance.
+  std::filesystem::path m3c2_distance, m3c2_internal, m3c2_external, m3c2_ratio, m3c2_error;
 };
 
 // Writes `path` (atomically). Sections appear for the parts `report` holds: summary, flight plan,

@@ -24,6 +24,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "pitlab/core/gcp.hpp"
 #include "pitlab/core/point_cloud.hpp"
@@ -47,6 +49,19 @@ struct RaycastOptions {
 // point. The georeferencing translation is returned in `georef_offset_m`.
 PointCloud raycast_cloud(const FlightPlan& plan, const RayCaster& ground, const RaycastOptions& options, const Frame& frame,
                          Eigen::Vector3d* georef_offset_m = nullptr);
+
+// Check points as a survey measures them in a ray-cast cloud: each check target's position in the
+// cloud is taken as the mean error (position - true position) of the cloud's points within
+// radius_m of it horizontally (where an operator picks the target's centre, so the cloud's
+// georeferencing offset and its averaged noise), against the target's surveyed position
+// (survey_targets, noise.hpp). error = in cloud - surveyed, ENU metres. Targets with no point
+// within radius_m are left out.
+struct CloudCheckPoint {
+  std::string id;
+  Eigen::Vector3d error = Eigen::Vector3d::Zero();
+  std::size_t points = 0;
+};
+std::vector<CloudCheckPoint> cloud_check_points(const PointCloud& cloud, const GcpSet& truth, const GcpSet& surveyed, double radius_m);
 
 // A terrestrial laser scan: rays from `station` over an azimuth/elevation grid, the first surface
 // hit within [min_range_m, max_range_m], range noise sigma_range_m (a Riegl VZ-4000, seed 001's

@@ -77,6 +77,7 @@ struct SurveyInputs {
   GcpSet targets;                     // true target centres
   Ring extent, mask;                  // the scene's area and volume mask
   std::filesystem::path pov_include;  // the scene for POV-Ray
+  double target_size_m = 1.0;         // target disc diameter (check points picked in ray-cast clouds)
 };
 
 struct FlightResult {

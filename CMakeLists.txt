@@ -10,7 +10,14 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(PITLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(PITLAB_BUILD_BENCH "Build the Google Benchmark executables" ON)
+# Off by default: CI and the README build the tests only (the 25-minute budget); bench/run and the
+# peer scripts configure their build with -DPITLAB_BUILD_BENCH=ON.
+option(PITLAB_BUILD_BENCH "Build the Google Benchmark executables" OFF)
+# Tests and the CLI's argument wiring are compiled at -O1: their time goes into parsing and
+# optimising header-heavy code (CLI11, GoogleTest, Eigen, CGAL), not into running it; the libraries
+# that do the work stay at the build type's -O3. Measured: -O3 17.4 s, -O1 13.3 s for one CLI
+# source; precompiled headers saved under 10 % per source and cost more than that on the light ones.
+set(PITLAB_WIRING_OPT -O1 CACHE STRING "Optimisation of tests and cli/ (the libraries use the build type's)")
 
 # Debian 12 ships GeographicLib's CMake support only as a find module.
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

@@ -27,3 +27,4 @@ add_executable(pitlab
 )
 target_link_libraries(pitlab PRIVATE pitlab_warnings opencv_imgcodecs pitlab::core pitlab::scenes pitlab::sim pitlab::estimators
                       pitlab::validation pitlab::reports CLI11::CLI11 spdlog::spdlog TBB::tbb)
+target_compile_options(pitlab PRIVATE ${PITLAB_WIRING_OPT})

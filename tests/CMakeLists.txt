@@ -9,6 +9,7 @@ function(pitlab_add_test_exe name label)
   cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
   add_executable(${name}_tests ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name}_tests PRIVATE pitlab_warnings GTest::gtest_main GTest::gmock)
+  target_compile_options(${name}_tests PRIVATE ${PITLAB_WIRING_OPT})
   target_compile_definitions(${name}_tests PRIVATE PITLAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                              PITLAB_TEST_CACHE="${CMAKE_BINARY_DIR}/test_cache")
   set(props LABELS ${label})

@@ -554,6 +554,9 @@ TEST(Cli, M3C2BetweenTwoEpochs) {
   expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --check-ref 0.02,0.02,0.03,4"), {"needs both --check-ref and --check-comp"});
   expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --check-ref 0.02,0.02,4 --check-comp 0.02,0.02,0.03,4"), {"--check-ref", "got 3 values"});
   expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --external " + clouds), {"e1.csv"});
+  test::write_file(dir / "georef.json", "{\"schema\": \"pitlab.georef\", \"method\": \"helmert\"}\n");
+  expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --external " + (dir / "georef.json").string() + " " + (dir / "georef.json").string()),
+                        {"georef.json", "no check_accuracy"});
   expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --orient towards:1,2"), {"--orient", "towards:X,Y,Z"});
   expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --orient sensor"), {"sensor_x"});
   expect_one_line_error(pitlab(dir, base + " --normal-scale 1 --core grid:x"), {"--core grid:x"});

@@ -111,5 +111,34 @@ TEST(LaserScan, RangeNoiseAndShadow) {
   EXPECT_NEAR(std::sqrt(sum2 / c.size()) / 0.015, 1.0, 0.03);
 }
 
+// Check points picked in a ray-cast cloud: the cloud's mean error near each check target minus
+// its survey error. A cloud offset by a known vector, points near and far from two targets.
+TEST(Raycast, CheckPointsPickedInTheCloud) {
+  PointCloud c;
+  for (const char* f : {"true_x", "true_y", "true_z"}) c.add_field(f);
+  const Eigen::Vector3d offset(0.03, -0.02, 0.05);
+  auto add = [&](const Eigen::Vector3d& t, const Eigen::Vector3d& noise) {
+    c.positions.push_back(t + offset + noise);
+    c.field("true_x")->values.push_back(t.x()), c.field("true_y")->values.push_back(t.y()), c.field("true_z")->values.push_back(t.z());
+  };
+  // Around C1 at (10, 10): +-1 cm of noise that cancels; a far point with a 1 m error.
+  add({10.1, 10, 2}, {0.01, 0, -0.01});
+  add({9.9, 10, 2}, {-0.01, 0, 0.01});
+  add({30, 30, 0}, {1, 1, 1});
+  GcpSet truth, surveyed;
+  truth.points = {{"C1", GcpRole::Check, Eigen::Vector3d(10, 10, 2)}, {"C2", GcpRole::Check, Eigen::Vector3d(50, 50, 0)},
+                  {"G1", GcpRole::Control, Eigen::Vector3d(30, 30, 0)}};
+  surveyed = truth;
+  surveyed.points[0].position += Eigen::Vector3d(0.01, 0.01, -0.02);  // the survey's error at C1
+  const auto checks = cloud_check_points(c, truth, surveyed, 0.5);
+  ASSERT_EQ(checks.size(), 1u);  // C2 has no point within 0.5 m; G1 is a control point
+  EXPECT_EQ(checks[0].id, "C1");
+  EXPECT_EQ(checks[0].points, 2u);
+  EXPECT_NEAR((checks[0].error - (offset - Eigen::Vector3d(0.01, 0.01, -0.02))).norm(), 0.0, 1e-12);
+  PointCloud bare;
+  bare.positions = {{0, 0, 0}};
+  EXPECT_THROW(cloud_check_points(bare, truth, surveyed, 0.5), Error);
+}
+
 }  // namespace
 }  // namespace pitlab::sim

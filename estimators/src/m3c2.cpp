@@ -3,7 +3,6 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
@@ -13,6 +12,7 @@
 #include <tuple>
 
 #include "kdtree.hpp"
+#include "pca.hpp"
 #include "pitlab/core/error.hpp"
 
 namespace pitlab::estimators {
@@ -134,25 +134,15 @@ Normal pca_normal(const Eigen::Vector3d& centre, const std::vector<Eigen::Vector
   for (double D : o.normal_scales_m) {
     tree.radius(centre, 0.25 * D * D, hits);
     if (hits.size() < static_cast<std::size_t>(o.min_normal_points)) continue;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& h : hits) mean += pts[h.first];
-    mean /= static_cast<double>(hits.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& h : hits) {
-      const Eigen::Vector3d d = pts[h.first] - mean;
-      cov += d * d.transpose();
-    }
-    // The iterative solver, not computeDirect: the closed form loses digits in the eigenvectors of
-    // nearly flat neighbourhoods, and a normal off by 1e-6 moves a distance by 1e-6 of the radius.
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    const Eigen::Vector3d lambda = es.eigenvalues();
+    const detail::Pca es = detail::pca_of(pts, hits);
+    const Eigen::Vector3d lambda = es.eigenvalues;
     const double total = lambda.sum();
     // A line (second eigenvalue ~0) or a single point has no plane.
     if (!(total > 0) || !(lambda(1) > 1e-12 * total)) continue;
     const double variation = lambda(0) / total;
     if (variation < best_variation) {
       best_variation = variation;
-      best.n = es.eigenvectors().col(0);
+      best.n = es.eigenvectors.col(0);
       best.scale = D;
       best.count = hits.size();
     }
@@ -249,6 +239,7 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
       const Normal nm = pca_normal(c, ref, ref_tree, o, hits);
       if (!nm.n.allFinite()) continue;
       Eigen::Vector3d n = nm.n;
+      bool oriented = true;
       switch (o.orientation) {
         case NormalOrientation::Up:
           if (n.z() < 0) n = -n;
@@ -260,10 +251,12 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
           double d2 = 0;
           const std::uint32_t k = ref_tree.nearest(c, &d2);
           const Eigen::Vector3d sensor(sx->values[k], sy->values[k], sz->values[k]);
+          oriented = sensor.allFinite();  // a NaN sensor position orients nothing
           if ((sensor - core[i]).dot(n) < 0) n = -n;
           break;
         }
       }
+      if (!oriented) continue;  // NoNormal
       r.normal = n;
       r.normal_scale_m = nm.scale;
       // Points expected in a cylinder, from the density in the normal's neighbourhood (a disc of

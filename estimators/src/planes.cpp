@@ -2,7 +2,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -10,6 +9,7 @@
 #include <numeric>
 
 #include "kdtree.hpp"
+#include "pca.hpp"
 #include "pitlab/core/error.hpp"
 
 namespace pitlab::estimators {
@@ -51,22 +51,14 @@ std::vector<PlaneFit> fit_planes(const PointCloud& cloud, std::span<const Eigen:
       tree.radius(centres[i] - origin, o.radius_m * o.radius_m, hits);
       f.count = static_cast<std::uint32_t>(hits.size());
       if (hits.size() < static_cast<std::size_t>(o.min_points)) continue;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& h : hits) mean += pts[h.first];
-      mean /= static_cast<double>(hits.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& h : hits) {
-        const Eigen::Vector3d d = pts[h.first] - mean;
-        cov += d * d.transpose();
-      }
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-      const Eigen::Vector3d l = es.eigenvalues().cwiseMax(0.0);  // ascending
+      const detail::Pca es = detail::pca_of(pts, hits);
+      const Eigen::Vector3d l = es.eigenvalues.cwiseMax(0.0);  // ascending
       if (!(l(1) > 1e-12 * l(2))) continue;                      // collinear points: no plane
       const double s1 = std::sqrt(l(2)), s2 = std::sqrt(l(1)), s3 = std::sqrt(l(0));
-      Eigen::Vector3d n = es.eigenvectors().col(0);
+      Eigen::Vector3d n = es.eigenvectors.col(0);
       if (n.z() < 0) n = -n;
       f.normal = n;
-      f.centroid = mean + origin;
+      f.centroid = es.mean + origin;
       f.rms_m = std::sqrt(l(0) / static_cast<double>(hits.size()));
       f.planarity = (s2 - s3) / s1;
       f.linearity = (s1 - s2) / s1;

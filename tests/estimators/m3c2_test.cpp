@@ -323,6 +323,10 @@ TEST(M3C2, NormalsFollowTheChosenOrientation) {
     wall.field("sensor_x")->values[i] = 5, wall.field("sensor_y")->values[i] = 2, wall.field("sensor_z")->values[i] = 1.5;
   r = m3c2(wall, moved, core, o);
   EXPECT_NEAR(r[0].distance_m, 0.3, 1e-9);
+  // No sensor position: no orientation, so no normal (a per-point status, not a guess).
+  for (auto& v : wall.field("sensor_x")->values) v = std::nan("");
+  r = m3c2(wall, moved, core, o);
+  EXPECT_EQ(r[0].status, M3C2Status::NoNormal);
 }
 
 TEST(M3C2, CorePointLayouts) {

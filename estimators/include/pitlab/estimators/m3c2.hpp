@@ -84,7 +84,8 @@ struct ExternalAccuracy {
 
 enum class M3C2Status : std::uint8_t {
   Ok = 0,
-  NoNormal = 1,        // fewer than min_normal_points reference points within D/2, or a degenerate neighbourhood
+  NoNormal = 1,        // fewer than min_normal_points reference points within D/2, a degenerate neighbourhood,
+                       // or (sensor orientation) no finite sensor position
   FewReference = 2,    // fewer than min_cylinder_points reference points in the cylinder
   FewCompared = 3,     // fewer than min_cylinder_points compared points in the cylinder
 };

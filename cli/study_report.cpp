@@ -231,10 +231,8 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
       };
       edits.push_back({{"epoch", ep.at("name")}, {"type", ed.at("type")}, {"name", ed.at("name")}, {"core_points", n},
                        {"median_distance_m", median(d)}, {"median_true_distance_m", median(t)},
-                       {"significant_internal", n ? json(static_cast<double>(si) / static_cast<double>(n)) : json()},
-                       {"significant_external", external && n ? json(static_cast<double>(se) / static_cast<double>(n)) : json()},
-                       {"median_ratio_significant", median(rt)},
-                       {"ratio_at_least_0_7", rt.empty() ? json() : json(static_cast<double>(steep) / static_cast<double>(rt.size()))}});
+                       {"significant_internal", rate(si, n)}, {"significant_external", external ? rate(se, n) : json()},
+                       {"median_ratio_significant", median(rt)}, {"ratio_at_least_0_7", rate(steep, rt.size())}});
     }
     if (ep.value("name", "") == s.epoch) break;
   }

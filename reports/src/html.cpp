@@ -207,6 +207,17 @@ std::string dsm_section(const json& r, const HtmlAssets& a, const std::optional<
   return section("dsm", "DSM against the truth", maps + hist + t);
 }
 
+// The 99.5 % quantile of |values| (a colour range a few outliers do not wash out), at least `floor`.
+double abs_quantile(const std::vector<double>& values, double floor) {
+  std::vector<double> mag;
+  for (double x : values)
+    if (!std::isnan(x)) mag.push_back(std::abs(x));
+  if (mag.empty()) return floor;
+  const auto q = mag.begin() + static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(mag.size() - 1));
+  std::nth_element(mag.begin(), q, mag.end());
+  return std::max(floor, *q);
+}
+
 std::string volume_section(const json& r, const HtmlAssets& a, const std::optional<Polygon>& mask) {
   const json& v = r.at("volume");
   std::string t = "<table>\n<tr><th class=\"l\">volume</th><th>truth (m&sup3;)</th><th>estimate (m&sup3;)</th><th>error (m&sup3;)</th>"
@@ -228,15 +239,7 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
   if (!a.dod.empty() && fs::exists(a.dod)) {
     const Raster dod = read_geotiff(a.dod);
     // Colour range: the 99.5 % quantile of |dz|, so a few wall cells do not wash the map out.
-    std::vector<double> mag;
-    for (double x : dod.values)
-      if (!std::isnan(x)) mag.push_back(std::abs(x));
-    double m = 1e-3;
-    if (!mag.empty()) {
-      const auto q = mag.begin() + static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(mag.size() - 1));
-      std::nth_element(mag.begin(), q, mag.end());
-      m = std::max(m, *q);
-    }
+    const double m = abs_quantile(dod.values, 1e-3);
     std::vector<std::vector<Eigen::Vector2d>> outlines;
     if (mask) outlines = polygon_rings(*mask);
     map = "<div class=\"maps\">" + raster_map(dod, Palette::Diverging, -m, m, outlines, 640, "m", v.contains("plane_z_m") ? "DoD: surface - reference plane, mask outlined" : "DoD: later epoch - first epoch, mask outlined") + "</div>\n";
@@ -303,17 +306,6 @@ std::string icp_section(const json& r) {
                                                      h.at("bin_width_m").get<double>()),
                                          {{"h.dat", hd}}, 620, 320, "ICP residual histogram");
   return section("icp", "ICP between the epochs", "<div class=\"maps\">" + conv + hist + "</div>\n" + t);
-}
-
-// The 99.5 % quantile of |values| (a colour range a few outliers do not wash out), at least `floor`.
-double abs_quantile(const std::vector<double>& values, double floor) {
-  std::vector<double> mag;
-  for (double x : values)
-    if (!std::isnan(x)) mag.push_back(std::abs(x));
-  if (mag.empty()) return floor;
-  const auto q = mag.begin() + static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(mag.size() - 1));
-  std::nth_element(mag.begin(), q, mag.end());
-  return std::max(floor, *q);
 }
 
 std::string m3c2_section(const json& r, const HtmlAssets& a, const std::optional<Polygon>& mask) {

@@ -3,7 +3,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -165,16 +164,14 @@ PointCloud laser_scan(const RayCaster& ground, const ScanOptions& o, const Frame
   std::vector<Sample> all;
   for (auto& r : rows) all.insert(all.end(), r.begin(), r.end());
   PointCloud c = to_cloud(all, frame, false);
-  c.add_field("range_m", ValueType::Float32);  // sized to the cloud, NaN-filled
   // The station per point, as scanner software exports it, so that normals can be turned to the
-  // sensor (M3C2's sensor orientation). Added together: add_field may move the other fields.
-  for (const char* name : {"sensor_x", "sensor_y", "sensor_z"}) c.add_field(name, ValueType::Float32);
+  // sensor (M3C2's sensor orientation). All fields added first: add_field may move the others.
+  const char* sensor[] = {"sensor_x", "sensor_y", "sensor_z"};
+  c.add_field("range_m", ValueType::Float32);  // sized to the cloud, NaN-filled
+  for (const char* name : sensor) c.add_field(name, ValueType::Float32);
   auto& range = c.field("range_m")->values;
   for (std::size_t i = 0; i < all.size(); ++i) range[i] = all[i].sigma_depth;
-  for (int d = 0; d < 3; ++d) {
-    auto& v = c.field(std::array{"sensor_x", "sensor_y", "sensor_z"}[static_cast<std::size_t>(d)])->values;
-    std::fill(v.begin(), v.end(), o.station[d]);
-  }
+  for (int d = 0; d < 3; ++d) std::ranges::fill(c.field(sensor[d])->values, o.station[d]);
   return c;
 }
 

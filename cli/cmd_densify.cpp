@@ -13,6 +13,8 @@
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/raster_io.hpp"
 #include "pitlab/estimators/dense.hpp"
 #include "pitlab/estimators/model_io.hpp"
 
@@ -23,7 +25,8 @@ using json = nlohmann::json;
 Runner add_densify(CLI::App& app) {
   auto* sub = app.add_subcommand("densify", "dense matching of a reconstruction's oriented images (semi-global matching of rectified pairs)");
   struct Args {
-    std::string recon, out;
+    std::string recon, out, area;
+    double cell_m = 0.1;
     estimators::DenseOptions o;
   };
   auto a = std::make_shared<Args>();
@@ -37,6 +40,14 @@ Runner add_densify(CLI::App& app) {
   sub->add_flag("--all-paths", a->o.all_paths, "SGM along 8 paths (slower)");
   sub->add_option("--upsample", a->o.upsample, "match at this multiple of the image resolution (1-4)")->check(CLI::Range(1, 4));
   sub->add_option("--matching-sigma-px", a->o.matching_sigma_px, "matching precision for the sigma_depth_m field")->check(CLI::PositiveNumber);
+  sub->add_option("--min-views", a->o.min_consistent_views, "other depth maps that must agree with a point (0: no consistency check)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--consistency-sigmas", a->o.consistency_sigmas, "depth agreement within this many combined depth sigmas")->check(CLI::PositiveNumber);
+  sub->add_option("--max-violations", a->o.max_free_space_violations, "drop a point that more views than this saw beyond (-1: no test)");
+  sub->add_option("--max-normal-angle", a->o.max_normal_angle_deg, "normal agreement within this angle (degrees)")->check(CLI::Range(0.0, 180.0));
+  sub->add_option("--area", a->area, "polygon (GeoJSON/CSV) inside which to report holes: cells of --hole-cell with no point (writes holes.tif)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--hole-cell", a->cell_m, "cell size of the holes report (m)")->check(CLI::PositiveNumber);
   return [a]() {
     const fs::path recon(a->recon), out(a->out);
     const fs::path rj_path = recon / "reconstruction.json";
@@ -77,9 +88,20 @@ Runner add_densify(CLI::App& app) {
                  {"images", names.size()}, {"images_paired", used}, {"seconds", r.seconds},
                  {"seconds_per_image", r.seconds / static_cast<double>(names.size())},
                  {"points_per_second", r.seconds > 0 ? static_cast<double>(cloud.size()) / r.seconds : 0.0},
-                 {"options", {{"step_px", a->o.step_px}, {"block_size", a->o.block_size}, {"matching_sigma_px", a->o.matching_sigma_px}}},
+                 {"options", {{"step_px", a->o.step_px}, {"block_size", a->o.block_size}, {"matching_sigma_px", a->o.matching_sigma_px},
+                              {"min_consistent_views", a->o.min_consistent_views}, {"consistency_sigmas", a->o.consistency_sigmas},
+                              {"max_normal_angle_deg", a->o.max_normal_angle_deg}}},
                  {"pairs", pairs}};
-    write_text_atomically(out / "dense.json", j.dump(1) + "\n");
+    json jj = j;
+    if (!a->area.empty()) {
+      const estimators::Coverage c = estimators::coverage_of(cloud, read_polygon(a->area), a->cell_m);
+      write_geotiff(out / "holes.tif", c.counts);
+      jj["coverage"] = {{"area", a->area}, {"cell_m", c.cell_m}, {"cells", c.cells}, {"covered", c.covered}, {"fraction", c.fraction},
+                        {"hole_regions", c.hole_regions}, {"largest_hole_m2", c.largest_hole_m2}, {"counts_raster", "holes.tif"}};
+      fmt::print("cover:   {:.2f} % of {} cells of {} m inside {}; {} holes, the largest {:.2f} m^2\n", 100.0 * c.fraction, c.cells, c.cell_m,
+                 a->area, c.hole_regions, c.largest_hole_m2);
+    }
+    write_text_atomically(out / "dense.json", jj.dump(1) + "\n");
     fmt::print("dense:   {} points from {} of {} images in {:.1f} s ({:.2f} s per image)\n", cloud.size(), used, names.size(), r.seconds,
                r.seconds / static_cast<double>(names.size()));
     fmt::print("wrote:   {}\n         {}\n", (out / "dense.ply").string(), (out / "dense.json").string());

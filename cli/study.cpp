@@ -419,8 +419,8 @@ std::vector<Stage> plan_stages(const Study& s) {
     cloud = "georef/model/sparse.ply";
     if (s.dense.enabled) {
       st.push_back({"dense",
-                    {"densify", "georef/model", "--step", std::to_string(s.dense.step_px), "-o", "dense"},
-                    {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images"},
+                    {"densify", "georef/model", "--step", std::to_string(s.dense.step_px), "--area", "scene/extent.geojson", "-o", "dense"},
+                    {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images", "scene/extent.geojson"},
                     {"dense/dense.ply", "dense/dense.json"}});
       cloud = "dense/dense.ply";
     }

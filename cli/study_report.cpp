@@ -1,6 +1,7 @@
 // The report stage of a study: reads the stages' files and compares them with the scene's truth
 // (docs/studies.md documents report.json, schema pitlab.report v1). The truth comes from the
 // scene stage (truth.json, dsm.tif) and the flight's truth/ folder, never from the estimate.
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -25,6 +26,8 @@
 #include "pitlab/estimators/dem.hpp"
 #include "pitlab/reports/html.hpp"
 #include "pitlab/validation/accuracy.hpp"
+#include "pitlab/validation/poses.hpp"
+#include "pitlab/validation/surface.hpp"
 #include "study.hpp"
 
 namespace pitlab::cli::study {
@@ -58,6 +61,37 @@ json dem_stats_json(const validation::DemErrorStats& d) {
   return {{"cells", d.n},       {"mean_m", d.mean},     {"sd_m", d.sd},           {"rmse_m", d.rmse},
           {"min_m", d.min},     {"max_m", d.max},       {"median_m", d.median},   {"nmad_m", d.nmad},
           {"abs_q683_m", d.abs_q683}, {"abs_q95_m", d.abs_q95}};
+}
+
+// A dense cloud inside the scene's extent against the scene's mesh (validation/surface.hpp): as
+// georeferenced, and after the similarity of its model's camera centres onto the true ones
+// (validation/poses.hpp), which removes the georeferencing error and leaves the reconstruction's
+// own (issue 6's measure; the usual alignment of benchmarks that know the true cameras).
+json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, const fs::path& out, double gsd_m) {
+  const FramedMesh mesh = read_mesh_ply(out / "scene/mesh.ply");
+  const RayCaster caster(mesh.mesh);
+  const Polygon extent = read_polygon(out / "scene/extent.geojson");
+  const PointCloud cloud = read_cloud(cloud_path);
+  std::vector<Eigen::Vector3d> inside;
+  for (const auto& p : cloud.positions)
+    if (extent.contains(p.head<2>())) inside.push_back(p);
+  if (inside.size() < 3) return {{"points", inside.size()}};
+  auto stats = [&](const Similarity3& T) {
+    const validation::DemErrorStats st = validation::dem_error_stats(validation::surface_distances(inside, caster, T));
+    json j = dem_stats_json(st);
+    j.erase("cells");
+    j["rmse_gsd"] = st.rmse / gsd_m, j["nmad_gsd"] = st.nmad / gsd_m;
+    return j;
+  };
+  const validation::PoseAccuracy pa = validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(out / "flight/truth/poses.json"),
+                                                                validation::PoseAlignment::Similarity);
+  const Similarity3& T = pa.truth_from_estimate;
+  json aligned = stats(T);
+  aligned["similarity"] = {{"scale", T.scale}, {"translation_m", vec(T.translation)},
+                           {"rotation_deg", Eigen::AngleAxisd(T.rotation).angle() * 180.0 / 3.14159265358979323846}};
+  return {{"points", inside.size()}, {"unit", "m, signed distance to the scene mesh (+ above / in front of the surface)"},
+          {"georeferenced", stats({})}, {"aligned", aligned},
+          {"alignment", "similarity of the model's camera centres onto the true ones"}};
 }
 
 // The check and control points of the georeferencing against the true targets.
@@ -342,9 +376,11 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     cloud_path = out / "georef/model/sparse.ply";
     if (s.dense.enabled) {
       const json d = read_json(out / "dense/dense.json");
-      j["dense"] = {{"method", "semi-global matching of rectified pairs (estimators/dense.hpp)"}, {"points", d.at("points")},
+      j["dense"] = {{"method", "semi-global matching of rectified pairs, multi-view consistent fusion (estimators/dense.hpp)"}, {"points", d.at("points")},
                     {"images_paired", d.at("images_paired")}, {"seconds", d.at("seconds")}, {"seconds_per_image", d.at("seconds_per_image")},
                     {"points_per_second", d.at("points_per_second")}, {"step_px", s.dense.step_px}};
+      if (d.contains("coverage")) j["dense"]["coverage"] = d["coverage"];
+      j["dense"]["surface_error"] = surface_error_json(out / "dense/dense.ply", out / "georef/model/reconstruction.json", out, gsd_m);
       cloud_path = out / "dense/dense.ply";
     }
   }

@@ -50,7 +50,7 @@ pitlab_add_test_exe(estimators_clouds unit estimators/dense_test.cpp estimators/
 target_link_libraries(estimators_clouds_tests PRIVATE pitlab::estimators pitlab::scenes pitlab::sim)
 target_compile_definitions(estimators_clouds_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-pitlab_add_test_exe(validation unit validation/accuracy_test.cpp validation/gates_test.cpp validation/poses_test.cpp core/test_util.cpp)
+pitlab_add_test_exe(validation unit validation/accuracy_test.cpp validation/gates_test.cpp validation/poses_test.cpp validation/surface_test.cpp core/test_util.cpp)
 target_link_libraries(validation_tests PRIVATE pitlab::validation)
 
 # Matching on POV-Ray renders of a scene (integration: runs povray).

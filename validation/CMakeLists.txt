@@ -3,7 +3,8 @@ add_library(pitlab_validation STATIC
   src/accuracy.cpp
   src/gates.cpp
   src/poses.cpp
+  src/surface.cpp
 )
 add_library(pitlab::validation ALIAS pitlab_validation)
 target_include_directories(pitlab_validation PUBLIC include)
-target_link_libraries(pitlab_validation PUBLIC pitlab::core PRIVATE pitlab_warnings)
+target_link_libraries(pitlab_validation PUBLIC pitlab::core PRIVATE pitlab_warnings TBB::tbb)

@@ -1,8 +1,12 @@
 #include "pitlab/core/ray_caster.hpp"
 
+#include <Eigen/Geometry>
+
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+
+#include <mutex>
 
 namespace pitlab {
 
@@ -10,6 +14,7 @@ using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
 using Traits = CGAL::AABB_traits<MeshKernel, Primitive>;
 struct RayCaster::Tree {
   CGAL::AABB_tree<Traits> tree;
+  std::once_flag distance_tree;
 };
 
 RayCaster::RayCaster(const Mesh& mesh) : tree_(std::make_unique<Tree>()), mesh_(mesh) {
@@ -47,6 +52,22 @@ bool RayCaster::visible(const Eigen::Vector3d& from, const Eigen::Vector3d& to, 
   const Eigen::Vector3d d = to - from;
   const auto hit = first_hit(from, d);
   return !hit || (hit->point - from).norm() >= d.norm() - tolerance;
+}
+
+RayCaster::Nearest RayCaster::nearest(const Eigen::Vector3d& p) const {
+  std::call_once(tree_->distance_tree, [this] { tree_->tree.accelerate_distance_queries(); });
+  const MeshPoint q(p.x(), p.y(), p.z());
+  const auto [c, face] = tree_->tree.closest_point_and_primitive(q);
+  const Eigen::Vector3d cp(c.x(), c.y(), c.z());
+  Eigen::Vector3d v[3];
+  int k = 0;
+  for (const auto vi : vertices_around_face(halfedge(face, mesh_), mesh_)) {
+    const MeshPoint& m = mesh_.point(vi);
+    if (k < 3) v[k++] = {m.x(), m.y(), m.z()};
+  }
+  const Eigen::Vector3d normal = (v[1] - v[0]).cross(v[2] - v[0]).normalized();
+  const double d = (p - cp).norm();
+  return {cp, normal.dot(p - cp) < 0 ? -d : d, normal, face};
 }
 
 }  // namespace pitlab

@@ -1,5 +1,6 @@
 #include "pitlab/estimators/dense.hpp"
 
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <fmt/format.h>
 #include <mutex>
@@ -44,6 +46,38 @@ std::vector<int> seen_by(const Camera& cam, const Pose& pose, const std::vector<
   return out;
 }
 
+// A reference image's depth map in its rectified frame: a pinhole without distortion whose axes
+// are the camera's turned by the rectification rotation.
+struct DepthMap {
+  Eigen::Matrix3d rect_from_world = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double f = 0, cx = 0, cy = 0, base_m = 0;
+  cv::Mat depth;   // CV_32F, z in metres (model units), NaN where unmatched
+  cv::Mat colour;  // rectified BGR image
+
+  double z_at(int u, int v) const {
+    if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) return std::numeric_limits<double>::quiet_NaN();
+    return depth.at<float>(v, u);
+  }
+  // The world point of pixel (u, v), NaN where unmatched.
+  Eigen::Vector3d point(int u, int v) const {
+    const double z = z_at(u, v);
+    if (!std::isfinite(z)) return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    return rect_from_world.transpose() * Eigen::Vector3d((u - cx) * z / f, (v - cy) * z / f, z) + centre;
+  }
+  // Depth precision of the pair at depth z (stereo normal case): Z^2 / (f B) x sigma_px.
+  double sigma_m(double z, double sigma_px) const { return z * z / (f * base_m) * sigma_px; }
+  // Unit surface normal at (u, v) from the points h pixels either side (central differences),
+  // towards the camera; NaN where a neighbour is unmatched.
+  Eigen::Vector3d normal(int u, int v, int h) const {
+    const Eigen::Vector3d l = point(u - h, v), r = point(u + h, v), t = point(u, v - h), b = point(u, v + h);
+    Eigen::Vector3d nrm = (r - l).cross(b - t);
+    if (!nrm.allFinite() || !(nrm.norm() > 0)) return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    nrm.normalize();
+    return nrm.dot(centre - point(u, v)) < 0 ? -nrm : nrm;
+  }
+};
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
@@ -59,6 +93,11 @@ std::string DenseOptions::problem() const {
     return fmt::format("dense: need 0 < min_base_to_depth < max_base_to_depth (got {}, {})", min_base_to_depth, max_base_to_depth);
   if (upsample < 1 || upsample > 4) return fmt::format("dense: upsample must be 1 to 4 (got {})", upsample);
   if (!(min_overlap > 0 && min_overlap <= 1)) return fmt::format("dense: min_overlap must be in (0, 1] (got {})", min_overlap);
+  if (min_consistent_views < 0) return fmt::format("dense: min_consistent_views must be >= 0 (got {})", min_consistent_views);
+  if (!(consistency_sigmas > 0)) return fmt::format("dense: consistency_sigmas must be > 0 (got {})", consistency_sigmas);
+  if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 180))
+    return fmt::format("dense: max_normal_angle_deg must be in (0, 180] (got {})", max_normal_angle_deg);
+  if (normal_window_px < 1) return fmt::format("dense: normal_window_px must be >= 1 (got {})", normal_window_px);
   return {};
 }
 
@@ -130,14 +169,10 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   const cv::Matx33d K(cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1);
   const cv::Matx<double, 1, 5> D(cam.distortion.k1, cam.distortion.k2, cam.distortion.p1, cam.distortion.p2, cam.distortion.k3);
   const cv::Size size(cam.width_px, cam.height_px);
-  const double f_mean = 0.5 * (cam.fx_px + cam.fy_px);
 
-  struct Part {
-    std::vector<Eigen::Vector3d> xyz;
-    std::vector<Rgb8> rgb;
-    std::vector<double> sigma;
-  };
-  std::vector<Part> parts(pairs.size());
+  // Per paired image, its depth map in its rectified frame (a distortion-free pinhole: the
+  // rectification rotation R1 after the camera's), z along the rectified axis, NaN unmatched.
+  std::vector<DepthMap> maps(n);
   Progress progress("pairs matched densely", pairs.size(), o.progress);
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t q) {
     DensePair& p = pairs[q];
@@ -208,36 +243,131 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     sgbm->compute(ga, gb, disp16);
     if (p.vertical) cv::transpose(disp16, disp16);
     const short invalid = static_cast<short>((up * p.min_disparity - 1) * 16);
-    Part& part = parts[q];
-    const Eigen::Matrix3d back = a.world_from_cam * R1e.transpose();  // rectified a -> world
-    for (int v = 0; v < size.height; v += o.step_px)
-      for (int u = 0; u < size.width; u += o.step_px) {
+    DepthMap& m = maps[i];
+    m.rect_from_world = R1e * a.world_from_cam.transpose();
+    m.centre = a.centre;
+    m.f = f, m.cx = P1.at<double>(0, 2), m.cy = P1.at<double>(1, 2);
+    m.base_m = p.base_m;
+    m.depth = cv::Mat(size, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+    for (int v = 0; v < size.height; ++v)
+      for (int u = 0; u < size.width; ++u) {
         const short d16 = disp16.at<short>(v * up, u * up);
         if (d16 <= invalid) continue;
         ++p.matched;
         const double d = d16 / (16.0 * up) - (ca0 - cb0);
         if (!(std::abs(d) > 1e-6)) continue;
         const double z = -tf / d;
-        if (!(z > 0)) continue;
-        const Eigen::Vector3d xr((u - P1.at<double>(0, 2)) * z / f, (v - P1.at<double>(1, 2)) * z / f, z);
-        const Eigen::Vector3d X = back * xr + a.centre;
-        // Keep the point only where this image is the nearest camera (horizontally).
-        const double own = (X.head<2>() - a.centre.head<2>()).squaredNorm();
-        bool nearest = true;
-        if (!o.nearest_only) goto keep;
-        for (std::size_t j = 0; j < n && nearest; ++j)
-          if (j != i && paired[j] && (X.head<2>() - images[j].pose.centre.head<2>()).squaredNorm() < own) nearest = false;
-        if (!nearest) continue;
-      keep:
-        const cv::Vec3b c = ra.at<cv::Vec3b>(v, u);
-        part.xyz.push_back(X);
-        part.rgb.push_back(Rgb8{c[2], c[1], c[0]});
-        part.sigma.push_back(z * z / (f_mean * p.base_m) * o.matching_sigma_px);
+        if (z > 0) m.depth.at<float>(v, u) = static_cast<float>(z);
       }
-    p.kept = part.xyz.size();
+    m.colour = ra;
     progress.advance();
   });
   progress.finish();
+
+  // Images that share sparse points: the only candidates for each other's consistency checks.
+  std::vector<std::vector<int>> near(n);
+  {
+    std::vector<std::vector<int>> seen_by_point(sparse.size());
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k : seen[i]) seen_by_point[static_cast<std::size_t>(k)].push_back(static_cast<int>(i));
+    std::vector<std::vector<int>> shared(n, std::vector<int>(n, 0));
+    for (const auto& list : seen_by_point)
+      for (int a : list)
+        for (int b : list) ++shared[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0; k < n; ++k)
+        if (k != i && !maps[k].depth.empty() && shared[i][k] >= 10) near[i].push_back(static_cast<int>(k));
+  }
+
+  struct Part {
+    std::vector<Eigen::Vector3d> xyz;
+    std::vector<Eigen::Vector3f> normal;
+    std::vector<Rgb8> rgb;
+    std::vector<float> sigma_pair, sigma, spread;
+    std::vector<std::uint8_t> views;
+  };
+  std::vector<Part> parts(pairs.size());
+  const double cos_normal = std::cos(o.max_normal_angle_deg * std::numbers::pi / 180.0);
+  Progress fusing("depth maps fused", pairs.size(), o.progress);
+  tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t q) {
+    DensePair& p = pairs[q];
+    const auto i = static_cast<std::size_t>(p.reference);
+    const DepthMap& m = maps[i];
+    if (m.depth.empty()) {
+      fusing.advance();
+      return;
+    }
+    Part& part = parts[q];
+    const Pose& a = images[i].pose;
+    struct Vote {
+      Eigen::Vector3d x;
+      double w;
+    };
+    std::vector<Vote> votes;
+    for (int v = 0; v < size.height; v += o.step_px)
+      for (int u = 0; u < size.width; u += o.step_px) {
+        const Eigen::Vector3d X = m.point(u, v);
+        if (!X.allFinite()) continue;
+        const double z = (m.rect_from_world * (X - m.centre)).z();
+        const double s_i = m.sigma_m(z, o.matching_sigma_px);
+        const Eigen::Vector3d n_i = m.normal(u, v, o.normal_window_px);
+        if (o.min_consistent_views > 0 && !n_i.allFinite()) continue;
+        votes.assign(1, {X, 1.0 / (s_i * s_i)});
+        Eigen::Vector3d n_sum = n_i.allFinite() ? n_i : Eigen::Vector3d::Zero();
+        int agree = 0;
+        const double own = (X.head<2>() - a.centre.head<2>()).squaredNorm();
+        bool nearest = true;
+        int violations = 0;
+        for (int k : near[i]) {
+          const DepthMap& mk = maps[static_cast<std::size_t>(k)];
+          const Eigen::Vector3d xk = mk.rect_from_world * (X - mk.centre);
+          if (!(xk.z() > 0)) continue;
+          const int uk = static_cast<int>(std::lround(mk.f * xk.x() / xk.z() + mk.cx));
+          const int vk = static_cast<int>(std::lround(mk.f * xk.y() / xk.z() + mk.cy));
+          if (uk < 0 || vk < 0 || uk >= size.width || vk >= size.height) continue;
+          const double dk = mk.depth.at<float>(vk, uk);
+          if (!std::isfinite(dk)) continue;
+          const double s_k = mk.sigma_m(xk.z(), o.matching_sigma_px);
+          const double tol = o.consistency_sigmas * std::sqrt(s_i * s_i + s_k * s_k);
+          // View k saw beyond X: X lies in space that view found empty (a free-space violation).
+          if (dk > xk.z() + tol) ++violations;
+          if (std::abs(dk - xk.z()) > tol) continue;
+          const Eigen::Vector3d nk = mk.normal(uk, vk, o.normal_window_px);
+          if (!nk.allFinite() || nk.dot(n_i) < cos_normal) continue;
+          ++agree;
+          if ((X.head<2>() - mk.centre.head<2>()).squaredNorm() < own) nearest = false;
+          // Along view k's ray to X, at the depth view k measured.
+          votes.push_back({mk.centre + (dk / xk.z()) * (X - mk.centre), 1.0 / (s_k * s_k)});
+          n_sum += nk;
+        }
+        if (agree < o.min_consistent_views) continue;
+        if (o.max_free_space_violations >= 0 && violations > o.max_free_space_violations) continue;
+        // One point per place: the reference keeps it when no view that agrees with it is nearer
+        // (horizontally). Nearer views that do not agree (occluded there, or mismatched) do not
+        // take it away, so a wall's foot is kept by the views that see it.
+        if (o.nearest_only && o.min_consistent_views == 0)  // no fusion: the nearest of all paired views
+          for (std::size_t j = 0; j < n && nearest; ++j)
+            if (j != i && !maps[j].depth.empty() && (X.head<2>() - images[j].pose.centre.head<2>()).squaredNorm() < own) nearest = false;
+        if (o.nearest_only && !nearest) continue;
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        double w = 0.0;
+        for (const auto& vt : votes) mean += vt.w * vt.x, w += vt.w;
+        mean /= w;
+        double ss = 0.0;
+        for (const auto& vt : votes) ss += (vt.x - mean).squaredNorm();
+        const cv::Vec3b c = m.colour.at<cv::Vec3b>(v, u);
+        part.xyz.push_back(mean);
+        part.normal.push_back(n_sum.norm() > 0 ? n_sum.normalized().cast<float>() : Eigen::Vector3f(0, 0, 0));
+        part.rgb.push_back(Rgb8{c[2], c[1], c[0]});
+        part.sigma_pair.push_back(static_cast<float>(s_i));
+        part.sigma.push_back(static_cast<float>(1.0 / std::sqrt(w)));
+        part.spread.push_back(static_cast<float>(votes.size() > 1 ? std::sqrt(ss / static_cast<double>(votes.size() - 1)) : 0.0));
+        part.views.push_back(static_cast<std::uint8_t>(std::min<std::size_t>(votes.size(), 255)));
+      }
+    p.kept = part.xyz.size();
+    fusing.advance();
+  });
+  fusing.finish();
 
   DenseResult r;
   r.pairs = pairs;
@@ -245,23 +375,63 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   for (const auto& part : parts) total += part.xyz.size();
   r.cloud.positions.reserve(total);
   r.cloud.colors.reserve(total);
+  r.cloud.normals.reserve(total);
   // Added first, referenced after: adding a field may move the others.
-  r.cloud.add_field("sigma_depth_m", ValueType::Float32);
+  for (const char* name : {"sigma_m", "sigma_depth_m", "spread_m"}) r.cloud.add_field(name, ValueType::Float32);
   r.cloud.add_field("views", ValueType::UInt8);
   r.cloud.add_field("image", ValueType::UInt16);
-  auto& sigma = *r.cloud.field("sigma_depth_m");
+  auto& sigma = *r.cloud.field("sigma_m");
+  auto& sigma_pair = *r.cloud.field("sigma_depth_m");
+  auto& spread = *r.cloud.field("spread_m");
   auto& views = *r.cloud.field("views");
   auto& image = *r.cloud.field("image");
   for (std::size_t q = 0; q < pairs.size(); ++q)
     for (std::size_t k = 0; k < parts[q].xyz.size(); ++k) {
       r.cloud.positions.push_back(parts[q].xyz[k]);
+      r.cloud.normals.push_back(parts[q].normal[k]);
       r.cloud.colors.push_back(parts[q].rgb[k]);
       sigma.values.push_back(parts[q].sigma[k]);
-      views.values.push_back(2);
+      sigma_pair.values.push_back(parts[q].sigma_pair[k]);
+      spread.values.push_back(parts[q].spread[k]);
+      views.values.push_back(parts[q].views[k]);
       image.values.push_back(pairs[q].reference);
     }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+Coverage coverage_of(const PointCloud& cloud, const Polygon& area, double cell_m) {
+  if (!(cell_m > 0)) throw InputError({}, fmt::format("coverage: cell size must be > 0 (got {})", cell_m));
+  if (const std::string p = area.problem(); !p.empty()) throw InputError({}, "coverage: area: " + p);
+  const Bounds2 b = bounds_of(area.outer);
+  const double x0 = std::floor(b.min.x() / cell_m) * cell_m, y1 = std::ceil(b.max.y() / cell_m) * cell_m;
+  const int w = static_cast<int>(std::ceil((b.max.x() - x0) / cell_m)), h = static_cast<int>(std::ceil((y1 - b.min.y()) / cell_m));
+  if (static_cast<double>(w) * h > 4e8) throw InputError({}, fmt::format("coverage: {} x {} cells of {} m is too many", w, h, cell_m));
+  Coverage c;
+  c.cell_m = cell_m;
+  c.counts = Raster::filled(w, h, GeoTransform{x0, y1, cell_m, -cell_m}, cloud.frame);
+  for (int r = 0; r < h; ++r)
+    for (int col = 0; col < w; ++col)
+      if (area.contains(c.counts.transform.cell_center(col, r))) c.counts.at(col, r) = 0.0, ++c.cells;
+  for (const auto& p : cloud.positions) {
+    const Eigen::Vector2d cr = c.counts.transform.col_row(p.head<2>());
+    const int col = static_cast<int>(std::floor(cr.x())), r = static_cast<int>(std::floor(cr.y()));
+    if (col < 0 || r < 0 || col >= w || r >= h) continue;
+    double& v = c.counts.at(col, r);
+    if (std::isnan(v)) continue;
+    c.covered += v == 0.0;
+    v += 1.0;
+  }
+  c.fraction = c.cells ? static_cast<double>(c.covered) / static_cast<double>(c.cells) : 0.0;
+  cv::Mat holes(h, w, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < h; ++r)
+    for (int col = 0; col < w; ++col) holes.at<std::uint8_t>(r, col) = c.counts.at(col, r) == 0.0 ? 255 : 0;
+  cv::Mat labels, stats, centroids;
+  const int regions = cv::connectedComponentsWithStats(holes, labels, stats, centroids, 8, CV_32S);
+  c.hole_regions = static_cast<std::size_t>(std::max(0, regions - 1));
+  for (int k = 1; k < regions; ++k)
+    c.largest_hole_m2 = std::max(c.largest_hole_m2, stats.at<int>(k, cv::CC_STAT_AREA) * cell_m * cell_m);
+  return c;
 }
 
 }  // namespace pitlab::estimators

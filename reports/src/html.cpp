@@ -259,6 +259,15 @@ std::string reconstruction_section(const json& r) {
     const json& d = r.at("dense");
     t += row("dense points", num(find(d, "points")), "") + row("images paired for dense matching", num(find(d, "images_paired")), "");
     t += row("dense matching time per image", num(find(d, "seconds_per_image"), 3), "s");
+    if (d.contains("coverage"))
+      t += row(fmt::format("{} m cells of the scene's extent with dense points", num(find(d, "coverage.cell_m"), 2)), num(find(d, "coverage.fraction"), 4), "") +
+           row("holes (regions of empty cells) / the largest", num(find(d, "coverage.hole_regions")) + " / " + num(find(d, "coverage.largest_hole_m2"), 2), "m²");
+    if (d.contains("surface_error") && d.at("surface_error").contains("aligned"))
+      t += row("dense points' distance to the true surface, as georeferenced: median / NMAD / RMSE",
+               num(find(d, "surface_error.georeferenced.median_m"), 4) + " / " + num(find(d, "surface_error.georeferenced.nmad_m"), 4) + " / " +
+                   num(find(d, "surface_error.georeferenced.rmse_m"), 4), "m") +
+           row("the same after the similarity of the camera centres onto the true ones: RMSE", num(find(d, "surface_error.aligned.rmse_m"), 4) + " (" +
+                   num(find(d, "surface_error.aligned.rmse_gsd"), 2) + " GSD)", "m");
   }
   t += "</table>\n";
   return section("reconstruction", "Reconstruction", t);

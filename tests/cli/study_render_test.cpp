@@ -39,8 +39,9 @@ void share_renders(const fs::path& from, const fs::path& to) {
 // floor's closed form (1.2 m deep at x = -12.5 m to 2.0 m at x = +12.5 m, a plane: z = -1.6 -
 // 0.032 x); the volume against 500 m^3. Tolerances: the measured values with about 1.5x margin
 // (docs/studies.md): check RMSE_V 0.14 GSD (bound 0.5), floor RMS 0.83 GSD (issue 6's bound: 1 GSD),
-// interior floor cells covered 99 % (bound 95 %), volume -3.2 % (bound 5 %: the deck's edge
-// fattens into the pool by about 2 pixels, a 16 cm band along the 75 m rim at this GSD).
+// interior floor cells covered 99 % (bound 95 %), dense points 0.60 GSD RMS from the scene mesh
+// after a similarity fit (bound 1 GSD), 94 % of the extent's 10 cm cells (bound 90 %), volume
+// -2.0 % (bound 3 %: holes along the walls at this GSD, which the TIN leaves unfilled).
 TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   TempDir dir;
   const fs::path out = dir / "pq";
@@ -78,9 +79,12 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   EXPECT_LT(std::sqrt(fs2 / static_cast<double>(fn)), gsd);
   EXPECT_GT(static_cast<double>(std::count(cell.begin(), cell.end(), 1)) / static_cast<double>(cell.size()), 0.95);
   EXPECT_EQ(rep["dense"]["points"].get<std::size_t>(), dense.size());
+  // The report's own measure against the scene mesh after a similarity fit (issue 6: below 1 GSD).
+  EXPECT_LT(rep["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);
+  EXPECT_GT(rep["dense"]["coverage"]["fraction"].get<double>(), 0.9);
 
   EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), 500.0, 1e-9);
-  EXPECT_LT(std::abs(rep["volume"]["error_pct"].get<double>()), 5.0);
+  EXPECT_LT(std::abs(rep["volume"]["error_pct"].get<double>()), 3.0);
   const std::string html = test::read_file(out / "report/report.html");
   for (const char* id : {"reconstruction", "targets", "dsm", "volume"}) EXPECT_THAT(html, HasSubstr(fmt::format("<section id=\"{}\">", id)));
 }

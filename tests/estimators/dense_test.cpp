@@ -37,5 +37,31 @@ TEST(Dense, NoPairWithoutSharedSparsePoints) {
   PITLAB_EXPECT_INPUT_ERROR(densify(cam, {{dir / "a.png", "a", a}, {dir / "b.png", "b", b}}, {}), "no image has a neighbour");
 }
 
+TEST(Dense, CoverageCountsHolesAndTheirRegions) {
+  // Points every 5 cm over [0, 10]^2 but for two gaps: [2, 3) x [2, 3) (100 cells of 10 cm) and
+  // [6, 6.3) x [6, 6.2) (6 cells); the area is the square itself: 10,000 cells.
+  PointCloud c;
+  for (int j = 0; j < 200; ++j)
+    for (int i = 0; i < 200; ++i) {
+      const double x = (i + 0.5) * 0.05, y = (j + 0.5) * 0.05;
+      if ((x >= 2 && x < 3 && y >= 2 && y < 3) || (x >= 6 && x < 6.3 && y >= 6 && y < 6.2)) continue;
+      c.positions.push_back({x, y, 0.0});
+    }
+  Polygon area;
+  area.outer = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  const Coverage cov = coverage_of(c, area, 0.1);
+  EXPECT_EQ(cov.cells, 10000u);
+  EXPECT_EQ(cov.covered, 10000u - 106u);
+  EXPECT_NEAR(cov.fraction, 0.9894, 1e-12);
+  EXPECT_EQ(cov.hole_regions, 2u);
+  EXPECT_NEAR(cov.largest_hole_m2, 1.0, 1e-9);
+  EXPECT_EQ(cov.counts.at(25, 100 - 1 - 25), 0.0);  // row 0 is the north edge: y = 2.55 is row 74
+  EXPECT_EQ(cov.counts.at(5, 5), 4.0);               // four points per covered cell
+  // Cells outside a triangle are not counted.
+  area.outer = {{0, 0}, {10, 0}, {0, 10}};
+  EXPECT_NEAR(static_cast<double>(coverage_of(c, area, 0.1).cells), 5000.0, 100.0);
+  PITLAB_EXPECT_INPUT_ERROR(coverage_of(c, area, 0.0), "cell size");
+}
+
 }  // namespace
 }  // namespace pitlab::estimators

@@ -34,6 +34,18 @@ class RayCaster {
   bool visible(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double tolerance) const;
   double top_z() const { return top_z_; }  // above every vertex
 
+  // The surface point nearest to p and its distance, signed by the side of the nearest face
+  // (positive on the side its normal points to: above a ground face, in front of a wall, for a
+  // mesh whose faces turn counter-clockwise seen from outside, as scenes/ builds them). The
+  // distance-query tree is built on the first call (thread-safe).
+  struct Nearest {
+    Eigen::Vector3d point;
+    double signed_distance = 0.0;
+    Eigen::Vector3d normal;  // unit normal of the nearest face
+    Mesh::Face_index face;
+  };
+  Nearest nearest(const Eigen::Vector3d& p) const;
+
  private:
   struct Tree;
   std::unique_ptr<Tree> tree_;

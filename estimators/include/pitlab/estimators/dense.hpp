@@ -2,17 +2,24 @@
 // intersection geometry; the pair rectified (cv::stereoRectify, epipolar lines horizontal or, for
 // a baseline along the image's y axis, vertical and matched transposed), semi-global matching
 // (Hirschmueller 2008, IEEE TPAMI 30(2); OpenCV StereoSGBM with its left-right consistency check,
-// uniqueness test and speckle filter), and each matched pixel triangulated from its disparity.
+// uniqueness test and speckle filter), giving one depth map per reference image.
 //
-// Each image contributes the points it is the reference view of, those whose nearest camera
-// centre (horizontally) is its own, so that neighbouring pairs do not stack layers of noise on
-// the same ground. The disparity search range of a pair comes from the sparse points both images
-// see (a margin of 16 px either side), which is also what keeps a wrong match within the scene.
+// Fusion: each image contributes the points it is the reference view of, those whose nearest
+// camera centre (horizontally) is its own, so that neighbouring pairs do not stack layers of noise
+// on the same ground. A point is kept when at least `min_consistent_views` other depth maps agree
+// with it: projected into the other view, its depth there is within `consistency_sigmas` x the
+// two pairs' combined depth precision of the depth that view measured, and the two views' normals
+// (from their depth maps) are within `max_normal_angle_deg` (the multi-view geometric consistency
+// of Goesele et al. 2006, CVPR; Schoenberger et al. 2016, ECCV, fuse the same way). The kept point
+// is the precision-weighted mean of the agreeing views' points, each along its own view's ray.
 //
-// Per point: colour from the reference image, "sigma_depth_m" = Z^2 / (f B) x sigma_px (the
-// depth precision of a stereo pair with base B at depth Z, f in pixels; sigma_px the matching
-// precision assumed), "views" (2) and "image" (the reference image's index). Units: the model's
-// (metres when georeferenced); frame: the poses'.
+// Per point: colour from the reference image, normal (the agreeing views' mean, towards the
+// cameras), "sigma_depth_m" = Z^2 / (f B) x sigma_px (the depth precision of the reference pair
+// with base B at depth Z, f in pixels; sigma_px the matching precision assumed), "sigma_m" the
+// precision of the fused mean (1 / sqrt(sum of 1 / sigma^2) over the agreeing views), "spread_m"
+// the agreeing views' sample standard deviation about it (an empirical check of sigma_m), "views"
+// (depth maps fused, the reference's included) and "image" (the reference image's index). Units:
+// the model's (metres when georeferenced); frame: the poses'.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +30,8 @@
 
 #include "pitlab/core/camera.hpp"
 #include "pitlab/core/point_cloud.hpp"
+#include "pitlab/core/polygon.hpp"
+#include "pitlab/core/raster.hpp"
 #include "pitlab/core/pose.hpp"
 #include "pitlab/core/progress.hpp"
 
@@ -47,7 +56,12 @@ struct DenseOptions {
   double min_base_to_depth = 0.08; // pair geometry: B / Z at least this (about 4.6 degrees)
   double max_base_to_depth = 0.6;
   double min_overlap = 0.5;        // share of the reference's sparse points the neighbour sees
-  double matching_sigma_px = 0.3;  // for sigma_depth_m
+  double matching_sigma_px = 0.3;  // for sigma_depth_m and the consistency test
+  int min_consistent_views = 2;    // other depth maps that must agree (0: no fusion, every matched point)
+  double consistency_sigmas = 3.0; // depth agreement within this many combined sigmas
+  double max_normal_angle_deg = 60.0; // normals within this angle (pixel-scale normals are noisy at edges)
+  int normal_window_px = 4;        // depth-map normals from the points this far either side
+  int max_free_space_violations = 0;   // drop a point more views saw beyond than this (-1: no test)
   ProgressStyle progress = ProgressStyle::Auto;
   std::string problem() const;     // empty when usable
 };
@@ -57,7 +71,7 @@ struct DensePair {
   double base_m = 0.0, depth_m = 0.0, overlap = 0.0;
   int min_disparity = 0, disparities = 0;
   bool vertical = false;               // epipolar lines along the image's y axis
-  std::size_t matched = 0, kept = 0;   // pixels with a disparity; points kept as the reference's
+  std::size_t matched = 0, kept = 0;   // pixels with a disparity; fused points kept as the reference's
 };
 
 struct DenseResult {
@@ -71,5 +85,19 @@ struct DenseResult {
 // InputError naming the problem.
 DenseResult densify(const Camera& camera, const std::vector<DenseImage>& images, const std::vector<Eigen::Vector3d>& sparse,
                     const DenseOptions& options = {});
+
+// Coverage of an area by a cloud, on a grid of `cell_m` cells aligned to whole multiples of
+// cell_m (frame: the cloud's, x and y): the cells whose centre lies inside `area`, those holding
+// no point ("holes"), and the holes' connected regions (8-connected). `counts` holds the points
+// per cell, NaN outside the area: 0 marks a hole (write it as a GeoTIFF to see where).
+struct Coverage {
+  double cell_m = 0.1;
+  std::size_t cells = 0, covered = 0;
+  double fraction = 0.0;        // covered / cells
+  std::size_t hole_regions = 0;
+  double largest_hole_m2 = 0.0;
+  Raster counts;
+};
+Coverage coverage_of(const PointCloud& cloud, const Polygon& area, double cell_m = 0.1);
 
 }  // namespace pitlab::estimators

@@ -3,6 +3,7 @@ add_executable(pitlab
   main.cpp
   cmd_accuracy.cpp
   cmd_convert.cpp
+  cmd_import.cpp
   cmd_dem.cpp
   cmd_densify.cpp
   cmd_gate.cpp

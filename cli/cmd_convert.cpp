@@ -17,6 +17,8 @@ struct ConvertArgs {
   bool ascii = false, as_float = false, drop_invalid = false;
 };
 
+}  // namespace
+
 // Rotates normals into the target frame by differencing along each normal (exact for the rigid
 // ENU <-> ECEF case, first order for map projections); drops them for WGS84 degrees.
 void convert_cloud(PointCloud& c, const Frame& to) {
@@ -38,7 +40,6 @@ void convert_cloud(PointCloud& c, const Frame& to) {
   c.frame = to;
 }
 
-}  // namespace
 
 Runner add_convert(CLI::App& app) {
   auto* sub = app.add_subcommand("convert", "convert a point cloud between formats (.ply .csv .xyz) and frames");

@@ -65,8 +65,8 @@ bool is_image(const fs::path& p) {
   return e == ".jpg" || e == ".jpeg" || e == ".png" || e == ".tif" || e == ".tiff";
 }
 
-// Measures the targets of `gcps_path` in the registered images of the main model (which must be in
-// the positions' frame); returns targets.csv's content and the number of observations.
+}  // namespace
+
 std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_path, double diameter_m, const estimators::Reconstruction& rec) {
   const estimators::Component& c = rec.components.front();
   // Targets are predicted in the model's frame: the GNSS frame itself when the priors put the
@@ -91,7 +91,6 @@ std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_
   return {csv, obs.size()};
 }
 
-}  // namespace
 
 Runner add_reconstruct(CLI::App& app) {
   auto* sub = app.add_subcommand("reconstruct", "sparse reconstruction: features, matching, structure from motion, bundle adjustment");

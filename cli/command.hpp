@@ -10,6 +10,13 @@
 
 #include "pitlab/core/frame.hpp"
 
+namespace pitlab {
+struct PointCloud;
+namespace estimators {
+struct Reconstruction;
+}
+}  // namespace pitlab
+
 namespace pitlab::cli {
 
 // Runs a parsed subcommand; returns the process exit code. Throws pitlab::Error on failure.
@@ -45,5 +52,16 @@ Runner add_m3c2(CLI::App& app);
 Runner add_orient(CLI::App& app);
 Runner add_study(CLI::App& app);
 Runner add_compare(CLI::App& app);
+Runner add_import(CLI::App& app);
+
+// Moves a cloud into frame `to` (positions through GeographicLib, normals by differencing;
+// normals dropped for WGS84 degrees) (cmd_convert.cpp).
+void convert_cloud(PointCloud& cloud, const Frame& to);
+
+// Measures the targets of `gcps_path` (a GCP CSV) in the registered images of `rec`'s main model,
+// predicted through the similarity of its camera centres onto the GNSS positions when the model
+// is in an arbitrary frame (cmd_reconstruct.cpp); returns targets.csv's content and the number of
+// observations.
+std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_path, double diameter_m, const estimators::Reconstruction& rec);
 
 }  // namespace pitlab::cli

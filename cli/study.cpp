@@ -262,8 +262,18 @@ Study load_study(const fs::path& file) {
   if (auto r = root.child("reconstruction")) {
     if (s.simulation != Simulation::Render) throw root.error_at("reconstruction", "a ray-cast study has no reconstruction stage");
     const std::string method = r->get<std::string>("method", "pitlab");
-    if (method != "pitlab") throw r->error_at("method", "unknown reconstruction method '" + method + "' (known: pitlab)");
+    if (method != "pitlab" && method != "colmap") throw r->error_at("method", "unknown reconstruction method '" + method + "' (known: pitlab, colmap)");
     auto& o = s.reconstruction;
+    o.method = method;
+    if (method == "colmap") {
+      // Another tool's model of this study's flight, imported (pitlab import colmap): made by
+      // scripts/colmap-model from a run of the same flight (the renders are deterministic).
+      o.model = fs::weakly_canonical(file.parent_path() / r->require<std::string>("model"));
+      if (!fs::is_directory(o.model))
+        throw r->error_at("model", fmt::format("'{}' is not a folder (make the model first: scripts/colmap-model STUDY_DIR OUT_DIR, docs/studies.md)",
+                                               o.model.string()));
+      r->finish();
+    } else {
     o.features = r->get<std::string>("features", o.features);
     if (o.features != "sift" && o.features != "orb" && o.features != "akaze")
       throw r->error_at("features", "expected sift, orb or akaze (got '" + o.features + "')");
@@ -274,6 +284,7 @@ Study load_study(const fs::path& file) {
     o.prior_sigma_h_m = r->get("prior_sigma_h_m", o.prior_sigma_h_m, Range::positive());
     o.prior_sigma_v_m = r->get("prior_sigma_v_m", o.prior_sigma_v_m, Range::positive());
     r->finish();
+    }
   }
   if (auto g = root.child("georeferencing")) {
     if (s.simulation != Simulation::Render)
@@ -409,6 +420,12 @@ std::vector<Stage> plan_stages(const Study& s) {
       for (const auto& x : r.refine) list += (list.empty() ? "" : ",") + x;
       rec.args.insert(rec.args.end() - 2, {"--refine", list});
     }
+    if (r.method == "colmap")
+      rec = {"reconstruct",
+             {"import", "colmap", r.model.string(), "--images", "flight/images", "--images-csv", "flight/images.csv", "--targets", "flight/gcps.csv",
+              "-o", "reconstruct"},
+             {r.model, "flight/images", "flight/images.csv", "flight/gcps.csv"},
+             rec.outputs};
     st.push_back(rec);
     const auto& g = s.georef;
     st.push_back({"georef",

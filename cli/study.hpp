@@ -12,6 +12,7 @@
 //   simulation: raycast              # raycast (the fast path, sim/raycast.hpp) | render (POV-Ray)
 //   reconstruction: {method: pitlab, features: sift, max_features: 4000, refine: [],
 //                    prior_sigma_h_m: 0.025, prior_sigma_v_m: 0.05}        # render only
+//                   or {method: colmap, model: DIR}  # a COLMAP text model of the same flight, imported
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
 //   dense: {step_px: 2}                # render only; or dense: none (DSM from the sparse points)
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
@@ -35,6 +36,8 @@ namespace pitlab::cli::study {
 enum class Simulation { Raycast, Render };
 
 struct ReconstructionSpec {
+  std::string method = "pitlab";    // pitlab | colmap (an imported COLMAP text model of the flight)
+  std::filesystem::path model;      // colmap: the text model's folder (absolute)
   std::string features = "sift";
   int max_features = 4000;
   std::vector<std::string> refine;  // focal, principal, radial

@@ -356,7 +356,8 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
   if (render) {
     const json rec = read_json(out / "reconstruct/reconstruction.json");
     const json& main = rec.at("components").at(0);
-    j["reconstruction"] = {{"method", "pitlab"},
+    const std::string method = rec.contains("imported_from") ? rec["imported_from"].value("tool", "?") + " (imported)" : "pitlab";
+    j["reconstruction"] = {{"method", method},
                            {"images", rec.at("images").size()},
                            {"registered_images", main.at("registered")},
                            {"registered_fraction", main.at("registered").get<double>() / static_cast<double>(rec.at("images").size())},

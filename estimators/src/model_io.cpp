@@ -150,6 +150,61 @@ BundleProblem bundle_problem_of(const fs::path& dir, std::vector<std::string>& n
   return b;
 }
 
+Reconstruction reconstruction_from_colmap(const fs::path& dir, const std::vector<ImageInput>& images, const Frame& positions_frame) {
+  if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder (expected a COLMAP text model: cameras.txt, images.txt, points3D.txt)");
+  if (!fs::exists(dir / "cameras.txt") && fs::exists(dir / "cameras.bin"))
+    throw InputError({dir.string()}, fmt::format("a binary COLMAP model; convert it to text first: colmap model_converter --input_path {} "
+                                                 "--output_path OUT --output_type TXT",
+                                                 dir.string()));
+  for (const char* f : {"cameras.txt", "images.txt"})
+    if (!fs::exists(dir / f)) throw InputError({(dir / f).string()}, "missing: not a COLMAP text model");
+  std::vector<std::string> names;
+  const BundleProblem b = bundle_problem_of(dir, names);
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < images.size(); ++i) index[images[i].name] = static_cast<int>(i);
+  Reconstruction rec;
+  rec.images = images;
+  rec.positions_frame = positions_frame;
+  rec.camera = b.camera;
+  rec.image_size.assign(images.size(), Eigen::Vector2i(b.camera.width_px, b.camera.height_px));
+  rec.features.assign(images.size(), 0);
+  Component c;
+  c.model.camera = b.camera;
+  c.model.poses.assign(images.size(), std::nullopt);
+  std::vector<int> image_of(names.size());
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const auto it = index.find(names[k]);
+    if (it == index.end()) throw InputError({(dir / "images.txt").string()}, fmt::format("image '{}' of the model is not among the survey's images", names[k]));
+    if (!fs::exists(images[static_cast<std::size_t>(it->second)].path))
+      throw InputError({images[static_cast<std::size_t>(it->second)].path.string()}, fmt::format("image '{}' of the model: file not found", names[k]));
+    image_of[k] = it->second;
+    c.model.poses[static_cast<std::size_t>(it->second)] = b.poses[k];
+    c.model.order.push_back(it->second);
+  }
+  if (names.size() < 2) throw InputError({(dir / "images.txt").string()}, fmt::format("{} registered image(s); a model needs at least 2", names.size()));
+  c.model.points = b.points;
+  for (std::size_t k = 0; k < b.points.size(); ++k) c.model.point_track.push_back(static_cast<int>(k));
+  double ss = 0.0;
+  std::size_t n = 0;
+  for (const auto& o : b.observations) {
+    Observation2D ob = o;
+    ob.image = image_of[static_cast<std::size_t>(o.image)];
+    c.model.observations.push_back(ob);
+    ++rec.features[static_cast<std::size_t>(ob.image)];
+    const auto px = b.camera.project(b.poses[static_cast<std::size_t>(o.image)].cam_from_world_point(b.points[static_cast<std::size_t>(o.point)]));
+    if (px) ss += (*px - o.pixel).squaredNorm(), ++n;
+  }
+  c.model.reprojection_rmse_px = n ? std::sqrt(ss / static_cast<double>(n)) : 0.0;
+  std::vector<int> registered = image_of;
+  std::sort(registered.begin(), registered.end());
+  c.images = registered;
+  for (std::size_t i = 0; i < images.size(); ++i)
+    if (!c.model.poses[i]) rec.unregistered.push_back(static_cast<int>(i));
+  rec.tracks = static_cast<int>(b.points.size());
+  rec.components.push_back(std::move(c));
+  return rec;
+}
+
 std::vector<fs::path> write_reconstruction(const fs::path& dir, const Reconstruction& rec) {
   json j;
   j["schema"] = "pitlab.reconstruction";

@@ -410,6 +410,8 @@ const std::vector<Headline>& headlines() {
       {"DSM error NMAD", "dsm.error.nmad_m", "m"},
       {"DSM error RMSE", "dsm.error.rmse_m", "m"},
       {"DSM coverage", "dsm.coverage_fraction", ""},
+      {"dense points to the true surface, RMSE (aligned)", "dense.surface_error.aligned.rmse_gsd", "GSD"},
+      {"dense coverage of the extent (10 cm cells)", "dense.coverage.fraction", ""},
       {"GSD", "gsd_m", "m"},
   };
   return h;

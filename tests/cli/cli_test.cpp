@@ -31,6 +31,9 @@ using test::TempDir;
 
 using test::pitlab;
 using test::Result;
+using ::testing::HasSubstr;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
 
 // One line on stderr, naming what it must name.
 void expect_one_line_error(const Result& r, std::initializer_list<std::string> parts) {
@@ -592,6 +595,111 @@ TEST(Cli, OrientFindsTheRockFacesJointSets) {
   expect_one_line_error(pitlab(dir, "orient " + (dir / "scan.ply").string() + " --radius 0.3 --cone 50 -o " + (dir / "y.ply").string()),
                         {"cone"});
   EXPECT_FALSE(std::filesystem::exists(dir / "y.ply"));
+}
+
+// A COLMAP text model written here with known poses and observations: pitlab import colmap reads
+// it into a reconstruction folder with the same camera centres, recomputes the reprojection RMSE
+// (every observation 0.3 px off its projection: 0.3 px), and refuses what it cannot use.
+TEST(Cli, ImportColmapModel) {
+  TempDir dir;
+  const fs::path model = dir / "model", images = dir / "images";
+  fs::create_directories(model);
+  fs::create_directories(images);
+  Camera cam;
+  cam.width_px = 64, cam.height_px = 48, cam.fx_px = cam.fy_px = 50, cam.cx_px = 31.5, cam.cy_px = 23.5;
+  std::vector<Pose> poses;
+  for (int k = 0; k < 3; ++k) poses.push_back(Pose::look_at({2.0 * k, 0.0, 10.0}, {2.0 * k, 0.0, 0.0}, {0, 1, 0}));
+  const std::vector<Eigen::Vector3d> pts{{0, 0, 0}, {1, 1, 0.5}, {2, -1, 0}, {3, 0.5, -0.5}, {4, -0.5, 0.2}};
+  std::string cams = "# Camera list\n1 PINHOLE 64 48 50 50 32 24\n", imgs = "# Image list\n", p3d = "# 3D points\n";
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Matrix3d r = poses[k].world_from_cam.transpose();
+    const Eigen::Quaterniond q(r);
+    const Eigen::Vector3d t = -r * poses[k].centre;
+    imgs += fmt::format("{} {} {} {} {} {} {} {} 1 img{}.png\n", k + 1, q.w(), q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), k);
+    std::string line;
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      const Eigen::Vector2d px = *cam.project(poses[k].cam_from_world_point(pts[j])) + Eigen::Vector2d(0.3, 0.0);
+      line += fmt::format("{} {} {} ", px.x() + 0.5, px.y() + 0.5, j + 1);  // COLMAP's pixel centres at +0.5
+    }
+    imgs += line + "\n";
+    cv::imwrite((images / fmt::format("img{}.png", k)).string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 120, 60)));
+  }
+  for (std::size_t j = 0; j < pts.size(); ++j) p3d += fmt::format("{} {} {} {} 128 128 128 0.3 1 {} 2 {} 3 {}\n", j + 1, pts[j].x(), pts[j].y(), pts[j].z(), j, j, j);
+  test::write_file(model / "cameras.txt", cams);
+  test::write_file(model / "images.txt", imgs);
+  test::write_file(model / "points3D.txt", p3d);
+  cv::imwrite((images / "img3.png").string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 0)));  // an image the model lacks
+  Result r = pitlab(dir, "import colmap " + model.string() + " --images " + images.string() + " -o " + (dir / "rec").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("3 of 4 images registered, 5 points, reprojection RMSE 0.300 px"));
+  const json rec = json::parse(test::read_file(dir / "rec/reconstruction.json"));
+  EXPECT_EQ(rec["imported_from"]["tool"], "COLMAP");
+  EXPECT_NEAR(rec["components"][0]["reprojection_rmse_px"].get<double>(), 0.3, 1e-9);
+  for (const auto& im : rec["images"]) {
+    if (!im.contains("centre_m")) {
+      EXPECT_EQ(im["name"], "img3.png");
+      continue;
+    }
+    const int k = im["name"].get<std::string>()[3] - '0';
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(im["centre_m"][a].get<double>(), poses[k].centre[a], 1e-9);
+  }
+  EXPECT_TRUE(fs::exists(dir / "rec/colmap/images.txt"));
+
+  // Bad input: a binary model, a model image that is not among the images, one whose file is
+  // missing, images of another size.
+  fs::create_directories(dir / "bin");
+  test::write_file(dir / "bin/cameras.bin", "");
+  expect_one_line_error(pitlab(dir, "--log-level warn import colmap " + (dir / "bin").string() + " --images " + images.string() + " -o " + (dir / "x").string()),
+                        {"binary COLMAP model", "model_converter"});
+  test::write_file(dir / "list.csv", "name\nimg0.png\nimg1.png\n");
+  expect_one_line_error(pitlab(dir, "--log-level warn import colmap " + model.string() + " --images " + images.string() + " --images-csv " +
+                                        (dir / "list.csv").string() + " -o " + (dir / "x").string()),
+                        {"img2.png", "not among the survey's images"});
+  fs::remove(images / "img1.png");
+  test::write_file(dir / "list.csv", "name\nimg0.png\nimg1.png\nimg2.png\n");
+  expect_one_line_error(pitlab(dir, "--log-level warn import colmap " + model.string() + " --images " + images.string() + " --images-csv " +
+                                        (dir / "list.csv").string() + " -o " + (dir / "x").string()),
+                        {"img1.png", "not found"});
+  cv::imwrite((images / "img1.png").string(), cv::Mat(40, 64, CV_8UC3, cv::Scalar(0, 0, 0)));
+  cv::imwrite((images / "img0.png").string(), cv::Mat(40, 64, CV_8UC3, cv::Scalar(0, 0, 0)));
+  expect_one_line_error(pitlab(dir, "--log-level warn import colmap " + model.string() + " --images " + images.string() + " -o " + (dir / "x").string()),
+                        {"64 x 40 px", "64 x 48 px"});
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
+// An OpenDroneMap cloud in coords.txt's offset coordinates comes back in UTM with the offset
+// added; a plain cloud needs its frame stated.
+TEST(Cli, ImportOdmAndPlainClouds) {
+  TempDir dir;
+  fs::create_directories(dir / "odm/odm_georeferencing");
+  fs::create_directories(dir / "odm/odm_filterpoints");
+  test::write_file(dir / "odm/odm_georeferencing/coords.txt", "WGS84 UTM 34N\n350000 5260000\n");
+  PointCloud c;
+  c.positions = {{10.0, 20.0, 100.0}, {-5.5, 7.25, 101.0}};
+  write_cloud(dir / "odm/odm_filterpoints/point_cloud.ply", c);
+  Result r = pitlab(dir, "import odm " + (dir / "odm").string() + " -o " + (dir / "o").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  PointCloud u = read_cloud(dir / "o/cloud.ply");
+  EXPECT_EQ(u.frame, Frame::utm(34, true));
+  EXPECT_NEAR(u.positions[0].x(), 350010.0, 1e-9);
+  EXPECT_NEAR(u.positions[1].y(), 5260007.25, 1e-9);
+  EXPECT_NEAR(u.positions[1].z(), 101.0, 1e-9);
+  const json j = json::parse(test::read_file(dir / "o/import.json"));
+  EXPECT_EQ(j["tool"], "OpenDroneMap");
+  EXPECT_TRUE(j["offset_added"].get<bool>());
+  test::write_file(dir / "odm/odm_georeferencing/coords.txt", "WGS84 UTM 34Q\n350000 5260000\n");
+  expect_one_line_error(pitlab(dir, "--log-level warn import odm " + (dir / "odm").string() + " -o " + (dir / "o2").string()),
+                        {"coords.txt:1", "34Q", "UTM zone"});
+
+  // A plain cloud without a frame: refused; with one: kept, or converted (--to).
+  write_cloud(dir / "plain.ply", c);
+  expect_one_line_error(pitlab(dir, "--log-level warn import ply " + (dir / "plain.ply").string() + " -o " + (dir / "p").string()),
+                        {"plain.ply", "names no frame", "--frame"});
+  r = pitlab(dir, "import ply " + (dir / "plain.ply").string() + " --frame 'ENU(47.5,19.0,100)' --to 'ENU(47.5,19.0,100)' -o " + (dir / "p").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  u = read_cloud(dir / "p/cloud.ply");
+  EXPECT_EQ(u.frame, Frame::enu({47.5, 19.0, 100.0}));
+  EXPECT_LT((u.positions[1] - c.positions[1]).norm(), 1e-9);
 }
 
 }  // namespace

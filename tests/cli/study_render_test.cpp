@@ -87,6 +87,28 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   EXPECT_LT(std::abs(rep["volume"]["error_pct"].get<double>()), 3.0);
   const std::string html = test::read_file(out / "report/report.html");
   for (const char* id : {"reconstruction", "targets", "dsm", "volume"}) EXPECT_THAT(html, HasSubstr(fmt::format("<section id=\"{}\">", id)));
+
+  // The same flight with an imported model (method colmap): here pitlab's own model in COLMAP's
+  // text format, so that the import and the stages after it can be checked without COLMAP
+  // installed; the real COLMAP's model goes the same way (scripts/colmap-model,
+  // scenes/studies/pool_quick_colmap.yaml). Its report must come out as the first one did: the
+  // same images, the same reprojection error (recomputed from the imported observations), check
+  // points and dense cloud within the tolerances above.
+  const fs::path out2 = dir / "pqc";
+  share_renders(shared, out2 / "flight/cache/render");
+  test::write_file(dir / "pqc.yaml", fmt::format("name: pool_quick_imported\nscene: {}\nflight: {}\nsimulation: render\n"
+                                                 "reconstruction: {{method: colmap, model: {}}}\ndense: {{step_px: 1}}\n"
+                                                 "volume: {{truth: pool_below_deck, plane_z_m: 0.0}}\n",
+                                                 (kSource / "scenes/pool.yaml").string(), (kSource / "flights/pool_quick.yaml").string(),
+                                                 (out / "reconstruct/colmap").string()));
+  const Result r2 = pitlab(dir, "--log-level warn study " + (dir / "pqc.yaml").string() + " -o " + out2.string());
+  ASSERT_EQ(r2.code, 0) << r2.out << r2.err;
+  const json rep2 = read_json_file(out2 / "report/report.json");
+  EXPECT_EQ(rep2["reconstruction"]["method"], "COLMAP (imported)");  // the format: the study says which tool made it
+  EXPECT_EQ(rep2["reconstruction"]["registered_images"].get<int>(), 21);
+  EXPECT_NEAR(rep2["reconstruction"]["reprojection_rmse_px"].get<double>(), rep["reconstruction"]["reprojection_rmse_px"].get<double>(), 1e-3);
+  EXPECT_LT(rep2["check"]["rmse_v_m"].get<double>(), 0.5 * gsd);
+  EXPECT_LT(rep2["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);
 }
 
 }  // namespace

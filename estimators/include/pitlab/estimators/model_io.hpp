@@ -33,6 +33,18 @@ void write_colmap_text(const std::filesystem::path& dir, const Reconstruction& r
 // names. One camera only (a survey flies one). Throws InputError otherwise.
 BundleProblem bundle_problem_of(const std::filesystem::path& colmap_dir, std::vector<std::string>& names);
 
+// Another tool's sparse reconstruction, a COLMAP text model (COLMAP itself, or any tool that
+// exports the format), as a pitlab Reconstruction of one component in the model's arbitrary frame
+// (not georeferenced), so that the same stages (georef, densify, the study's report) judge it.
+// `images` are the survey's images (name, path, optional GNSS position in `positions_frame`);
+// each of the model's images must be one of them (by name); those it lacks are unregistered.
+// The reprojection RMSE is recomputed from the model's observations with pitlab's camera model.
+// Throws InputError: no model folder, a binary model (naming the conversion command), more than
+// one camera, an image of the model that is not among `images` or whose file is missing, a model
+// with fewer than 2 registered images.
+Reconstruction reconstruction_from_colmap(const std::filesystem::path& model_dir, const std::vector<ImageInput>& images,
+                                          const Frame& positions_frame);
+
 // Writes reconstruction.json, sparse.ply and colmap/ into `dir`; returns the files written.
 std::vector<std::filesystem::path> write_reconstruction(const std::filesystem::path& dir, const Reconstruction& rec);
 

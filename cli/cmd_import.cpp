@@ -1,0 +1,200 @@
+// pitlab import colmap|odm|ply ...: other tools' reconstructions, so that pitlab judges any method
+// against the same truth (docs/reconstruction.md, "Imports").
+//   colmap MODEL_DIR --images DIR [--images-csv CSV] [--targets GCPS.csv] -o OUT
+//       a COLMAP text model as a pitlab reconstruction folder (reconstruction.json, sparse.ply,
+//       colmap/, targets.csv), which pitlab georef, densify and the study's report take as they
+//       take pitlab reconstruct's; a fused cloud (--fused) is copied as fused.ply in the model's frame.
+//   odm PROJECT_DIR [--cloud PLY] [--to FRAME] -o OUT
+//       an OpenDroneMap point cloud in its UTM frame (odm_georeferencing/coords.txt) as OUT/cloud.ply.
+//   ply CLOUD --frame FRAME [--to FRAME] -o OUT
+//       any PLY/CSV/XYZ cloud with a stated frame as OUT/cloud.ply.
+// Each writes OUT/import.json (schema pitlab.import): the tool, the sources with their hashes,
+// the frames and the counts.
+#include <fmt/format.h>
+
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "command.hpp"
+#include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/error.hpp"
+#include "pitlab/core/image_list.hpp"
+#include "pitlab/core/rng.hpp"
+#include "pitlab/core/text.hpp"
+#include "pitlab/estimators/model_io.hpp"
+#include "pitlab/estimators/reconstruction.hpp"
+
+namespace pitlab::cli {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+namespace {
+
+std::string hash_of(const fs::path& p) { return fmt::format("{:016x}", fnv1a64(read_file(p))); }
+
+// The frame of OpenDroneMap's outputs from odm_georeferencing/coords.txt: line 1 "WGS84 UTM
+// <zone><N|S>", line 2 the easting and northing offset of the model coordinates.
+struct OdmFrame {
+  Frame frame;
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+};
+
+OdmFrame read_odm_coords(const fs::path& path) {
+  if (!fs::exists(path)) throw InputError({path.string()}, "missing: not an OpenDroneMap project (no odm_georeferencing/coords.txt)");
+  std::istringstream in(read_file(path));
+  std::string line1, line2;
+  std::getline(in, line1);
+  std::getline(in, line2);
+  std::istringstream l1(line1);
+  std::string datum, proj, zone;
+  if (!(l1 >> datum >> proj >> zone) || datum != "WGS84" || proj != "UTM" || zone.size() < 2)
+    throw InputError({path.string(), 1}, fmt::format("expected 'WGS84 UTM <zone><N|S>', got '{}'", line1));
+  const char hemi = static_cast<char>(std::toupper(static_cast<unsigned char>(zone.back())));
+  int z = 0;
+  try {
+    z = std::stoi(zone.substr(0, zone.size() - 1));
+  } catch (const std::exception&) {
+    z = 0;
+  }
+  if (z < 1 || z > 60 || (hemi != 'N' && hemi != 'S')) throw InputError({path.string(), 1}, fmt::format("'{}' is not a UTM zone (1-60 and N or S)", zone));
+  OdmFrame f;
+  f.frame = Frame::utm(z, hemi == 'N');
+  std::istringstream l2(line2);
+  if (!(l2 >> f.offset.x() >> f.offset.y()) || !f.offset.allFinite())
+    throw InputError({path.string(), 2}, fmt::format("expected the easting and northing offset, got '{}'", line2));
+  return f;
+}
+
+void write_import(const fs::path& out, const PointCloud& cloud, json j) {
+  fs::create_directories(out);
+  write_cloud(out / "cloud.ply", cloud);
+  j["schema"] = "pitlab.import", j["schema_version"] = 1;
+  j["frame"] = cloud.frame.to_string(), j["points"] = cloud.size(), j["cloud"] = "cloud.ply";
+  write_text_atomically(out / "import.json", j.dump(1) + "\n");
+  fmt::print("import:  {} points in frame {}\nwrote:   {}\n         {}\n", cloud.size(), cloud.frame.to_string(), (out / "cloud.ply").string(),
+             (out / "import.json").string());
+}
+
+}  // namespace
+
+Runner add_import(CLI::App& app) {
+  auto* sub = app.add_subcommand("import", "other tools' reconstructions (COLMAP, OpenDroneMap, any PLY/CSV cloud) for pitlab to judge");
+  sub->require_subcommand(1, 1);
+  struct Args {
+    std::string model, images, images_csv, targets, fused, out, project, cloud, frame, to, coordinates = "auto";
+    double target_diameter_m = 1.0;
+  };
+  auto a = std::make_shared<Args>();
+  auto* colmap = sub->add_subcommand("colmap", "a COLMAP text model as a pitlab reconstruction folder (for pitlab georef and densify)");
+  colmap->add_option("MODEL_DIR", a->model, "COLMAP text model: cameras.txt, images.txt, points3D.txt")->required();
+  colmap->add_option("--images", a->images, "folder of the model's images")->required();
+  colmap->add_option("--images-csv", a->images_csv, "image list with GNSS positions (core/image_list.hpp): the survey's images");
+  colmap->add_option("--targets", a->targets, "GCP/check-point CSV: measure these targets in the images (targets.csv)");
+  colmap->add_option("--target-diameter-m", a->target_diameter_m, "diameter of the checkerboard targets")->check(CLI::PositiveNumber);
+  colmap->add_option("--fused", a->fused, "COLMAP's fused dense cloud (stereo_fusion's fused.ply), copied in the model's frame")
+      ->check(CLI::ExistingFile);
+  colmap->add_option("-o,--output", a->out, "output directory")->required();
+  auto* odm = sub->add_subcommand("odm", "an OpenDroneMap point cloud in its UTM frame");
+  odm->add_option("PROJECT_DIR", a->project, "ODM project folder (odm_georeferencing/coords.txt)")->required();
+  odm->add_option("--cloud", a->cloud, "the cloud (default: odm_filterpoints/point_cloud.ply)");
+  odm->add_option("--coordinates", a->coordinates, "auto | offset | absolute: whether the cloud's x, y omit coords.txt's offset "
+                                                    "(auto: offset unless |x| > 100 km)")
+      ->check(CLI::IsMember({"auto", "offset", "absolute"}));
+  odm->add_option("--to", a->to, "output frame (e.g. the scene's ENU)");
+  odm->add_option("-o,--output", a->out, "output directory")->required();
+  auto* ply = sub->add_subcommand("ply", "a PLY/CSV/XYZ cloud with a stated frame");
+  ply->add_option("CLOUD", a->cloud, "the cloud")->required();
+  ply->add_option("--frame", a->frame, "its frame when the file names none: ENU(lat,lon,h), ECEF, WGS84, UTM<zone><N|S>, EPSG:<code>");
+  ply->add_option("--to", a->to, "output frame");
+  ply->add_option("-o,--output", a->out, "output directory")->required();
+  return [a, colmap, odm]() {
+    const fs::path out(a->out);
+    if (colmap->parsed()) {
+      const fs::path dir(a->images);
+      if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder of images");
+      std::vector<estimators::ImageInput> images;
+      Frame frame;
+      if (!a->images_csv.empty()) {
+        const ImageList list = read_image_list(a->images_csv);
+        frame = list.frame;
+        for (const auto& r : list.images) images.push_back({dir / r.name, r.name, r.position});
+      } else {
+        for (const auto& e : fs::directory_iterator(dir))
+          if (e.is_regular_file()) images.push_back({e.path(), e.path().filename().string(), std::nullopt});
+      }
+      estimators::Reconstruction rec = estimators::reconstruction_from_colmap(a->model, images, frame);
+      // The images must be the camera's size (the model's intrinsics fit them).
+      const auto& first = rec.images[static_cast<std::size_t>(rec.components.front().images.front())];
+      const cv::Mat im = cv::imread(first.path.string(), cv::IMREAD_GRAYSCALE);
+      if (im.empty()) throw InputError({first.path.string()}, "not an image OpenCV can read");
+      if (im.cols != rec.camera.width_px || im.rows != rec.camera.height_px)
+        throw InputError({first.path.string()}, fmt::format("the image is {} x {} px, the model's camera {} x {} px", im.cols, im.rows,
+                                                            rec.camera.width_px, rec.camera.height_px));
+      std::pair<std::string, std::size_t> targets;
+      if (!a->targets.empty()) targets = measure_targets_csv(a->targets, a->target_diameter_m, rec);
+      auto files = estimators::write_reconstruction(out, rec);
+      // The record says where the model came from (the study's report names the method from it).
+      json rj = read_json(out / "reconstruction.json");
+      rj["imported_from"] = {{"tool", "COLMAP"}, {"model", fs::absolute(a->model).string()},
+                             {"cameras_txt_fnv1a64", hash_of(fs::path(a->model) / "cameras.txt")},
+                             {"images_txt_fnv1a64", hash_of(fs::path(a->model) / "images.txt")}};
+      write_text_atomically(out / "reconstruction.json", rj.dump(1) + "\n");
+      if (!targets.first.empty()) {
+        write_text_atomically(out / "targets.csv", targets.first);
+        files.push_back(out / "targets.csv");
+      }
+      if (!a->fused.empty()) {
+        PointCloud fused = read_cloud(a->fused);
+        fused.frame = Frame{};  // COLMAP's model frame: arbitrary
+        write_cloud(out / "fused.ply", fused);
+        files.push_back(out / "fused.ply");
+      }
+      const auto& m = rec.components.front().model;
+      fmt::print("colmap:  {} of {} images registered, {} points, reprojection RMSE {:.3f} px (pitlab's camera model), frame arbitrary\n",
+                 m.registered(), rec.images.size(), m.points.size(), m.reprojection_rmse_px);
+      if (!a->targets.empty()) fmt::print("targets: {} target observations measured\n", targets.second);
+      fmt::print("wrote:   {}\n", files.front().string());
+      for (std::size_t k = 1; k < files.size(); ++k) fmt::print("         {}\n", files[k].string());
+      return 0;
+    }
+    const std::optional<Frame> to = a->to.empty() ? std::nullopt : std::optional(frame_option(a->to, "--to"));
+    if (odm->parsed()) {
+      const fs::path project(a->project);
+      const OdmFrame f = read_odm_coords(project / "odm_georeferencing/coords.txt");
+      const fs::path src = a->cloud.empty() ? project / "odm_filterpoints/point_cloud.ply" : fs::path(a->cloud);
+      if (!fs::exists(src)) throw InputError({src.string()}, "missing: the ODM point cloud (give it with --cloud)");
+      CloudReadOptions ro;
+      ro.default_frame = f.frame;
+      PointCloud c = read_cloud(src, ro);
+      if (c.empty()) throw InputError({src.string()}, "no points");
+      const bool absolute = a->coordinates == "absolute" || (a->coordinates == "auto" && std::abs(c.positions.front().x()) > 1e5);
+      if (!absolute)
+        for (auto& p : c.positions) p.head<2>() += f.offset;
+      c.frame = f.frame;
+      if (to) convert_cloud(c, *to);
+      write_import(out, c, {{"tool", "OpenDroneMap"}, {"source", fs::absolute(src).string()}, {"source_fnv1a64", hash_of(src)},
+                            {"source_frame", f.frame.to_string()}, {"offset_m", {f.offset.x(), f.offset.y()}}, {"offset_added", !absolute}});
+      return 0;
+    }
+    CloudReadOptions ro;
+    const std::optional<Frame> stated = a->frame.empty() ? std::nullopt : std::optional(frame_option(a->frame, "--frame"));
+    if (stated) ro.default_frame = *stated;
+    PointCloud c = read_cloud(a->cloud, ro);
+    if (stated && c.frame.kind() == FrameKind::Unknown) c.frame = *stated;  // the file says "unknown"
+    if (stated && c.frame != *stated)
+      throw InputError({a->cloud}, fmt::format("the file says its frame is {}, --frame says {}", c.frame.to_string(), stated->to_string()));
+    if (c.frame.kind() == FrameKind::Unknown)
+      throw InputError({a->cloud}, "the cloud names no frame: state it with --frame (e.g. --frame 'ENU(47.4979,19.0402,110)' or UTM34N)");
+    const std::string source_frame = c.frame.to_string();
+    if (to) convert_cloud(c, *to);
+    write_import(out, c, {{"tool", "file"}, {"source", fs::absolute(a->cloud).string()}, {"source_fnv1a64", hash_of(a->cloud)},
+                          {"source_frame", source_frame}});
+    return 0;
+  };
+}
+
+}  // namespace pitlab::cli

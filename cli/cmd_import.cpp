@@ -3,7 +3,7 @@
 //   colmap MODEL_DIR --images DIR [--images-csv CSV] [--targets GCPS.csv] -o OUT
 //       a COLMAP text model as a pitlab reconstruction folder (reconstruction.json, sparse.ply,
 //       colmap/, targets.csv), which pitlab georef, densify and the study's report take as they
-//       take pitlab reconstruct's; a fused cloud (--fused) is copied as fused.ply in the model's frame.
+//       take pitlab reconstruct's.
 //   odm PROJECT_DIR [--cloud PLY] [--to FRAME] -o OUT
 //       an OpenDroneMap point cloud in its UTM frame (odm_georeferencing/coords.txt) as OUT/cloud.ply.
 //   ply CLOUD --frame FRAME [--to FRAME] -o OUT
@@ -85,7 +85,7 @@ Runner add_import(CLI::App& app) {
   auto* sub = app.add_subcommand("import", "other tools' reconstructions (COLMAP, OpenDroneMap, any PLY/CSV cloud) for pitlab to judge");
   sub->require_subcommand(1, 1);
   struct Args {
-    std::string model, images, images_csv, targets, fused, out, project, cloud, frame, to, coordinates = "auto";
+    std::string model, images, images_csv, targets, out, project, cloud, frame, to, coordinates = "auto";
     double target_diameter_m = 1.0;
   };
   auto a = std::make_shared<Args>();
@@ -95,8 +95,6 @@ Runner add_import(CLI::App& app) {
   colmap->add_option("--images-csv", a->images_csv, "image list with GNSS positions (core/image_list.hpp): the survey's images");
   colmap->add_option("--targets", a->targets, "GCP/check-point CSV: measure these targets in the images (targets.csv)");
   colmap->add_option("--target-diameter-m", a->target_diameter_m, "diameter of the checkerboard targets")->check(CLI::PositiveNumber);
-  colmap->add_option("--fused", a->fused, "COLMAP's fused dense cloud (stereo_fusion's fused.ply), copied in the model's frame")
-      ->check(CLI::ExistingFile);
   colmap->add_option("-o,--output", a->out, "output directory")->required();
   auto* odm = sub->add_subcommand("odm", "an OpenDroneMap point cloud in its UTM frame");
   odm->add_option("PROJECT_DIR", a->project, "ODM project folder (odm_georeferencing/coords.txt)")->required();
@@ -146,12 +144,6 @@ Runner add_import(CLI::App& app) {
       if (!targets.first.empty()) {
         write_text_atomically(out / "targets.csv", targets.first);
         files.push_back(out / "targets.csv");
-      }
-      if (!a->fused.empty()) {
-        PointCloud fused = read_cloud(a->fused);
-        fused.frame = Frame{};  // COLMAP's model frame: arbitrary
-        write_cloud(out / "fused.ply", fused);
-        files.push_back(out / "fused.ply");
       }
       const auto& m = rec.components.front().model;
       fmt::print("colmap:  {} of {} images registered, {} points, reprojection RMSE {:.3f} px (pitlab's camera model), frame arbitrary\n",

@@ -97,6 +97,7 @@ std::string DenseOptions::problem() const {
   if (!(consistency_sigmas > 0)) return fmt::format("dense: consistency_sigmas must be > 0 (got {})", consistency_sigmas);
   if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 180))
     return fmt::format("dense: max_normal_angle_deg must be in (0, 180] (got {})", max_normal_angle_deg);
+  if (!(min_texture_sd >= 0)) return fmt::format("dense: min_texture_sd must be >= 0 (got {})", min_texture_sd);
   if (normal_window_px < 1) return fmt::format("dense: normal_window_px must be >= 1 (got {})", normal_window_px);
   return {};
 }
@@ -241,6 +242,20 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
                                        o.all_paths ? cv::StereoSGBM::MODE_HH : cv::StereoSGBM::MODE_SGBM);
     cv::Mat disp16;
     sgbm->compute(ga, gb, disp16);
+    // SGBM assigns disparities on surfaces without texture too (all costs alike): pixels whose
+    // block has less grey-level spread than min_texture_sd carry no match.
+    if (o.min_texture_sd > 0) {
+      cv::Mat g, mean, sq;
+      ga.convertTo(g, CV_32F);
+      cv::boxFilter(g, mean, CV_32F, cv::Size(o.block_size, o.block_size));
+      cv::boxFilter(g.mul(g), sq, CV_32F, cv::Size(o.block_size, o.block_size));
+      const short none = static_cast<short>((up * p.min_disparity - 1) * 16);
+      for (int v = 0; v < disp16.rows; ++v)
+        for (int u = 0; u < disp16.cols; ++u) {
+          const float m = mean.at<float>(v, u), var = sq.at<float>(v, u) - m * m;
+          if (var < o.min_texture_sd * o.min_texture_sd) disp16.at<short>(v, u) = none;
+        }
+    }
     if (p.vertical) cv::transpose(disp16, disp16);
     const short invalid = static_cast<short>((up * p.min_disparity - 1) * 16);
     DepthMap& m = maps[i];
@@ -373,6 +388,14 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   r.pairs = pairs;
   std::size_t total = 0;
   for (const auto& part : parts) total += part.xyz.size();
+  if (total == 0) {
+    std::size_t matched = 0;
+    for (const auto& p : pairs) matched += p.matched;
+    throw InputError({}, matched == 0 ? "dense: every depth map is empty (no pixel matched: images without texture, or poses that do not fit them?)"
+                                      : fmt::format("dense: {} pixels matched but no point is consistent in {} other views (poses inconsistent "
+                                                    "with each other? try --min-views 0)",
+                                                    matched, o.min_consistent_views));
+  }
   r.cloud.positions.reserve(total);
   r.cloud.colors.reserve(total);
   r.cloud.normals.reserve(total);

@@ -1,5 +1,7 @@
 // Dense matching's input checks (its accuracy is tested end to end on rendered images in
 // tests/cli/study_test.cpp: RenderedQuickPoolStudyAgainstTheTruth).
+#include <opencv2/imgcodecs.hpp>
+
 #include "../core/test_util.hpp"
 #include "pitlab/estimators/dense.hpp"
 
@@ -35,6 +37,19 @@ TEST(Dense, NoPairWithoutSharedSparsePoints) {
   Pose a, b;
   b.centre = {1, 0, 0};
   PITLAB_EXPECT_INPUT_ERROR(densify(cam, {{dir / "a.png", "a", a}, {dir / "b.png", "b", b}}, {}), "no image has a neighbour");
+}
+
+TEST(Dense, TexturelessImagesGiveEmptyDepthMapsAndAnError) {
+  // Two nadir views 1 m apart at 10 m over ground that 30 sparse points mark, but uniform grey
+  // images (a scene with no texture to match): SGM matches nothing, and densify says so.
+  test::TempDir dir;
+  Camera cam;
+  cam.width_px = 160, cam.height_px = 120, cam.fx_px = cam.fy_px = 150, cam.cx_px = 79.5, cam.cy_px = 59.5;
+  const Pose a = Pose::look_at({0, 0, 10}, {0, 0, 0}, {0, 1, 0}), b = Pose::look_at({1, 0, 10}, {1, 0, 0}, {0, 1, 0});
+  std::vector<Eigen::Vector3d> sparse;
+  for (int k = 0; k < 30; ++k) sparse.push_back({-2.0 + 0.15 * k, 0.1 * (k % 7) - 0.3, 0.0});
+  for (const char* n : {"a.png", "b.png"}) cv::imwrite((dir / n).string(), cv::Mat(120, 160, CV_8UC3, cv::Scalar(128, 128, 128)));
+  PITLAB_EXPECT_INPUT_ERROR(densify(cam, {{dir / "a.png", "a", a}, {dir / "b.png", "b", b}}, sparse), "every depth map is empty", "texture");
 }
 
 TEST(Dense, CoverageCountsHolesAndTheirRegions) {

@@ -53,6 +53,7 @@ struct DenseOptions {
   bool all_paths = false;          // SGM along 8 paths (MODE_HH) instead of 5
   int speckle_window = 100;        // SGBM speckle filter: region size (px) and disparity range
   int speckle_range = 2;
+  double min_texture_sd = 1.0;     // grey-level standard deviation in the matching block below which a pixel is not matched
   double min_base_to_depth = 0.08; // pair geometry: B / Z at least this (about 4.6 degrees)
   double max_base_to_depth = 0.6;
   double min_overlap = 0.5;        // share of the reference's sparse points the neighbour sees

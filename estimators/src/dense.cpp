@@ -319,6 +319,9 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       double w;
     };
     std::vector<Vote> votes;
+    // Without either test the other views are not looked at (each matched pixel of the nearest image).
+    const bool checked = o.min_consistent_views > 0 || o.max_free_space_violations >= 0;
+    const std::vector<int> no_views;
     for (int v = 0; v < size.height; v += o.step_px)
       for (int u = 0; u < size.width; u += o.step_px) {
         const Eigen::Vector3d X = m.point(u, v);
@@ -333,7 +336,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
         const double own = (X.head<2>() - a.centre.head<2>()).squaredNorm();
         bool nearest = true;
         int violations = 0;
-        for (int k : near[i]) {
+        for (int k : checked ? near[i] : no_views) {
           const DepthMap& mk = maps[static_cast<std::size_t>(k)];
           const Eigen::Vector3d xk = mk.rect_from_world * (X - mk.centre);
           if (!(xk.z() > 0)) continue;

@@ -4,6 +4,7 @@ add_executable(pitlab
   cmd_accuracy.cpp
   cmd_convert.cpp
   cmd_import.cpp
+  cmd_ortho.cpp
   cmd_dem.cpp
   cmd_densify.cpp
   cmd_gate.cpp

@@ -22,6 +22,31 @@ namespace pitlab::cli {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+OrientedImages oriented_images(const fs::path& recon) {
+  const fs::path rj_path = recon / "reconstruction.json";
+  if (!fs::exists(rj_path)) throw InputError({rj_path.string()}, "no reconstruction.json (is this a pitlab reconstruct or georef folder?)");
+  const json rj = read_json(rj_path);
+  std::map<std::string, fs::path> path_of;
+  for (const auto& e : rj.at("images"))
+    if (e.contains("name") && e.contains("path")) path_of[e["name"].get<std::string>()] = e["path"].get<std::string>();
+  OrientedImages oi;
+  const estimators::BundleProblem model = estimators::bundle_problem_of(recon / "colmap", oi.names);
+  for (std::size_t i = 0; i < oi.names.size(); ++i) {
+    const auto it = path_of.find(oi.names[i]);
+    if (it == path_of.end() || it->second.empty())
+      throw InputError({rj_path.string()}, fmt::format("image '{}' of the model has no path in reconstruction.json", oi.names[i]));
+    oi.images.push_back({it->second, oi.names[i], model.poses[i]});
+  }
+  oi.camera = model.camera;
+  oi.sparse = model.points;
+  try {
+    oi.frame = Frame::parse(rj.value("frame", ""));
+  } catch (const std::exception&) {
+    oi.frame = Frame{};  // an arbitrary model frame
+  }
+  return oi;
+}
+
 Runner add_densify(CLI::App& app) {
   auto* sub = app.add_subcommand("densify", "dense matching of a reconstruction's oriented images (semi-global matching of rectified pairs)");
   struct Args {
@@ -50,29 +75,12 @@ Runner add_densify(CLI::App& app) {
   sub->add_option("--hole-cell", a->cell_m, "cell size of the holes report (m)")->check(CLI::PositiveNumber);
   return [a]() {
     const fs::path recon(a->recon), out(a->out);
-    const fs::path rj_path = recon / "reconstruction.json";
-    if (!fs::exists(rj_path)) throw InputError({rj_path.string()}, "no reconstruction.json (is this a pitlab reconstruct or georef folder?)");
-    const json rj = read_json(rj_path);
-    std::map<std::string, fs::path> path_of;
-    for (const auto& e : rj.at("images"))
-      if (e.contains("name") && e.contains("path")) path_of[e["name"].get<std::string>()] = e["path"].get<std::string>();
-    std::vector<std::string> names;
-    const estimators::BundleProblem model = estimators::bundle_problem_of(recon / "colmap", names);
-    std::vector<estimators::DenseImage> images;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      const auto it = path_of.find(names[i]);
-      if (it == path_of.end() || it->second.empty())
-        throw InputError({rj_path.string()}, fmt::format("image '{}' of the model has no path in reconstruction.json", names[i]));
-      images.push_back({it->second, names[i], model.poses[i]});
-    }
-    const estimators::DenseResult r = estimators::densify(model.camera, images, model.points, a->o);
+    OrientedImages oi = oriented_images(recon);
+    std::vector<estimators::DenseImage>& images = oi.images;
+    const std::vector<std::string>& names = oi.names;
+    const estimators::DenseResult r = estimators::densify(oi.camera, images, oi.sparse, a->o);
     PointCloud cloud = r.cloud;
-    const std::string frame = rj.value("frame", "");
-    try {
-      cloud.frame = Frame::parse(frame);
-    } catch (const std::exception&) {
-      cloud.frame = Frame{};  // an arbitrary model frame
-    }
+    cloud.frame = oi.frame;
     fs::create_directories(out);
     write_cloud(out / "dense.ply", cloud);
     json pairs = json::array();

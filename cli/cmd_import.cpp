@@ -3,7 +3,8 @@
 //   colmap MODEL_DIR --images DIR [--images-csv CSV] [--targets GCPS.csv] -o OUT
 //       a COLMAP text model as a pitlab reconstruction folder (reconstruction.json, sparse.ply,
 //       colmap/, targets.csv), which pitlab georef, densify and the study's report take as they
-//       take pitlab reconstruct's.
+//       take pitlab reconstruct's; a dense cloud of the model (--fused, e.g. COLMAP's fused.ply)
+//       comes along as fused.ply, and pitlab georef moves it into the GCPs' frame with the model.
 //   odm PROJECT_DIR [--cloud PLY] [--to FRAME] -o OUT
 //       an OpenDroneMap point cloud in its UTM frame (odm_georeferencing/coords.txt) as OUT/cloud.ply.
 //   ply CLOUD --frame FRAME [--to FRAME] -o OUT
@@ -85,7 +86,7 @@ Runner add_import(CLI::App& app) {
   auto* sub = app.add_subcommand("import", "other tools' reconstructions (COLMAP, OpenDroneMap, any PLY/CSV cloud) for pitlab to judge");
   sub->require_subcommand(1, 1);
   struct Args {
-    std::string model, images, images_csv, targets, out, project, cloud, frame, to, coordinates = "auto";
+    std::string model, images, images_csv, targets, fused, out, project, cloud, frame, to, coordinates = "auto";
     double target_diameter_m = 1.0;
   };
   auto a = std::make_shared<Args>();
@@ -95,6 +96,8 @@ Runner add_import(CLI::App& app) {
   colmap->add_option("--images-csv", a->images_csv, "image list with GNSS positions (core/image_list.hpp): the survey's images");
   colmap->add_option("--targets", a->targets, "GCP/check-point CSV: measure these targets in the images (targets.csv)");
   colmap->add_option("--target-diameter-m", a->target_diameter_m, "diameter of the checkerboard targets")->check(CLI::PositiveNumber);
+  colmap->add_option("--fused", a->fused, "a dense cloud in the model's frame (COLMAP stereo_fusion's fused.ply): georef moves it with the model")
+      ->check(CLI::ExistingFile);
   colmap->add_option("-o,--output", a->out, "output directory")->required();
   auto* odm = sub->add_subcommand("odm", "an OpenDroneMap point cloud in its UTM frame");
   odm->add_option("PROJECT_DIR", a->project, "ODM project folder (odm_georeferencing/coords.txt)")->required();
@@ -134,6 +137,12 @@ Runner add_import(CLI::App& app) {
                                                             rec.camera.width_px, rec.camera.height_px));
       std::pair<std::string, std::size_t> targets;
       if (!a->targets.empty()) targets = measure_targets_csv(a->targets, a->target_diameter_m, rec);
+      std::optional<PointCloud> fused;  // read before anything is written
+      if (!a->fused.empty()) {
+        fused = read_cloud(a->fused);
+        if (fused->empty()) throw InputError({a->fused}, "no points");
+        fused->frame = Frame{};  // the model's arbitrary frame
+      }
       auto files = estimators::write_reconstruction(out, rec);
       // The record says where the model came from (the study's report names the method from it).
       json rj = read_json(out / "reconstruction.json");
@@ -144,6 +153,12 @@ Runner add_import(CLI::App& app) {
       if (!targets.first.empty()) {
         write_text_atomically(out / "targets.csv", targets.first);
         files.push_back(out / "targets.csv");
+      }
+      if (fused) {
+        write_cloud(out / "fused.ply", *fused);
+        files.push_back(out / "fused.ply");
+        rj["imported_from"]["fused"] = {{"source", fs::absolute(a->fused).string()}, {"source_fnv1a64", hash_of(a->fused)}, {"points", fused->size()}};
+        write_text_atomically(out / "reconstruction.json", rj.dump(1) + "\n");
       }
       const auto& m = rec.components.front().model;
       fmt::print("colmap:  {} of {} images registered, {} points, reprojection RMSE {:.3f} px (pitlab's camera model), frame arbitrary\n",

@@ -10,6 +10,8 @@
 
 #include "pitlab/core/frame.hpp"
 
+#include "pitlab/estimators/dense.hpp"
+
 namespace pitlab {
 struct PointCloud;
 namespace estimators {
@@ -53,6 +55,19 @@ Runner add_orient(CLI::App& app);
 Runner add_study(CLI::App& app);
 Runner add_compare(CLI::App& app);
 Runner add_import(CLI::App& app);
+Runner add_ortho(CLI::App& app);
+
+// The oriented images of a reconstruction folder (pitlab reconstruct, georef or import: its
+// reconstruction.json for the image paths and frame, colmap/ for camera, poses and sparse points)
+// (cmd_densify.cpp). Throws InputError naming reconstruction.json or the model's file.
+struct OrientedImages {
+  Camera camera;
+  std::vector<estimators::DenseImage> images;
+  std::vector<std::string> names;
+  std::vector<Eigen::Vector3d> sparse;
+  Frame frame;  // Unknown for a model in an arbitrary frame
+};
+OrientedImages oriented_images(const std::filesystem::path& recon);
 
 // Moves a cloud into frame `to` (positions through GeographicLib, normals by differencing;
 // normals dropped for WGS84 degrees) (cmd_convert.cpp).

@@ -38,6 +38,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"study", pitlab::cli::add_study},
     {"compare", pitlab::cli::add_compare},
     {"import", pitlab::cli::add_import},
+    {"ortho", pitlab::cli::add_ortho},
 };
 
 }  // namespace

@@ -213,7 +213,7 @@ bool print_gate_table(const std::vector<validation::GateResult>& results) {
 }  // namespace
 
 const std::vector<std::string>& stage_names() {
-  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "flight_epoch", "cloud_epoch", "icp", "dsm_epoch", "volume", "m3c2", "report"};
+  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "ortho", "flight_epoch", "cloud_epoch", "icp", "dsm_epoch", "volume", "m3c2", "report"};
   return names;
 }
 
@@ -269,6 +269,10 @@ Study load_study(const fs::path& file) {
       // Another tool's model of this study's flight, imported (pitlab import colmap): made by
       // scripts/colmap-model from a run of the same flight (the renders are deterministic).
       o.model = fs::weakly_canonical(file.parent_path() / r->require<std::string>("model"));
+      if (r->has("fused")) {
+        o.fused = fs::weakly_canonical(file.parent_path() / r->require<std::string>("fused"));
+        if (!fs::is_regular_file(o.fused)) throw r->error_at("fused", fmt::format("'{}' is not a file", o.fused.string()));
+      }
       if (!fs::is_directory(o.model))
         throw r->error_at("model", fmt::format("'{}' is not a folder (make the model first: scripts/colmap-model STUDY_DIR OUT_DIR, docs/studies.md)",
                                                o.model.string()));
@@ -300,8 +304,11 @@ Study load_study(const fs::path& file) {
     if (s.simulation != Simulation::Render) throw root.error_at("dense", "a ray-cast study has no dense matching stage");
     if (root.yaml()["dense"].IsScalar()) {
       const std::string v = root.require<std::string>("dense");
-      if (v != "none") throw root.error_at("dense", "expected none or {step_px} (got '" + v + "')");
-      s.dense.enabled = false;
+      if (v != "none" && v != "imported") throw root.error_at("dense", "expected none, imported or {step_px} (got '" + v + "')");
+      if (v == "imported" && s.reconstruction.fused.empty())
+        throw root.error_at("dense", "dense: imported needs a fused cloud (reconstruction: {method: colmap, model: ..., fused: FILE})");
+      s.dense.enabled = v == "imported";
+      s.dense.imported = v == "imported";
     } else {
       const ConfigNode d = root.require_child("dense");
       s.dense.step_px = d.get("step_px", s.dense.step_px, Range::closed(1, 64));
@@ -426,6 +433,7 @@ std::vector<Stage> plan_stages(const Study& s) {
               "-o", "reconstruct"},
              {r.model, "flight/images", "flight/images.csv", "flight/gcps.csv"},
              rec.outputs};
+    if (!r.fused.empty()) rec.args.insert(rec.args.end() - 2, {"--fused", r.fused.string()}), rec.inputs.push_back(r.fused);
     st.push_back(rec);
     const auto& g = s.georef;
     st.push_back({"georef",
@@ -434,7 +442,9 @@ std::vector<Stage> plan_stages(const Study& s) {
                   {"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv", "flight/gcps.csv"},
                   {"georef/georef.json", "georef/targets_estimated.csv", "georef/model/sparse.ply"}});
     cloud = "georef/model/sparse.ply";
-    if (s.dense.enabled) {
+    if (s.dense.imported) {
+      cloud = "georef/model/fused.ply";
+    } else if (s.dense.enabled) {
       st.push_back({"dense",
                     {"densify", "georef/model", "--step", std::to_string(s.dense.step_px), "--area", "scene/extent.geojson", "-o", "dense"},
                     {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images", "scene/extent.geojson"},
@@ -464,6 +474,9 @@ std::vector<Stage> plan_stages(const Study& s) {
     dsm.inputs.push_back("scene/dsm.tif");
   }
   st.push_back(dsm);
+  if (render)
+    st.push_back({"ortho", {"ortho", "georef/model", "dsm/dsm.tif", "-o", "ortho/ortho.tif"},
+                  {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images", "dsm/dsm.tif"}, {"ortho/ortho.tif"}});
   if (!s.epoch.empty()) {
     st.push_back({"flight_epoch",
                   {"fly", "config/scene.yaml", "config/flight_epoch.yaml", "--epoch", s.epoch, "-o", "flight_epoch", "--raycast"},

@@ -12,7 +12,8 @@
 //   simulation: raycast              # raycast (the fast path, sim/raycast.hpp) | render (POV-Ray)
 //   reconstruction: {method: pitlab, features: sift, max_features: 4000, refine: [],
 //                    prior_sigma_h_m: 0.025, prior_sigma_v_m: 0.05}        # render only
-//                   or {method: colmap, model: DIR}  # a COLMAP text model of the same flight, imported
+//                   or {method: colmap, model: DIR, fused: PLY}  # a COLMAP text model of the same flight, imported
+//   dense: imported                  # with fused: that cloud instead of pitlab's dense matching
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
 //   dense: {step_px: 2}                # render only; or dense: none (DSM from the sparse points)
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
@@ -38,6 +39,7 @@ enum class Simulation { Raycast, Render };
 struct ReconstructionSpec {
   std::string method = "pitlab";    // pitlab | colmap (an imported COLMAP text model of the flight)
   std::filesystem::path model;      // colmap: the text model's folder (absolute)
+  std::filesystem::path fused;      // colmap: its dense cloud in the model's frame (optional; dense: imported)
   std::string features = "sift";
   int max_features = 4000;
   std::vector<std::string> refine;  // focal, principal, radial
@@ -53,6 +55,7 @@ struct GeorefSpec {
 // made from the sparse points.
 struct DenseSpec {
   bool enabled = true;
+  bool imported = false;  // dense: imported: the reconstruction's own fused cloud (georef/model/fused.ply)
   int step_px = 2;
 };
 

@@ -375,7 +375,11 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     if (t.contains("control")) j["control"] = t["control"];
     j["targets"] = t["points"];
     cloud_path = out / "georef/model/sparse.ply";
-    if (s.dense.enabled) {
+    if (s.dense.imported) {
+      j["dense"] = {{"method", "imported with the model (fused.ply), moved by georef with it"}, {"points", point_count(out / "georef/model/fused.ply")}};
+      j["dense"]["surface_error"] = surface_error_json(out / "georef/model/fused.ply", out / "georef/model/reconstruction.json", out, gsd_m);
+      cloud_path = out / "georef/model/fused.ply";
+    } else if (s.dense.enabled) {
       const json d = read_json(out / "dense/dense.json");
       j["dense"] = {{"method", "semi-global matching of rectified pairs, multi-view consistent fusion (estimators/dense.hpp)"}, {"points", d.at("points")},
                     {"images_paired", d.at("images_paired")}, {"seconds", d.at("seconds")}, {"seconds_per_image", d.at("seconds_per_image")},

@@ -154,4 +154,33 @@ void write_geotiff(const fs::path& path, const Raster& r) {
   out.commit();
 }
 
+void write_geotiff_rgba(const fs::path& path, const ColourRaster& r) {
+  init_gdal();
+  const std::string file = path.string();
+  if (r.width <= 0 || r.height <= 0 || r.rgba.size() != 4 * static_cast<std::size_t>(r.width) * r.height)
+    throw Error(fmt::format("{}: colour raster size {}x{} does not match its {} bytes", file, r.width, r.height, r.rgba.size()));
+  const OGRSpatialReference srs = srs_of(r.frame);
+  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
+  if (!driver) throw Error("GDAL has no GTiff driver");
+  AtomicOutput out(path);
+  const char* create_options[] = {"COMPRESS=DEFLATE", "TILED=YES", "PHOTOMETRIC=RGB", "ALPHA=YES", nullptr};
+  {
+    CPLErrorReset();
+    Dataset ds(driver->Create(out.temp_path().c_str(), r.width, r.height, 4, GDT_Byte, const_cast<char**>(create_options)));
+    if (!ds) throw Error(fmt::format("{}: cannot create: {}", file, CPLGetLastErrorMsg()));
+    double gt[6] = {r.transform.origin_x, r.transform.cell_width, 0.0, r.transform.origin_y, 0.0, r.transform.cell_height};
+    ds->SetGeoTransform(gt);
+    if (r.frame.is_georeferenced()) {
+      ds->SetSpatialRef(&srs);
+      ds->SetMetadataItem(kFrameKey, r.frame.to_string().c_str());
+    }
+    // Pixel-interleaved buffer: band k starts at byte k, pixels 4 bytes apart, lines 4 w apart.
+    int bands[4] = {1, 2, 3, 4};
+    if (ds->RasterIO(GF_Write, 0, 0, r.width, r.height, const_cast<std::uint8_t*>(r.rgba.data()), r.width, r.height, GDT_Byte, 4, bands, 4,
+                     4 * static_cast<GSpacing>(r.width), 1) != CE_None)
+      throw Error(fmt::format("{}: write failed: {}", file, CPLGetLastErrorMsg()));
+  }
+  out.commit();
+}
+
 }  // namespace pitlab

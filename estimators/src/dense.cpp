@@ -460,4 +460,47 @@ Coverage coverage_of(const PointCloud& cloud, const Polygon& area, double cell_m
   return c;
 }
 
+ColourRaster orthomosaic(const Raster& dsm, const Camera& cam, const std::vector<DenseImage>& images, ProgressStyle style) {
+  if (images.empty()) throw InputError({}, "orthomosaic: no oriented images");
+  ColourRaster out;
+  out.width = dsm.width, out.height = dsm.height, out.transform = dsm.transform, out.frame = dsm.frame;
+  out.rgba.assign(4 * static_cast<std::size_t>(dsm.width) * dsm.height, 0);
+  std::vector<cv::Mat> pictures(images.size());
+  tbb::parallel_for(std::size_t{0}, images.size(), [&](std::size_t k) {
+    pictures[k] = cv::imread(images[k].path.string(), cv::IMREAD_COLOR);
+  });
+  for (std::size_t k = 0; k < images.size(); ++k)
+    if (pictures[k].empty()) throw InputError({images[k].path.string()}, "orthomosaic: not an image OpenCV can read");
+  Progress progress("orthomosaic rows", static_cast<std::size_t>(dsm.height), style);
+  tbb::parallel_for(0, dsm.height, [&](int row) {
+    for (int col = 0; col < dsm.width; ++col) {
+      const double z = dsm.at(col, row);
+      if (!std::isfinite(z)) continue;
+      const Eigen::Vector2d xy = dsm.transform.cell_center(col, row);
+      const Eigen::Vector3d X(xy.x(), xy.y(), z);
+      int best = -1;
+      double best_d2 = std::numeric_limits<double>::infinity();
+      Eigen::Vector2d best_px;
+      for (std::size_t k = 0; k < images.size(); ++k) {
+        const double d2 = (images[k].pose.centre.head<2>() - xy).squaredNorm();
+        if (d2 >= best_d2) continue;
+        const Eigen::Vector3d pc = images[k].pose.cam_from_world_point(X);
+        if (!(pc.z() > 0)) continue;
+        const auto px = cam.project(pc);
+        if (!px || px->x() < 0 || px->y() < 0 || px->x() > pictures[k].cols - 1 || px->y() > pictures[k].rows - 1) continue;
+        best = static_cast<int>(k), best_d2 = d2, best_px = *px;
+      }
+      if (best < 0) continue;
+      cv::Mat patch;
+      cv::getRectSubPix(pictures[static_cast<std::size_t>(best)], cv::Size(1, 1), cv::Point2f(static_cast<float>(best_px.x()), static_cast<float>(best_px.y())), patch);
+      const cv::Vec3b c = patch.at<cv::Vec3b>(0, 0);
+      std::uint8_t* o = &out.rgba[4 * (static_cast<std::size_t>(row) * dsm.width + col)];
+      o[0] = c[2], o[1] = c[1], o[2] = c[0], o[3] = 255;
+    }
+    progress.advance();
+  });
+  progress.finish();
+  return out;
+}
+
 }  // namespace pitlab::estimators

@@ -3,13 +3,18 @@
 // tests (tests/estimators/reconstruction_render_test.cpp) through the test cache, and runs one at a
 // time with them (ctest RESOURCE_LOCK pool_quick_cache), so the flight is rendered once per build.
 #include <algorithm>
+#include <sstream>
+#include <map>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "../core/test_util.hpp"
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/raster_io.hpp"
 #include "run_pitlab.hpp"
 
 namespace pitlab {
@@ -83,6 +88,23 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   EXPECT_LT(rep["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);
   EXPECT_GT(rep["dense"]["coverage"]["fraction"].get<double>(), 0.9);
 
+  // The orthomosaic shows every checkerboard target where the truth puts it: at 0.2 m from the
+  // centre along the diagonals (the 1 m target's quadrants are 0.5 m), opposite quadrants alike
+  // and neighbouring ones differing by more than 100 grey levels.
+  const cv::Mat ortho = cv::imread((out / "ortho/ortho.tif").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(ortho.empty());
+  const Raster dsm = read_geotiff(out / "dsm/dsm.tif");
+  ASSERT_EQ(ortho.cols, dsm.width);
+  auto grey = [&](const Eigen::Vector3d& p, double dx, double dy) {
+    const Eigen::Vector2d cr = dsm.transform.col_row(Eigen::Vector2d(p.x() + dx, p.y() + dy));
+    const cv::Vec3b c = ortho.at<cv::Vec3b>(static_cast<int>(cr.y()), static_cast<int>(cr.x()));
+    return (c[0] + c[1] + c[2]) / 3.0;
+  };
+  for (const auto& t : truth.points) {
+    const double diag = grey(t.position, 0.2, 0.2) + grey(t.position, -0.2, -0.2), anti = grey(t.position, 0.2, -0.2) + grey(t.position, -0.2, 0.2);
+    EXPECT_GT(std::abs(diag - anti) / 2.0, 100.0) << t.id;
+  }
+
   EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), 500.0, 1e-9);
   EXPECT_LT(std::abs(rep["volume"]["error_pct"].get<double>()), 3.0);
   const std::string html = test::read_file(out / "report/report.html");
@@ -90,25 +112,107 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
 
   // The same flight with an imported model (method colmap): here pitlab's own model in COLMAP's
   // text format, so that the import and the stages after it can be checked without COLMAP
-  // installed; the real COLMAP's model goes the same way (scripts/colmap-model,
-  // scenes/studies/pool_quick_colmap.yaml). Its report must come out as the first one did: the
-  // same images, the same reprojection error (recomputed from the imported observations), check
-  // points and dense cloud within the tolerances above.
-  const fs::path out2 = dir / "pqc";
-  share_renders(shared, out2 / "flight/cache/render");
-  test::write_file(dir / "pqc.yaml", fmt::format("name: pool_quick_imported\nscene: {}\nflight: {}\nsimulation: render\n"
-                                                 "reconstruction: {{method: colmap, model: {}}}\ndense: {{step_px: 1}}\n"
-                                                 "volume: {{truth: pool_below_deck, plane_z_m: 0.0}}\n",
-                                                 (kSource / "scenes/pool.yaml").string(), (kSource / "flights/pool_quick.yaml").string(),
-                                                 (out / "reconstruct/colmap").string()));
-  const Result r2 = pitlab(dir, "--log-level warn study " + (dir / "pqc.yaml").string() + " -o " + out2.string());
-  ASSERT_EQ(r2.code, 0) << r2.out << r2.err;
-  const json rep2 = read_json_file(out2 / "report/report.json");
+  // installed (the real COLMAP's model goes the same way: scripts/colmap-model,
+  // scenes/studies/pool_quick_colmap.yaml), moved into an arbitrary frame S (scale 2, 30 degrees
+  // about z, 100 m away) as another tool's free network would be. Its report must come out as the
+  // first one did: the same images, the same reprojection error (recomputed from the imported
+  // observations, in pixels whatever the frame), check points and dense cloud within the bounds above.
+  const double s_scale = 2.0;
+  const Eigen::Matrix3d s_rot = Eigen::AngleAxisd(30.0 * 3.14159265358979 / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d s_t(100.0, -50.0, 20.0);
+  const fs::path model = dir / "model_in_s";
+  fs::create_directories(model);
+  fs::copy_file(out / "reconstruct/colmap/cameras.txt", model / "cameras.txt");
+  {
+    std::istringstream in(test::read_file(out / "reconstruct/colmap/images.txt"));
+    std::string text, line;
+    bool image_line = true;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') {
+        text += line + "\n";
+        continue;
+      }
+      if (image_line) {
+        std::istringstream ls(line);
+        int id, cam;
+        double qw, qx, qy, qz, tx, ty, tz;
+        std::string name;
+        ls >> id >> qw >> qx >> qy >> qz >> tx >> ty >> tz >> cam >> name;
+        // X_c = R X + t with X = S^-1(X'), scaled by s: R' = R R_s^T, t' = s t - R' t_s.
+        const Eigen::Matrix3d r = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix() * s_rot.transpose();
+        const Eigen::Vector3d t = s_scale * Eigen::Vector3d(tx, ty, tz) - r * s_t;
+        const Eigen::Quaterniond q(r);
+        text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}\n", id, q.w(), q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), cam, name);
+      } else {
+        text += line + "\n";
+      }
+      image_line = !image_line;
+    }
+    test::write_file(model / "images.txt", text);
+    std::istringstream pin(test::read_file(out / "reconstruct/colmap/points3D.txt"));
+    std::string ptext;
+    while (std::getline(pin, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream ls(line);
+      long id;
+      Eigen::Vector3d x;
+      ls >> id >> x.x() >> x.y() >> x.z();
+      std::string rest;
+      std::getline(ls, rest);
+      const Eigen::Vector3d y = s_scale * (s_rot * x) + s_t;
+      ptext += fmt::format("{} {:.17g} {:.17g} {:.17g}{}\n", id, y.x(), y.y(), y.z(), rest);
+    }
+    test::write_file(model / "points3D.txt", ptext);
+  }
+  // The first study's dense cloud, taken into S's frame as a fused cloud of that model would be:
+  // S after the inverse of the similarity of its model's camera centres onto the georeferenced ones.
+  const json rj1 = read_json_file(out / "reconstruct/reconstruction.json"), gj1 = read_json_file(out / "georef/model/reconstruction.json");
+  std::map<std::string, Eigen::Vector3d> c1;
+  for (const auto& im : rj1["images"])
+    if (im.contains("centre_m"))
+      c1[im["name"].get<std::string>()] = Eigen::Vector3d(im["centre_m"][0].get<double>(), im["centre_m"][1].get<double>(), im["centre_m"][2].get<double>());
+  Eigen::Matrix3Xd src(3, static_cast<Eigen::Index>(c1.size())), dst(3, static_cast<Eigen::Index>(c1.size()));
+  Eigen::Index k = 0;
+  for (const auto& im : gj1["images"])
+    if (im.contains("centre_m") && c1.count(im["name"].get<std::string>()))
+      src.col(k) = c1[im["name"].get<std::string>()],
+      dst.col(k++) = Eigen::Vector3d(im["centre_m"][0].get<double>(), im["centre_m"][1].get<double>(), im["centre_m"][2].get<double>());
+  ASSERT_EQ(k, 21);
+  const Eigen::Matrix4d to_model = Eigen::umeyama(dst, src, true);
+  PointCloud fused = dense;
+  for (auto& p : fused.positions) p = s_scale * (s_rot * (to_model.block<3, 3>(0, 0) * p + to_model.block<3, 1>(0, 3))) + s_t;
+  fused.normals.clear();
+  fused.frame = Frame{};
+  write_cloud(dir / "fused.ply", fused);
+
+  auto imported_study = [&](const std::string& name, const std::string& dense_key) {
+    const fs::path o = dir / name;
+    share_renders(shared, o / "flight/cache/render");
+    test::write_file(dir / (name + ".yaml"), fmt::format("name: {}\nscene: {}\nflight: {}\nsimulation: render\n"
+                                                         "reconstruction: {{method: colmap, model: {}, fused: {}}}\ndense: {}\n"
+                                                         "volume: {{truth: pool_below_deck, plane_z_m: 0.0}}\n",
+                                                         name, (kSource / "scenes/pool.yaml").string(), (kSource / "flights/pool_quick.yaml").string(),
+                                                         model.string(), (dir / "fused.ply").string(), dense_key));
+    const Result rr = pitlab(dir, "--log-level warn study " + (dir / (name + ".yaml")).string() + " -o " + o.string());
+    EXPECT_EQ(rr.code, 0) << rr.out << rr.err;
+    return read_json_file(o / "report/report.json");
+  };
+  const json rep2 = imported_study("pq_imported", "{step_px: 1}");
   EXPECT_EQ(rep2["reconstruction"]["method"], "COLMAP (imported)");  // the format: the study says which tool made it
   EXPECT_EQ(rep2["reconstruction"]["registered_images"].get<int>(), 21);
   EXPECT_NEAR(rep2["reconstruction"]["reprojection_rmse_px"].get<double>(), rep["reconstruction"]["reprojection_rmse_px"].get<double>(), 1e-3);
   EXPECT_LT(rep2["check"]["rmse_v_m"].get<double>(), 0.5 * gsd);
   EXPECT_LT(rep2["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);
+  // Its fused cloud instead of pitlab's dense matching (dense: imported): georef moved it back
+  // onto the first study's dense cloud (to the two georeferencing runs' difference, millimetres).
+  const json rep3 = imported_study("pq_fused", "imported");
+  EXPECT_EQ(rep3["dense"]["points"].get<std::size_t>(), dense.size());
+  const PointCloud back = read_cloud(dir / "pq_fused/georef/model/fused.ply");
+  ASSERT_EQ(back.size(), dense.size());
+  double moved = 0.0;
+  for (std::size_t i = 0; i < back.size(); ++i) moved += (back.positions[i] - dense.positions[i]).squaredNorm();
+  EXPECT_LT(std::sqrt(moved / static_cast<double>(back.size())), 0.01);
+  EXPECT_LT(rep3["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);
 }
 
 }  // namespace

@@ -10,7 +10,9 @@
 // Values are written as Float64 with NaN as nodata, DEFLATE-compressed and tiled.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include "pitlab/core/raster.hpp"
 
@@ -25,6 +27,16 @@ Raster read_geotiff(const std::filesystem::path& path, const RasterReadOptions& 
 // Throws pitlab::Error for a raster whose frame is ECEF (not a map projection) or whose size does
 // not match its values.
 void write_geotiff(const std::filesystem::path& path, const Raster& raster);
+
+// An 8-bit colour image on a raster grid (e.g. an orthomosaic): red, green, blue and alpha bands
+// (alpha 0 where there is no data), row-major like Raster::values, same CRS tagging as above.
+struct ColourRaster {
+  int width = 0, height = 0;
+  GeoTransform transform;
+  Frame frame;
+  std::vector<std::uint8_t> rgba;  // 4 per cell
+};
+void write_geotiff_rgba(const std::filesystem::path& path, const ColourRaster& image);
 
 // OGC WKT of the CRS a raster in `frame` is tagged with (empty for Unknown).
 std::string crs_wkt(const Frame& frame);

@@ -32,6 +32,7 @@
 #include "pitlab/core/point_cloud.hpp"
 #include "pitlab/core/polygon.hpp"
 #include "pitlab/core/raster.hpp"
+#include "pitlab/core/raster_io.hpp"
 #include "pitlab/core/pose.hpp"
 #include "pitlab/core/progress.hpp"
 
@@ -100,5 +101,13 @@ struct Coverage {
   Raster counts;
 };
 Coverage coverage_of(const PointCloud& cloud, const Polygon& area, double cell_m = 0.1);
+
+// An orthomosaic on the grid of a DSM (frame and units: the DSM's, which must be the poses'):
+// each cell's centre at its DSM height is coloured from the image that sees it most nearly from
+// above (the camera nearest to it horizontally among those it projects into, bilinear sampling).
+// Not a true orthophoto: there is no occlusion test, so beside walls and steep faces a cell may
+// take the colour of what stands in front of it in that view. Cells without height, or seen by no
+// image, are transparent (alpha 0).
+ColourRaster orthomosaic(const Raster& dsm, const Camera& camera, const std::vector<DenseImage>& images, ProgressStyle progress = ProgressStyle::Auto);
 
 }  // namespace pitlab::estimators

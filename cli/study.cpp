@@ -255,17 +255,31 @@ Study load_study(const fs::path& file) {
   if (s.seed) flight_doc["seed"] = *s.seed, flight_set = true;
   s.scene_yaml = YAML::Dump(scene_doc) + "\n";
   s.flight_yaml = YAML::Dump(flight_doc) + "\n";
-  check_resolved(s.scene_yaml, s.scene_file, scene_set, set_where, [](const fs::path& p) { (void)scenes::load_scene(p); });
+  check_resolved(s.scene_yaml, s.scene_file, scene_set, set_where, [&s](const fs::path& p) { s.scene_frame = Frame::enu(scenes::load_scene(p).anchor); });
   sim::FlightSpec flight;
   check_resolved(s.flight_yaml, s.flight_file, flight_set, set_where, [&](const fs::path& p) { flight = sim::load_flight(p); });
 
   if (auto r = root.child("reconstruction")) {
     if (s.simulation != Simulation::Render) throw root.error_at("reconstruction", "a ray-cast study has no reconstruction stage");
     const std::string method = r->get<std::string>("method", "pitlab");
-    if (method != "pitlab" && method != "colmap") throw r->error_at("method", "unknown reconstruction method '" + method + "' (known: pitlab, colmap)");
+    if (method != "pitlab" && method != "colmap" && method != "cloud")
+      throw r->error_at("method", "unknown reconstruction method '" + method + "' (known: pitlab, colmap, cloud)");
     auto& o = s.reconstruction;
     o.method = method;
-    if (method == "colmap") {
+    if (method == "cloud") {
+      // Any tool's georeferenced cloud of this study's rendered flight (pitlab import ply).
+      o.cloud = fs::weakly_canonical(file.parent_path() / r->require<std::string>("cloud"));
+      if (!fs::is_regular_file(o.cloud)) throw r->error_at("cloud", fmt::format("'{}' is not a file", o.cloud.string()));
+      o.cloud_frame = r->get<std::string>("frame", "");
+      if (!o.cloud_frame.empty()) {
+        try {
+          (void)Frame::parse(o.cloud_frame);
+        } catch (const std::exception& e) {
+          throw r->error_at("frame", e.what());
+        }
+      }
+      r->finish();
+    } else if (method == "colmap") {
       // Another tool's model of this study's flight, imported (pitlab import colmap): made by
       // scripts/colmap-model from a run of the same flight (the renders are deterministic).
       o.model = fs::weakly_canonical(file.parent_path() / r->require<std::string>("model"));
@@ -414,7 +428,15 @@ std::vector<Stage> plan_stages(const Study& s) {
   }
   st.push_back(fly);
   fs::path cloud = "flight/raycast.ply";
-  if (render) {
+  const bool imported_cloud = render && s.reconstruction.method == "cloud";
+  if (imported_cloud) {
+    Stage imp{"reconstruct", {"import", "ply", s.reconstruction.cloud.string(), "--to", s.scene_frame.to_string(), "-o", "reconstruct"},
+              {s.reconstruction.cloud}, {"reconstruct/cloud.ply", "reconstruct/import.json"}};
+    if (!s.reconstruction.cloud_frame.empty()) imp.args.insert(imp.args.end() - 2, {"--frame", s.reconstruction.cloud_frame});
+    st.push_back(imp);
+    cloud = "reconstruct/cloud.ply";
+  }
+  if (render && !imported_cloud) {
     const auto& r = s.reconstruction;
     Stage rec{"reconstruct",
               {"reconstruct", "flight/images", "--images-csv", "flight/images.csv", "--camera", "config/flight.yaml", "--targets", "flight/gcps.csv",
@@ -474,7 +496,7 @@ std::vector<Stage> plan_stages(const Study& s) {
     dsm.inputs.push_back("scene/dsm.tif");
   }
   st.push_back(dsm);
-  if (render)
+  if (render && !imported_cloud)
     st.push_back({"ortho", {"ortho", "georef/model", "dsm/dsm.tif", "-o", "ortho/ortho.tif"},
                   {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images", "dsm/dsm.tif"}, {"ortho/ortho.tif"}});
   if (!s.epoch.empty()) {

@@ -13,6 +13,7 @@
 //   reconstruction: {method: pitlab, features: sift, max_features: 4000, refine: [],
 //                    prior_sigma_h_m: 0.025, prior_sigma_v_m: 0.05}        # render only
 //                   or {method: colmap, model: DIR, fused: PLY}  # a COLMAP text model of the same flight, imported
+//                   or {method: cloud, cloud: FILE, frame: F}  # any tool's georeferenced cloud of the flight
 //   dense: imported                  # with fused: that cloud instead of pitlab's dense matching
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
 //   dense: {step_px: 2}                # render only; or dense: none (DSM from the sparse points)
@@ -27,6 +28,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pitlab/core/frame.hpp"
+
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -37,9 +40,11 @@ namespace pitlab::cli::study {
 enum class Simulation { Raycast, Render };
 
 struct ReconstructionSpec {
-  std::string method = "pitlab";    // pitlab | colmap (an imported COLMAP text model of the flight)
+  std::string method = "pitlab";    // pitlab | colmap (an imported COLMAP text model of the flight) | cloud (any tool's cloud of it)
   std::filesystem::path model;      // colmap: the text model's folder (absolute)
   std::filesystem::path fused;      // colmap: its dense cloud in the model's frame (optional; dense: imported)
+  std::filesystem::path cloud;      // cloud: the file (absolute), georeferenced
+  std::string cloud_frame;          // cloud: its frame when the file names none
   std::string features = "sift";
   int max_features = 4000;
   std::vector<std::string> refine;  // focal, principal, radial
@@ -105,6 +110,7 @@ struct Study {
   std::filesystem::path scene_file, flight_file;
   nlohmann::json set;        // dotted key -> value, as given
   std::string scene_yaml, flight_yaml;  // the resolved files' text (overrides and seed applied)
+  Frame scene_frame;                    // ENU at the scene's anchor (the truth's frame)
   Simulation simulation = Simulation::Raycast;
   ReconstructionSpec reconstruction;
   GeorefSpec georef;

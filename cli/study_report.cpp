@@ -83,6 +83,9 @@ json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, 
     j["rmse_gsd"] = st.rmse / gsd_m, j["nmad_gsd"] = st.nmad / gsd_m;
     return j;
   };
+  if (model_json.empty())  // no cameras: as georeferenced only
+    return {{"points", inside.size()}, {"unit", "m, signed distance to the scene mesh (+ above / in front of the surface)"},
+            {"georeferenced", stats({})}};
   const validation::PoseAccuracy pa = validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(out / "flight/truth/poses.json"),
                                                                 validation::PoseAlignment::Similarity);
   const Similarity3& T = pa.truth_from_estimate;
@@ -353,7 +356,15 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
   j["flight"] = flight;
 
   fs::path cloud_path = out / "flight/raycast.ply";
-  if (render) {
+  if (render && s.reconstruction.method == "cloud") {
+    // Another tool's cloud: no cameras or targets of its own to report; its points against the
+    // truth as they stand.
+    const json imp = read_json(out / "reconstruct/import.json");
+    cloud_path = out / "reconstruct/cloud.ply";
+    j["reconstruction"] = {{"method", "imported cloud"}, {"source", imp.at("source")}, {"source_frame", imp.at("source_frame")},
+                           {"points", imp.at("points")}};
+    j["dense"] = {{"method", "imported cloud"}, {"points", imp.at("points")}, {"surface_error", surface_error_json(cloud_path, {}, out, gsd_m)}};
+  } else if (render) {
     const json rec = read_json(out / "reconstruct/reconstruction.json");
     const json& main = rec.at("components").at(0);
     const std::string method = rec.contains("imported_from") ? rec["imported_from"].value("tool", "?") + " (imported)" : "pitlab";

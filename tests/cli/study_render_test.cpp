@@ -213,6 +213,23 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   for (std::size_t i = 0; i < back.size(); ++i) moved += (back.positions[i] - dense.positions[i]).squaredNorm();
   EXPECT_LT(std::sqrt(moved / static_cast<double>(back.size())), 0.01);
   EXPECT_LT(rep3["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);
+
+  // Any tool's georeferenced cloud (method cloud): the first study's dense cloud in UTM, which the
+  // study takes back into the scene's frame (GeographicLib) and judges as it judged it there.
+  ASSERT_EQ(pitlab(dir, "convert " + (out / "dense/dense.ply").string() + " " + (dir / "dense_utm.ply").string() + " --to UTM34N").code, 0);
+  test::write_file(dir / "pq_cloud.yaml", fmt::format("name: pq_cloud\nscene: {}\nflight: {}\nsimulation: render\n"
+                                                      "reconstruction: {{method: cloud, cloud: {}}}\nvolume: {{truth: pool_below_deck, plane_z_m: 0.0}}\n",
+                                                      (kSource / "scenes/pool.yaml").string(), (kSource / "flights/pool_quick.yaml").string(),
+                                                      (dir / "dense_utm.ply").string()));
+  share_renders(shared, dir / "pq_cloud/flight/cache/render");
+  const Result r4 = pitlab(dir, "--log-level warn study " + (dir / "pq_cloud.yaml").string() + " -o " + (dir / "pq_cloud").string());
+  ASSERT_EQ(r4.code, 0) << r4.out << r4.err;
+  const json rep4 = read_json_file(dir / "pq_cloud/report/report.json");
+  EXPECT_EQ(rep4["reconstruction"]["method"], "imported cloud");
+  EXPECT_EQ(rep4["reconstruction"]["source_frame"], "UTM34N");
+  EXPECT_NEAR(rep4["dense"]["surface_error"]["georeferenced"]["rmse_m"].get<double>(),
+              rep["dense"]["surface_error"]["georeferenced"]["rmse_m"].get<double>(), 1e-4);
+  EXPECT_NEAR(rep4["volume"]["error_pct"].get<double>(), rep["volume"]["error_pct"].get<double>(), 0.05);
 }
 
 }  // namespace

@@ -259,7 +259,10 @@ TEST(Study, BadStudiesAndFailedStagesNameTheProblem) {
   one_line(run(dir / "k.yaml"), {"k.yaml:5", "nowhere", "not a folder", "scripts/colmap-model"});
   test::write_file(dir / "l.yaml", "name: l\nscene: " + (kSource / "scenes/pool.yaml").string() + "\nflight: " +
                                        (kSource / "flights/pool_quick.yaml").string() + "\nsimulation: render\nreconstruction: {method: metashape}\n");
-  one_line(run(dir / "l.yaml"), {"l.yaml:5", "metashape", "pitlab, colmap"});
+  one_line(run(dir / "l.yaml"), {"l.yaml:5", "metashape", "pitlab, colmap, cloud"});
+  test::write_file(dir / "n.yaml", "name: n\nscene: " + (kSource / "scenes/pool.yaml").string() + "\nflight: " +
+                                       (kSource / "flights/pool_quick.yaml").string() + "\nsimulation: render\nreconstruction: {method: cloud, cloud: none.ply}\n");
+  one_line(run(dir / "n.yaml"), {"n.yaml:5", "none.ply", "not a file"});
   one_line(run(write_study(dir, "f", "gates: nowhere.yaml\n")), {"f.yaml:5", "nowhere.yaml"});
   one_line(run(write_study(dir, "g", "dsm: {method: kriging}\n")), {"g.yaml:5", "kriging"});
   test::write_file(dir / "i.yaml", "name: i\nscene: missing.yaml\nflight: missing.yaml\n");

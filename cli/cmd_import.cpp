@@ -24,7 +24,6 @@
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
-#include "pitlab/core/image_list.hpp"
 #include "pitlab/core/rng.hpp"
 #include "pitlab/core/text.hpp"
 #include "pitlab/estimators/model_io.hpp"
@@ -115,18 +114,9 @@ Runner add_import(CLI::App& app) {
   return [a, colmap, odm]() {
     const fs::path out(a->out);
     if (colmap->parsed()) {
-      const fs::path dir(a->images);
-      if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder of images");
-      std::vector<estimators::ImageInput> images;
+      // Listed images may lack their files: the model's own are checked, the others are unregistered.
       Frame frame;
-      if (!a->images_csv.empty()) {
-        const ImageList list = read_image_list(a->images_csv);
-        frame = list.frame;
-        for (const auto& r : list.images) images.push_back({dir / r.name, r.name, r.position});
-      } else {
-        for (const auto& e : fs::directory_iterator(dir))
-          if (e.is_regular_file()) images.push_back({e.path(), e.path().filename().string(), std::nullopt});
-      }
+      const std::vector<estimators::ImageInput> images = survey_images(a->images, a->images_csv, false, frame);
       estimators::Reconstruction rec = estimators::reconstruction_from_colmap(a->model, images, frame);
       // The images must be the camera's size (the model's intrinsics fit them).
       const auto& first = rec.images[static_cast<std::size_t>(rec.components.front().images.front())];

@@ -92,6 +92,25 @@ std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_
 }
 
 
+std::vector<estimators::ImageInput> survey_images(const fs::path& dir, const std::string& images_csv, bool require_files, Frame& frame) {
+  if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder of images");
+  std::vector<estimators::ImageInput> images;
+  frame = Frame{};
+  if (!images_csv.empty()) {
+    const ImageList list = read_image_list(images_csv);
+    frame = list.frame;
+    for (const auto& r : list.images) {
+      if (require_files && !fs::exists(dir / r.name)) throw InputError({images_csv}, fmt::format("image '{}' is not in {}", r.name, dir.string()));
+      images.push_back({dir / r.name, r.name, r.position});
+    }
+  } else {
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_regular_file() && is_image(e.path())) images.push_back({e.path(), e.path().filename().string(), std::nullopt});
+    std::sort(images.begin(), images.end(), [](const auto& x, const auto& y) { return x.name < y.name; });
+  }
+  return images;
+}
+
 Runner add_reconstruct(CLI::App& app) {
   auto* sub = app.add_subcommand("reconstruct", "sparse reconstruction: features, matching, structure from motion, bundle adjustment");
   struct Args {
@@ -129,21 +148,8 @@ Runner add_reconstruct(CLI::App& app) {
   sub->add_option("--target-diameter-m", a->target_diameter_m, "diameter of the checkerboard targets")->check(CLI::PositiveNumber);
   return [a]() {
     const fs::path dir(a->images);
-    if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder of images");
-    std::vector<estimators::ImageInput> images;
     Frame frame;
-    if (!a->images_csv.empty()) {
-      const ImageList list = read_image_list(a->images_csv);
-      frame = list.frame;
-      for (const auto& r : list.images) {
-        if (!fs::exists(dir / r.name)) throw InputError({a->images_csv}, fmt::format("image '{}' is not in {}", r.name, dir.string()));
-        images.push_back({dir / r.name, r.name, r.position});
-      }
-    } else {
-      for (const auto& e : fs::directory_iterator(dir))
-        if (e.is_regular_file() && is_image(e.path())) images.push_back({e.path(), e.path().filename().string(), std::nullopt});
-      std::sort(images.begin(), images.end(), [](const auto& x, const auto& y) { return x.name < y.name; });
-    }
+    const std::vector<estimators::ImageInput> images = survey_images(dir, a->images_csv, true, frame);
     if (images.empty()) throw InputError({dir.string()}, "no images (.jpg, .png, .tif) found");
     const cv::Mat first = cv::imread(images.front().path.string(), cv::IMREAD_GRAYSCALE);
     if (first.empty()) throw InputError({images.front().path.string()}, "not an image OpenCV can read");

@@ -16,6 +16,7 @@ namespace pitlab {
 struct PointCloud;
 namespace estimators {
 struct Reconstruction;
+struct ImageInput;
 }
 }  // namespace pitlab
 
@@ -68,6 +69,11 @@ struct OrientedImages {
   Frame frame;  // Unknown for a model in an arbitrary frame
 };
 OrientedImages oriented_images(const std::filesystem::path& recon);
+
+// The survey's images (cmd_reconstruct.cpp): those IMAGES_CSV lists (name, optional GNSS position,
+// core/image_list.hpp; each file required in `dir` when require_files), or every .jpg/.png/.tif
+// in `dir` by name; `frame` gets the positions' frame (Unknown without a list).
+std::vector<estimators::ImageInput> survey_images(const std::filesystem::path& dir, const std::string& images_csv, bool require_files, Frame& frame);
 
 // Moves a cloud into frame `to` (positions through GeographicLib, normals by differencing;
 // normals dropped for WGS84 degrees) (cmd_convert.cpp).

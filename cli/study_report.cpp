@@ -535,6 +535,7 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
 
   reports::HtmlAssets a;
   a.dsm = out / "dsm/dsm.tif";
+  if (fs::exists(out / "ortho/ortho.tif")) a.ortho = out / "ortho/ortho.tif";
   a.dsm_error = dir / "dsm_error.tif";
   if (s.volume) a.dod = out / "volume/dod.tif";
   a.mask = out / "scene/mask.geojson";

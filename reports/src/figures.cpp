@@ -158,4 +158,32 @@ std::string raster_map(const Raster& raster, Palette palette, double lo, double 
       unit, xml_escape(alt));
 }
 
+std::string image_map(const std::filesystem::path& path, const GeoTransform& t, const std::vector<Mark>& marks, double mark_radius_m, int width_px,
+                      const std::string& alt) {
+  cv::Mat img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (img.empty()) return "<p>(" + xml_escape(path.filename().string()) + ": not readable)</p>";
+  if (img.channels() == 4) {  // transparent cells light grey, as nodata on the other maps
+    cv::Mat bgr;
+    cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
+    std::vector<cv::Mat> ch;
+    cv::split(img, ch);
+    bgr.setTo(cv::Scalar(220, 220, 220), ch[3] == 0);
+    img = bgr;
+  }
+  const double k = static_cast<double>(width_px) / img.cols;
+  cv::resize(img, img, cv::Size(), k, k, k < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  const int radius = std::max(4, static_cast<int>(std::lround(mark_radius_m / std::abs(t.cell_width) * k)));
+  for (const auto& m : marks) {
+    const Eigen::Vector2d cr = t.col_row(m.xy) * k;
+    const cv::Point c(static_cast<int>(std::lround(cr.x())), static_cast<int>(std::lround(cr.y())));
+    cv::circle(img, c, radius, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
+    cv::putText(img, m.label, c + cv::Point(radius + 2, -radius), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+  }
+  std::vector<unsigned char> png;
+  cv::imencode(".png", img, png);
+  return fmt::format("<figure class=\"map\" style=\"width: {}px\"><img alt=\"{}\" width=\"{}\" src=\"data:image/png;base64,{}\">"
+                     "<figcaption>{}</figcaption></figure>\n",
+                     width_px, xml_escape(alt), width_px, base64(std::string(png.begin(), png.end())), xml_escape(alt));
+}
+
 }  // namespace pitlab::reports

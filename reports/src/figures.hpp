@@ -2,6 +2,8 @@
 // maps and the small text helpers the page needs.
 #pragma once
 
+#include <filesystem>
+
 #include <Eigen/Core>
 
 #include <string>
@@ -29,5 +31,15 @@ enum class Palette { Heights, Diverging };
 // colour bar with its labels in `unit`.
 std::string raster_map(const Raster& raster, Palette palette, double lo, double hi, const std::vector<std::vector<Eigen::Vector2d>>& outlines,
                        int width_px, const std::string& unit, const std::string& alt);
+
+// A colour image on a raster grid (e.g. the orthomosaic, `transform` its cells) as an <img>,
+// scaled to about `width_px`, with `marks` (positions in the grid's frame and their labels)
+// circled in red at `mark_radius_m`.
+struct Mark {
+  Eigen::Vector2d xy;
+  std::string label;
+};
+std::string image_map(const std::filesystem::path& image, const GeoTransform& transform, const std::vector<Mark>& marks, double mark_radius_m,
+                      int width_px, const std::string& alt);
 
 }  // namespace pitlab::reports

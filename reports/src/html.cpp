@@ -176,6 +176,14 @@ std::string dsm_section(const json& r, const HtmlAssets& a, const std::optional<
   std::vector<std::vector<Eigen::Vector2d>> outlines;
   if (mask) outlines = polygon_rings(*mask);
   std::string maps = "<div class=\"maps\">\n";
+  if (!a.ortho.empty() && fs::exists(a.ortho) && !a.dsm.empty() && fs::exists(a.dsm)) {
+    std::vector<Mark> marks;
+    if (r.at("scene").contains("targets_m"))
+      for (const auto& t : r.at("scene").at("targets_m"))
+        marks.push_back({{t.at("enu_m").at(0).get<double>(), t.at("enu_m").at(1).get<double>()}, t.at("id").get<std::string>()});
+    maps += image_map(a.ortho, read_geotiff(a.dsm).transform, marks, 0.75, 480,
+                      "orthomosaic (the most nadir view per DSM cell) with the targets' true positions circled");
+  }
   if (!a.dsm.empty() && fs::exists(a.dsm)) {
     const Raster dsm = read_geotiff(a.dsm);
     double lo = INFINITY, hi = -INFINITY;

@@ -15,6 +15,7 @@ namespace pitlab::reports {
 // Rasters and outlines drawn as maps; an empty path leaves its map out.
 struct HtmlAssets {
   std::filesystem::path dsm;        // estimated DSM (heights)
+  std::filesystem::path ortho;      // orthomosaic on the DSM's grid (RGBA GeoTIFF), the true targets circled
   std::filesystem::path dsm_error;  // estimated - true DSM
   std::filesystem::path dod;        // the volume's DEM of difference (surface - reference)
   std::filesystem::path mask;       // volume mask polygon, outlined on the maps

@@ -94,7 +94,6 @@ class Incremental {
     const cv::Matx<double, 1, 5> dist(cam_.distortion.k1, cam_.distortion.k2, cam_.distortion.p1, cam_.distortion.p2, cam_.distortion.k3);
     cv::Mat rvec, tvec;
     std::vector<int> inliers;
-    cv::theRNG().state = 0x2545F4914F6CDD1DULL ^ static_cast<std::uint64_t>(image);  // per-thread RNG: seeded per call (reproducible)
     const bool ok = world.size() >= 6 && cv::solvePnPRansac(world, pixels, K, dist, rvec, tvec, false, 200, static_cast<float>(o_.pnp_px),
                                                             0.999, inliers, cv::SOLVEPNP_EPNP);
     if (!ok || static_cast<int>(inliers.size()) < o_.min_pnp_inliers) {

@@ -92,7 +92,7 @@ Runner add_densify(CLI::App& app) {
                        {"base_m", p.base_m}, {"depth_m", p.depth_m}, {"overlap", p.overlap}, {"min_disparity", p.min_disparity},
                        {"disparities", p.disparities}, {"vertical", p.vertical}, {"matched", p.matched}, {"kept", p.kept}});
     }
-    const json j{{"schema", "pitlab.dense"}, {"schema_version", 1}, {"frame", cloud.frame.to_string()}, {"points", cloud.size()},
+    json j{{"schema", "pitlab.dense"}, {"schema_version", 1}, {"frame", cloud.frame.to_string()}, {"points", cloud.size()},
                  {"images", names.size()}, {"images_paired", used}, {"seconds", r.seconds},
                  {"seconds_per_image", r.seconds / static_cast<double>(names.size())},
                  {"points_per_second", r.seconds > 0 ? static_cast<double>(cloud.size()) / r.seconds : 0.0},
@@ -100,16 +100,15 @@ Runner add_densify(CLI::App& app) {
                               {"min_consistent_views", a->o.min_consistent_views}, {"consistency_sigmas", a->o.consistency_sigmas},
                               {"max_normal_angle_deg", a->o.max_normal_angle_deg}}},
                  {"pairs", pairs}};
-    json jj = j;
     if (!a->area.empty()) {
       const estimators::Coverage c = estimators::coverage_of(cloud, read_polygon(a->area), a->cell_m);
       write_geotiff(out / "holes.tif", c.counts);
-      jj["coverage"] = {{"area", a->area}, {"cell_m", c.cell_m}, {"cells", c.cells}, {"covered", c.covered}, {"fraction", c.fraction},
+      j["coverage"] = {{"area", a->area}, {"cell_m", c.cell_m}, {"cells", c.cells}, {"covered", c.covered}, {"fraction", c.fraction},
                         {"hole_regions", c.hole_regions}, {"largest_hole_m2", c.largest_hole_m2}, {"counts_raster", "holes.tif"}};
       fmt::print("cover:   {:.2f} % of {} cells of {} m inside {}; {} holes, the largest {:.2f} m^2\n", 100.0 * c.fraction, c.cells, c.cell_m,
                  a->area, c.hole_regions, c.largest_hole_m2);
     }
-    write_text_atomically(out / "dense.json", jj.dump(1) + "\n");
+    write_text_atomically(out / "dense.json", j.dump(1) + "\n");
     fmt::print("dense:   {} points from {} of {} images in {:.1f} s ({:.2f} s per image)\n", cloud.size(), used, names.size(), r.seconds,
                r.seconds / static_cast<double>(names.size()));
     fmt::print("wrote:   {}\n         {}\n", (out / "dense.ply").string(), (out / "dense.json").string());

@@ -1,7 +1,6 @@
 // pitlab georef RECON_DIR --gcps GCPS.csv [--targets T.csv] [--method helmert|gcp-ba] -o DIR:
 // georeferencing of a sparse reconstruction with surveyed targets (estimators/georef.hpp), the
 // control points' fit and the check points' accuracy (validation/accuracy.hpp).
-#include <Eigen/Geometry>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <map>
@@ -205,23 +204,20 @@ Runner add_georef(CLI::App& app) {
     rec.components.push_back(std::move(c));
     for (const auto& f : estimators::write_reconstruction(out / "model", rec)) files.push_back(f);
     // A dense cloud that came with the model (pitlab import colmap --fused), moved the same way:
-    // by the similarity of the model's camera centres onto the georeferenced ones (Umeyama 1991),
+    // by the least-squares similarity of the model's camera centres onto the georeferenced ones,
     // which is the Helmert for the helmert method and the mean motion of the adjusted block for
     // gcp-ba (whose own refinement of the shape a rigid cloud cannot follow).
     if (fs::exists(recon / "fused.ply")) {
-      Eigen::Matrix3Xd src(3, static_cast<Eigen::Index>(names.size())), dst(3, static_cast<Eigen::Index>(names.size()));
-      for (std::size_t i = 0; i < names.size(); ++i)
-        src.col(static_cast<Eigen::Index>(i)) = model.poses[i].centre, dst.col(static_cast<Eigen::Index>(i)) = r.model.poses[i].centre;
-      const Eigen::Matrix4d m = Eigen::umeyama(src, dst, true);
-      const Eigen::Matrix3d sr = m.block<3, 3>(0, 0);
-      const Eigen::Matrix3d rot = sr / sr.col(0).norm();
+      std::vector<estimators::PointPair> centres;
+      for (std::size_t i = 0; i < names.size(); ++i) centres.push_back({names[i], model.poses[i].centre, r.model.poses[i].centre});
+      const Similarity3 moved = estimators::estimate_helmert(centres).dst_from_src;
       PointCloud fused = read_cloud(recon / "fused.ply");
-      for (auto& p : fused.positions) p = sr * p + m.block<3, 1>(0, 3);
-      for (auto& nrm : fused.normals) nrm = (rot * nrm.cast<double>()).normalized().cast<float>();
+      for (auto& p : fused.positions) p = moved * p;
+      for (auto& nrm : fused.normals) nrm = (moved.rotation * nrm.cast<double>()).normalized().cast<float>();
       fused.frame = work;
       write_cloud(out / "model/fused.ply", fused);
       files.push_back(out / "model/fused.ply");
-      fmt::print("fused:   {} points moved by the camera centres' similarity (scale {:.6f})\n", fused.size(), sr.col(0).norm());
+      fmt::print("fused:   {} points moved by the camera centres' similarity (scale {:.6f})\n", fused.size(), moved.scale);
     }
     fmt::print("wrote:   {}\n", files.front().string());
     for (std::size_t k = 1; k < files.size(); ++k) fmt::print("         {}\n", files[k].string());

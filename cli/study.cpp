@@ -438,24 +438,24 @@ std::vector<Stage> plan_stages(const Study& s) {
   }
   if (render && !imported_cloud) {
     const auto& r = s.reconstruction;
-    Stage rec{"reconstruct",
-              {"reconstruct", "flight/images", "--images-csv", "flight/images.csv", "--camera", "config/flight.yaml", "--targets", "flight/gcps.csv",
-               "--features", r.features, "--max-features", std::to_string(r.max_features), "--prior-sigma-h", fmt::format("{}", r.prior_sigma_h_m),
-               "--prior-sigma-v", fmt::format("{}", r.prior_sigma_v_m), "--cache", "cache/features", "-o", "reconstruct"},
-              {"flight/images", "flight/images.csv", "flight/gcps.csv", "config/flight.yaml"},
-              {"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv"}};
-    if (!r.refine.empty()) {
-      std::string list;
-      for (const auto& x : r.refine) list += (list.empty() ? "" : ",") + x;
-      rec.args.insert(rec.args.end() - 2, {"--refine", list});
-    }
-    if (r.method == "colmap")
+    const std::vector<fs::path> rec_outputs{"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv"};
+    Stage rec;
+    if (r.method == "colmap") {
       rec = {"reconstruct",
              {"import", "colmap", r.model.string(), "--images", "flight/images", "--images-csv", "flight/images.csv", "--targets", "flight/gcps.csv",
               "-o", "reconstruct"},
              {r.model, "flight/images", "flight/images.csv", "flight/gcps.csv"},
-             rec.outputs};
-    if (!r.fused.empty()) rec.args.insert(rec.args.end() - 2, {"--fused", r.fused.string()}), rec.inputs.push_back(r.fused);
+             rec_outputs};
+      if (!r.fused.empty()) rec.args.insert(rec.args.end() - 2, {"--fused", r.fused.string()}), rec.inputs.push_back(r.fused);
+    } else {
+      rec = {"reconstruct",
+             {"reconstruct", "flight/images", "--images-csv", "flight/images.csv", "--camera", "config/flight.yaml", "--targets", "flight/gcps.csv",
+              "--features", r.features, "--max-features", std::to_string(r.max_features), "--prior-sigma-h", fmt::format("{}", r.prior_sigma_h_m),
+              "--prior-sigma-v", fmt::format("{}", r.prior_sigma_v_m), "--cache", "cache/features", "-o", "reconstruct"},
+             {"flight/images", "flight/images.csv", "flight/gcps.csv", "config/flight.yaml"},
+             rec_outputs};
+      if (!r.refine.empty()) rec.args.insert(rec.args.end() - 2, {"--refine", fmt::format("{}", fmt::join(r.refine, ","))});
+    }
     st.push_back(rec);
     const auto& g = s.georef;
     st.push_back({"georef",

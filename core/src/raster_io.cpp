@@ -72,6 +72,25 @@ Frame frame_of(const OGRSpatialReference& srs) {
   throw std::invalid_argument("CRS is neither UTM, WGS84 nor a pitlab ENU frame");
 }
 
+// A new GeoTIFF at `temp` with its grid and CRS tagged (the CRS, plus pitlab's exact frame in
+// PITLAB_FRAME), as read_geotiff reads them back; `file` names it in errors.
+Dataset create_geotiff(const std::string& file, const fs::path& temp, int width, int height, int bands, GDALDataType type, const char* const* options,
+                       const GeoTransform& t, const Frame& frame) {
+  const OGRSpatialReference srs = srs_of(frame);
+  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
+  if (!driver) throw Error("GDAL has no GTiff driver");
+  CPLErrorReset();
+  Dataset ds(driver->Create(temp.c_str(), width, height, bands, type, const_cast<char**>(options)));
+  if (!ds) throw Error(fmt::format("{}: cannot create: {}", file, CPLGetLastErrorMsg()));
+  double gt[6] = {t.origin_x, t.cell_width, 0.0, t.origin_y, 0.0, t.cell_height};
+  ds->SetGeoTransform(gt);
+  if (frame.is_georeferenced()) {
+    ds->SetSpatialRef(&srs);
+    ds->SetMetadataItem(kFrameKey, frame.to_string().c_str());
+  }
+  return ds;
+}
+
 }  // namespace
 
 std::string crs_wkt(const Frame& frame) {
@@ -129,22 +148,10 @@ void write_geotiff(const fs::path& path, const Raster& r) {
   const std::string file = path.string();
   if (r.width <= 0 || r.height <= 0 || r.values.size() != static_cast<std::size_t>(r.width) * r.height)
     throw Error(fmt::format("{}: raster size {}x{} does not match its {} values", file, r.width, r.height, r.values.size()));
-  const OGRSpatialReference srs = srs_of(r.frame);
-  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
-  if (!driver) throw Error("GDAL has no GTiff driver");
   AtomicOutput out(path);
-  const char* create_options[] = {"COMPRESS=DEFLATE", "PREDICTOR=3", "TILED=YES", nullptr};
   {
-    CPLErrorReset();
-    Dataset ds(driver->Create(out.temp_path().c_str(), r.width, r.height, 1, GDT_Float64,
-                              const_cast<char**>(create_options)));
-    if (!ds) throw Error(fmt::format("{}: cannot create: {}", file, CPLGetLastErrorMsg()));
-    double gt[6] = {r.transform.origin_x, r.transform.cell_width, 0.0, r.transform.origin_y, 0.0, r.transform.cell_height};
-    ds->SetGeoTransform(gt);
-    if (r.frame.is_georeferenced()) {
-      ds->SetSpatialRef(&srs);
-      ds->SetMetadataItem(kFrameKey, r.frame.to_string().c_str());
-    }
+    const char* options[] = {"COMPRESS=DEFLATE", "PREDICTOR=3", "TILED=YES", nullptr};
+    const Dataset ds = create_geotiff(file, out.temp_path(), r.width, r.height, 1, GDT_Float64, options, r.transform, r.frame);
     GDALRasterBand* band = ds->GetRasterBand(1);
     band->SetNoDataValue(std::nan(""));
     if (band->RasterIO(GF_Write, 0, 0, r.width, r.height, const_cast<double*>(r.values.data()), r.width, r.height,
@@ -159,21 +166,10 @@ void write_geotiff_rgba(const fs::path& path, const ColourRaster& r) {
   const std::string file = path.string();
   if (r.width <= 0 || r.height <= 0 || r.rgba.size() != 4 * static_cast<std::size_t>(r.width) * r.height)
     throw Error(fmt::format("{}: colour raster size {}x{} does not match its {} bytes", file, r.width, r.height, r.rgba.size()));
-  const OGRSpatialReference srs = srs_of(r.frame);
-  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
-  if (!driver) throw Error("GDAL has no GTiff driver");
   AtomicOutput out(path);
-  const char* create_options[] = {"COMPRESS=DEFLATE", "TILED=YES", "PHOTOMETRIC=RGB", "ALPHA=YES", nullptr};
   {
-    CPLErrorReset();
-    Dataset ds(driver->Create(out.temp_path().c_str(), r.width, r.height, 4, GDT_Byte, const_cast<char**>(create_options)));
-    if (!ds) throw Error(fmt::format("{}: cannot create: {}", file, CPLGetLastErrorMsg()));
-    double gt[6] = {r.transform.origin_x, r.transform.cell_width, 0.0, r.transform.origin_y, 0.0, r.transform.cell_height};
-    ds->SetGeoTransform(gt);
-    if (r.frame.is_georeferenced()) {
-      ds->SetSpatialRef(&srs);
-      ds->SetMetadataItem(kFrameKey, r.frame.to_string().c_str());
-    }
+    const char* options[] = {"COMPRESS=DEFLATE", "TILED=YES", "PHOTOMETRIC=RGB", "ALPHA=YES", nullptr};
+    const Dataset ds = create_geotiff(file, out.temp_path(), r.width, r.height, 4, GDT_Byte, options, r.transform, r.frame);
     // Pixel-interleaved buffer: band k starts at byte k, pixels 4 bytes apart, lines 4 w apart.
     int bands[4] = {1, 2, 3, 4};
     if (ds->RasterIO(GF_Write, 0, 0, r.width, r.height, const_cast<std::uint8_t*>(r.rgba.data()), r.width, r.height, GDT_Byte, 4, bands, 4,

@@ -242,6 +242,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
                                        o.all_paths ? cv::StereoSGBM::MODE_HH : cv::StereoSGBM::MODE_SGBM);
     cv::Mat disp16;
     sgbm->compute(ga, gb, disp16);
+    const short invalid = static_cast<short>((up * p.min_disparity - 1) * 16);
     // SGBM assigns disparities on surfaces without texture too (all costs alike): pixels whose
     // block has less grey-level spread than min_texture_sd carry no match.
     if (o.min_texture_sd > 0) {
@@ -249,15 +250,9 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       ga.convertTo(g, CV_32F);
       cv::boxFilter(g, mean, CV_32F, cv::Size(o.block_size, o.block_size));
       cv::boxFilter(g.mul(g), sq, CV_32F, cv::Size(o.block_size, o.block_size));
-      const short none = static_cast<short>((up * p.min_disparity - 1) * 16);
-      for (int v = 0; v < disp16.rows; ++v)
-        for (int u = 0; u < disp16.cols; ++u) {
-          const float m = mean.at<float>(v, u), var = sq.at<float>(v, u) - m * m;
-          if (var < o.min_texture_sd * o.min_texture_sd) disp16.at<short>(v, u) = none;
-        }
+      disp16.setTo(invalid, sq - mean.mul(mean) < o.min_texture_sd * o.min_texture_sd);
     }
     if (p.vertical) cv::transpose(disp16, disp16);
-    const short invalid = static_cast<short>((up * p.min_disparity - 1) * 16);
     DepthMap& m = maps[i];
     m.rect_from_world = R1e * a.world_from_cam.transpose();
     m.centre = a.centre;
@@ -326,8 +321,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       for (int u = 0; u < size.width; u += o.step_px) {
         const Eigen::Vector3d X = m.point(u, v);
         if (!X.allFinite()) continue;
-        const double z = (m.rect_from_world * (X - m.centre)).z();
-        const double s_i = m.sigma_m(z, o.matching_sigma_px);
+        const double s_i = m.sigma_m(m.z_at(u, v), o.matching_sigma_px);
         const Eigen::Vector3d n_i = m.normal(u, v, o.normal_window_px);
         if (o.min_consistent_views > 0 && !n_i.allFinite()) continue;
         votes.assign(1, {X, 1.0 / (s_i * s_i)});

@@ -255,17 +255,27 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
   return section("volume", "Volume", t + map);
 }
 
+// The dense (or imported) cloud's distance to the true surface (report.json dense.surface_error).
+std::string surface_rows(const json& d) {
+  std::string t;
+  if (find(d, "surface_error.georeferenced"))
+    t += row("points' distance to the true surface, as georeferenced: median / NMAD / RMSE",
+             num(find(d, "surface_error.georeferenced.median_m"), 4) + " / " + num(find(d, "surface_error.georeferenced.nmad_m"), 4) + " / " +
+                 num(find(d, "surface_error.georeferenced.rmse_m"), 4),
+             "m");
+  if (find(d, "surface_error.aligned"))
+    t += row("the same after the similarity of the camera centres onto the true ones: RMSE",
+             num(find(d, "surface_error.aligned.rmse_m"), 4) + " (" + num(find(d, "surface_error.aligned.rmse_gsd"), 2) + " GSD)", "m");
+  return t;
+}
+
 std::string reconstruction_section(const json& r) {
   const json& c = r.at("reconstruction");
   std::string t = "<table>\n";
   if (c.value("method", "") == "imported cloud") {  // another tool's cloud: no cameras of its own
     t += row("method", "imported cloud", "") + row("source", xml_escape(c.value("source", "")), "") +
          row("its frame", xml_escape(c.value("source_frame", "")), "") + row("points", num(find(c, "points")), "");
-    if (r.contains("dense") && r.at("dense").contains("surface_error") && r.at("dense").at("surface_error").contains("georeferenced"))
-      t += row("points' distance to the true surface: median / NMAD / RMSE",
-               num(find(r.at("dense"), "surface_error.georeferenced.median_m"), 4) + " / " + num(find(r.at("dense"), "surface_error.georeferenced.nmad_m"), 4) +
-                   " / " + num(find(r.at("dense"), "surface_error.georeferenced.rmse_m"), 4),
-               "m");
+    if (r.contains("dense")) t += surface_rows(r.at("dense"));
     return section("reconstruction", "Reconstruction", t + "</table>\n");
   }
   t += row("method", xml_escape(c.value("method", "")), "") + row("images registered", num(find(c, "registered_images")) + " of " + num(find(c, "images")), "");
@@ -280,13 +290,7 @@ std::string reconstruction_section(const json& r) {
     if (d.contains("coverage"))
       t += row(fmt::format("{} m cells of the scene's extent with dense points", num(find(d, "coverage.cell_m"), 2)), num(find(d, "coverage.fraction"), 4), "") +
            row("holes (regions of empty cells) / the largest", num(find(d, "coverage.hole_regions")) + " / " + num(find(d, "coverage.largest_hole_m2"), 2), "m²");
-    if (d.contains("surface_error") && d.at("surface_error").contains("georeferenced"))
-      t += row("dense points' distance to the true surface, as georeferenced: median / NMAD / RMSE",
-               num(find(d, "surface_error.georeferenced.median_m"), 4) + " / " + num(find(d, "surface_error.georeferenced.nmad_m"), 4) + " / " +
-                   num(find(d, "surface_error.georeferenced.rmse_m"), 4), "m");
-    if (d.contains("surface_error") && d.at("surface_error").contains("aligned"))
-      t += row("the same after the similarity of the camera centres onto the true ones: RMSE", num(find(d, "surface_error.aligned.rmse_m"), 4) + " (" +
-                   num(find(d, "surface_error.aligned.rmse_gsd"), 2) + " GSD)", "m");
+    t += surface_rows(d);
   }
   t += "</table>\n";
   return section("reconstruction", "Reconstruction", t);

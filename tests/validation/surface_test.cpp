@@ -6,12 +6,18 @@
 namespace pitlab::validation {
 namespace {
 
-TEST(Surface, NearestPointAndSignOnAPlane) {
+// The plane z = 0 over [0, 1]^2, its faces counter-clockwise seen from above (normal +z).
+Mesh unit_square() {
   Mesh m;
   const auto a = m.add_vertex(MeshPoint(0, 0, 0)), b = m.add_vertex(MeshPoint(1, 0, 0)), c = m.add_vertex(MeshPoint(1, 1, 0)),
              d = m.add_vertex(MeshPoint(0, 1, 0));
   m.add_face(a, b, c);
   m.add_face(a, c, d);
+  return m;
+}
+
+TEST(Surface, NearestPointAndSignOnAPlane) {
+  const Mesh m = unit_square();
   const RayCaster rc(m);
   EXPECT_NEAR(rc.nearest({0.3, 0.2, 1.5}).signed_distance, 1.5, 1e-12);   // above (normal +z)
   EXPECT_NEAR(rc.nearest({0.3, 0.2, -0.7}).signed_distance, -0.7, 1e-12); // below
@@ -23,11 +29,7 @@ TEST(Surface, NearestPointAndSignOnAPlane) {
 TEST(Surface, DistancesAfterAKnownSimilarity) {
   // The plane z = 0 over [0, 1]^2; points at heights 0.1 and -0.2, moved by a similarity that
   // doubles them and lifts them 0.5: distances 0.7 and 0.1.
-  Mesh m;
-  const auto a = m.add_vertex(MeshPoint(0, 0, 0)), b = m.add_vertex(MeshPoint(1, 0, 0)), c = m.add_vertex(MeshPoint(1, 1, 0)),
-             d = m.add_vertex(MeshPoint(0, 1, 0));
-  m.add_face(a, b, c);
-  m.add_face(a, c, d);
+  const Mesh m = unit_square();
   const RayCaster rc(m);
   Similarity3 T;
   T.scale = 2.0;

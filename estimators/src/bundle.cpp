@@ -127,6 +127,14 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
   for (int i : o.fixed_images)
     if (i >= 0 && i < static_cast<int>(poses.size()) && problem.HasParameterBlock(poses[static_cast<std::size_t>(i)].data()))
       problem.SetParameterBlockConstant(poses[static_cast<std::size_t>(i)].data());
+  if (o.scale_image >= 0 && o.scale_image < static_cast<int>(poses.size()) && !o.fixed_images.count(o.scale_image) &&
+      problem.HasParameterBlock(poses[static_cast<std::size_t>(o.scale_image)].data())) {
+    auto& b = poses[static_cast<std::size_t>(o.scale_image)];
+    int largest = 3;
+    for (int a = 4; a < 6; ++a)
+      if (std::abs(b[static_cast<std::size_t>(a)]) > std::abs(b[static_cast<std::size_t>(largest)])) largest = a;
+    problem.SetManifold(b.data(), new ceres::SubsetManifold(6, {largest}));
+  }
   // Intrinsics: only the chosen ones vary (fx = fy for a square-pixel focal refinement).
   std::vector<int> fixed_k;
   for (int i = 0; i < 9; ++i) {

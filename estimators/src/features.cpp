@@ -3,6 +3,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/flann.hpp>
+#include <opencv2/flann/random.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 
@@ -162,13 +164,21 @@ namespace {
 // Best match of each row of q in t that passes the ratio test; -1 where none does.
 std::vector<int> ratio_matches(const cv::Mat& q, const cv::Mat& t, double ratio) {
   std::vector<std::vector<cv::DMatch>> knn;
-  if (q.type() == CV_32F) {
-    cv::FlannBasedMatcher m(cv::makePtr<cv::flann::KDTreeIndexParams>(4), cv::makePtr<cv::flann::SearchParams>(64));
-    m.knnMatch(q, t, knn, 2);
-  } else {
-    cv::FlannBasedMatcher m(cv::makePtr<cv::flann::LshIndexParams>(12, 20, 2), cv::makePtr<cv::flann::SearchParams>(64));
-    m.knnMatch(q, t, knn, 2);
+  cv::FlannBasedMatcher m = q.type() == CV_32F
+                                ? cv::FlannBasedMatcher(cv::makePtr<cv::flann::KDTreeIndexParams>(4), cv::makePtr<cv::flann::SearchParams>(64))
+                                : cv::FlannBasedMatcher(cv::makePtr<cv::flann::LshIndexParams>(12, 20, 2), cv::makePtr<cv::flann::SearchParams>(64));
+  m.add(std::vector<cv::Mat>{t});
+  {
+    // FLANN's randomised trees draw from std::rand(), one generator for all threads: built one at
+    // a time from a seed of the descriptors themselves, the index does not depend on the
+    // scheduling (reproducible runs).
+    static std::mutex build;
+    const std::lock_guard<std::mutex> lock(build);
+    const cv::Mat c = t.isContinuous() ? t : t.clone();
+    cvflann::seed_random(static_cast<unsigned>(fnv1a64(std::string_view(reinterpret_cast<const char*>(c.data), c.total() * c.elemSize()))));
+    m.train();
   }
+  m.knnMatch(q, knn, 2);
   std::vector<int> best(static_cast<std::size_t>(q.rows), -1);
   for (const auto& k : knn)
     if (k.size() == 2 && k[0].distance < ratio * k[1].distance) best[static_cast<std::size_t>(k[0].queryIdx)] = k[0].trainIdx;
@@ -204,6 +214,10 @@ PairMatches verify_matches(const Features& a, const Features& b, std::vector<std
   }
   std::vector<unsigned char> mask;
   cv::Mat model;
+  // OpenCV's RANSAC draws from cv::theRNG(), a per-thread generator whose state would depend on
+  // which pairs the thread verified before: seeded from the pair, the result does not depend on
+  // the scheduling (reproducible runs).
+  cv::theRNG().state = 0x9E3779B97F4A7C15ULL ^ (static_cast<std::uint64_t>(i) << 32 | static_cast<std::uint32_t>(j));
   if (camera) {
     const cv::Matx33d k(camera->fx_px, 0, camera->cx_px, 0, camera->fy_px, camera->cy_px, 0, 0, 1);
     const cv::Matx<double, 1, 5> dist(camera->distortion.k1, camera->distortion.k2, camera->distortion.p1, camera->distortion.p2,

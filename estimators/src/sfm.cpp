@@ -94,6 +94,7 @@ class Incremental {
     const cv::Matx<double, 1, 5> dist(cam_.distortion.k1, cam_.distortion.k2, cam_.distortion.p1, cam_.distortion.p2, cam_.distortion.k3);
     cv::Mat rvec, tvec;
     std::vector<int> inliers;
+    cv::theRNG().state = 0x2545F4914F6CDD1DULL ^ static_cast<std::uint64_t>(image);  // per-thread RNG: seeded per call (reproducible)
     const bool ok = world.size() >= 6 && cv::solvePnPRansac(world, pixels, K, dist, rvec, tvec, false, 200, static_cast<float>(o_.pnp_px),
                                                             0.999, inliers, cv::SOLVEPNP_EPNP);
     if (!ok || static_cast<int>(inliers.size()) < o_.min_pnp_inliers) {
@@ -242,7 +243,7 @@ class Incremental {
           bp.centre_priors.push_back(p);
         }
     } else {
-      bo.fixed_images = {at(index, init_.first), at(index, init_.second)};  // frame and scale
+      bo.fixed_images = {at(index, init_.first)}, bo.scale_image = at(index, init_.second);  // frame and scale
     }
     const BundleReport rep = bundle_adjust(bp, bo);
     ++adjustments_, iterations_ += rep.iterations;

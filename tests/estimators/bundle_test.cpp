@@ -89,6 +89,35 @@ TEST(Bundle, CauchyLossSurvivesTwentyPercentOutliers) {
   EXPECT_GT(aligned_centre_rmse(s, plain), 2 * aligned_centre_rmse(s, robust)) << "without a robust loss the outliers pull the poses";
 }
 
+// The 7-parameter gauge of a free network (BundleOptions::scale_image): the second pose of the
+// pair that fixes the gauge starts 0.3 deg and 30 cm off, as a two-view relative pose may. Held
+// whole, its error stays and bends the block; with only one translation coordinate held (the
+// scale), it is adjusted with the rest and the block's shape comes out as good as from true gauge
+// poses (< 5 cm, the first test's bound), at least twice better than with the locked pose.
+TEST(Bundle, SevenParameterGaugeFreesTheSecondPoseOfThePair) {
+  Scene s = make_scene(0.0, 5);
+  Pose& second = s.start.poses[1];
+  second.centre += Eigen::Vector3d(0.0, 0.2, 0.2);
+  second.world_from_cam = second.world_from_cam * Eigen::AngleAxisd(0.3 * 3.14159265 / 180, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  BundleProblem locked = s.start, gauge = s.start;
+  BundleOptions o;
+  o.loss = RobustLoss::None;
+  o.fixed_images = {0, 1};
+  bundle_adjust(locked, o);
+  o.fixed_images = {0};
+  o.scale_image = 1;
+  bundle_adjust(gauge, o);
+  EXPECT_LT(aligned_centre_rmse(s, gauge), 0.05);
+  EXPECT_GT(aligned_centre_rmse(s, locked), 2 * aligned_centre_rmse(s, gauge));
+  // The held coordinate: the largest of the second camera's translation (camera from world).
+  const Eigen::Vector3d t0 = -second.world_from_cam.transpose() * second.centre;
+  const Eigen::Vector3d t1 = -gauge.poses[1].world_from_cam.transpose() * gauge.poses[1].centre;
+  int largest = 0;
+  t0.cwiseAbs().maxCoeff(&largest);
+  EXPECT_NEAR(t1[largest], t0[largest], 1e-9);
+  EXPECT_GT((t1 - t0).norm(), 0.01) << "the rest of the second pose is adjusted";
+}
+
 // GNSS-assisted adjustment: no pose is held; centre priors with 3 cm noise fix the frame, so the
 // centres come out in the world frame itself (no similarity): each is the weighted mean of its
 // prior and the bundle's shape (good to about 3 cm here, see above), so their 3D error must be

@@ -60,7 +60,13 @@ struct BundleOptions {
   RobustLoss loss = RobustLoss::Cauchy;
   double loss_px = 1.0;             // scale of the robust loss
   bool refine_focal = false, refine_principal_point = false, refine_radial = false;  // radial: k1, k2
+  // Gauge. A free network has 7 degrees of freedom: `fixed_images` hold their whole pose (frame),
+  // and `scale_image`, when >= 0, holds only the largest component of its translation (scale), the
+  // rest of its pose being adjusted. Holding two whole poses would over-constrain the gauge by 5
+  // and lock in the error of their initial relative pose (COLMAP fixes the same 7: the first pose
+  // and one translation coordinate of the second).
   std::set<int> fixed_images{0};
+  int scale_image = -1;
   int max_iterations = 100;
   int threads = 0;                  // 0 = all cores
 };

@@ -23,6 +23,8 @@ add_executable(pitlab
   cmd_scan.cpp
   cmd_scene.cpp
   cmd_study.cpp
+  cmd_sweep.cpp
+  sweep.cpp
   study.cpp
   study_report.cpp
   options.cpp

@@ -4,6 +4,9 @@
 // Writes DIR/dense.ply and DIR/dense.json (the pairs and their counts).
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -51,7 +54,7 @@ Runner add_densify(CLI::App& app) {
   auto* sub = app.add_subcommand("densify", "dense matching of a reconstruction's oriented images (semi-global matching of rectified pairs)");
   struct Args {
     std::string recon, out, area;
-    double cell_m = 0.1;
+    double cell_m = 0.0;  // 0: from the point spacing
     estimators::DenseOptions o;
   };
   auto a = std::make_shared<Args>();
@@ -72,7 +75,8 @@ Runner add_densify(CLI::App& app) {
   sub->add_option("--max-normal-angle", a->o.max_normal_angle_deg, "normal agreement within this angle (degrees)")->check(CLI::Range(0.0, 180.0));
   sub->add_option("--area", a->area, "polygon (GeoJSON/CSV) inside which to report holes: cells of --hole-cell with no point (writes holes.tif)")
       ->check(CLI::ExistingFile);
-  sub->add_option("--hole-cell", a->cell_m, "cell size of the holes report (m)")->check(CLI::PositiveNumber);
+  sub->add_option("--hole-cell", a->cell_m, "cell size of the holes report (m; default 1.2 x the median point spacing, depth / focal x step, to the cm)")
+      ->check(CLI::PositiveNumber);
   return [a]() {
     const fs::path recon(a->recon), out(a->out);
     OrientedImages oi = oriented_images(recon);
@@ -101,7 +105,18 @@ Runner add_densify(CLI::App& app) {
                               {"max_normal_angle_deg", a->o.max_normal_angle_deg}}},
                  {"pairs", pairs}};
     if (!a->area.empty()) {
-      const estimators::Coverage c = estimators::coverage_of(cloud, read_polygon(a->area), a->cell_m);
+      double cell = a->cell_m;
+      if (!(cell > 0)) {
+        // A cell a little larger than the spacing of the points, so that a cell without one is a
+        // hole rather than a gap of the sampling.
+        std::vector<double> spacing;
+        for (const auto& p : r.pairs)
+          if (p.neighbour >= 0 && p.depth_m > 0) spacing.push_back(p.depth_m / oi.camera.fx_px * a->o.step_px);
+        if (spacing.empty()) throw Error("densify: no image was paired: no point spacing to size the holes report's cells (give --hole-cell)");
+        std::nth_element(spacing.begin(), spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2), spacing.end());
+        cell = std::ceil(120.0 * spacing[spacing.size() / 2]) / 100.0;
+      }
+      const estimators::Coverage c = estimators::coverage_of(cloud, read_polygon(a->area), cell);
       write_geotiff(out / "holes.tif", c.counts);
       j["coverage"] = {{"area", a->area}, {"cell_m", c.cell_m}, {"cells", c.cells}, {"covered", c.covered}, {"fraction", c.fraction},
                         {"hole_regions", c.hole_regions}, {"largest_hole_m2", c.largest_hole_m2}, {"counts_raster", "holes.tif"}};

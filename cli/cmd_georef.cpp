@@ -153,6 +153,13 @@ Runner add_georef(CLI::App& app) {
                     {"redundancy", r.helmert.redundancy},
                     {"rejected", r.rejected}};
     j["unobserved"] = r.unobserved;
+    std::vector<std::string> used;
+    for (const auto& t : r.targets)
+      if (t.role == GcpRole::Control && t.used) used.push_back(t.id);
+    if (const auto d = datum_sigma(gcps, &used)) {
+      j["datum_sigma_m"] = vec(*d);
+      j["datum_sigma_definition"] = "the datum translation's 1-sigma from the used control points' survey sigmas, (sum 1/sigma^2)^-1/2 per axis (core/gcp.hpp)";
+    }
     json targets = json::array();
     std::vector<Eigen::Vector3d> control_errors, check_errors;
     for (const auto& t : r.targets) {

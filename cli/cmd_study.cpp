@@ -1,6 +1,7 @@
 // pitlab study STUDY.yaml -o DIR [--from STAGE]: an end-to-end accuracy study (cli/study.hpp);
 // pitlab compare REPORT.json... [-o DIR]: headline metrics of several reports side by side.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <memory>
 
@@ -19,7 +20,9 @@ Runner add_study(CLI::App& app) {
   auto o = std::make_shared<study::RunOptions>();
   sub->add_option("STUDY", *file, "study YAML, e.g. scenes/studies/pool.yaml")->required();
   sub->add_option("-o,--output", *out, "study folder (one subfolder per stage; re-runs skip unchanged stages)")->required();
-  sub->add_option("--from", o->from, "re-run from this stage on even if unchanged: scene, flight, reconstruct, georef, dense, cloud, dsm, volume, report");
+  sub->add_option("--from", o->from, fmt::format("re-run from this stage on even if unchanged: {}", fmt::join(study::stage_names(), ", ")));
+  sub->add_flag("--dry-run", o->dry_run, "list the stages, their commands and which would run; run nothing (writes only config/)");
+  sub->add_option("--shared-cache", o->shared_cache, "stage folders shared with other studies (a sweep's runs): reused by stage key, stored after running");
   return [=, &app]() {
     // The stages run as child processes: they get the global options this process was given.
     if (const auto* l = app.get_option("--log-level"); !l->empty()) o->log_level = l->as<std::string>();

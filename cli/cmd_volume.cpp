@@ -5,6 +5,7 @@
 // Writes DIR/volume.json and DIR/dod.tif.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -12,6 +13,7 @@
 #include "command.hpp"
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
@@ -27,6 +29,7 @@ namespace fs = std::filesystem;
 
 struct VolumeArgs {
   std::string before, after, mask, out, frame, sigma_before, sigma_after;
+  std::vector<std::string> systematic_from;
   std::optional<double> plane;
   double res = 0.0;
   estimators::VolumeOptions o;
@@ -50,6 +53,21 @@ void sigma_option(const std::string& text, double* constant, std::optional<Raste
   *raster = read_geotiff(text);
 }
 
+// The vertical 1-sigma a record states for the datum of its surface: georef.json's
+// `datum_sigma_m` (the control's datum uncertainty) or icp.json's `uncertainty.sigma_translation_m`
+// (an epoch aligned onto another: the alignment's). Throws InputError naming the file otherwise.
+double vertical_sigma_of(const fs::path& path) {
+  const nlohmann::json j = read_json(path);
+  const std::string schema = j.value("schema", "");
+  const nlohmann::json* s = nullptr;
+  if (schema == "pitlab.georef" && j.contains("datum_sigma_m")) s = &j["datum_sigma_m"];
+  if (schema == "pitlab.icp" && j.contains("uncertainty") && j["uncertainty"].contains("sigma_translation_m"))
+    s = &j["uncertainty"]["sigma_translation_m"];
+  if (!s || !s->is_array() || s->size() != 3 || !(*s)[2].is_number())
+    throw InputError({path.string()}, "--systematic-from: neither a georef.json with datum_sigma_m nor an icp.json with uncertainty.sigma_translation_m");
+  return (*s)[2].get<double>();
+}
+
 }  // namespace
 
 Runner add_volume(CLI::App& app) {
@@ -67,12 +85,20 @@ Runner add_volume(CLI::App& app) {
   sub->add_option("--lod-t,--lod", a->o.lod_t, "level of detection = t x sigma_dz (1.96: 95 %; 0: none)")->check(CLI::NonNegativeNumber);
   sub->add_option("--correlated-sigma", a->o.correlated_sigma_m, "spatially correlated error, 1-sigma, m");
   sub->add_option("--correlation-range", a->o.correlation_range_m, "its range, m (spherical variogram)");
-  sub->add_option("--systematic-sigma", a->o.systematic_sigma_m, "vertical bias common to the area, 1-sigma, m");
+  auto* sys = sub->add_option("--systematic-sigma", a->o.systematic_sigma_m, "vertical bias common to the area, 1-sigma, m");
+  sub->add_option("--systematic-from", a->systematic_from,
+                  "instead: the vertical datum sigma stated by georef.json (datum_sigma_m) or icp.json files, in quadrature (one per epoch not aligned onto another)")
+      ->excludes(sys);
   return [a]() {
     if (a->before.empty() && !a->plane) throw Error("volume: give --before (a second surface) or --plane (a height)");
     estimators::VolumeOptions o = a->o;
     sigma_option(a->sigma_before, &o.sigma_before_m, &o.sigma_before, "--sigma-before");
     sigma_option(a->sigma_after, &o.sigma_after_m, &o.sigma_after, "--sigma-after");
+    if (!a->systematic_from.empty()) {
+      double ss = 0.0;
+      for (const auto& f : a->systematic_from) ss += std::pow(vertical_sigma_of(f), 2);
+      o.systematic_sigma_m = std::sqrt(ss);
+    }
     if (const std::string p = o.problem(); !p.empty()) throw Error("volume: " + p);
     const bool clouds = !is_raster(a->after) || (!a->before.empty() && !is_raster(a->before));
     if (clouds && !(a->res > 0)) throw Error("volume: point-cloud inputs need --res (the DEM cell size, m)");
@@ -95,6 +121,7 @@ Runner add_volume(CLI::App& app) {
     nlohmann::json j = estimators::volume_record(v, o, dod.frame);
     j["inputs"] = {{"after", a->after}, {"before", a->plane ? nlohmann::json(nullptr) : nlohmann::json(a->before)},
                    {"plane_m", a->plane ? nlohmann::json(*a->plane) : nlohmann::json(nullptr)}, {"mask", a->mask},
+                   {"systematic_from", a->systematic_from},
                    {"cell_m", dod.transform.cell_width}};
     write_text_atomically(out / "volume.json", j.dump(1) + "\n");
     write_geotiff(out / "dod.tif", dod);

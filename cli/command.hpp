@@ -55,6 +55,7 @@ Runner add_m3c2(CLI::App& app);
 Runner add_orient(CLI::App& app);
 Runner add_study(CLI::App& app);
 Runner add_compare(CLI::App& app);
+Runner add_sweep(CLI::App& app);
 Runner add_import(CLI::App& app);
 Runner add_ortho(CLI::App& app);
 

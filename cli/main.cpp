@@ -37,6 +37,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"orient", pitlab::cli::add_orient},
     {"study", pitlab::cli::add_study},
     {"compare", pitlab::cli::add_compare},
+    {"sweep", pitlab::cli::add_sweep},
     {"import", pitlab::cli::add_import},
     {"ortho", pitlab::cli::add_ortho},
 };

@@ -34,27 +34,6 @@ using json = nlohmann::json;
 
 namespace {
 
-// Sets `path` (dotted, below the document root) in `doc`, creating mappings on the way.
-void set_dotted(YAML::Node doc, const std::string& path, const YAML::Node& value, const Location& where) {
-  std::vector<std::string> keys;
-  std::stringstream ss(path);
-  for (std::string k; std::getline(ss, k, '.');) {
-    if (k.empty()) throw InputError(where, fmt::format("'{}' has an empty key", path));
-    keys.push_back(k);
-  }
-  // yaml-cpp nodes are handles: walking by assignment would rebind them, so descend by reset().
-  YAML::Node node;
-  node.reset(doc);
-  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
-    YAML::Node next = node[keys[i]];
-    if (next.IsDefined() && !next.IsNull() && !next.IsMap())
-      throw InputError(where, fmt::format("'{}': '{}' is not a mapping", path, keys[i]));
-    if (!next.IsDefined() || next.IsNull()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
-    YAML::Node child = node[keys[i]];
-    node.reset(child);
-  }
-  node[keys.back()] = value;
-}
 
 // Checks a resolved scene or flight text with its own loader; a problem is reported at the study's
 // `set` key when overrides were applied (the resolved file is not the user's).
@@ -88,16 +67,16 @@ std::uint64_t hash_path(const fs::path& p) {
   return fnv1a64(all);
 }
 
-struct ChildResult {
-  int exit_code = 0;
-  std::string error;  // the child's last "error" line on stderr
-};
+}  // namespace
 
-// Runs this executable with `args` in `cwd`, copying its stdout and stderr to ours and to `log`.
-ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& log) {
+// Runs this executable with `args` in `cwd`, copying its stdout and stderr to `log` and, with
+// `echo`, to ours.
+ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& log, bool echo) {
   const fs::path self = fs::read_symlink("/proc/self/exe");
   int out_pipe[2], err_pipe[2];
-  if (::pipe(out_pipe) != 0 || ::pipe(err_pipe) != 0) throw Error("study: cannot create pipes for a stage");
+  // Close-on-exec: a child started by another thread at the same moment must not inherit these
+  // pipes (it would hold them open, and this reader would wait for its end too).
+  if (::pipe2(out_pipe, O_CLOEXEC) != 0 || ::pipe2(err_pipe, O_CLOEXEC) != 0) throw Error("study: cannot create pipes for a stage");
   std::vector<std::string> argv_s{self.string()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -136,8 +115,7 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
       }
       file.write(buf, n);
       if (k == 0) {
-        std::fwrite(buf, 1, static_cast<std::size_t>(n), stdout);
-        std::fflush(stdout);
+        if (echo) std::fwrite(buf, 1, static_cast<std::size_t>(n), stdout), std::fflush(stdout);
         continue;
       }
       // stderr by line (a pipe: progress comes as log lines, not redrawn bars). The child's own
@@ -147,7 +125,7 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
         if (buf[i] != '\n') continue;
         if (err_line.rfind("pitlab: ", 0) == 0 && err_line.find("error") != std::string::npos)
           last_error = err_line.substr(0, err_line.size() - 1);
-        else
+        else if (echo)
           std::fputs(err_line.c_str(), stderr);
         err_line.clear();
       }
@@ -155,7 +133,7 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
     }
   }
   if (err_line.rfind("pitlab: ", 0) == 0 && err_line.find("error") != std::string::npos) last_error = err_line;
-  else if (!err_line.empty()) std::fputs(err_line.c_str(), stderr);
+  else if (!err_line.empty() && echo) std::fputs(err_line.c_str(), stderr);
   // "pitlab: error: " is the runner's own prefix too.
   for (const char* prefix : {"pitlab: error: ", "pitlab: "})
     if (last_error.rfind(prefix, 0) == 0) {
@@ -171,10 +149,35 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
   return r;
 }
 
+// Sets `path` (dotted, below the document root) in `doc`, creating mappings on the way.
+void set_dotted(YAML::Node doc, const std::string& path, const YAML::Node& value, const Location& where) {
+  std::vector<std::string> keys;
+  std::stringstream ss(path);
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (k.empty()) throw InputError(where, fmt::format("'{}' has an empty key", path));
+    keys.push_back(k);
+  }
+  // yaml-cpp nodes are handles: walking by assignment would rebind them, so descend by reset().
+  YAML::Node node;
+  node.reset(doc);
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+    YAML::Node next = node[keys[i]];
+    if (next.IsDefined() && !next.IsNull() && !next.IsMap())
+      throw InputError(where, fmt::format("'{}': '{}' is not a mapping", path, keys[i]));
+    if (!next.IsDefined() || next.IsNull()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
+    YAML::Node child = node[keys[i]];
+    node.reset(child);
+  }
+  node[keys.back()] = value;
+}
+
+namespace {
+
 std::string stage_key(const Stage& st, const fs::path& out) {
   std::string text = st.name + "\n";
   for (const auto& a : st.args) text += a + "\n";
-  for (const auto& in : st.inputs) text += fmt::format("{}:{:016x}\n", in.string(), hash_path(out / in));
+  // An input not there yet (a dry run's later stages) hashes as missing.
+  for (const auto& in : st.inputs) text += fmt::format("{}:{}\n", in.string(), fs::exists(out / in) ? fmt::format("{:016x}", hash_path(out / in)) : "missing");
   text += std::string(kVersion) + " " + kGitRevision;
   return fmt::format("{:016x}", fnv1a64(text));
 }
@@ -213,7 +216,9 @@ bool print_gate_table(const std::vector<validation::GateResult>& results) {
 }  // namespace
 
 const std::vector<std::string>& stage_names() {
-  static const std::vector<std::string> names{"scene", "flight", "reconstruct", "georef", "dense", "cloud", "dsm", "ortho", "flight_epoch", "cloud_epoch", "icp", "dsm_epoch", "volume", "m3c2", "report"};
+  static const std::vector<std::string> names{"scene",       "flight",          "reconstruct",  "georef",      "dense", "cloud", "dsm",       "ortho",
+                                              "flight_epoch", "reconstruct_epoch", "georef_epoch", "dense_epoch", "cloud_epoch", "icp", "dsm_epoch", "volume",
+                                              "m3c2",         "report"};
   return names;
 }
 
@@ -255,9 +260,14 @@ Study load_study(const fs::path& file) {
   if (s.seed) flight_doc["seed"] = *s.seed, flight_set = true;
   s.scene_yaml = YAML::Dump(scene_doc) + "\n";
   s.flight_yaml = YAML::Dump(flight_doc) + "\n";
-  check_resolved(s.scene_yaml, s.scene_file, scene_set, set_where, [&s](const fs::path& p) { s.scene_frame = Frame::enu(scenes::load_scene(p).anchor); });
+  check_resolved(s.scene_yaml, s.scene_file, scene_set, set_where, [&s](const fs::path& p) {
+    const scenes::SceneSpec scene = scenes::load_scene(p);
+    s.scene_frame = Frame::enu(scene.anchor);
+    s.target_size_m = scene.targets.size_m;
+  });
   sim::FlightSpec flight;
   check_resolved(s.flight_yaml, s.flight_file, flight_set, set_where, [&](const fs::path& p) { flight = sim::load_flight(p); });
+  if (flight.plan.area == "mask") s.flight_area = "scene/mask.geojson";
 
   if (auto r = root.child("reconstruction")) {
     if (s.simulation != Simulation::Render) throw root.error_at("reconstruction", "a ray-cast study has no reconstruction stage");
@@ -356,7 +366,8 @@ Study load_study(const fs::path& file) {
     d->finish();
   }
   if (root.has("epoch")) {
-    if (s.simulation != Simulation::Raycast) throw root.error_at("epoch", "two-epoch studies are ray-cast studies for now");
+    if (s.simulation == Simulation::Render && s.reconstruction.method != "pitlab")
+      throw root.error_at("epoch", "a rendered two-epoch study reconstructs both flights with pitlab (an imported model or cloud covers one flight)");
     s.epoch = root.require<std::string>("epoch");
     const scenes::BuiltScene built = scenes::build_scene(scenes::load_scene(s.scene_file));
     std::string known;
@@ -436,44 +447,49 @@ std::vector<Stage> plan_stages(const Study& s) {
     st.push_back(imp);
     cloud = "reconstruct/cloud.ply";
   }
-  if (render && !imported_cloud) {
+  // Reconstruction, georeferencing and dense matching of one rendered flight (folder `flight`,
+  // its config `flight_yaml`); stage names and folders end in `suffix` (the later epoch's
+  // "_epoch"). Returns the cloud that goes on to the cloud stage.
+  auto photogrammetry = [&st, &s](const std::string& suffix, const std::string& flight, const std::string& flight_yaml) -> fs::path {
     const auto& r = s.reconstruction;
-    const std::vector<fs::path> rec_outputs{"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv"};
+    const std::string rec_dir = "reconstruct" + suffix, geo_dir = "georef" + suffix, dense_dir = "dense" + suffix;
+    const fs::path images = fs::path(flight) / "images", images_csv = fs::path(flight) / "images.csv", gcps = fs::path(flight) / "gcps.csv";
+    const std::vector<fs::path> rec_outputs{fs::path(rec_dir) / "reconstruction.json", fs::path(rec_dir) / "colmap", fs::path(rec_dir) / "targets.csv"};
     Stage rec;
     if (r.method == "colmap") {
-      rec = {"reconstruct",
-             {"import", "colmap", r.model.string(), "--images", "flight/images", "--images-csv", "flight/images.csv", "--targets", "flight/gcps.csv",
-              "-o", "reconstruct"},
-             {r.model, "flight/images", "flight/images.csv", "flight/gcps.csv"},
+      rec = {rec_dir,
+             {"import", "colmap", r.model.string(), "--images", images.string(), "--images-csv", images_csv.string(), "--targets", gcps.string(),
+              "--target-diameter-m", fmt::format("{}", s.target_size_m), "-o", rec_dir},
+             {r.model, images, images_csv, gcps},
              rec_outputs};
       if (!r.fused.empty()) rec.args.insert(rec.args.end() - 2, {"--fused", r.fused.string()}), rec.inputs.push_back(r.fused);
     } else {
-      rec = {"reconstruct",
-             {"reconstruct", "flight/images", "--images-csv", "flight/images.csv", "--camera", "config/flight.yaml", "--targets", "flight/gcps.csv",
+      rec = {rec_dir,
+             {"reconstruct", images.string(), "--images-csv", images_csv.string(), "--camera", flight_yaml, "--targets", gcps.string(),
+              "--target-diameter-m", fmt::format("{}", s.target_size_m),
               "--features", r.features, "--max-features", std::to_string(r.max_features), "--prior-sigma-h", fmt::format("{}", r.prior_sigma_h_m),
-              "--prior-sigma-v", fmt::format("{}", r.prior_sigma_v_m), "--cache", "cache/features", "-o", "reconstruct"},
-             {"flight/images", "flight/images.csv", "flight/gcps.csv", "config/flight.yaml"},
+              "--prior-sigma-v", fmt::format("{}", r.prior_sigma_v_m), "--cache", "cache/features", "-o", rec_dir},
+             {images, images_csv, gcps, flight_yaml},
              rec_outputs};
       if (!r.refine.empty()) rec.args.insert(rec.args.end() - 2, {"--refine", fmt::format("{}", fmt::join(r.refine, ","))});
     }
     st.push_back(rec);
     const auto& g = s.georef;
-    st.push_back({"georef",
-                  {"georef", "reconstruct", "--gcps", "flight/gcps.csv", "--method", g.method, "--gnss-sigma-h", fmt::format("{}", g.gnss_sigma_h_m),
-                   "--gnss-sigma-v", fmt::format("{}", g.gnss_sigma_v_m), "-o", "georef"},
-                  {"reconstruct/reconstruction.json", "reconstruct/colmap", "reconstruct/targets.csv", "flight/gcps.csv"},
-                  {"georef/georef.json", "georef/targets_estimated.csv", "georef/model/sparse.ply"}});
-    cloud = "georef/model/sparse.ply";
-    if (s.dense.imported) {
-      cloud = "georef/model/fused.ply";
-    } else if (s.dense.enabled) {
-      st.push_back({"dense",
-                    {"densify", "georef/model", "--step", std::to_string(s.dense.step_px), "--area", "scene/extent.geojson", "-o", "dense"},
-                    {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images", "scene/extent.geojson"},
-                    {"dense/dense.ply", "dense/dense.json"}});
-      cloud = "dense/dense.ply";
-    }
-  }
+    st.push_back({geo_dir,
+                  {"georef", rec_dir, "--gcps", gcps.string(), "--method", g.method, "--gnss-sigma-h", fmt::format("{}", g.gnss_sigma_h_m),
+                   "--gnss-sigma-v", fmt::format("{}", g.gnss_sigma_v_m), "-o", geo_dir},
+                  {rec_outputs[0], rec_outputs[1], rec_outputs[2], gcps},
+                  {fs::path(geo_dir) / "georef.json", fs::path(geo_dir) / "targets_estimated.csv", fs::path(geo_dir) / "model/sparse.ply"}});
+    const fs::path model = fs::path(geo_dir) / "model";
+    if (s.dense.imported) return model / "fused.ply";
+    if (!s.dense.enabled) return model / "sparse.ply";
+    st.push_back({dense_dir,
+                  {"densify", model.string(), "--step", std::to_string(s.dense.step_px), "--area", s.flight_area, "-o", dense_dir},
+                  {model / "reconstruction.json", model / "colmap", images, s.flight_area},
+                  {fs::path(dense_dir) / "dense.ply", fs::path(dense_dir) / "dense.json"}});
+    return fs::path(dense_dir) / "dense.ply";
+  };
+  if (render && !imported_cloud) cloud = photogrammetry("", "flight", "config/flight.yaml");
   // The cloud stage of an epoch: the same cleaning for every epoch's cloud.
   auto clean_stage = [&s](const std::string& name, const fs::path& source) {
     const std::string dst = name + "/cloud.ply";
@@ -500,11 +516,18 @@ std::vector<Stage> plan_stages(const Study& s) {
     st.push_back({"ortho", {"ortho", "georef/model", "dsm/dsm.tif", "-o", "ortho/ortho.tif"},
                   {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images", "dsm/dsm.tif"}, {"ortho/ortho.tif"}});
   if (!s.epoch.empty()) {
-    st.push_back({"flight_epoch",
-                  {"fly", "config/scene.yaml", "config/flight_epoch.yaml", "--epoch", s.epoch, "-o", "flight_epoch", "--raycast"},
-                  {"config/scene.yaml", "config/flight_epoch.yaml"},
-                  {"flight_epoch/raycast.ply"}});
-    st.push_back(clean_stage("cloud_epoch", "flight_epoch/raycast.ply"));
+    Stage fly2{"flight_epoch",
+               {"fly", "config/scene.yaml", "config/flight_epoch.yaml", "--epoch", s.epoch, "-o", "flight_epoch"},
+               {"config/scene.yaml", "config/flight_epoch.yaml"},
+               {"flight_epoch/plan.json"}};
+    if (render) {
+      fly2.outputs.insert(fly2.outputs.end(), {"flight_epoch/images.csv", "flight_epoch/gcps.csv", "flight_epoch/flight.json"});
+    } else {
+      fly2.args.push_back("--raycast");
+      fly2.outputs.push_back("flight_epoch/raycast.ply");
+    }
+    st.push_back(fly2);
+    st.push_back(clean_stage("cloud_epoch", render ? photogrammetry("_epoch", "flight_epoch", "config/flight_epoch.yaml") : fs::path("flight_epoch/raycast.ply")));
     st.push_back({"icp", {"icp", "cloud/cloud.ply", "cloud_epoch/cloud.ply", "-o", "icp"}, {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
                   {"icp/icp.json", "icp/aligned.ply"}});
     // On the first epoch's cells, so that the DoD compares the same cells.
@@ -516,14 +539,18 @@ std::vector<Stage> plan_stages(const Study& s) {
   if (s.volume && !s.epoch.empty()) {
     const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
     st.push_back({"volume",
-                  {"volume", "--before", "dsm/dsm.tif", "--after", "dsm_epoch/dsm.tif", "--mask", area, "-o", "volume"},
-                  {"dsm/dsm.tif", "dsm_epoch/dsm.tif", area},
+                  {"volume", "--before", "dsm/dsm.tif", "--after", "dsm_epoch/dsm.tif", "--mask", area, "--systematic-from", "icp/icp.json", "-o", "volume"},
+                  {"dsm/dsm.tif", "dsm_epoch/dsm.tif", area, "icp/icp.json"},
                   {"volume/volume.json", "volume/dod.tif"}});
   } else if (s.volume) {
     Stage v{"volume", {"volume", "--after", "dsm/dsm.tif", "--plane", fmt::format("{}", s.volume->plane_z_m), "-o", "volume"}, {"dsm/dsm.tif"},
             {"volume/volume.json", "volume/dod.tif"}};
     const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
     v.args.insert(v.args.end() - 2, {"--mask", area}), v.inputs.push_back(area);
+    // The systematic part of its uncertainty: the datum's, as the georeferencing states it (none
+    // for an imported cloud, whose georeferencing pitlab did not do).
+    const std::string datum = !render ? "flight/georef.json" : imported_cloud ? "" : "georef/georef.json";
+    if (!datum.empty()) v.args.insert(v.args.end() - 2, {"--systematic-from", datum}), v.inputs.push_back(datum);
     st.push_back(v);
   }
   if (s.m3c2) {
@@ -535,9 +562,12 @@ std::vector<Stage> plan_stages(const Study& s) {
                {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
                {"m3c2/m3c2.ply", "m3c2/m3c2.json"}};
     if (m.external) {
-      st_m.args.insert(st_m.args.end() - 2, {"--external", "flight/georef.json", "flight_epoch/georef.json", "--rtk-sigma-xy", fmt::format("{}", m.rtk_sigma_xy_m),
-                                              "--rtk-sigma-z", fmt::format("{}", m.rtk_sigma_z_m), "--alpha", fmt::format("{}", m.alpha)});
-      st_m.inputs.insert(st_m.inputs.end(), {"flight/georef.json", "flight_epoch/georef.json"});
+      // Each epoch's check-point accuracy: the georeferencing's (render), or the ray-cast flight's
+      // picked in its cloud.
+      const std::string g1 = render ? "georef/georef.json" : "flight/georef.json", g2 = render ? "georef_epoch/georef.json" : "flight_epoch/georef.json";
+      st_m.args.insert(st_m.args.end() - 2, {"--external", g1, g2, "--rtk-sigma-xy", fmt::format("{}", m.rtk_sigma_xy_m), "--rtk-sigma-z",
+                                              fmt::format("{}", m.rtk_sigma_z_m), "--alpha", fmt::format("{}", m.alpha)});
+      st_m.inputs.insert(st_m.inputs.end(), {g1, g2});
     }
     st.push_back(st_m);
   }
@@ -584,10 +614,29 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
         continue;
       }
     }
+    const fs::path shared = options.shared_cache.empty() ? fs::path() : options.shared_cache / (st.name + "-" + key);
+    if (!forced && !shared.empty() && !options.dry_run && fs::exists(shared / "manifest.json")) {
+      // The same stage (same key: command and input contents) finished in another study: its
+      // folder, hard-linked, is this one's.
+      fs::remove_all(dir);
+      fs::copy(shared, dir, fs::copy_options::recursive | fs::copy_options::create_hard_links);
+      if (std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); })) {
+        const json m = read_json(manifest);
+        fmt::print("[{}/{}] {}: taken from the shared stage cache (ran {} in {:.1f} s)\n", i + 1, stages.size() + 1, st.name,
+                   m.value("finished_utc", "?"), m.value("seconds", 0.0));
+        stage_log.push_back({{"stage", st.name}, {"cached", true}, {"shared", true}, {"seconds", m.value("seconds", 0.0)}, {"command", shell_line(st.args)}});
+        continue;
+      }
+    }
     // A stage that runs invalidates what follows even when its outputs come out identical.
     forced = true;
+    if (options.dry_run) {
+      fmt::print("[{}/{}] {}: would run: {}\n", i + 1, stages.size() + 1, st.name, shell_line(st.args));
+      continue;
+    }
     fs::create_directories(dir);
     fs::remove(manifest);
+    fs::remove(dir / "log.txt");  // a new file: the old one may be a hard link into the shared cache
     fmt::print("[{}/{}] {}: {}\n", i + 1, stages.size() + 1, st.name, shell_line(st.args));
     std::vector<std::string> args = global;
     args.insert(args.end(), st.args.begin(), st.args.end());
@@ -611,6 +660,21 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
                               (dir / "log.txt").string()));
     }
     stage_log.push_back({{"stage", st.name}, {"cached", false}, {"seconds", seconds}, {"command", shell_line(st.args)}});
+    if (!shared.empty() && !fs::exists(shared)) {
+      // Stored under a temporary name and renamed: a concurrent study never sees half a folder
+      // (and when two stored the same stage, the second's copy is dropped).
+      const fs::path tmp = options.shared_cache / fmt::format("tmp-{}-{}", ::getpid(), st.name + "-" + key);
+      fs::remove_all(tmp);
+      fs::create_directories(options.shared_cache);
+      fs::copy(dir, tmp, fs::copy_options::recursive | fs::copy_options::create_hard_links);
+      std::error_code ec;
+      fs::rename(tmp, shared, ec);
+      if (ec) fs::remove_all(tmp);
+    }
+  }
+  if (options.dry_run) {
+    fmt::print("[{}/{}] report: would run\n", stages.size() + 1, stages.size() + 1);
+    return 0;
   }
   fmt::print("[{}/{}] report\n", stages.size() + 1, stages.size() + 1);
   const auto t0 = std::chrono::steady_clock::now();

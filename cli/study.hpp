@@ -27,7 +27,9 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
+#include "pitlab/core/error.hpp"
 #include "pitlab/core/frame.hpp"
 
 #include <filesystem>
@@ -111,6 +113,8 @@ struct Study {
   nlohmann::json set;        // dotted key -> value, as given
   std::string scene_yaml, flight_yaml;  // the resolved files' text (overrides and seed applied)
   Frame scene_frame;                    // ENU at the scene's anchor (the truth's frame)
+  double target_size_m = 1.0;           // the scene's checkerboard targets' diameter (target measurement)
+  std::string flight_area = "scene/extent.geojson";  // the polygon the flight covers (dense holes report)
   Simulation simulation = Simulation::Raycast;
   ReconstructionSpec reconstruction;
   GeorefSpec georef;
@@ -146,7 +150,25 @@ struct RunOptions {
   std::string from;            // re-run from this stage on (empty: only what changed)
   std::string log_level = "info";
   int threads = 0;
+  bool dry_run = false;        // list the stages and which would run; run nothing
+  // Stage folders shared between studies (a sweep's runs): a stage whose key (command and input
+  // contents) is there is taken from it (hard links) instead of being run, and a stage that runs
+  // is stored there. Empty: none.
+  std::filesystem::path shared_cache;
 };
+
+// Sets `path` (dotted, below the document root) in `doc`, creating mappings on the way; errors
+// name `where`.
+void set_dotted(YAML::Node doc, const std::string& path, const YAML::Node& value, const Location& where);
+
+struct ChildResult {
+  int exit_code = 0;
+  std::string error;  // the child's last "pitlab: ... error" line on stderr, without the prefix
+};
+
+// Runs this pitlab executable with `args` in `cwd`, its stdout and stderr going to `log` and, with
+// `echo`, to this process's (the child's own error line is held back for the caller to report).
+ChildResult run_child(const std::vector<std::string>& args, const std::filesystem::path& cwd, const std::filesystem::path& log, bool echo = true);
 
 // Runs the study into `out`; returns the process exit code (0, or 1 when a stage or a gate
 // failed). Throws InputError for bad studies.

@@ -67,8 +67,10 @@ json dem_stats_json(const validation::DemErrorStats& d) {
 // georeferenced, and after the similarity of its model's camera centres onto the true ones
 // (validation/poses.hpp), which removes the georeferencing error and leaves the reconstruction's
 // own (issue 6's measure; the usual alignment of benchmarks that know the true cameras).
-json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, const fs::path& out, double gsd_m) {
-  const FramedMesh mesh = read_mesh_ply(out / "scene/mesh.ply");
+// `mesh`: the true surface of the flight's epoch; `truth_poses`: its flight's true poses.
+json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, const fs::path& out, double gsd_m, const fs::path& mesh_path,
+                        const fs::path& truth_poses) {
+  const FramedMesh mesh = read_mesh_ply(mesh_path);
   const RayCaster caster(mesh.mesh);
   const Polygon extent = read_polygon(out / "scene/extent.geojson");
   const PointCloud cloud = read_cloud(cloud_path);
@@ -86,7 +88,7 @@ json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, 
   if (model_json.empty())  // no cameras: as georeferenced only
     return {{"points", inside.size()}, {"unit", "m, signed distance to the scene mesh (+ above / in front of the surface)"},
             {"georeferenced", stats({})}};
-  const validation::PoseAccuracy pa = validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(out / "flight/truth/poses.json"),
+  const validation::PoseAccuracy pa = validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(truth_poses),
                                                                 validation::PoseAlignment::Similarity);
   const Similarity3& T = pa.truth_from_estimate;
   json aligned = stats(T);
@@ -98,9 +100,9 @@ json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, 
 }
 
 // The check and control points of the georeferencing against the true targets.
-json targets_section(const fs::path& out, const Frame& frame, double gsd_m, std::string* csv) {
-  const GcpSet truth = read_gcp_csv(out / "flight/truth/targets.csv");
-  const GcpSet est = read_gcp_csv(out / "georef/targets_estimated.csv");
+json targets_section(const fs::path& flight_dir, const fs::path& georef_dir, const Frame& frame, double gsd_m, std::string* csv) {
+  const GcpSet truth = read_gcp_csv(flight_dir / "truth/targets.csv");
+  const GcpSet est = read_gcp_csv(georef_dir / "targets_estimated.csv");
   const FrameConverter to_truth(est.frame, truth.frame);
   json points = json::array();
   std::vector<Eigen::Vector3d> check, control;
@@ -114,7 +116,7 @@ json targets_section(const fs::path& out, const Frame& frame, double gsd_m, std:
     *csv += fmt::format("{},{},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f}\n", g.id, to_string(t->role), t->position.x(), t->position.y(),
                         t->position.z(), e.x(), e.y(), e.z());
   }
-  json j{{"points", points}, {"truth", "flight/truth/targets.csv (the targets' true centres)"}};
+  json j{{"points", points}, {"truth", (flight_dir.filename() / "truth/targets.csv").string() + " (the targets' true centres)"}};
   if (!check.empty()) j["check"] = accuracy_json(check, gsd_m);
   if (!control.empty()) j["control"] = accuracy_json(control, gsd_m);
   return j;
@@ -131,6 +133,22 @@ std::optional<std::vector<Eigen::Vector3d>> point_errors(const PointCloud& c) {
 }
 
 // The number of points of a cloud file: a PLY's header says it without reading the points.
+// The volume's stated uncertainty (volume.json, estimators/volume.hpp) beside its actual error:
+// whether the truth lies inside the stated 95 % interval (+- 1.96 sigma) is what a Monte Carlo
+// sweep counts to check the statement (issue 11's coverage check).
+json volume_uncertainty(const json& v, double error_m3, const std::string& systematic_source) {
+  const json& sn = v.at("sigma_net");
+  const double sigma = sn.value("total_m3", 0.0);
+  return {{"sigma_m3", sigma},
+          {"random_m3", sn.value("random_m3", 0.0)},
+          {"correlated_m3", sn.value("correlated_m3", 0.0)},
+          {"systematic_m3", sn.value("systematic_m3", 0.0)},
+          {"systematic_sigma_m", v.at("error_model").value("systematic_sigma_m", 0.0)},
+          {"systematic_source", systematic_source},
+          {"error_sigmas", sigma > 0 ? json(error_m3 / sigma) : json(nullptr)},
+          {"truth_within_95", sigma > 0 ? json(std::abs(error_m3) <= 1.96 * sigma) : json(nullptr)}};
+}
+
 std::size_t point_count(const fs::path& p) {
   if (lower_extension(p) == ".ply")
     if (const PlyElement* v = read_ply_header(p).element("vertex")) return v->count;
@@ -305,6 +323,60 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
 
 }  // namespace
 
+// The photogrammetric part of a rendered study's report for one flight (folder suffix "" or
+// "_epoch"): reconstruction, georeferencing, check and control points against the true targets,
+// dense cloud. The targets table goes to *targets_csv when given; *cloud_path is the cloud the
+// cloud stage cleaned.
+json photogrammetry_json(const Study& s, const fs::path& out, const std::string& suffix, const Frame& frame, double gsd_m, std::string* targets_csv,
+                         fs::path* cloud_path) {
+  json j;
+  const json rec = read_json(out / ("reconstruct" + suffix) / "reconstruction.json");
+  const json& main = rec.at("components").at(0);
+  const std::string method = rec.contains("imported_from") ? rec["imported_from"].value("tool", "?") + " (imported)" : "pitlab";
+  j["reconstruction"] = {{"method", method},
+                         {"images", rec.at("images").size()},
+                         {"registered_images", main.at("registered")},
+                         {"registered_fraction", main.at("registered").get<double>() / static_cast<double>(rec.at("images").size())},
+                         {"components", rec.at("components").size()},
+                         {"points", main.at("points")},
+                         {"reprojection_rmse_px", main.at("reprojection_rmse_px")},
+                         {"pairs", rec.at("pairs")},
+                         {"times_s", rec.at("times_s")}};
+  const fs::path geo = out / ("georef" + suffix);
+  const json g = read_json(geo / "georef.json");
+  j["georef"] = {{"method", g.at("method")}, {"helmert", g.at("helmert")}, {"gnss_priors", g.at("gnss_priors")}};
+  if (g.contains("datum_sigma_m")) j["georef"]["datum_sigma_m"] = g["datum_sigma_m"];
+  std::string csv;
+  json t = targets_section(out / ("flight" + suffix), geo, frame, gsd_m, &csv);
+  if (targets_csv) *targets_csv = csv;
+  if (t.contains("check")) j["check"] = t["check"];
+  if (t.contains("control")) j["control"] = t["control"];
+  j["targets"] = t["points"];
+  const fs::path model = geo / "model";
+  *cloud_path = model / "sparse.ply";
+  // The true surface the flight saw: the first epoch's mesh, or the later epoch's.
+  fs::path mesh = out / "scene/mesh.ply";
+  if (!suffix.empty())
+    for (const auto& x : read_json(out / "scene/truth.json").at("epochs"))
+      if (x.value("name", "") == s.epoch) mesh = out / "scene" / x.at("mesh").get<std::string>();
+  const fs::path truth_poses = out / ("flight" + suffix) / "truth/poses.json";
+  if (s.dense.imported) {
+    j["dense"] = {{"method", "imported with the model (fused.ply), moved by georef with it"}, {"points", point_count(model / "fused.ply")}};
+    j["dense"]["surface_error"] = surface_error_json(model / "fused.ply", model / "reconstruction.json", out, gsd_m, mesh, truth_poses);
+    *cloud_path = model / "fused.ply";
+  } else if (s.dense.enabled) {
+    const fs::path dense = out / ("dense" + suffix);
+    const json d = read_json(dense / "dense.json");
+    j["dense"] = {{"method", "semi-global matching of rectified pairs, multi-view consistent fusion (estimators/dense.hpp)"}, {"points", d.at("points")},
+                  {"images_paired", d.at("images_paired")}, {"seconds", d.at("seconds")}, {"seconds_per_image", d.at("seconds_per_image")},
+                  {"points_per_second", d.at("points_per_second")}, {"step_px", s.dense.step_px}};
+    if (d.contains("coverage")) j["dense"]["coverage"] = d["coverage"];
+    j["dense"]["surface_error"] = surface_error_json(dense / "dense.ply", model / "reconstruction.json", out, gsd_m, mesh, truth_poses);
+    *cloud_path = dense / "dense.ply";
+  }
+  return j;
+}
+
 json build_report(const Study& s, const fs::path& out, const json& stages) {
   const bool render = s.simulation == Simulation::Render;
   const fs::path dir = out / "report";
@@ -363,41 +435,17 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     cloud_path = out / "reconstruct/cloud.ply";
     j["reconstruction"] = {{"method", "imported cloud"}, {"source", imp.at("source")}, {"source_frame", imp.at("source_frame")},
                            {"points", imp.at("points")}};
-    j["dense"] = {{"method", "imported cloud"}, {"points", imp.at("points")}, {"surface_error", surface_error_json(cloud_path, {}, out, gsd_m)}};
+    j["dense"] = {{"method", "imported cloud"}, {"points", imp.at("points")}, {"surface_error", surface_error_json(cloud_path, {}, out, gsd_m, out / "scene/mesh.ply", {})}};
   } else if (render) {
-    const json rec = read_json(out / "reconstruct/reconstruction.json");
-    const json& main = rec.at("components").at(0);
-    const std::string method = rec.contains("imported_from") ? rec["imported_from"].value("tool", "?") + " (imported)" : "pitlab";
-    j["reconstruction"] = {{"method", method},
-                           {"images", rec.at("images").size()},
-                           {"registered_images", main.at("registered")},
-                           {"registered_fraction", main.at("registered").get<double>() / static_cast<double>(rec.at("images").size())},
-                           {"components", rec.at("components").size()},
-                           {"points", main.at("points")},
-                           {"reprojection_rmse_px", main.at("reprojection_rmse_px")},
-                           {"pairs", rec.at("pairs")},
-                           {"times_s", rec.at("times_s")}};
-    const json g = read_json(out / "georef/georef.json");
-    j["georef"] = {{"method", g.at("method")}, {"helmert", g.at("helmert")}, {"gnss_priors", g.at("gnss_priors")}};
     std::string csv;
-    json t = targets_section(out, frame, gsd_m, &csv);
+    const json sv = photogrammetry_json(s, out, "", frame, gsd_m, &csv, &cloud_path);
     write_text_atomically(dir / "targets.csv", csv);
-    if (t.contains("check")) j["check"] = t["check"];
-    if (t.contains("control")) j["control"] = t["control"];
-    j["targets"] = t["points"];
-    cloud_path = out / "georef/model/sparse.ply";
-    if (s.dense.imported) {
-      j["dense"] = {{"method", "imported with the model (fused.ply), moved by georef with it"}, {"points", point_count(out / "georef/model/fused.ply")}};
-      j["dense"]["surface_error"] = surface_error_json(out / "georef/model/fused.ply", out / "georef/model/reconstruction.json", out, gsd_m);
-      cloud_path = out / "georef/model/fused.ply";
-    } else if (s.dense.enabled) {
-      const json d = read_json(out / "dense/dense.json");
-      j["dense"] = {{"method", "semi-global matching of rectified pairs, multi-view consistent fusion (estimators/dense.hpp)"}, {"points", d.at("points")},
-                    {"images_paired", d.at("images_paired")}, {"seconds", d.at("seconds")}, {"seconds_per_image", d.at("seconds_per_image")},
-                    {"points_per_second", d.at("points_per_second")}, {"step_px", s.dense.step_px}};
-      if (d.contains("coverage")) j["dense"]["coverage"] = d["coverage"];
-      j["dense"]["surface_error"] = surface_error_json(out / "dense/dense.ply", out / "georef/model/reconstruction.json", out, gsd_m);
-      cloud_path = out / "dense/dense.ply";
+    for (const auto& [k, v] : sv.items()) j[k] = v;
+    if (!s.epoch.empty()) {
+      // The later epoch's own survey: its reconstruction, georeferencing and dense cloud.
+      fs::path unused;
+      j["epoch_survey"] = photogrammetry_json(s, out, "_epoch", frame, gsd_m, nullptr, &unused);
+      j["epoch_survey"]["epoch"] = s.epoch;
     }
   }
 
@@ -489,6 +537,7 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                    {"error_pct", 100.0 * (e - t) / std::abs(t)},
                    {"abs_error_pct", 100.0 * std::abs(e - t) / std::abs(t)},
                    {"sigma_m3", v.at("sigma_net").value("total_m3", 0.0)},
+                   {"uncertainty", volume_uncertainty(v, e - t, "the ICP alignment's vertical translation sigma (icp.json), the epochs sharing the first's datum")},
                    {"truth_excavated_m3", excavated},
                    {"truth_deposited_m3", deposited},
                    {"area", s.volume->inside_mask ? "the scene's volume mask" : "the DSM's extent"},
@@ -514,6 +563,8 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                    {"error_pct", 100.0 * (e - t) / t},
                    {"abs_error_pct", 100.0 * std::abs(e - t) / t},
                    {"sigma_m3", sigma},
+                   {"uncertainty", volume_uncertainty(v, e - t, render && s.reconstruction.method == "cloud" ? "none: the imported cloud's georeferencing is not pitlab's"
+                                                                                                               : "the datum sigma of the georeferencing's control (georef.json datum_sigma_m)")},
                    {"plane_z_m", s.volume->plane_z_m},
                    {"area", s.volume->inside_mask ? "the scene's volume mask" : "the DSM's extent"},
                    {"cut_m3", v.at("cut_m3")},

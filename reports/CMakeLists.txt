@@ -4,6 +4,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(pitlab_reports STATIC
   src/figures.cpp
   src/html.cpp
+  src/sweep.cpp
 )
 add_library(pitlab::reports ALIAS pitlab_reports)
 target_include_directories(pitlab_reports PUBLIC include)

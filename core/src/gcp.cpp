@@ -28,4 +28,15 @@ const Gcp* GcpSet::find(std::string_view id) const {
   return nullptr;
 }
 
+std::optional<Eigen::Vector3d> datum_sigma(const GcpSet& set, const std::vector<std::string>* used) {
+  Eigen::Vector3d weight = Eigen::Vector3d::Zero();
+  for (const Gcp* g : set.with_role(GcpRole::Control)) {
+    if (used && std::find(used->begin(), used->end(), g->id) == used->end()) continue;
+    for (int a = 0; a < 3; ++a)
+      if (g->sigma_m[a] > 0) weight[a] += 1.0 / (g->sigma_m[a] * g->sigma_m[a]);
+  }
+  if (!(weight.array() > 0).all()) return std::nullopt;
+  return weight.cwiseInverse().cwiseSqrt();
+}
+
 }  // namespace pitlab

@@ -18,6 +18,7 @@
 
 namespace pitlab::reports {
 namespace fs = std::filesystem;
+using json = nlohmann::json;
 
 std::string base64(const std::string& bytes) {
   static const char* const kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -184,6 +185,48 @@ std::string image_map(const std::filesystem::path& path, const GeoTransform& t, 
   return fmt::format("<figure class=\"map\" style=\"width: {}px\"><img alt=\"{}\" width=\"{}\" src=\"data:image/png;base64,{}\">"
                      "<figcaption>{}</figcaption></figure>\n",
                      width_px, xml_escape(alt), width_px, base64(std::string(png.begin(), png.end())), xml_escape(alt));
+}
+
+const char* const kReportStyle = R"(
+body { font-family: 'DejaVu Sans', sans-serif; margin: 2em auto; max-width: 1100px; color: #222; line-height: 1.4; }
+h1 { margin-bottom: 0.2em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: 0.2em; margin-top: 2em; }
+table { border-collapse: collapse; margin: 0.8em 0; } th, td { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: right; }
+th { background: #f0f0f0; } td.l, th.l { text-align: left; }
+.headline td.v { font-weight: bold; font-size: 1.1em; }
+.maps { display: flex; flex-wrap: wrap; gap: 1.5em; } figure.map { margin: 0; }
+figure.map img { image-rendering: pixelated; border: 1px solid #999; display: block; }
+.colorbar { height: 14px; border: 1px solid #999; margin-top: 4px; }
+.colorbar-labels { display: flex; justify-content: space-between; font-size: 0.85em; }
+figcaption { font-size: 0.9em; color: #555; } img.chart { max-width: 100%; }
+pre { background: #f7f7f7; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
+.note { color: #555; font-size: 0.92em; }
+)";
+
+const json* find(const json& j, const std::string& path) {
+  const json* p = &j;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!p->is_object() || !p->contains(key)) return nullptr;
+    p = &(*p)[key];
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return p;
+}
+
+std::string num(const json* v, int digits) {
+  if (!v || v->is_null()) return "&ndash;";
+  if (v->is_number_integer() || v->is_number_unsigned()) return fmt::format("{}", v->get<long long>());
+  if (!v->is_number()) return xml_escape(v->dump());
+  const double x = v->get<double>();
+  if (x != 0 && std::abs(x) < 1e-3) return fmt::format("{:.3e}", x);
+  return fmt::format("{:.{}f}", x, std::abs(x) >= 1000 ? 1 : digits);
+}
+
+std::string section(const std::string& id, const std::string& title, const std::string& body) {
+  return fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n{}</section>\n", id, title, body);
 }
 
 }  // namespace pitlab::reports

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include <string>
 #include <utility>
@@ -41,5 +42,12 @@ struct Mark {
 };
 std::string image_map(const std::filesystem::path& image, const GeoTransform& transform, const std::vector<Mark>& marks, double mark_radius_m,
                       int width_px, const std::string& alt);
+
+// The pages' shared style sheet, and their small helpers: the value at a dotted path (nullptr
+// when absent), a number as text ("&ndash;" for none, scientific below 1e-3), a <section>.
+extern const char* const kReportStyle;
+const nlohmann::json* find(const nlohmann::json& j, const std::string& path);
+std::string num(const nlohmann::json* v, int digits = 4);
+std::string section(const std::string& id, const std::string& title, const std::string& body);
 
 }  // namespace pitlab::reports

@@ -16,50 +16,8 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr const char* kStyle = R"(
-body { font-family: 'DejaVu Sans', sans-serif; margin: 2em auto; max-width: 1100px; color: #222; line-height: 1.4; }
-h1 { margin-bottom: 0.2em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: 0.2em; margin-top: 2em; }
-table { border-collapse: collapse; margin: 0.8em 0; } th, td { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: right; }
-th { background: #f0f0f0; } td.l, th.l { text-align: left; }
-.headline td.v { font-weight: bold; font-size: 1.1em; }
-.maps { display: flex; flex-wrap: wrap; gap: 1.5em; } figure.map { margin: 0; }
-figure.map img { image-rendering: pixelated; border: 1px solid #999; display: block; }
-.colorbar { height: 14px; border: 1px solid #999; margin-top: 4px; }
-.colorbar-labels { display: flex; justify-content: space-between; font-size: 0.85em; }
-figcaption { font-size: 0.9em; color: #555; } img.chart { max-width: 100%; }
-pre { background: #f7f7f7; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
-.note { color: #555; font-size: 0.92em; }
-)";
-
-const json* find(const json& j, const std::string& path) {
-  const json* p = &j;
-  std::size_t start = 0;
-  while (start <= path.size()) {
-    const std::size_t dot = path.find('.', start);
-    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!p->is_object() || !p->contains(key)) return nullptr;
-    p = &(*p)[key];
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return p;
-}
-
-std::string num(const json* v, int digits = 4) {
-  if (!v || v->is_null()) return "&ndash;";
-  if (v->is_number_integer() || v->is_number_unsigned()) return fmt::format("{}", v->get<long long>());
-  if (!v->is_number()) return xml_escape(v->dump());
-  const double x = v->get<double>();
-  if (x != 0 && std::abs(x) < 1e-3) return fmt::format("{:.3e}", x);
-  return fmt::format("{:.{}f}", x, std::abs(x) >= 1000 ? 1 : digits);
-}
-
 std::string row(const std::string& label, const std::string& value, const std::string& unit) {
   return fmt::format("<tr><td class=\"l\">{}</td><td class=\"v\">{}</td><td class=\"l\">{}</td></tr>\n", label, value, unit);
-}
-
-std::string section(const std::string& id, const std::string& title, const std::string& body) {
-  return fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n{}</section>\n", id, title, body);
 }
 
 std::vector<std::vector<Eigen::Vector2d>> polygon_rings(const Polygon& p) {
@@ -243,6 +201,15 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
                      "{} m&sup2; without data.</p>\n",
                      xml_escape(v.value("definition", "")), xml_escape(v.value("area", "")), num(find(v, "cut_m3"), 3), num(find(v, "fill_m3"), 3),
                      num(find(v, "nodata_area_m2"), 2));
+  if (v.contains("uncertainty")) {
+    const json& u = v.at("uncertainty");
+    const json w = u.value("truth_within_95", json(nullptr));
+    t += fmt::format("<p class=\"note\">Stated uncertainty (1&sigma;): systematic {} m&sup3; (a vertical datum sigma of {} m over the area; {}), "
+                     "random {} m&sup3;, correlated {} m&sup3;. The error is {} &sigma;{}.</p>\n",
+                     num(find(u, "systematic_m3"), 3), num(find(u, "systematic_sigma_m"), 4), xml_escape(u.value("systematic_source", "")),
+                     num(find(u, "random_m3"), 3), num(find(u, "correlated_m3"), 3), num(find(u, "error_sigmas"), 2),
+                     w.is_boolean() ? (w.get<bool>() ? ": the truth lies inside the stated 95 % interval" : ": the truth lies outside the stated 95 % interval") : "");
+  }
   std::string map;
   if (!a.dod.empty() && fs::exists(a.dod)) {
     const Raster dod = read_geotiff(a.dod);
@@ -293,6 +260,16 @@ std::string reconstruction_section(const json& r) {
     t += surface_rows(d);
   }
   t += "</table>\n";
+  if (r.contains("epoch_survey")) {
+    // A rendered two-epoch study: the later flight's own reconstruction and georeferencing.
+    const json& e = r.at("epoch_survey");
+    t += fmt::format("<h3>Later epoch ({})</h3>\n<table>\n", xml_escape(e.value("epoch", "")));
+    t += row("images registered", num(find(e, "reconstruction.registered_images")) + " of " + num(find(e, "reconstruction.images")), "");
+    t += row("reprojection RMSE", num(find(e, "reconstruction.reprojection_rmse_px"), 3), "px");
+    t += row("check points RMSE_H / RMSE_V", num(find(e, "check.rmse_h_m")) + " / " + num(find(e, "check.rmse_v_m")), "m");
+    if (e.contains("dense")) t += row("dense points", num(find(e, "dense.points")), "") + surface_rows(e.at("dense"));
+    t += "</table>\n";
+  }
   return section("reconstruction", "Reconstruction", t);
 }
 
@@ -453,7 +430,7 @@ void write_report_html(const json& r, const HtmlAssets& a, const fs::path& path)
   if (!a.mask.empty() && fs::exists(a.mask)) mask = read_polygon(a.mask);
   const json& study = r.at("study");
   std::string html = fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>pitlab report: {}</title>\n<style>{}</style>\n</head>\n<body>\n",
-                                 xml_escape(study.value("name", "")), kStyle);
+                                 xml_escape(study.value("name", "")), kReportStyle);
   html += fmt::format("<h1>pitlab report: {}</h1>\n<p class=\"note\">{} simulation of scene <b>{}</b>; frame {}; generated {} by pitlab {} ({}).</p>\n",
                       xml_escape(study.value("name", "")), xml_escape(study.value("simulation", "")), xml_escape(r.at("scene").value("name", "")),
                       xml_escape(r.value("frame", "")), xml_escape(r.value("generated_utc", "")), xml_escape(r.at("versions").value("pitlab", "")),
@@ -509,7 +486,7 @@ Comparison compare_reports(const std::vector<json>& reports, const std::vector<s
   }
   c.html = fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>pitlab comparison</title>\n<style>{}</style>\n</head>\n"
                        "<body>\n<h1>pitlab comparison</h1>\n<section id=\"comparison\">\n{}</table>\n</section>\n</body>\n</html>\n",
-                       kStyle, c.html);
+                       kReportStyle, c.html);
   return c;
 }
 

@@ -19,13 +19,18 @@ namespace {
 // at the scale of an image footprint, or a survey of the scene would fail for lack of texture.
 constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that feature matching works at survey GSDs. Each is a sum
 // of noise patterns at the grain (cm), element (tile, slab) and blotch (m) scales, stretched by a
-// steep colour map so that the sum keeps its contrast.
-#declare PitlabFGrain = function { pigment { granite color_map { [0 rgb 0] [1 rgb 1] } scale 0.05 } }
-#declare PitlabFFine = function { pigment { granite color_map { [0 rgb 0] [1 rgb 1] } scale 0.015 } }
-#declare PitlabFBlotch = function { pigment { bozo color_map { [0 rgb 0] [1 rgb 1] } scale 0.6 } }
-#declare PitlabFSlab = function { pigment { cells color_map { [0 rgb 0] [1 rgb 1] } scale 1.25 } }
-#declare PitlabFTile = function { pigment { cells color_map { [0 rgb 0] [1 rgb 1] } scale 0.25 } }
-#declare PitlabFStone = function { pigment { crackle color_map { [0 rgb 0] [1 rgb 1] } scale 0.3 } }
+// steep colour map so that the sum keeps its contrast. PitlabTextureScale (the scene's
+// texture_scale) multiplies every scale, for surveys whose pixels are far larger than the grain.
+#declare PitlabFGrain = function { pigment { granite color_map { [0 rgb 0] [1 rgb 1] } scale 0.05 * PitlabTextureScale } }
+#declare PitlabFFine = function { pigment { granite color_map { [0 rgb 0] [1 rgb 1] } scale 0.015 * PitlabTextureScale } }
+#declare PitlabFBlotch = function { pigment { bozo color_map { [0 rgb 0] [1 rgb 1] } scale 0.6 * PitlabTextureScale } }
+#declare PitlabFSlab = function { pigment { cells color_map { [0 rgb 0] [1 rgb 1] } scale 1.25 * PitlabTextureScale } }
+#declare PitlabFTile = function { pigment { cells color_map { [0 rgb 0] [1 rgb 1] } scale 0.25 * PitlabTextureScale } }
+#declare PitlabFStone = function { pigment { crackle color_map { [0 rgb 0] [1 rgb 1] } scale 0.3 * PitlabTextureScale } }
+// Blast rubble and boulders on the pit's surfaces: sharp-edged blocks of random grey, 0.8 m
+// across, the contrast a UAV survey of a pit matches at 5-20 cm pixels, where the grain has
+// averaged out.
+#declare PitlabFRubble = function { pigment { cells color_map { [0 rgb 0] [1 rgb 1] } scale 0.8 * PitlabTextureScale } }
 #declare PitlabConcretePigment = pigment {
   function { 0.45 * PitlabFGrain(x, y, z).gray + 0.3 * PitlabFFine(x, y, z).gray + 0.15 * PitlabFSlab(x, y, z).gray
              + 0.1 * PitlabFBlotch(x, y, z).gray }
@@ -40,19 +45,21 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
   color_map { [0.15 rgb <0.05, 0.30, 0.50>] [0.5 rgb <0.30, 0.62, 0.80>] [0.85 rgb <0.85, 0.95, 0.98>] }
 }
 #declare PitlabGroundPigment = pigment {
-  function { 0.4 * PitlabFGrain(x, y, z).gray + 0.3 * PitlabFFine(x, y, z).gray + 0.2 * PitlabFStone(x, y, z).gray
-             + 0.1 * PitlabFBlotch(x, y, z).gray }
+  function { 0.3 * PitlabFGrain(x, y, z).gray + 0.2 * PitlabFFine(x, y, z).gray + 0.15 * PitlabFStone(x, y, z).gray
+             + 0.1 * PitlabFBlotch(x, y, z).gray + 0.25 * PitlabFRubble(x, y, z).gray }
   color_map { [0.3 rgb <0.15, 0.12, 0.08>] [0.5 rgb <0.50, 0.43, 0.32>] [0.7 rgb <0.90, 0.83, 0.68>] }
 }
 // Bench faces: horizontal strata (bands 0.3-2 m thick, slightly wavy) over rock grain.
 #declare PitlabFStrata = function { pigment { gradient y turbulence 0.15 color_map { [0 rgb 0] [0.3 rgb 0.8] [0.45 rgb 0.35]
-  [0.7 rgb 1] [1 rgb 0] } scale 2.2 } }
+  [0.7 rgb 1] [1 rgb 0] } scale 2.2 * PitlabTextureScale } }
 #declare PitlabFacePigment = pigment {
-  function { 0.4 * PitlabFStrata(x, y, z).gray + 0.35 * PitlabFGrain(x, y, z).gray + 0.25 * PitlabFFine(x, y, z).gray }
+  function { 0.35 * PitlabFStrata(x, y, z).gray + 0.2 * PitlabFGrain(x, y, z).gray + 0.15 * PitlabFFine(x, y, z).gray
+             + 0.3 * PitlabFRubble(x, y, z).gray }
   color_map { [0.25 rgb <0.30, 0.22, 0.16>] [0.5 rgb <0.62, 0.50, 0.38>] [0.75 rgb <0.88, 0.80, 0.66>] }
 }
 #declare PitlabBermPigment = pigment {
-  function { 0.45 * PitlabFGrain(x, y, z).gray + 0.35 * PitlabFFine(x, y, z).gray + 0.2 * PitlabFStone(x, y, z).gray }
+  function { 0.25 * PitlabFGrain(x, y, z).gray + 0.2 * PitlabFFine(x, y, z).gray + 0.2 * PitlabFStone(x, y, z).gray
+             + 0.35 * PitlabFRubble(x, y, z).gray }
   color_map { [0.3 rgb <0.30, 0.28, 0.24>] [0.5 rgb <0.58, 0.55, 0.48>] [0.7 rgb <0.90, 0.87, 0.80>] }
 }
 #declare PitlabFinish = finish { diffuse 0.85 ambient 0.12 }
@@ -61,12 +68,13 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
 #declare PitlabFaceTexture = texture { pigment { PitlabFacePigment } finish { PitlabFinish } }
 #declare PitlabBermTexture = texture { pigment { PitlabBermPigment } finish { PitlabFinish } }
 #declare PitlabSpoilPigment = pigment {
-  function { 0.5 * PitlabFStone(x, y, z).gray + 0.3 * PitlabFGrain(x, y, z).gray + 0.2 * PitlabFFine(x, y, z).gray }
+  function { 0.35 * PitlabFStone(x, y, z).gray + 0.2 * PitlabFGrain(x, y, z).gray + 0.15 * PitlabFFine(x, y, z).gray
+             + 0.3 * PitlabFRubble(x, y, z).gray }
   color_map { [0.3 rgb <0.18, 0.15, 0.12>] [0.5 rgb <0.42, 0.36, 0.28>] [0.7 rgb <0.75, 0.68, 0.55>] }
 }
 #declare PitlabSpoilTexture = texture { pigment { PitlabSpoilPigment } finish { PitlabFinish } }
 #declare PitlabRoadPigment = pigment {
-  function { 0.6 * PitlabFGrain(x, y, z).gray + 0.4 * PitlabFFine(x, y, z).gray }
+  function { 0.45 * PitlabFGrain(x, y, z).gray + 0.3 * PitlabFFine(x, y, z).gray + 0.25 * PitlabFRubble(x, y, z).gray }
   color_map { [0.3 rgb <0.45, 0.40, 0.34>] [0.5 rgb <0.62, 0.57, 0.49>] [0.7 rgb <0.80, 0.76, 0.68>] }
 }
 #declare PitlabRoadTexture = texture { pigment { PitlabRoadPigment } finish { PitlabFinish } }
@@ -75,7 +83,7 @@ constexpr const char* kTextures = R"(// Textures (pitlab): multi-scale so that f
 // render time) while SIFT finds more features in it than on the deck.
 #declare PitlabLawnTexture = texture {
   pigment { bozo turbulence 0.5 octaves 3 color_map { [0.2 rgb <0.10, 0.20, 0.06>] [0.5 rgb <0.30, 0.45, 0.18>]
-            [0.8 rgb <0.62, 0.70, 0.38>] } scale 0.4 }
+            [0.8 rgb <0.62, 0.70, 0.38>] } scale 0.4 * PitlabTextureScale }
   finish { PitlabFinish }
 }
 )";
@@ -151,6 +159,7 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
       "// pitlab scene '{}' ({}), frame {}\n// Axes: ENU (e, n, u) is written as POV <e, u, n>; see scenes/povray.hpp.\n"
       "#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 ambient_light rgb 1 }}\n\n",
       s.spec.name, s.spec.kind, s.frame.to_string());
+  out += fmt::format("#declare PitlabTextureScale = {};\n", s.spec.texture_scale);
   out += kTextures;
   if (s.spec.kind == "pool") {
     // The coping: a stone band of coping_width_m around the basin edge, drawn on the deck.

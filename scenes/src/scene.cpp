@@ -107,6 +107,7 @@ SceneSpec load_scene(const fs::path& path) {
   if (int(has_pool) + int(has_pit) + int(has_face) > 1)
     throw root.error("a scene has one kind: pool, open_pit or rock_face");
   s.dsm_resolution_m = root.get("dsm_resolution_m", has_pit ? 0.5 : 0.1, Range::closed(0.005, 100.0));
+  s.texture_scale = root.get("texture_scale", 1.0, Range::closed(0.1, 100.0));
   if (auto sun = root.child("sun")) {
     if (sun->has("utc")) {
       if (sun->has("azimuth_deg") || sun->has("elevation_deg"))

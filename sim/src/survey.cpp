@@ -195,6 +195,13 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
     g["method"] = "raycast";
     g["frame"] = in.frame.to_string();
     g["georef_offset_m"] = {offset.x(), offset.y(), offset.z()};
+    if (ro.control_points > 0) {
+      // The sigma of the drawn offset itself: the survey's sigmas over sqrt(n) (raycast.hpp), which
+      // is core/gcp.hpp's datum_sigma of the surveyed control (0 when the survey has no error).
+      const double rn = std::sqrt(static_cast<double>(ro.control_points));
+      g["datum_sigma_m"] = {ro.survey.sigma_h_m / rn, ro.survey.sigma_h_m / rn, ro.survey.sigma_v_m / rn};
+      g["datum_sigma_definition"] = "the datum translation's 1-sigma from the control points' survey sigmas, (sum 1/sigma^2)^-1/2 per axis (core/gcp.hpp)";
+    }
     g["check_points"] = nlohmann::json::array();
     Eigen::Vector3d ss = Eigen::Vector3d::Zero();
     for (const auto& c : checks) {

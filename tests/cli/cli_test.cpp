@@ -454,6 +454,15 @@ TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
   r = pitlab(dir, fmt::format("volume --after {0}/ref.tif --plane -10 --mask {0}/mask.csv -o {0}/vol3", d));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "vol3/volume.json"))["fill_m3"].get<double>() / 36000.0, 1.0, 1e-4);
+  // The systematic part from the records that state a datum sigma: a georef.json's datum_sigma_m
+  // and the ICP's vertical translation sigma, in quadrature, times the mask's 3600 m^2.
+  test::write_file(dir / "georef.json", R"({"schema": "pitlab.georef", "datum_sigma_m": [0.01, 0.01, 0.03]})");
+  r = pitlab(dir, fmt::format("volume --after {0}/ref.tif --plane -10 --mask {0}/mask.csv --systematic-from {0}/georef.json {0}/icp/icp.json -o {0}/vol4", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v4 = nlohmann::json::parse(test::read_file(dir / "vol4/volume.json"));
+  const double icp_z = j["uncertainty"]["sigma_translation_m"][2].get<double>();
+  EXPECT_NEAR(v4["error_model"]["systematic_sigma_m"].get<double>(), std::hypot(0.03, icp_z), 1e-12);
+  EXPECT_NEAR(v4["sigma_net"]["systematic_m3"].get<double>(), 3600.0 * std::hypot(0.03, icp_z), 1e-6);
 
   // Gates on the volume record: the truth's 1 % passes; a bound the estimate cannot meet (the
   // deliberately degraded gate) fails with exit 1 and a JUnit failure; a misspelt metric is an error.
@@ -509,6 +518,9 @@ TEST(CliBadInput, PointCloudEstimatorsNameTheProblem) {
   expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.tif --plane 0 --mask {0}/bowtie.csv -o {0}/v", d)),
                         {"bowtie.csv", "self-intersecting"});
   expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.ply --before {0}/a.ply -o {0}/v", d)), {"--res"});
+  test::write_file(dir / "plain.json", R"({"schema": "pitlab.georef", "method": "helmert"})");
+  expect_one_line_error(pitlab(dir, fmt::format("--log-level warn volume --after {0}/a.tif --plane 0 --systematic-from {0}/plain.json -o {0}/v", d)),
+                        {"plain.json", "datum_sigma_m"});
   r = pitlab(dir, fmt::format("convert {0}/a.ply {0}/utm.ply --to UTM34N", d));
   ASSERT_EQ(r.code, 0) << r.err;
   ASSERT_EQ(pitlab(dir, fmt::format("dem {0}/utm.ply --res 1 -o {0}/utm.tif", d)).code, 0);

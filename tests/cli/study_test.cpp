@@ -70,6 +70,17 @@ TEST(Study, FastPoolStudyAgainstTheTruthCachedAndForced) {
   EXPECT_NEAR(rep["volume"]["estimate_m3"].get<double>(), depth, 1e-6 * truth);
   EXPECT_NEAR(depth / truth, 1.0, 0.01);
   EXPECT_NEAR(rep["volume"]["error_pct"].get<double>(), 100.0 * (depth - truth) / truth, 1e-6);
+  // Its stated uncertainty: the datum sigma of the pool's 5 control points surveyed at 5 cm
+  // vertical (flights/pool_quick.yaml's gcp_survey), 0.05 / sqrt(5) m, over the DSM's valid
+  // area; no per-cell sigma is given, so the whole sigma is that systematic part.
+  double area = 0.0;
+  for (double z : dsm.values) area += std::isnan(z) ? 0.0 : dsm.transform.cell_area();
+  const json& u = rep["volume"]["uncertainty"];
+  EXPECT_NEAR(u["systematic_sigma_m"].get<double>(), 0.05 / std::sqrt(5.0), 1e-9);
+  EXPECT_NEAR(u["systematic_m3"].get<double>(), area * 0.05 / std::sqrt(5.0), 1e-6 * truth);
+  EXPECT_NEAR(rep["volume"]["sigma_m3"].get<double>(), u["systematic_m3"].get<double>(), 1e-9);
+  EXPECT_EQ(u["truth_within_95"].get<bool>(), std::abs(depth - truth) <= 1.96 * u["sigma_m3"].get<double>());
+  EXPECT_NEAR(read_json_file(out / "flight/georef.json")["datum_sigma_m"][0].get<double>(), 0.025 / std::sqrt(5.0), 1e-12);
 
   // The DSM against the scene's truth DSM (same cells): the median error recomputed here, and
   // below a tenth of the GSD (the depth noise averages out; the bias is the georeferencing draw).
@@ -196,6 +207,11 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
   EXPECT_NEAR(net / truth_net, 1.0, 0.05);
   EXPECT_TRUE(rep["icp"]["converged"].get<bool>());
   EXPECT_LT(rep["icp"]["registration_error_v_m"].get<double>(), 0.01);
+  // The stated uncertainty of the aligned DoD: ICP's vertical translation sigma over the valid
+  // area (the epochs share the first's datum after ICP).
+  const double icp_sigma_z = read_json_file(out / "icp/icp.json")["uncertainty"]["sigma_translation_m"][2].get<double>();
+  EXPECT_NEAR(rep["volume"]["uncertainty"]["systematic_sigma_m"].get<double>(), icp_sigma_z, 1e-12);
+  EXPECT_NEAR(rep["volume"]["sigma_m3"].get<double>(), rep["volume"]["valid_area_m2"].get<double>() * icp_sigma_z, 1e-6);
 
   // M3C2 on the cut's floor (scenes/open_pit.yaml: centre (-47, -17.1), 30 m x 20 m, 5 m deep,
   // walls at 60 degrees, so the floor reaches 7 m from the centre across): -5 m along vertical normals.
@@ -219,6 +235,32 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
   const std::string html = test::read_file(out / "report/report.html");
   EXPECT_THAT(html, HasSubstr("<section id=\"icp\">"));
   EXPECT_THAT(html, HasSubstr("<section id=\"m3c2\">"));
+}
+
+// The rendered two-epoch study, planned (--dry-run): each flight rendered, reconstructed,
+// georeferenced and densified on its own, the later one from its own folders; M3C2's external
+// test from both georeferencings' check points; the DoD's systematic sigma from ICP. Nothing but
+// config/ is written. (Running it takes 20-25 minutes: docs/studies.md has its numbers.)
+TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
+  TempDir dir;
+  const fs::path out = dir / "pit";
+  const Result r = pitlab(dir, "study " + (kSource / "scenes/studies/open_pit_two_epochs.yaml").string() + " -o " + out.string() + " --dry-run");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  for (const char* line :
+       {"] flight_epoch: would run: pitlab fly config/scene.yaml config/flight_epoch.yaml --epoch epoch_2 -o flight_epoch\n",
+        "] reconstruct_epoch: would run: pitlab reconstruct flight_epoch/images --images-csv flight_epoch/images.csv --camera config/flight_epoch.yaml "
+        "--targets flight_epoch/gcps.csv",
+        "] georef_epoch: would run: pitlab georef reconstruct_epoch --gcps flight_epoch/gcps.csv --method gcp-ba",
+        "] dense_epoch: would run: pitlab densify georef_epoch/model --step 2 --area scene/mask.geojson -o dense_epoch\n",
+        "] cloud_epoch: would run: pitlab filter dense_epoch/dense.ply -o cloud_epoch/cloud.ply",
+        "] icp: would run: pitlab icp cloud/cloud.ply cloud_epoch/cloud.ply -o icp\n",
+        "--mask scene/mask.geojson --systematic-from icp/icp.json -o volume\n",
+        "--external georef/georef.json georef_epoch/georef.json", "] report: would run\n"})
+    EXPECT_THAT(r.out, HasSubstr(line));
+  EXPECT_THAT(r.out, HasSubstr("[18/18] report"));
+  EXPECT_EQ(r.out.find("--raycast"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "config/flight_epoch.yaml"));
+  EXPECT_FALSE(fs::exists(out / "scene"));
 }
 
 // Ten times the matching noise of the quick flight: the DSM's NMAD passes 0.5 GSD and the gate

@@ -102,6 +102,27 @@ TEST(GcpCsv, BadInput) {
   PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "frame.csv"), "frame.csv", "unknown frame");
 }
 
+// The datum sigma of a control set: the standard error of a weighted mean, by hand. Four control
+// points of (2, 2, 5) cm: sigma / sqrt(4) = (1, 1, 2.5) cm; check points do not count; a fifth
+// control point of 1 cm vertical weighs 1/0.01^2 = 10000 against 4 x 400: sz = (11600)^-1/2.
+TEST(GcpSet, DatumSigmaIsTheStandardErrorOfTheControl) {
+  GcpSet s;
+  for (int i = 0; i < 4; ++i) s.points.push_back({"G" + std::to_string(i), GcpRole::Control, Eigen::Vector3d(i, 0, 0), Eigen::Vector3d(0.02, 0.02, 0.05)});
+  s.points.push_back({"C1", GcpRole::Check, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.001, 0.001, 0.001)});
+  const auto d = datum_sigma(s);
+  ASSERT_TRUE(d);
+  EXPECT_NEAR(d->x(), 0.01, 1e-12);
+  EXPECT_NEAR(d->y(), 0.01, 1e-12);
+  EXPECT_NEAR(d->z(), 0.025, 1e-12);
+  s.points.push_back({"G9", GcpRole::Control, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.02, 0.02, 0.01)});
+  EXPECT_NEAR(datum_sigma(s)->z(), 1.0 / std::sqrt(11600.0), 1e-12);
+  const std::vector<std::string> used{"G0", "G1"};  // e.g. the others rejected by snooping
+  EXPECT_NEAR(datum_sigma(s, &used)->z(), 0.05 / std::sqrt(2.0), 1e-12);
+  GcpSet none;
+  none.points.push_back({"G1", GcpRole::Control, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+  EXPECT_FALSE(datum_sigma(none)) << "no stated sigma: no datum sigma";
+}
+
 TEST(PolygonIo, CsvAndGeoJsonAgree) {
   TempDir dir;
   Polygon p;

@@ -32,4 +32,13 @@ struct GcpSet {
   const Gcp* find(std::string_view id) const;
 };
 
+// The datum's translation uncertainty that a set of control points gives a georeferencing (metres,
+// per axis, 1 sigma): the standard error of the weighted mean of their survey errors,
+// (sum 1 / sigma_i^2)^(-1/2) over the control points (a 7-parameter fit to n points of sigma fixes
+// its translation at their centroid to sigma / sqrt(n); rotation and scale errors neglected). Used
+// as the systematic part of a volume's uncertainty (estimators/volume.hpp). Points whose sigma is 0
+// on an axis are skipped on it; nullopt when no control point has a sigma on every axis. `used`,
+// when given, names the control points to count (e.g. those not rejected).
+std::optional<Eigen::Vector3d> datum_sigma(const GcpSet& set, const std::vector<std::string>* used = nullptr);
+
 }  // namespace pitlab

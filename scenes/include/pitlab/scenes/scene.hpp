@@ -10,6 +10,7 @@
 //   targets: {...}         # targets.hpp
 //   sun: {azimuth_deg: 135, elevation_deg: 50}   # or {utc: 2024-06-21T09:30:00Z} at the anchor
 //   dsm_resolution_m: 0.1
+//   texture_scale: 1.0     # rendered textures' noise scales x this (coarse GSDs)
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -73,6 +74,10 @@ struct SceneSpec {
   Sun sun;
   std::string sun_utc;  // when the sun was given as a UTC time (sun.hpp) rather than angles
   double dsm_resolution_m = 0.1;  // default 0.1 m for a pool, 0.5 m for an open pit
+  // Multiplies the scales of the rendered textures' noise (centimetre grain to metre blotches):
+  // > 1 for renders whose pixels are much larger than the grain, which would otherwise alias
+  // into noise and make POV-Ray's anti-aliasing sample every pixel at its limit.
+  double texture_scale = 1.0;
   YAML::Node yaml;  // the file as read, echoed into truth.json
 };
 

@@ -43,17 +43,7 @@ void check_resolved(const std::string& text, const fs::path& original, bool over
     load(original);
     return;
   }
-  const fs::path tmp = fs::temp_directory_path() / fmt::format("pitlab-study-{}-{:016x}.yaml", ::getpid(), fnv1a64(text));
-  write_text_atomically(tmp, text);
-  try {
-    load(tmp);
-  } catch (const InputError& e) {
-    fs::remove(tmp);
-    std::string m = e.what();
-    if (const auto at = m.find(tmp.string()); at != std::string::npos) m.replace(at, tmp.string().size(), original.filename().string() + " (with overrides)");
-    throw InputError(set_where, m);
-  }
-  fs::remove(tmp);
+  load_text_at(text, load, original.filename().string() + " (with overrides)", set_where);
 }
 
 std::uint64_t hash_path(const fs::path& p) {
@@ -169,6 +159,24 @@ void set_dotted(YAML::Node doc, const std::string& path, const YAML::Node& value
     node.reset(child);
   }
   node[keys.back()] = value;
+}
+
+void load_text_at(const std::string& text, const std::function<void(const fs::path&)>& load, const std::string& shown_as, const Location& where,
+                  const std::string& prefix) {
+  const fs::path tmp = fs::temp_directory_path() / fmt::format("pitlab-{}-{:016x}.yaml", ::getpid(), fnv1a64(text));
+  write_text_atomically(tmp, text);
+  try {
+    load(tmp);
+  } catch (const InputError& e) {
+    fs::remove(tmp);
+    std::string m = e.what();
+    if (const auto at = m.find(tmp.string()); at != std::string::npos) m.replace(at, tmp.string().size(), shown_as);
+    throw InputError(where, prefix.empty() ? m : prefix + ": " + m);
+  } catch (...) {
+    fs::remove(tmp);
+    throw;
+  }
+  fs::remove(tmp);
 }
 
 namespace {
@@ -430,14 +438,22 @@ std::vector<Stage> plan_stages(const Study& s) {
   const bool render = s.simulation == Simulation::Render;
   std::vector<Stage> st;
   st.push_back({"scene", {"scene", "build", "config/scene.yaml", "-o", "scene"}, {"config/scene.yaml"}, {"scene/truth.json", "scene/dsm.tif", "scene/mask.geojson", "scene/extent.geojson"}});
-  Stage fly{"flight", {"fly", "config/scene.yaml", "config/flight.yaml", "-o", "flight"}, {"config/scene.yaml", "config/flight.yaml"}, {"flight/plan.json"}};
-  if (render) {
-    fly.outputs.insert(fly.outputs.end(), {"flight/images.csv", "flight/gcps.csv", "flight/truth/targets.csv", "flight/flight.json"});
-  } else {
-    fly.args.push_back("--raycast");
-    fly.outputs.push_back("flight/raycast.ply");
-  }
-  st.push_back(fly);
+  // A flight (folder `name`, config config/<name>.yaml): rendered, or ray-cast; `epoch` for a
+  // later epoch of the scene.
+  auto fly_stage = [render](const std::string& name, const std::string& epoch) {
+    const std::string config = "config/" + name + ".yaml";
+    Stage fly{name, {"fly", "config/scene.yaml", config}, {"config/scene.yaml", config}, {fs::path(name) / "plan.json"}};
+    if (!epoch.empty()) fly.args.insert(fly.args.end(), {"--epoch", epoch});
+    fly.args.insert(fly.args.end(), {"-o", name});
+    if (render) {
+      for (const char* f : {"images.csv", "gcps.csv", "truth/targets.csv", "flight.json"}) fly.outputs.push_back(fs::path(name) / f);
+    } else {
+      fly.args.push_back("--raycast");
+      fly.outputs.push_back(fs::path(name) / "raycast.ply");
+    }
+    return fly;
+  };
+  st.push_back(fly_stage("flight", ""));
   fs::path cloud = "flight/raycast.ply";
   const bool imported_cloud = render && s.reconstruction.method == "cloud";
   if (imported_cloud) {
@@ -516,17 +532,7 @@ std::vector<Stage> plan_stages(const Study& s) {
     st.push_back({"ortho", {"ortho", "georef/model", "dsm/dsm.tif", "-o", "ortho/ortho.tif"},
                   {"georef/model/reconstruction.json", "georef/model/colmap", "flight/images", "dsm/dsm.tif"}, {"ortho/ortho.tif"}});
   if (!s.epoch.empty()) {
-    Stage fly2{"flight_epoch",
-               {"fly", "config/scene.yaml", "config/flight_epoch.yaml", "--epoch", s.epoch, "-o", "flight_epoch"},
-               {"config/scene.yaml", "config/flight_epoch.yaml"},
-               {"flight_epoch/plan.json"}};
-    if (render) {
-      fly2.outputs.insert(fly2.outputs.end(), {"flight_epoch/images.csv", "flight_epoch/gcps.csv", "flight_epoch/flight.json"});
-    } else {
-      fly2.args.push_back("--raycast");
-      fly2.outputs.push_back("flight_epoch/raycast.ply");
-    }
-    st.push_back(fly2);
+    st.push_back(fly_stage("flight_epoch", s.epoch));
     st.push_back(clean_stage("cloud_epoch", render ? photogrammetry("_epoch", "flight_epoch", "config/flight_epoch.yaml") : fs::path("flight_epoch/raycast.ply")));
     st.push_back({"icp", {"icp", "cloud/cloud.ply", "cloud_epoch/cloud.ply", "-o", "icp"}, {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
                   {"icp/icp.json", "icp/aligned.ply"}});
@@ -591,6 +597,9 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
   if (!options.from.empty() && options.from != "report" &&
       std::none_of(stages.begin(), stages.end(), [&](const Stage& x) { return x.name == options.from; }))
     throw Error(fmt::format("study: --from: this study has no '{}' stage", options.from));
+  auto outputs_exist = [&out](const Stage& st) {
+    return std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); });
+  };
   bool forced = false;
   json stage_log = json::array();
   fmt::print("study:   {} ({} simulation), {} stages, output {}\n", s.name, s.simulation == Simulation::Render ? "render" : "ray-cast",
@@ -605,8 +614,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
     bool cached = !forced && fs::exists(manifest);
     if (cached) {
       const json m = read_json(manifest);
-      cached = m.value("status", "") == "ok" && m.value("key", "") == key &&
-               std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); });
+      cached = m.value("status", "") == "ok" && m.value("key", "") == key && outputs_exist(st);
       if (cached) {
         fmt::print("[{}/{}] {}: unchanged, skipped (ran {} in {:.1f} s)\n", i + 1, stages.size() + 1, st.name, m.value("finished_utc", "?"),
                    m.value("seconds", 0.0));
@@ -620,7 +628,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
       // folder, hard-linked, is this one's.
       fs::remove_all(dir);
       fs::copy(shared, dir, fs::copy_options::recursive | fs::copy_options::create_hard_links);
-      if (std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); })) {
+      if (outputs_exist(st)) {
         const json m = read_json(manifest);
         fmt::print("[{}/{}] {}: taken from the shared stage cache (ran {} in {:.1f} s)\n", i + 1, stages.size() + 1, st.name,
                    m.value("finished_utc", "?"), m.value("seconds", 0.0));
@@ -649,7 +657,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
     json inputs = json::object();
     for (const auto& in : st.inputs) inputs[in.string()] = fs::exists(out / in) ? fmt::format("{:016x}", hash_path(out / in)) : "missing";
     m["inputs_fnv1a64"] = inputs;
-    const bool produced = std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); });
+    const bool produced = outputs_exist(st);
     m["status"] = r.exit_code == 0 && produced ? "ok" : "failed";
     if (r.exit_code != 0) m["error"] = r.error;
     write_text_atomically(manifest, m.dump(1) + "\n");

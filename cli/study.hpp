@@ -33,6 +33,7 @@
 #include "pitlab/core/frame.hpp"
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -160,6 +161,12 @@ struct RunOptions {
 // Sets `path` (dotted, below the document root) in `doc`, creating mappings on the way; errors
 // name `where`.
 void set_dotted(YAML::Node doc, const std::string& path, const YAML::Node& value, const Location& where);
+
+// Loads `text` (a YAML document not on disk) with `load` through a temporary file; an InputError
+// is raised again at `where`, with `prefix` before the loader's message and the temporary file's
+// name in it replaced by `shown_as`.
+void load_text_at(const std::string& text, const std::function<void(const std::filesystem::path&)>& load, const std::string& shown_as,
+                  const Location& where, const std::string& prefix = "");
 
 struct ChildResult {
   int exit_code = 0;

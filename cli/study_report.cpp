@@ -132,7 +132,13 @@ std::optional<std::vector<Eigen::Vector3d>> point_errors(const PointCloud& c) {
   return e;
 }
 
-// The number of points of a cloud file: a PLY's header says it without reading the points.
+// The true surface of the study's later epoch: its mesh file (truth.json `epochs`).
+fs::path epoch_mesh(const Study& s, const fs::path& out, const json& truth) {
+  for (const auto& x : truth.at("epochs"))
+    if (x.value("name", "") == s.epoch) return out / "scene" / x.at("mesh").get<std::string>();
+  throw InputError({(out / "scene/truth.json").string()}, fmt::format("the scene has no epoch '{}'", s.epoch));
+}
+
 // The volume's stated uncertainty (volume.json, estimators/volume.hpp) beside its actual error:
 // whether the truth lies inside the stated 95 % interval (+- 1.96 sigma) is what a Monte Carlo
 // sweep counts to check the statement (issue 11's coverage check).
@@ -149,6 +155,7 @@ json volume_uncertainty(const json& v, double error_m3, const std::string& syste
           {"truth_within_95", sigma > 0 ? json(std::abs(error_m3) <= 1.96 * sigma) : json(nullptr)}};
 }
 
+// The number of points of a cloud file: a PLY's header says it without reading the points.
 std::size_t point_count(const fs::path& p) {
   if (lower_extension(p) == ".ply")
     if (const PlyElement* v = read_ply_header(p).element("vertex")) return v->count;
@@ -200,11 +207,7 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
   const auto* sig_ext = c.field("significant_external");
   const auto* sigma_cr = c.field("sigma_cr_m");
   if (!dist || !lod || !sig || !ratio || !status) throw Error("report: m3c2/m3c2.ply lacks the M3C2 fields");
-  const json* te = nullptr;
-  for (const auto& x : truth.at("epochs"))
-    if (x.value("name", "") == s.epoch) te = &x;
-  if (!te) throw InputError({(out / "scene/truth.json").string()}, fmt::format("the scene has no epoch '{}'", s.epoch));
-  const FramedMesh before = read_mesh_ply(out / "scene/mesh.ply"), after = read_mesh_ply(out / "scene" / te->at("mesh").get<std::string>());
+  const FramedMesh before = read_mesh_ply(out / "scene/mesh.ply"), after = read_mesh_ply(epoch_mesh(s, out, truth));
   const RayCaster r0(before.mesh), r1(after.mesh);
   const double max_depth = s.m3c2->max_depth_m;
   const bool external = sig_ext && m.contains("external");
@@ -327,8 +330,8 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
 // "_epoch"): reconstruction, georeferencing, check and control points against the true targets,
 // dense cloud. The targets table goes to *targets_csv when given; *cloud_path is the cloud the
 // cloud stage cleaned.
-json photogrammetry_json(const Study& s, const fs::path& out, const std::string& suffix, const Frame& frame, double gsd_m, std::string* targets_csv,
-                         fs::path* cloud_path) {
+json photogrammetry_json(const Study& s, const fs::path& out, const json& truth, const std::string& suffix, const Frame& frame, double gsd_m,
+                         std::string* targets_csv, fs::path* cloud_path) {
   json j;
   const json rec = read_json(out / ("reconstruct" + suffix) / "reconstruction.json");
   const json& main = rec.at("components").at(0);
@@ -355,10 +358,7 @@ json photogrammetry_json(const Study& s, const fs::path& out, const std::string&
   const fs::path model = geo / "model";
   *cloud_path = model / "sparse.ply";
   // The true surface the flight saw: the first epoch's mesh, or the later epoch's.
-  fs::path mesh = out / "scene/mesh.ply";
-  if (!suffix.empty())
-    for (const auto& x : read_json(out / "scene/truth.json").at("epochs"))
-      if (x.value("name", "") == s.epoch) mesh = out / "scene" / x.at("mesh").get<std::string>();
+  const fs::path mesh = suffix.empty() ? out / "scene/mesh.ply" : epoch_mesh(s, out, truth);
   const fs::path truth_poses = out / ("flight" + suffix) / "truth/poses.json";
   if (s.dense.imported) {
     j["dense"] = {{"method", "imported with the model (fused.ply), moved by georef with it"}, {"points", point_count(model / "fused.ply")}};
@@ -438,13 +438,13 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     j["dense"] = {{"method", "imported cloud"}, {"points", imp.at("points")}, {"surface_error", surface_error_json(cloud_path, {}, out, gsd_m, out / "scene/mesh.ply", {})}};
   } else if (render) {
     std::string csv;
-    const json sv = photogrammetry_json(s, out, "", frame, gsd_m, &csv, &cloud_path);
+    const json sv = photogrammetry_json(s, out, truth, "", frame, gsd_m, &csv, &cloud_path);
     write_text_atomically(dir / "targets.csv", csv);
     for (const auto& [k, v] : sv.items()) j[k] = v;
     if (!s.epoch.empty()) {
       // The later epoch's own survey: its reconstruction, georeferencing and dense cloud.
       fs::path unused;
-      j["epoch_survey"] = photogrammetry_json(s, out, "_epoch", frame, gsd_m, nullptr, &unused);
+      j["epoch_survey"] = photogrammetry_json(s, out, truth, "_epoch", frame, gsd_m, nullptr, &unused);
       j["epoch_survey"]["epoch"] = s.epoch;
     }
   }

@@ -27,6 +27,8 @@
 #include "pitlab/core/text.hpp"
 #include "pitlab/core/version.hpp"
 #include "pitlab/reports/sweep.hpp"
+#include "pitlab/validation/accuracy.hpp"
+#include "pitlab/validation/gates.hpp"
 #include "study.hpp"
 
 namespace pitlab::cli::sweep {
@@ -84,47 +86,26 @@ YAML::Node run_document(const Sweep& s, const json& values, std::uint64_t seed, 
 
 // Loads the study a document describes, so that a bad key or value fails before any run does.
 void check_document(const YAML::Node& doc, const Location& where, const std::string& what) {
-  const fs::path tmp = fs::temp_directory_path() / fmt::format("pitlab-sweep-{}-{:016x}.yaml", ::getpid(), fnv1a64(YAML::Dump(doc)));
-  write_text_atomically(tmp, YAML::Dump(doc) + "\n");
-  try {
-    (void)study::load_study(tmp);
-  } catch (const InputError& e) {
-    fs::remove(tmp);
-    std::string m = e.what();
-    if (const auto at = m.find(tmp.string()); at != std::string::npos) m.replace(at, tmp.string().size(), "the run's study");
-    throw InputError(where, fmt::format("{}: {}", what, m));
-  }
-  fs::remove(tmp);
+  study::load_text_at(YAML::Dump(doc) + "\n", [](const fs::path& p) { (void)study::load_study(p); }, "the run's study", where, what);
 }
 
-// A dotted path into a report: a number (true/false count as 1/0), or nothing.
+// A dotted path into a report (validation/gates.hpp's metric_value), true/false counting as 1/0.
 std::optional<double> metric_of(const json& report, const std::string& path) {
-  const json* j = &report;
-  std::stringstream ss(path);
-  for (std::string k; std::getline(ss, k, '.');) {
-    if (!j->is_object() || !j->contains(k)) return std::nullopt;
-    j = &(*j)[k];
+  std::string pointer = "/" + path;
+  std::replace(pointer.begin(), pointer.end(), '.', '/');
+  try {
+    const json::json_pointer at(pointer);
+    if (report.contains(at) && report.at(at).is_boolean()) return report.at(at).get<bool>() ? 1.0 : 0.0;
+  } catch (const json::exception&) {  // not a path JSON pointers take (an index into an object...): not a boolean
   }
-  if (j->is_boolean()) return j->get<bool>() ? 1.0 : 0.0;
-  if (j->is_number()) return j->get<double>();
-  return std::nullopt;
+  return validation::metric_value(report, path);
 }
 
+// n, mean, sample sd (none for one value), RMS, min, max (validation/accuracy.hpp's statistics).
 json stats_of(const std::vector<double>& v) {
   if (v.empty()) return {{"n", 0}};
-  double mean = 0.0;
-  for (double x : v) mean += x;
-  mean /= static_cast<double>(v.size());
-  double ss = 0.0;
-  for (double x : v) ss += (x - mean) * (x - mean);
-  double ms = 0.0;
-  for (double x : v) ms += x * x;
-  return {{"n", v.size()},
-          {"mean", mean},
-          {"sd", v.size() > 1 ? json(std::sqrt(ss / static_cast<double>(v.size() - 1))) : json(nullptr)},
-          {"rms", std::sqrt(ms / static_cast<double>(v.size()))},
-          {"min", *std::min_element(v.begin(), v.end())},
-          {"max", *std::max_element(v.begin(), v.end())}};
+  const validation::DemErrorStats st = validation::dem_error_stats(v);
+  return {{"n", st.n}, {"mean", st.mean}, {"sd", st.n > 1 ? json(st.sd) : json(nullptr)}, {"rms", st.rmse}, {"min", st.min}, {"max", st.max}};
 }
 
 // Wilson's score interval for a binomial proportion k / n at 95 % (Wilson 1927): whether a
@@ -523,9 +504,7 @@ json collect(const fs::path& out) {
         std::vector<double> v;
         for (const auto& r : runs)
           if (pick(r) && r["metrics"].contains(k)) v.push_back(r["metrics"][k].get<double>());
-        double s = 0.0;
-        for (double x : v) s += x * x;
-        return std::pair{v.empty() ? std::nan("") : s / static_cast<double>(v.size()), v.size()};
+        return std::pair{v.empty() ? std::nan("") : std::pow(validation::dem_error_stats(v).rmse, 2), v.size()};
       };
       const auto [all, n_all] = ms([](const json& r) { return r.at("budget").get<std::string>().empty() && r.at("configuration").get<int>() == 0; });
       const auto [none, n_none] = ms([](const json& r) { return r.at("budget").get<std::string>() == "none"; });

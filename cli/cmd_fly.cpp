@@ -22,6 +22,8 @@ Runner add_fly(CLI::App& app) {
   sub->add_flag("--raycast", *raycast, "no rendering: a point cloud ray-cast from the plan with the error model (raycast.ply)")
       ->excludes(sub->get_option("--plan-only"));
   sub->add_option("--epoch", *epoch, "fly over this later epoch of the scene (its name in the scene YAML) instead of the first");
+  auto render_cache = std::make_shared<std::string>();
+  sub->add_option("--render-cache", *render_cache, "content-hashed render cache to use (default DIR/cache/render); flights may share one");
   return [=]() {
     const sim::FlightSpec spec = sim::load_flight(*flight);  // flight errors before the scene's work
     const scenes::BuiltScene s = scenes::build_scene(scenes::load_scene(*scene));
@@ -38,7 +40,7 @@ Runner add_fly(CLI::App& app) {
         throw Error(fmt::format("fly: --epoch: scene {} has no later epoch '{}' (epochs: {})", s.spec.name, *epoch, known.empty() ? "none" : known));
     }
     const sim::FlightMode mode = *plan_only ? sim::FlightMode::PlanOnly : *raycast ? sim::FlightMode::Raycast : sim::FlightMode::Render;
-    const sim::FlightResult r = sim::run_flight(in, spec, dir, mode);
+    const sim::FlightResult r = sim::run_flight(in, spec, dir, mode, *render_cache);
     const sim::FlightPlan& p = r.plan;
     fmt::print("flight:  {} over {} ({}), {} x {} px {}\n", spec.name, s.spec.name, s.spec.kind, p.camera.width_px,
                p.camera.height_px, p.sensor.model);

@@ -142,12 +142,14 @@ Runner add_georef(CLI::App& app) {
     j["gnss_priors"] = gnss_priors;
     j["frame"] = work.to_string();
     const auto& p = r.helmert.parameters;
+    const Eigen::Matrix3d& R = r.helmert.dst_from_src.rotation;  // exact; the EPSG angles are its small-angle part
     j["helmert"] = {{"model_to_frame", "dst = s R src + t (src: the reconstruction's frame)"},
                     {"convention", estimators::to_string(p.convention)},
                     {"translation_m", vec(p.translation_m)},
                     {"rotation_arcsec", vec(p.rotation_arcsec)},
                     {"scale_ppm", p.scale_ppm},
                     {"scale", r.helmert.dst_from_src.scale},
+                    {"rotation_matrix", std::vector<double>{R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)}},
                     {"sigmas", std::vector<double>(r.helmert.sigmas.data(), r.helmert.sigmas.data() + 7)},
                     {"sigma0_squared", r.helmert.sigma0_squared},
                     {"redundancy", r.helmert.redundancy},

@@ -648,6 +648,10 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
     fmt::print("[{}/{}] {}: {}\n", i + 1, stages.size() + 1, st.name, shell_line(st.args));
     std::vector<std::string> args = global;
     args.insert(args.end(), st.args.begin(), st.args.end());
+    // Rendered flights of one sweep share their renders: content-hashed, so a repetition that
+    // differs only in its noise draws renders nothing again. Not part of the stage's key.
+    if (!options.shared_cache.empty() && st.args.front() == "fly" && std::find(st.args.begin(), st.args.end(), "--raycast") == st.args.end())
+      args.insert(args.end(), {"--render-cache", fs::absolute(options.shared_cache / "render").string()});
     const auto t0 = std::chrono::steady_clock::now();
     const ChildResult r = run_child(args, out, dir / "log.txt");
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -26,6 +27,7 @@
 #include "pitlab/estimators/dem.hpp"
 #include "pitlab/reports/html.hpp"
 #include "pitlab/validation/accuracy.hpp"
+#include "pitlab/validation/doming.hpp"
 #include "pitlab/validation/poses.hpp"
 #include "pitlab/validation/surface.hpp"
 #include "study.hpp"
@@ -183,6 +185,41 @@ Raster dsm_error(const Raster& est, const Raster& truth) {
   return err;
 }
 
+json dome_json(const validation::DomeFit& f) {
+  return {{"samples_used", f.n},          {"radius_m", f.radius_m},        {"dome_height_m", f.dome_height_m},
+          {"dome_height_sigma_m", f.dome_height_sigma_m}, {"tilt", {f.tilt_x, f.tilt_y}}, {"rms_plane_m", f.rms_plane_m},
+          {"rms_dome_m", f.rms_dome_m}, {"f_statistic", f.f_statistic}, {"p_value", f.p_value}, {"significant", f.significant},
+          {"test", "F test of the radial term (validation/doming.hpp), alpha 0.01; dome height = centre above the circle of radius R"}};
+}
+
+// The doming test on the DSM's error raster, on the ground outside the scene's volume mask (the
+// deck around a pool, the ground beyond a pit's crest): inside, the relief itself is radial, and
+// its own errors (a basin's floor seen by fewer images) would pass for a dome. The cells are not
+// independent (matching windows, interpolation), so they are thinned to a grid of at most 30 x 30
+// samples, and cells off the bulk (beyond 5 NMAD of the median: walls, holes' edges) are left out,
+// as the test is least squares. Nullopt with fewer than 6 samples.
+std::optional<json> dsm_dome(const Raster& err, const validation::DemErrorStats& st, const Polygon& mask) {
+  const int stride = std::max(1, static_cast<int>(std::ceil(std::max(err.width, err.height) / 30.0)));
+  std::vector<validation::DomeSample> s;
+  std::size_t off_bulk = 0;
+  for (int r = stride / 2; r < err.height; r += stride)
+    for (int c = stride / 2; c < err.width; c += stride) {
+      const double e = err.at(c, r);
+      if (std::isnan(e)) continue;
+      if (std::abs(e - st.median) > 5 * std::max(st.nmad, 1e-4)) {
+        ++off_bulk;
+        continue;
+      }
+      const Eigen::Vector2d xy = err.transform.cell_center(c, r);
+      if (!mask.contains(xy)) s.push_back({xy, e});
+    }
+  if (s.size() < 6) return std::nullopt;
+  json j = dome_json(validation::fit_dome(s));
+  j["samples"] = fmt::format("DSM error cells outside the volume mask, every {} cells ({:.2f} m), {} beyond 5 NMAD of the median left out", stride,
+                             stride * err.transform.cell_width, off_bulk);
+  return j;
+}
+
 // Signed distance along unit n from p to the surface (the nearer hit of the rays along +n and -n,
 // within max_m); nullopt where neither ray meets it.
 std::optional<double> along_normal(const RayCaster& surface, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double max_m) {
@@ -326,6 +363,44 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
 
 }  // namespace
 
+// The stated Helmert parameters against the true transform from the reconstruction's frame into
+// the scene's: the similarity that best maps the reconstructed camera centres onto the true ones
+// (validation/poses.hpp; dozens of centres, each far better determined than the few control
+// points the Helmert rests on, so it stands for the truth). Each parameter's error over its
+// stated sigma, and whether the stated 95 % interval (1.96 sigma) holds the truth; the sweep
+// counts how often it does.
+json helmert_truth_json(const json& helmert, const fs::path& model_json, const fs::path& truth_poses) {
+  const validation::PoseAccuracy pa =
+      validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(truth_poses), validation::PoseAlignment::Similarity);
+  // georef.json's exact rotation matrix (row-major): its EPSG angles are only the small-angle
+  // part, which a reconstruction in an arbitrary frame turns far beyond.
+  const auto t = helmert.at("translation_m").get<std::vector<double>>();
+  const auto m = helmert.at("rotation_matrix").get<std::vector<double>>();
+  Similarity3 est{helmert.at("scale").get<double>(), Eigen::Matrix3d::Identity(), {t[0], t[1], t[2]}};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) est.rotation(r, c) = m[static_cast<std::size_t>(3 * r + c)];
+  const validation::SimilarityError e = validation::similarity_error(est, pa.truth_from_estimate);
+  const auto sig = helmert.at("sigmas").get<std::vector<double>>();
+  const std::array<double, 7> err{e.translation_m.x(), e.translation_m.y(), e.translation_m.z(), e.rotation_arcsec.x(),
+                                  e.rotation_arcsec.y(), e.rotation_arcsec.z(), e.scale_ppm};
+  static const std::array<const char*, 7> names{"tx", "ty", "tz", "rx", "ry", "rz", "scale"};
+  json ratio = json::object(), inside = json::object();
+  int n = 0, k = 0;
+  for (std::size_t i = 0; i < 7; ++i) {
+    if (!(sig[i] > 0)) continue;  // a parameter the model held fixed
+    ratio[names[i]] = err[i] / sig[i];
+    inside[names[i]] = std::abs(err[i]) <= 1.96 * sig[i];
+    ++n, k += std::abs(err[i]) <= 1.96 * sig[i];
+  }
+  return {{"definition", "stated Helmert parameters against the similarity from the reconstructed onto the true camera centres; "
+                         "rotation error about the frame's axes (position vector sense), scale error ln(s/s_true) in ppm"},
+          {"cameras", pa.compared},
+          {"error", {{"translation_m", {err[0], err[1], err[2]}}, {"rotation_arcsec", {err[3], err[4], err[5]}}, {"scale_ppm", err[6]}}},
+          {"error_sigmas", ratio},
+          {"within_95", inside},
+          {"parameters_within_95", n > 0 ? json(static_cast<double>(k) / n) : json(nullptr)}};
+}
+
 // The photogrammetric part of a rendered study's report for one flight (folder suffix "" or
 // "_epoch"): reconstruction, georeferencing, check and control points against the true targets,
 // dense cloud. The targets table goes to *targets_csv when given; *cloud_path is the cloud the
@@ -349,6 +424,10 @@ json photogrammetry_json(const Study& s, const fs::path& out, const json& truth,
   const json g = read_json(geo / "georef.json");
   j["georef"] = {{"method", g.at("method")}, {"helmert", g.at("helmert")}, {"gnss_priors", g.at("gnss_priors")}};
   if (g.contains("datum_sigma_m")) j["georef"]["datum_sigma_m"] = g["datum_sigma_m"];
+  // (a georef.json of before the rotation matrix was written has no exact rotation to compare)
+  if (g.at("frame") == frame.to_string() && g.at("helmert").contains("rotation_matrix"))
+    j["georef"]["helmert_truth"] = helmert_truth_json(g.at("helmert"), out / ("reconstruct" + suffix) / "reconstruction.json",
+                                                      out / ("flight" + suffix) / "truth/poses.json");
   std::string csv;
   json t = targets_section(out / ("flight" + suffix), geo, frame, gsd_m, &csv);
   if (targets_csv) *targets_csv = csv;
@@ -480,8 +559,19 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     for (double e : dz) ++counts[static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor((e + half) / width)), 0, 39))];
     dsm["error"]["histogram"] = {{"lower_m", -half}, {"bin_width_m", width}, {"counts", counts},
                                  {"note", "the first and last bins include the values beyond them"}};
+    if (auto d = dsm_dome(err, st, read_polygon(out / "scene/mask.geojson"))) j["doming"]["dsm"] = *d;
   }
   j["dsm"] = dsm;
+  if (j.contains("targets")) {
+    std::vector<validation::DomeSample> checks;
+    for (const auto& t : j["targets"])
+      if (t.value("role", "") == "check" && t.contains("error_m") && t["error_m"].is_array())
+        checks.push_back({{t["true_m"][0].get<double>(), t["true_m"][1].get<double>()}, t["error_m"][2].get<double>()});
+    if (checks.size() >= 6) {
+      j["doming"]["check"] = dome_json(validation::fit_dome(checks));
+      j["doming"]["check"]["samples"] = "the check points' vertical errors";
+    }
+  }
 
   if (!s.epoch.empty()) {
     // ICP: its own record, and its error against the truth. Each epoch's ray-cast cloud keeps

@@ -43,7 +43,10 @@ const std::vector<std::string> kDefaultMetrics{
     "volume.error_pct",           "volume.sigma_m3",      "volume.uncertainty.error_sigmas", "volume.uncertainty.truth_within_95",
     "check.rmse_h_m",             "check.rmse_v_m",       "dsm.error.median_m",              "dsm.error.nmad_m",
     "dsm.error.rmse_m",           "cloud.error.rmse_v_m", "reconstruction.reprojection_rmse_px",
-    "icp.registration_error_v_m", "m3c2.internal.interval_coverage", "m3c2.external_test.interval_coverage", "gsd_m"};
+    "icp.registration_error_v_m", "m3c2.internal.interval_coverage", "m3c2.external_test.interval_coverage", "gsd_m",
+    "georef.helmert_truth.within_95.tx", "georef.helmert_truth.within_95.ty", "georef.helmert_truth.within_95.tz",
+    "georef.helmert_truth.within_95.rx", "georef.helmert_truth.within_95.ry", "georef.helmert_truth.within_95.rz",
+    "georef.helmert_truth.within_95.scale", "doming.dsm.dome_height_m", "doming.dsm.significant"};
 
 // A value for a YAML document (JSON is YAML). yaml_to_json reads every number as a double; a
 // whole number is written back without its ".0", so that integer keys (targets.count) accept it
@@ -465,11 +468,12 @@ json collect(const fs::path& out) {
   // The Monte Carlo validity check: how often the truth fell inside each stated 95 % interval.
   json coverage = json::object();
   {
-    int k = 0, n = 0;
-    for (const auto& r : runs)
-      if (r.at("budget").get<std::string>().empty() && r["metrics"].contains("volume.uncertainty.truth_within_95"))
-        ++n, k += r["metrics"]["volume.uncertainty.truth_within_95"].get<double>() > 0.5;
-    if (n > 0) {
+    // A yes/no statement per run (the truth inside the interval or not).
+    auto binary = [&](const std::string& key, const std::string& label, const std::string& statement) {
+      int k = 0, n = 0;
+      for (const auto& r : runs)
+        if (r.at("budget").get<std::string>().empty() && r["metrics"].contains(key)) ++n, k += r["metrics"][key].get<double>() > 0.5;
+      if (n == 0) return;
       // With common seeds the configurations share their draws (repetition r is one draw, seen
       // through every configuration): the independent trials are the repetitions, and the
       // interval is Wilson's for that many, at the observed proportion.
@@ -477,11 +481,15 @@ json collect(const fs::path& out) {
       const int trials = common ? std::min(n, plan.at("repetitions").get<int>()) : n;
       const double share = static_cast<double>(k) / n;
       const auto [lo, hi] = wilson95(static_cast<int>(std::lround(share * trials)), trials);
-      coverage["volume"] = {{"statement", "volume +- 1.96 sigma_m3 (stated, 95 %)"}, {"runs", n}, {"inside", k},
-                            {"coverage", share}, {"nominal", 0.95}, {"independent_trials", trials},
-                            {"trials_note", common ? "common seeds: the configurations share each repetition's draw" : "independent seeds"},
-                            {"wilson95", {lo, hi}}, {"consistent", lo <= 0.95 && 0.95 <= hi}};
-    }
+      coverage[label] = {{"statement", statement}, {"runs", n}, {"inside", k},
+                         {"coverage", share}, {"nominal", 0.95}, {"independent_trials", trials},
+                         {"trials_note", common ? "common seeds: the configurations share each repetition's draw" : "independent seeds"},
+                         {"wilson95", {lo, hi}}, {"consistent", lo <= 0.95 && 0.95 <= hi}};
+    };
+    binary("volume.uncertainty.truth_within_95", "volume", "volume +- 1.96 sigma_m3 (stated, 95 %)");
+    for (const auto& [p, unit] : {std::pair{"tx", "m"}, {"ty", "m"}, {"tz", "m"}, {"rx", "arcsec"}, {"ry", "arcsec"}, {"rz", "arcsec"}, {"scale", "ppm"}})
+      binary(std::string("georef.helmert_truth.within_95.") + p, std::string("helmert_") + p,
+             fmt::format("Helmert {} +- 1.96 sigma ({}, stated by the adjustment)", p, unit));
     for (const auto& [key, label] : {std::pair{"m3c2.internal.interval_coverage", "m3c2_internal"},
                                      std::pair{"m3c2.external_test.interval_coverage", "m3c2_external"}}) {
       std::vector<double> v;

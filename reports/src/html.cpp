@@ -165,6 +165,15 @@ std::string dsm_section(const json& r, const HtmlAssets& a, const std::optional<
     t += row("median", num(find(e, "median_m")), "m") + row("NMAD", num(find(e, "nmad_m")), "m");
     t += row("68.3 % / 95 % quantile of |dz|", num(find(e, "abs_q683_m")) + " / " + num(find(e, "abs_q95_m")), "m");
   }
+  if (r.contains("doming"))
+    for (const auto& [key, label] : {std::pair{"dsm", "doming (DSM error cells)"}, std::pair{"check", "doming (check points)"}})
+      if (r.at("doming").contains(key)) {
+        const json& g = r.at("doming").at(key);
+        t += row(label, fmt::format("{} +- {} over {} m, p = {:.2g}: {}", num(find(g, "dome_height_m")), num(find(g, "dome_height_sigma_m")),
+                                    num(find(g, "radius_m")), g.at("p_value").get<double>(),
+                                    g.at("significant").get<bool>() ? (g.at("dome_height_m").get<double>() > 0 ? "a dome" : "a bowl") : "none significant"),
+                 "m");
+      }
   t += "</table>\n<p class=\"note\">Accuracy measures of Hoehle &amp; Hoehle (2009): photogrammetric DSM errors have heavy tails at "
        "walls and breaklines, so the robust median and NMAD describe the bulk and the RMSE the tails.</p>\n";
   std::string hist;

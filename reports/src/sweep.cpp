@@ -127,8 +127,9 @@ void write_sweep_html(const json& sweep, const fs::path& path) {
   const json& cov = sweep.at("coverage");
   if (!cov.empty()) {
     std::string c = "<table>\n<tr><th class=\"l\">stated interval</th><th>runs</th><th>truth inside</th><th>nominal</th><th class=\"l\">verdict</th></tr>\n";
-    if (cov.contains("volume")) {
-      const json& v = cov.at("volume");
+    for (const auto& item : cov.items()) {
+      const json& v = item.value();
+      if (!v.contains("wilson95")) continue;  // a yes/no statement per run
       c += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{} ({:.1f} %; 95 % Wilson interval {:.1f}&ndash;{:.1f} % for {} independent trials: {})</td><td>95 %</td><td class=\"l\">{}</td></tr>\n",
                        xml_escape(v.at("statement").get<std::string>()), num(find(v, "runs")), num(find(v, "inside")),
                        100 * v.at("coverage").get<double>(), 100 * v.at("wilson95")[0].get<double>(), 100 * v.at("wilson95")[1].get<double>(),

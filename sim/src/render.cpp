@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fmt/format.h>
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -88,7 +89,7 @@ RenderStats render_images(const fs::path& scene_include, const std::vector<Rende
         const std::string key = fmt::format("{:016x}", fnv1a64(scene_hash + "\n" + camera + flags + "\n" + version));
         const fs::path hit = o.cache_dir / (key + ".png");
         if (!fs::exists(hit)) {
-          const fs::path work = o.cache_dir / ("tmp_" + key);
+          const fs::path work = o.cache_dir / fmt::format("tmp_{}_{}", ::getpid(), key);  // flights sharing the cache render apart
           fs::create_directories(work);
           std::ofstream(work / "view.pov") << "#version 3.7;\n#include \"" << include.string() << "\"\n" << camera;
           const std::string cmd = fmt::format("cd {} && povray +Iview.pov +Oview.png {} >povray.log 2>&1", quoted(work), flags);

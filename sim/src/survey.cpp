@@ -162,7 +162,7 @@ std::string exif_time(const std::string& utc, double seconds) {
 
 }  // namespace
 
-FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs::path& dir, FlightMode mode) {
+FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs::path& dir, FlightMode mode, const fs::path& render_cache) {
   FlightResult r;
   const RayCaster ground(*in.ground);
   const Ring& area = spec.plan.area == "mask" ? in.mask : spec.plan.area == "vertices" ? spec.plan.area_vertices : in.extent;
@@ -223,7 +223,7 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
   for (const Shot& s : r.plan.shots)
     jobs.push_back({s.name, r.plan.camera, s.pose, dir / "render" / (fs::path(s.name).stem().string() + ".png")});
   RenderOptions ro = spec.render;
-  ro.cache_dir = dir / "cache" / "render";
+  ro.cache_dir = render_cache.empty() ? dir / "cache" / "render" : render_cache;
   r.render = render_images(in.pov_include, jobs, ro);
   const std::vector<Telemetry> telemetry = simulate_telemetry(r.plan, spec.gnss, spec.attitude_sigma_deg, spec.seed);
   const LocalEnu local(in.frame.anchor());

@@ -71,5 +71,26 @@ TEST(PoseAccuracy, CollinearCentresLeaveTheRotationUndetermined) {
   EXPECT_THROW(pose_accuracy({truth[0], truth[1]}, truth, PoseAlignment::Similarity), InputError);
 }
 
+// A true similarity (large rotation, scale 0.1, far shift) and an estimate off it by a known
+// 10-arcsecond turn about the vertical applied on the dst side, 20 ppm of scale and a
+// (1, -2, 3) cm shift: the errors come back as constructed (angles to 1e-6 arcsec: the
+// AngleAxis round trip of a 5e-5 rad angle is exact to that).
+TEST(SimilarityError, RecoversAKnownRotationScaleAndShiftOffset) {
+  Similarity3 truth{0.1, Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix(), {300, -200, 50}};
+  const double turn = 10.0 / 206264.80624709636;
+  Similarity3 est = truth;
+  est.rotation = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * truth.rotation;
+  est.scale = truth.scale * std::exp(20e-6);
+  est.translation += Eigen::Vector3d(0.01, -0.02, 0.03);
+  const SimilarityError e = similarity_error(est, truth);
+  EXPECT_NEAR(e.rotation_arcsec.x(), 0.0, 1e-6);
+  EXPECT_NEAR(e.rotation_arcsec.y(), 0.0, 1e-6);
+  EXPECT_NEAR(e.rotation_arcsec.z(), 10.0, 1e-6);
+  EXPECT_NEAR(e.scale_ppm, 20.0, 1e-6);
+  EXPECT_NEAR((e.translation_m - Eigen::Vector3d(0.01, -0.02, 0.03)).norm(), 0.0, 1e-12);
+  const SimilarityError zero = similarity_error(truth, truth);
+  EXPECT_NEAR(zero.rotation_arcsec.norm() + std::abs(zero.scale_ppm) + zero.translation_m.norm(), 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace pitlab::validation

@@ -90,4 +90,10 @@ PoseAccuracy pose_accuracy(const std::vector<NamedPose>& estimated, const std::v
   return a;
 }
 
+SimilarityError similarity_error(const Similarity3& estimate, const Similarity3& truth) {
+  constexpr double kArcsec = 206264.80624709636;
+  const Eigen::AngleAxisd r(estimate.rotation * truth.rotation.transpose());
+  return {estimate.translation - truth.translation, r.angle() * r.axis() * kArcsec, std::log(estimate.scale / truth.scale) * 1e6};
+}
+
 }  // namespace pitlab::validation

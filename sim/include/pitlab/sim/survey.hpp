@@ -97,7 +97,9 @@ enum class FlightMode { PlanOnly, Render, Raycast };
 // points), or in Render mode renders the images, applies the effects and writes the dataset into DIR: images/*.jpg (EXIF), images.csv, gcps.csv (surveyed,
 // with sigmas), gcp_list.txt and checkpoints.txt (OpenDroneMap), truth/poses.json,
 // truth/targets.csv, flight.json (summary, seeds, versions, the flight file as read). Renders
-// are cached in DIR/cache/render by content hash.
-FlightResult run_flight(const SurveyInputs& inputs, const FlightSpec& spec, const std::filesystem::path& dir, FlightMode mode);
+// are cached by content hash in `render_cache` (empty: DIR/cache/render); flights that differ
+// only in their noise draws share their renders through one cache (a sweep's repetitions).
+FlightResult run_flight(const SurveyInputs& inputs, const FlightSpec& spec, const std::filesystem::path& dir, FlightMode mode,
+                        const std::filesystem::path& render_cache = {});
 
 }  // namespace pitlab::sim

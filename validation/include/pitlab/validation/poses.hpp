@@ -52,4 +52,17 @@ struct PoseAccuracy {
 // Throws InputError when fewer than 3 images are common to both (2 for None).
 PoseAccuracy pose_accuracy(const std::vector<NamedPose>& estimated, const std::vector<NamedPose>& truth, PoseAlignment alignment);
 
+// The error of an estimated similarity dst = s R src + t against the true one, in the terms of
+// the Helmert estimator's parameters (estimators/helmert.hpp: its rotation increment multiplies R
+// from the left, its scale step is logarithmic), so that each can be held against the sigma the
+// estimator states: translation t_est - t_true (metres, dst frame); rotation the rotation vector
+// of R_est R_true^T (arc seconds about the dst axes, position vector sense); scale
+// ln(s_est / s_true) in parts per million.
+struct SimilarityError {
+  Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_arcsec = Eigen::Vector3d::Zero();
+  double scale_ppm = 0.0;
+};
+SimilarityError similarity_error(const Similarity3& estimate, const Similarity3& truth);
+
 }  // namespace pitlab::validation

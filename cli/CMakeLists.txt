@@ -32,3 +32,6 @@ add_executable(pitlab
 target_link_libraries(pitlab PRIVATE pitlab_warnings opencv_imgcodecs pitlab::core pitlab::scenes pitlab::sim pitlab::estimators
                       pitlab::validation pitlab::reports CLI11::CLI11 spdlog::spdlog TBB::tbb)
 target_compile_options(pitlab PRIVATE ${PITLAB_WIRING_OPT})
+# Shipped realism profiles (a study's `realism: NAME`), found in the source tree unless
+# $PITLAB_REALISM_DIR says otherwise.
+set_property(SOURCE study.cpp APPEND PROPERTY COMPILE_DEFINITIONS PITLAB_REALISM_DIR="${PROJECT_SOURCE_DIR}/scenes/realism")

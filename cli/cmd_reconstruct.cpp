@@ -115,6 +115,7 @@ Runner add_reconstruct(CLI::App& app) {
   auto* sub = app.add_subcommand("reconstruct", "sparse reconstruction: features, matching, structure from motion, bundle adjustment");
   struct Args {
     std::string images, images_csv, camera, out, cache, pairs = "auto", features = "sift", targets;
+    bool nominal_lens = false;
     double target_diameter_m = 1.0;
     std::optional<double> ground_height_m;
     int max_features = 4000, nearest = 20;
@@ -126,6 +127,8 @@ Runner add_reconstruct(CLI::App& app) {
   sub->add_option("IMAGES_DIR", a->images, "folder of the images")->required();
   sub->add_option("--images-csv", a->images_csv, "image list: name and optional GNSS position columns (core/image_list.hpp)");
   sub->add_option("--camera", a->camera, "camera preset (e.g. dji_fc6310s), camera YAML or flight YAML")->required();
+  sub->add_flag("--nominal-lens", a->nominal_lens, "start from the camera's nominal intrinsics without its lens distortion (a flight file's "
+                                                   "distortion is the truth: leave it to self-calibration, --refine radial)");
   sub->add_option("-o,--output", a->out, "output directory")->required();
   sub->add_option("--cache", a->cache, "feature cache folder (default: OUTPUT/cache)");
   sub->add_option("--pairs", a->pairs, "auto | exhaustive | footprint | nearest | sequential")
@@ -153,7 +156,8 @@ Runner add_reconstruct(CLI::App& app) {
     if (images.empty()) throw InputError({dir.string()}, "no images (.jpg, .png, .tif) found");
     const cv::Mat first = cv::imread(images.front().path.string(), cv::IMREAD_GRAYSCALE);
     if (first.empty()) throw InputError({images.front().path.string()}, "not an image OpenCV can read");
-    const Camera camera = camera_for(a->camera, first.cols, first.rows);
+    Camera camera = camera_for(a->camera, first.cols, first.rows);
+    if (a->nominal_lens) camera.distortion = {};  // what a camera's specification gives; self-calibration finds the rest
 
     estimators::ReconstructionOptions o;
     o.features.type = a->features == "orb" ? estimators::FeatureType::Orb : a->features == "akaze" ? estimators::FeatureType::Akaze

@@ -46,6 +46,21 @@ void check_resolved(const std::string& text, const fs::path& original, bool over
   load_text_at(text, load, original.filename().string() + " (with overrides)", set_where);
 }
 
+// Where the shipped realism profiles are: $PITLAB_REALISM_DIR, else the source tree's.
+fs::path realism_dir() {
+  if (const char* d = std::getenv("PITLAB_REALISM_DIR"); d && *d) return d;
+  return PITLAB_REALISM_DIR;
+}
+
+std::vector<std::string> realism_profiles() {
+  std::vector<std::string> names;
+  if (fs::is_directory(realism_dir()))
+    for (const auto& e : fs::directory_iterator(realism_dir()))
+      if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 std::uint64_t hash_path(const fs::path& p) {
   if (fs::is_regular_file(p)) return fnv1a64(read_file(p));
   std::vector<fs::path> files;
@@ -250,16 +265,36 @@ Study load_study(const fs::path& file) {
   YAML::Node scene_doc = YAML::LoadFile(s.scene_file.string()), flight_doc = YAML::LoadFile(s.flight_file.string());
   bool scene_set = false, flight_set = false;
   Location set_where = root.location();
+  // The overrides in the order applied: a realism profile's, then the study's own `set` (which
+  // may override any of the profile's).
+  std::vector<std::tuple<std::string, YAML::Node, Location>> overrides;
+  if (root.has("realism")) {
+    const std::string name = root.require<std::string>("realism");
+    s.realism_file = name.size() > 5 && name.substr(name.size() - 5) == ".yaml" ? base / name : realism_dir() / (name + ".yaml");
+    if (!fs::is_regular_file(s.realism_file))
+      throw root.error_at("realism", fmt::format("no realism profile '{}' ({} is not a file; shipped: {})", name, s.realism_file.string(),
+                                                 fmt::join(realism_profiles(), ", ")));
+    const ConfigNode prof = ConfigNode::load(s.realism_file);
+    s.realism = prof.require<std::string>("name");
+    (void)prof.get<std::string>("description", "");
+    (void)prof.get<std::string>("sources", "");
+    const auto pset = prof.child("set");
+    if (!pset) throw prof.error_at("name", "a realism profile needs a `set` map of scene./flight. overrides");
+    for (const auto& kv : pset->yaml()) overrides.emplace_back(kv.first.as<std::string>(), kv.second, pset->location_of(kv.first.as<std::string>()));
+    prof.finish();
+    set_where = root.location_of("realism");
+  }
   if (auto set = root.child("set")) {
     set_where = root.location_of("set");
     s.set = yaml_to_json(set->yaml());
-    for (const auto& kv : set->yaml()) {
-      const std::string key = kv.first.as<std::string>();
-      const Location where = set->location_of(key);
+    for (const auto& kv : set->yaml()) overrides.emplace_back(kv.first.as<std::string>(), kv.second, set->location_of(kv.first.as<std::string>()));
+  }
+  {
+    for (const auto& [key, value, where] : overrides) {
       if (key.rfind("scene.", 0) == 0) {
-        set_dotted(scene_doc, key.substr(6), YAML::Clone(kv.second), where), scene_set = true;
+        set_dotted(scene_doc, key.substr(6), YAML::Clone(value), where), scene_set = true;
       } else if (key.rfind("flight.", 0) == 0) {
-        set_dotted(flight_doc, key.substr(7), YAML::Clone(kv.second), where), flight_set = true;
+        set_dotted(flight_doc, key.substr(7), YAML::Clone(value), where), flight_set = true;
       } else {
         throw InputError(where, fmt::format("override '{}' must start with 'scene.' or 'flight.'", key));
       }
@@ -317,6 +352,9 @@ Study load_study(const fs::path& file) {
     if (r->has("refine")) o.refine = r->list<std::string>("refine");
     for (const auto& x : o.refine)
       if (x != "focal" && x != "principal" && x != "radial") throw r->error_at("refine", "unknown parameter '" + x + "' (focal, principal, radial)");
+    o.calibration = r->get<std::string>("calibration", o.calibration);
+    if (o.calibration != "nominal" && o.calibration != "flight")
+      throw r->error_at("calibration", "expected nominal or flight (got '" + o.calibration + "')");
     o.prior_sigma_h_m = r->get("prior_sigma_h_m", o.prior_sigma_h_m, Range::positive());
     o.prior_sigma_v_m = r->get("prior_sigma_v_m", o.prior_sigma_v_m, Range::positive());
     r->finish();
@@ -488,6 +526,7 @@ std::vector<Stage> plan_stages(const Study& s) {
              {images, images_csv, gcps, flight_yaml},
              rec_outputs};
       if (!r.refine.empty()) rec.args.insert(rec.args.end() - 2, {"--refine", fmt::format("{}", fmt::join(r.refine, ","))});
+      if (r.calibration == "nominal") rec.args.insert(rec.args.end() - 2, "--nominal-lens");
     }
     st.push_back(rec);
     const auto& g = s.georef;

@@ -51,6 +51,9 @@ struct ReconstructionSpec {
   std::string features = "sift";
   int max_features = 4000;
   std::vector<std::string> refine;  // focal, principal, radial
+  // nominal: the camera's specification (focal length, sensor) without lens distortion, what a
+  // survey starts from; flight: the flight's true camera, a perfect pre-calibration.
+  std::string calibration = "nominal";
   double prior_sigma_h_m = 0.025, prior_sigma_v_m = 0.05;
 };
 
@@ -112,6 +115,8 @@ struct Study {
   std::optional<std::uint64_t> seed;
   std::filesystem::path scene_file, flight_file;
   nlohmann::json set;        // dotted key -> value, as given
+  std::string realism;                  // the realism profile's name (empty: none)
+  std::filesystem::path realism_file;   // its file (scenes/realism/<name>.yaml or the study's path)
   std::string scene_yaml, flight_yaml;  // the resolved files' text (overrides and seed applied)
   Frame scene_frame;                    // ENU at the scene's anchor (the truth's frame)
   double target_size_m = 1.0;           // the scene's checkerboard targets' diameter (target measurement)

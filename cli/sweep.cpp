@@ -70,6 +70,8 @@ YAML::Node run_document(const Sweep& s, const json& values, std::uint64_t seed, 
       parent[key] = fs::weakly_canonical(base / parent[key].as<std::string>()).string();
   };
   for (const char* k : {"scene", "flight", "gates"}) absolute(doc, k);
+  // A realism profile given as a file (a bare name is a shipped profile).
+  if (doc["realism"] && doc["realism"].IsScalar() && doc["realism"].as<std::string>().ends_with(".yaml")) absolute(doc, "realism");
   if (doc["reconstruction"])
     for (const char* k : {"model", "fused", "cloud"}) absolute(doc["reconstruction"], k);
   doc["name"] = name;

@@ -2,6 +2,7 @@
 add_library(pitlab_sim STATIC
   src/camera_model.cpp
   src/flight.cpp
+  src/illumination.cpp
   src/images.cpp
   src/noise.cpp
   src/raycast.cpp

@@ -19,15 +19,26 @@ EffectSettings parse_effects(const ConfigNode& n) {
   EffectSettings e;
   e.distortion = n.get("distortion", e.distortion);
   e.exposure_s = n.get("exposure_s", e.exposure_s, Range::closed(0.0, 1.0));
+  e.readout_s = n.get("readout_s", e.readout_s, Range::closed(0.0, 1.0));
   e.vignetting = n.get("vignetting", e.vignetting, Range::closed(0.0, 1.0));
+  e.gain_sigma = n.get("gain_sigma", e.gain_sigma, Range::closed(0.0, 0.5));
   e.noise_sigma = n.get("noise_sigma", e.noise_sigma, Range::closed(0.0, 100.0));
   e.jpeg_quality = n.get("jpeg_quality", e.jpeg_quality, Range::closed(10, 100));
+  if (auto c = n.child("cloud_shadows")) e.cloud_shadows = parse_cloud_shadows(*c);
   n.finish();
   return e;
 }
 
 cv::Mat apply_effects(const cv::Mat& ideal, const Camera& cam, const EffectOptions& o, std::uint64_t seed) {
   cv::Mat img = ideal.clone();
+  if (!o.illumination.empty()) {
+    cv::Mat f, field;
+    img.convertTo(f, CV_32FC(img.channels()));
+    cv::Mat planes[] = {o.illumination, o.illumination, o.illumination, o.illumination};
+    cv::merge(planes, static_cast<std::size_t>(img.channels()), field);
+    cv::multiply(f, field, f);
+    f.convertTo(img, img.type());
+  }
   if (o.distortion && !cam.distortion.is_zero()) {
     // Output pixel p (distorted) shows what the ideal pinhole image has at undistort(p).
     cv::Mat map_x(img.rows, img.cols, CV_32F), map_y(img.rows, img.cols, CV_32F);
@@ -42,11 +53,23 @@ cv::Mat apply_effects(const cv::Mat& ideal, const Camera& cam, const EffectOptio
     cv::remap(img, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     img = out;
   }
+  if (o.rolling_shutter_px != 0.0) {
+    // Output row y shows the ground the middle row's camera sees at row y - s (y / H - 1/2).
+    cv::Mat map_x(img.rows, img.cols, CV_32F), map_y(img.rows, img.cols, CV_32F);
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        map_x.at<float>(y, x) = static_cast<float>(x);
+        map_y.at<float>(y, x) = static_cast<float>(y - o.rolling_shutter_px * (y / static_cast<double>(img.rows) - 0.5));
+      }
+    cv::Mat out;
+    cv::remap(img, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    img = out;
+  }
   if (o.motion_blur_px >= 1.0) {
     const int k = static_cast<int>(std::round(o.motion_blur_px)) | 1;  // odd, centred
     cv::blur(img, img, cv::Size(1, k));
   }
-  if (o.vignetting > 0 || o.noise_sigma > 0) {
+  if (o.vignetting > 0 || o.noise_sigma > 0 || o.gain != 1.0) {
     cv::Mat f;
     img.convertTo(f, CV_32FC(img.channels()));
     if (o.vignetting > 0) {
@@ -59,6 +82,7 @@ cv::Mat apply_effects(const cv::Mat& ideal, const Camera& cam, const EffectOptio
         }
       }
     }
+    if (o.gain != 1.0) f *= o.gain;
     if (o.noise_sigma > 0) {
       Rng rng(seed);
       std::normal_distribution<float> n(0.f, static_cast<float>(o.noise_sigma));

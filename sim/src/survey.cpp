@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -54,7 +55,7 @@ FlightSpec load_flight(const fs::path& path) {
 }
 
 std::vector<Observation> observe_targets(const FlightPlan& plan, const GcpSet& truth, const RayCaster& ground, bool distorted,
-                                         double sigma_px, std::uint64_t seed) {
+                                         double sigma_px, std::uint64_t seed, double rolling_shutter_px) {
   Rng rng = make_rng(seed, "marking");
   std::normal_distribution<double> unit(0.0, 1.0);
   Camera cam = plan.camera;
@@ -62,7 +63,9 @@ std::vector<Observation> observe_targets(const FlightPlan& plan, const GcpSet& t
   std::vector<Observation> out;
   for (const Shot& s : plan.shots)
     for (const Gcp& g : truth.points) {
-      const auto px = cam.project(s.pose.cam_from_world_point(g.position));
+      auto px = cam.project(s.pose.cam_from_world_point(g.position));
+      // The rolling shutter's row: y = y0 + s (y / H - 1/2), solved for y (images.hpp).
+      if (px) px->y() = (px->y() - rolling_shutter_px / 2) / (1.0 - rolling_shutter_px / cam.height_px);
       if (!px || !cam.in_image(*px) || !ground.visible(s.pose.centre, g.position, 0.05)) continue;
       out.push_back({g.id, s.name, *px + sigma_px * Eigen::Vector2d(unit(rng), unit(rng))});
     }
@@ -232,9 +235,22 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
   eo.vignetting = spec.effects.vignetting;
   eo.noise_sigma = spec.effects.noise_sigma;
   eo.motion_blur_px = spec.plan.speed_mps * spec.effects.exposure_s / r.plan.rendered_gsd_m;
+  eo.rolling_shutter_px = spec.plan.speed_mps * spec.effects.readout_s / r.plan.rendered_gsd_m;
+  std::optional<CloudShadows> clouds;
+  if (spec.effects.cloud_shadows.cover > 0) {
+    Eigen::AlignedBox2d box;
+    for (const auto& p : in.extent) box.extend(p);
+    clouds.emplace(spec.effects.cloud_shadows, box, r.plan.shots.empty() ? 0.0 : r.plan.shots.back().time_s, derive_seed(spec.seed, "cloud shadows"));
+  }
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const cv::Mat ideal = cv::imread(jobs[i].output_png.string(), cv::IMREAD_COLOR);
     if (ideal.empty()) throw Error(fmt::format("{}: cannot read the render", jobs[i].output_png.string()));
+    const Shot& shot = r.plan.shots[i];
+    if (spec.effects.gain_sigma > 0) {
+      Rng g = make_rng(derive_seed(spec.seed, "gain:" + shot.name), "gain");
+      eo.gain = std::max(0.1, 1.0 + spec.effects.gain_sigma * std::normal_distribution<double>(0.0, 1.0)(g));
+    }
+    if (clouds) eo.illumination = illumination_field(*clouds, r.plan.camera, shot.pose, shot.time_s, ground);
     const cv::Mat img = apply_effects(ideal, r.plan.camera, eo, derive_seed(spec.seed, "image:" + r.plan.shots[i].name));
     ExifInfo exif{r.plan.sensor.make, r.plan.sensor.model, r.plan.sensor.focal_mm, local.geodetic_from_enu(telemetry[i].position),
                   exif_time(spec.start_utc, r.plan.shots[i].time_s)};
@@ -248,7 +264,7 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
   write_gcp_csv(dir / "truth" / "targets.csv", truth);
   const GcpSet surveyed = survey_targets(truth, spec.survey, spec.seed);
   write_gcp_csv(dir / "gcps.csv", surveyed);
-  const auto obs = observe_targets(r.plan, truth, ground, spec.effects.distortion, spec.marking_sigma_px, spec.seed);
+  const auto obs = observe_targets(r.plan, truth, ground, spec.effects.distortion, spec.marking_sigma_px, spec.seed, eo.rolling_shutter_px);
   r.observations = obs.size();
   write_odm_gcp_list(dir / "gcp_list.txt", surveyed, GcpRole::Control, obs, in.frame);
   write_odm_gcp_list(dir / "checkpoints.txt", surveyed, GcpRole::Check, obs, in.frame);

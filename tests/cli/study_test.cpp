@@ -263,6 +263,33 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
   EXPECT_FALSE(fs::exists(out / "scene"));
 }
 
+// A realism profile sets the flight's error sources (the resolved config/flight.yaml carries the
+// consumer drone's rolling shutter, lens and cloud shadows), the study's own `set` overrides any
+// of them, the reconstruction starts from the nominal lens (--nominal-lens) unless told to take
+// the flight's, and an unknown profile is an error at its line listing the shipped ones.
+TEST(Study, RealismProfileSetsTheFlightsErrorSources) {
+  TempDir dir;
+  const fs::path study = write_study(dir, "consumer", "realism: consumer_drone\nset: {flight.effects.readout_s: 0.01}\n");
+  std::string text = test::read_file(study);
+  text.replace(text.find("simulation: raycast"), 19, "simulation: render");
+  test::write_file(study, text);
+  Result r = pitlab(dir, "study " + study.string() + " -o " + (dir / "out").string() + " --dry-run");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const std::string flight = test::read_file(dir / "out/config/flight.yaml");
+  for (const char* want : {"readout_s: 0.01", "k3: -0.02", "cover: 0.3", "jpeg_quality: 85", "bias_walk_m_per_sqrt_s: 0.003", "marking_sigma_px: 1"})
+    EXPECT_THAT(flight, HasSubstr(want));
+  EXPECT_THAT(r.out, HasSubstr("--nominal-lens"));
+  test::write_file(study, text + "reconstruction: {calibration: flight}\n");
+  r = pitlab(dir, "study " + study.string() + " -o " + (dir / "out2").string() + " --dry-run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("--nominal-lens"), std::string::npos);
+  const fs::path bad = write_study(dir, "bad", "realism: cloudy_monday\n");
+  r = pitlab(dir, "--log-level warn study " + bad.string() + " -o " + (dir / "out3").string() + " --dry-run");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("bad.yaml:5:1: key 'realism': no realism profile 'cloudy_monday'"));
+  EXPECT_THAT(r.err, HasSubstr("shipped: consumer_drone, ideal, survey_grade"));
+}
+
 // Ten times the matching noise of the quick flight: the DSM's NMAD passes 0.5 GSD and the gate
 // fails the run (exit 1) with the failure in the JUnit file, as it would fail a CI job.
 TEST(Study, DegradedConfigFailsItsGates) {

@@ -133,6 +133,22 @@ TEST(Sweep, DryRunWritesThePlanAndTheRunStudies) {
   EXPECT_FALSE(fs::exists(dir / "o/runs/c000_r00/scene"));
 }
 
+// A realism profile is a study key like any other, so it can be an axis: each run's study names
+// its profile, the plan checks every value (an unknown profile fails before any run, at the axis).
+TEST(Sweep, RealismProfileIsAnAxis) {
+  TempDir dir;
+  const fs::path file = write_sweep(dir, "profiles", "axes:\n  realism: [ideal, consumer_drone]\n");
+  Result r = pitlab(dir, "sweep " + file.string() + " -o " + (dir / "o").string() + " --dry-run");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, HasSubstr("sweep:   2 runs planned"));
+  EXPECT_THAT(test::read_file(dir / "o/runs/c001_r00/study.yaml"), HasSubstr("realism: consumer_drone"));
+  const fs::path bad = write_sweep(dir, "badprofile", "axes:\n  realism: [ideal, sunny]\n");
+  r = pitlab(dir, "--log-level warn sweep " + bad.string() + " -o " + (dir / "o2").string() + " --dry-run");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("badprofile.yaml:4"));
+  EXPECT_THAT(r.err, HasSubstr("no realism profile 'sunny'"));
+}
+
 TEST(SweepBadInput, AxesSizesAndSlurmNameTheProblem) {
   TempDir dir;
   auto error_of = [&](const std::string& body, const std::string& extra = "") {

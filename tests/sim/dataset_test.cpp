@@ -14,6 +14,12 @@
 
 namespace pitlab::sim {
 namespace {
+
+EffectOptions effects_with(bool distortion, double motion_blur_px, double vignetting, double noise_sigma) {
+  EffectOptions o;
+  o.distortion = distortion, o.motion_blur_px = motion_blur_px, o.vignetting = vignetting, o.noise_sigma = noise_sigma;
+  return o;
+}
 using test::TempDir;
 
 // A centred pinhole camera of w x h pixels and focal length f pixels.
@@ -61,7 +67,7 @@ TEST(Dataset, DistortionMovesPointsWhereTheCameraModelProjectsThem) {
   for (const auto& ideal : {Eigen::Vector2d(320.0, 60.0), Eigen::Vector2d(50.0, 250.0), Eigen::Vector2d(360.0, 262.0)}) {
     cv::Mat img(cam.height_px, cam.width_px, CV_8UC1, cv::Scalar(0));
     cv::circle(img, cv::Point(static_cast<int>(ideal.x()), static_cast<int>(ideal.y())), 3, cv::Scalar(255), cv::FILLED);
-    const cv::Mat out = apply_effects(img, cam, {true, 0.0, 0.0, 0.0}, 1);
+    const cv::Mat out = apply_effects(img, cam, effects_with(true, 0.0, 0.0, 0.0), 1);
     const cv::Moments m = cv::moments(out, false);
     const Eigen::Vector2d found(m.m10 / m.m00, m.m01 / m.m00);
     // Where the model sends the ideal point: project() applies the distortion.
@@ -76,13 +82,13 @@ TEST(Dataset, DistortionMovesPointsWhereTheCameraModelProjectsThem) {
 TEST(Dataset, SensorNoiseHasItsSigma) {
   const Camera cam = pinhole(400, 300, 300);
   const cv::Mat grey(300, 400, CV_8UC1, cv::Scalar(128));
-  const cv::Mat noisy = apply_effects(grey, cam, {false, 0.0, 0.0, 4.0}, 9);
+  const cv::Mat noisy = apply_effects(grey, cam, effects_with(false, 0.0, 0.0, 4.0), 9);
   cv::Scalar mean, sd;
   cv::meanStdDev(noisy, mean, sd);
   // 120000 pixels; rounding to integers adds 1/12 grey level^2 of variance: sqrt(16 + 1/12).
   EXPECT_NEAR(sd[0], std::sqrt(16.0 + 1.0 / 12), 0.05);
   EXPECT_NEAR(mean[0], 128.0, 0.05);
-  EXPECT_EQ(cv::norm(apply_effects(grey, cam, {false, 0.0, 0.0, 4.0}, 9), noisy), 0.0);  // seeded
+  EXPECT_EQ(cv::norm(apply_effects(grey, cam, effects_with(false, 0.0, 0.0, 4.0), 9), noisy), 0.0);  // seeded
 }
 
 // Vignetting scales brightness by 1 - v r^2 (r = 1 at the corners); motion blur smears a point
@@ -90,15 +96,100 @@ TEST(Dataset, SensorNoiseHasItsSigma) {
 TEST(Dataset, VignettingAndMotionBlurFollowTheirFormulas) {
   const Camera cam = pinhole(201, 101, 200);
   const cv::Mat grey(101, 201, CV_8UC1, cv::Scalar(200));
-  const cv::Mat v = apply_effects(grey, cam, {false, 0.0, 0.25, 0.0}, 1);
+  const cv::Mat v = apply_effects(grey, cam, effects_with(false, 0.0, 0.25, 0.0), 1);
   EXPECT_EQ(v.at<unsigned char>(50, 100), 200);                       // centre: r = 0
   EXPECT_NEAR(v.at<unsigned char>(0, 0), 200 * (1 - 0.25), 1.0);      // corner: r = 1
   cv::Mat dot(101, 201, CV_8UC1, cv::Scalar(0));
   dot.at<unsigned char>(50, 100) = 210;
-  const cv::Mat b = apply_effects(dot, cam, {false, 7.0, 0.0, 0.0}, 1);
+  const cv::Mat b = apply_effects(dot, cam, effects_with(false, 7.0, 0.0, 0.0), 1);
   for (int dy = -3; dy <= 3; ++dy) EXPECT_EQ(b.at<unsigned char>(50 + dy, 100), 30) << dy;  // 210 / 7
   EXPECT_EQ(b.at<unsigned char>(54, 100), 0);
   EXPECT_EQ(b.at<unsigned char>(50, 101), 0);  // along the flight direction only
+}
+
+// Rolling shutter: a dot at row y0 of the middle row's view lands at y = (y0 - s/2) / (1 - s/H)
+// (images.hpp), found by its intensity centroid; the middle row stays, the top moves up by about
+// s/2 and the bottom down; columns do not move. And the target observations move the same way.
+// Exposure gain scales a flat image exactly.
+TEST(Dataset, RollingShutterMovesRowsAlongTheTrackAndGainScales) {
+  const Camera cam = pinhole(201, 301, 300);
+  EffectOptions o;
+  o.rolling_shutter_px = 12.0;
+  for (const double y0 : {30.0, 150.0, 270.0}) {
+    cv::Mat dot(301, 201, CV_32FC1, cv::Scalar(0));
+    cv::circle(dot, cv::Point(100 * 16, static_cast<int>(y0 * 16)), 3 * 16, cv::Scalar(100), cv::FILLED, cv::LINE_AA, 4);
+    const cv::Mat out = apply_effects(dot, cam, o, 1);
+    const cv::Moments m = cv::moments(out), m0 = cv::moments(dot);
+    const double y_drawn = m0.m01 / m0.m00;  // the anti-aliased disc's own centroid
+    const double expected = (y_drawn - 6.0) / (1.0 - 12.0 / 301);
+    EXPECT_NEAR(m.m01 / m.m00, expected, 0.05) << y0;
+    EXPECT_NEAR(m.m10 / m.m00, m0.m10 / m0.m00, 1e-3);
+  }
+  const cv::Mat grey(301, 201, CV_8UC1, cv::Scalar(100));
+  EffectOptions g;
+  g.gain = 1.2;
+  EXPECT_EQ(cv::countNonZero(apply_effects(grey, cam, g, 1) != 120), 0);
+
+  Mesh ground;
+  const auto a = ground.add_vertex(MeshPoint(-100, -100, 0)), b = ground.add_vertex(MeshPoint(100, -100, 0)),
+             c = ground.add_vertex(MeshPoint(100, 100, 0)), d = ground.add_vertex(MeshPoint(-100, 100, 0));
+  ground.add_face(a, b, c);
+  ground.add_face(a, c, d);
+  FlightPlan plan;
+  plan.camera = cam;
+  Shot shot;
+  shot.name = "IMG_0001.jpg";
+  shot.pose.world_from_cam = world_from_camera(0, 0, 0);
+  shot.pose.centre = {0, 0, 50};
+  plan.shots = {shot};
+  GcpSet targets;
+  targets.points.push_back({"T1", GcpRole::Control, {3, 12, 0}, {0.02, 0.02, 0.02}});
+  const auto ideal = observe_targets(plan, targets, RayCaster(ground), false, 0.0, 1);
+  const auto moved = observe_targets(plan, targets, RayCaster(ground), false, 0.0, 1, 12.0);
+  ASSERT_EQ(ideal.size(), 1u);
+  ASSERT_EQ(moved.size(), 1u);
+  EXPECT_NEAR(moved[0].pixel.y(), (ideal[0].pixel.y() - 6.0) / (1.0 - 12.0 / 301), 1e-9);
+  EXPECT_EQ(moved[0].pixel.x(), ideal[0].pixel.x());
+}
+
+// Cloud shadows: the Boolean model covers its `cover` fraction of the ground (sampled on a 2 km
+// square: about 600 independent shadow-sized cells, so 3 standard errors are 0.06), the field
+// drifts with the wind as a whole, and a nadir image's brightness field is the ground's factor
+// under each pixel (exact at the grid's nodes).
+TEST(Dataset, CloudShadowsCoverTheirFractionAndDriftWithTheWind) {
+  CloudShadowSettings cs;
+  cs.cover = 0.4, cs.size_m = 40, cs.darkness = 0.6, cs.wind_mps = 8, cs.wind_from_deg = 270;  // from the west: moving east
+  const Eigen::AlignedBox2d area(Eigen::Vector2d(-1000, -1000), Eigen::Vector2d(1000, 1000));
+  const CloudShadows clouds(cs, area, 600.0, 7);
+  EXPECT_NEAR(clouds.velocity().x(), 8.0, 1e-9);
+  EXPECT_NEAR(clouds.velocity().y(), 0.0, 1e-9);
+  int shaded = 0, n = 0;
+  for (double x = -990; x < 1000; x += 10)
+    for (double y = -990; y < 1000; y += 10, ++n) shaded += clouds.factor({x, y}, 300.0) < 1.0 - cs.darkness / 2;
+  EXPECT_NEAR(static_cast<double>(shaded) / n, 0.4, 0.06);
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(12, -40), Eigen::Vector2d(-300, 250)})
+    EXPECT_DOUBLE_EQ(clouds.factor(p + Eigen::Vector2d(80, 0), 10.0), clouds.factor(p, 0.0));
+  double lo = 1.0;
+  for (double x = -990; x < 1000; x += 10) lo = std::min(lo, clouds.factor({x, 0}, 0));
+  EXPECT_NEAR(lo, 1.0 - cs.darkness, 1e-9);  // full shadow somewhere on a 2 km line
+
+  Mesh ground;
+  const auto a = ground.add_vertex(MeshPoint(-2000, -2000, 0)), b = ground.add_vertex(MeshPoint(2000, -2000, 0)),
+             c = ground.add_vertex(MeshPoint(2000, 2000, 0)), d = ground.add_vertex(MeshPoint(-2000, 2000, 0));
+  ground.add_face(a, b, c);
+  ground.add_face(a, c, d);
+  const Camera cam = pinhole(161, 121, 100);
+  Pose pose;
+  pose.world_from_cam = world_from_camera(0, 0, 0);
+  pose.centre = {30, -20, 200};
+  const cv::Mat f = illumination_field(clouds, cam, pose, 42.0, RayCaster(ground), 8);
+  ASSERT_EQ(f.rows, 121);
+  ASSERT_EQ(f.cols, 161);
+  for (const auto& [px, py] : {std::pair{0, 0}, std::pair{80, 56}, std::pair{160, 120}, std::pair{40, 96}}) {
+    const Eigen::Vector3d ray = pose.world_from_cam * *cam.ray({static_cast<double>(px), static_cast<double>(py)});
+    const Eigen::Vector3d g = pose.centre + ray * (-pose.centre.z() / ray.z());
+    EXPECT_NEAR(f.at<float>(py, px), clouds.factor(g.head<2>(), 42.0), 1e-5) << px << "," << py;
+  }
 }
 
 TEST(Dataset, TargetObservationsAndOdmGcpList) {

@@ -55,8 +55,9 @@ struct Observation {
   std::string target, image;
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
 };
+// With `rolling_shutter_px` (images.hpp's s), the observation is where the rolling shutter moved the target.
 std::vector<Observation> observe_targets(const FlightPlan& plan, const GcpSet& truth, const RayCaster& ground, bool distorted,
-                                         double marking_sigma_px, std::uint64_t seed);
+                                         double marking_sigma_px, std::uint64_t seed, double rolling_shutter_px = 0.0);
 
 // images.csv: name, time, logged GNSS position (WGS84 and ENU) and attitude per image.
 void write_images_csv(const std::filesystem::path& path, const FlightPlan& plan, const std::vector<Telemetry>& telemetry,

@@ -227,13 +227,17 @@ Sweep load_sweep(const fs::path& file) {
   s.common_seeds = seeds == "common";
   s.max_runs = static_cast<std::size_t>(root.get("max_runs", static_cast<int>(s.max_runs), Range::closed(1, 100000000)));
   s.metrics = root.has("metrics") ? root.list<std::string>("metrics") : kDefaultMetrics;
+  const std::string budget_mode = root.get<std::string>("budget_mode", "off");
+  if (budget_mode != "off" && budget_mode != "on") throw root.error_at("budget_mode", "expected off or on (got '" + budget_mode + "')");
+  s.budget_on = budget_mode == "on";
   if (auto b = root.child("budget")) {
     for (const auto& kv : b->yaml()) {
       BudgetSource src;
       src.name = kv.first.as<std::string>();
       const Location where = b->location_of(src.name);
       if (!kv.second.IsMap() || kv.second.size() == 0)
-        throw InputError(where, fmt::format("budget source '{}': expected the overrides that switch it off, {{key: value, ...}}", src.name));
+        throw InputError(where, fmt::format("budget source '{}': expected the overrides that switch it {}, {{key: value, ...}}", src.name,
+                                            s.budget_on ? "on" : "off"));
       src.overrides = yaml_to_json(kv.second);
       check_document(run_document(s, src.overrides, 1, s.name, where), where, fmt::format("budget source '{}'", src.name));
       s.budget.push_back(src);
@@ -284,14 +288,17 @@ std::vector<Run> expand(const Sweep& s) {
     for (int r = 0; r < s.repetitions; ++r) add(fmt::format("c{:03d}_r{:02d}", c, r), static_cast<int>(c), r, configs[c], "");
   // The error budget at the first configuration: each source switched off, then all of them
   // (what is left: gridding and the method itself); configuration 0's runs are the baseline.
+  // With budget_mode on, the other way round: configuration 0 has every source off, each budget
+  // run switches one on alone, and the last all of them.
   if (!s.budget.empty()) {
-    json none = configs.front();
+    json every = configs.front();
+    const std::string one = s.budget_on ? "only" : "no", last = s.budget_on ? "all" : "none";
     for (const auto& src : s.budget) {
       json v = configs.front();
-      for (const auto& [k, x] : src.overrides.items()) v[k] = x, none[k] = x;
-      for (int r = 0; r < s.repetitions; ++r) add(fmt::format("b_no_{}_r{:02d}", src.name, r), 0, r, v, "no " + src.name);
+      for (const auto& [k, x] : src.overrides.items()) v[k] = x, every[k] = x;
+      for (int r = 0; r < s.repetitions; ++r) add(fmt::format("b_{}_{}_r{:02d}", one, src.name, r), 0, r, v, one + " " + src.name);
     }
-    for (int r = 0; r < s.repetitions; ++r) add(fmt::format("b_none_r{:02d}", r), 0, r, none, "none");
+    for (int r = 0; r < s.repetitions; ++r) add(fmt::format("b_{}_r{:02d}", last, r), 0, r, every, last);
   }
   return runs;
 }
@@ -309,6 +316,7 @@ void prepare(const Sweep& s, const std::vector<Run>& runs, const fs::path& out) 
   json budget = json::array();
   for (const auto& b : s.budget) budget.push_back({{"name", b.name}, {"overrides", b.overrides}});
   plan["budget"] = budget;
+  plan["budget_mode"] = s.budget_on ? "on" : "off";
   json list = json::array();
   for (const auto& r : runs) {
     list.push_back({{"id", r.id}, {"configuration", r.configuration}, {"repetition", r.repetition}, {"seed", r.seed},
@@ -507,7 +515,7 @@ json collect(const fs::path& out) {
   // (configuration 0) against each switched off and all off.
   json budget = json::object();
   if (!plan.at("budget").empty()) {
-    const std::vector<std::string> errors{"volume.error_pct", "dsm.error.rmse_m", "dsm.error.median_m", "check.rmse_v_m"};
+    const std::vector<std::string> errors{"volume.error_pct", "dsm.error.rmse_m", "dsm.error.nmad_m", "dsm.error.median_m", "check.rmse_h_m", "check.rmse_v_m"};
     for (const auto& k : errors) {
       if (std::find(present.begin(), present.end(), k) == present.end()) continue;
       auto ms = [&](const std::function<bool(const json&)>& pick) {
@@ -516,19 +524,27 @@ json collect(const fs::path& out) {
           if (pick(r) && r["metrics"].contains(k)) v.push_back(r["metrics"][k].get<double>());
         return std::pair{v.empty() ? std::nan("") : std::pow(validation::dem_error_stats(v).rmse, 2), v.size()};
       };
-      const auto [all, n_all] = ms([](const json& r) { return r.at("budget").get<std::string>().empty() && r.at("configuration").get<int>() == 0; });
-      const auto [none, n_none] = ms([](const json& r) { return r.at("budget").get<std::string>() == "none"; });
+      const bool on = plan.value("budget_mode", "off") == "on";
+      auto base = [](const json& r) { return r.at("budget").get<std::string>().empty() && r.at("configuration").get<int>() == 0; };
+      auto labelled = [](const std::string& l) { return [l](const json& r) { return r.at("budget").get<std::string>() == l; }; };
+      const auto [all, n_all] = on ? ms(labelled("all")) : ms(base);
+      const auto [none, n_none] = on ? ms(base) : ms(labelled("none"));
       json sources = json::array();
       for (const auto& b : plan.at("budget")) {
         const std::string name = b.at("name").get<std::string>();
-        const auto [without, n] = ms([&](const json& r) { return r.at("budget").get<std::string>() == "no " + name; });
-        const double contribution = all - without;
-        sources.push_back({{"name", name}, {"runs", n}, {"rms_without", std::sqrt(without)}, {"mean_square_contribution", contribution},
-                           {"share", all > 0 ? contribution / all : 0.0}});
+        // off: what the mean square loses without the source; on: what it gains with it alone.
+        const auto [ms_it, n] = ms(labelled((on ? "only " : "no ") + name));
+        const double contribution = on ? ms_it - none : all - ms_it;
+        json src{{"name", name}, {"runs", n}, {"mean_square_contribution", contribution}, {"share", all > 0 ? contribution / all : 0.0}};
+        src[on ? "rms_alone" : "rms_without"] = std::sqrt(ms_it);
+        sources.push_back(src);
       }
-      budget[k] = {{"rms_all", std::sqrt(all)}, {"runs_all", n_all}, {"rms_none", std::sqrt(none)}, {"runs_none", n_none},
+      budget[k] = {{"mode", on ? "on" : "off"}, {"rms_all", std::sqrt(all)}, {"runs_all", n_all}, {"rms_none", std::sqrt(none)}, {"runs_none", n_none},
                    {"share_none", all > 0 ? none / all : 0.0}, {"sources", sources},
-                   {"definition", "mean square over the repetitions; a source's contribution is MS(all on) - MS(it off); 'none' is what is left with every source off"}};
+                   {"definition", on ? "mean square over the repetitions; a source's contribution is MS(it alone on) - MS(every source off); "
+                                       "'none' is configuration 0, every source off"
+                                     : "mean square over the repetitions; a source's contribution is MS(all on) - MS(it off); 'none' is what "
+                                       "is left with every source off"}};
     }
   }
   json summary{{"schema", "pitlab.sweep"},

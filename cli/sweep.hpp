@@ -26,7 +26,7 @@ struct Axis {
   std::optional<std::pair<double, double>> range;  // random: uniform in [min, max]
 };
 
-// A switch of the error budget: overrides that turn one error source off.
+// A switch of the error budget: overrides that turn one error source off (budget_mode off) or on.
 struct BudgetSource {
   std::string name;
   nlohmann::json overrides;  // dotted key -> value
@@ -46,6 +46,10 @@ struct Sweep {
   std::size_t max_runs = 200;         // a bigger sweep needs --yes
   std::vector<std::string> metrics;   // dotted report paths collected per run
   std::vector<BudgetSource> budget;   // error budget at the first configuration
+  // off: configuration 0 has every source on, each budget run switches one off (the overrides
+  // turn it off), then all; on: configuration 0 has every source off, each budget run switches one
+  // on alone (the overrides turn it on), then all together (issue 12's budget).
+  bool budget_on = false;
   nlohmann::json config;              // the sweep file as read
 };
 

@@ -154,19 +154,28 @@ void write_sweep_html(const json& sweep, const fs::path& path) {
   const json& budget = sweep.at("budget");
   if (!budget.empty()) {
     std::string b;
+    bool on = false;
     for (const auto& [metric, v] : budget.items()) {
-      b += fmt::format("<h3><code>{}</code></h3>\n<table>\n<tr><th class=\"l\">source</th><th>RMS with it off</th><th>mean square it adds</th><th>share</th></tr>\n",
-                       xml_escape(metric));
-      b += fmt::format("<tr><td class=\"l\">all sources on</td><td>{}</td><td></td><td>100 %</td></tr>\n", num(find(v, "rms_all")));
+      on = v.value("mode", "off") == "on";
+      b += fmt::format("<h3><code>{}</code></h3>\n<table>\n<tr><th class=\"l\">source</th><th>RMS with it {}</th><th>mean square it adds</th><th>share</th></tr>\n",
+                       xml_escape(metric), on ? "alone on" : "off");
+      const std::string none_row = fmt::format("<tr><td class=\"l\">every source off ({})</td><td>{}</td><td></td><td>{:.1f} %</td></tr>\n",
+                                               on ? "the base" : "what is left", num(find(v, "rms_none")), 100 * v.at("share_none").get<double>());
+      if (on) b += none_row;
+      else b += fmt::format("<tr><td class=\"l\">all sources on</td><td>{}</td><td></td><td>100 %</td></tr>\n", num(find(v, "rms_all")));
       for (const auto& src : v.at("sources"))
         b += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.1f} %</td></tr>\n", xml_escape(src.at("name").get<std::string>()),
-                         num(find(src, "rms_without")), num(find(src, "mean_square_contribution")), 100 * src.at("share").get<double>());
-      b += fmt::format("<tr><td class=\"l\">every source off (what is left)</td><td>{}</td><td></td><td>{:.1f} %</td></tr>\n</table>\n",
-                       num(find(v, "rms_none")), 100 * v.at("share_none").get<double>());
+                         num(find(src, on ? "rms_alone" : "rms_without")), num(find(src, "mean_square_contribution")), 100 * src.at("share").get<double>());
+      if (on) b += fmt::format("<tr><td class=\"l\">all sources on</td><td>{}</td><td></td><td>100 %</td></tr>\n", num(find(v, "rms_all")));
+      else b += none_row;
+      b += "</table>\n";
     }
-    b += "<p class=\"note\">Mean squares over the repetitions at the first configuration: a source's share is what the mean square loses "
-         "when that source alone is switched off. Shares need not add to 100 %: sources interact, and each share has the Monte Carlo "
-         "noise of its repetitions.</p>\n";
+    b += on ? "<p class=\"note\">Mean squares over the repetitions: a source's share is what the mean square gains when that source "
+              "alone is switched on over the base (every source off), as a share of the mean square with all of them on. Shares need not add "
+              "to 100 %: sources interact, and each share has the Monte Carlo noise of its repetitions.</p>\n"
+            : "<p class=\"note\">Mean squares over the repetitions at the first configuration: a source's share is what the mean square loses "
+              "when that source alone is switched off. Shares need not add to 100 %: sources interact, and each share has the Monte Carlo "
+              "noise of its repetitions.</p>\n";
     html += section("budget", "Error budget", b);
   }
 

@@ -149,6 +149,41 @@ TEST(Sweep, RealismProfileIsAnAxis) {
   EXPECT_THAT(r.err, HasSubstr("no realism profile 'sunny'"));
 }
 
+// budget_mode on: the base has both sources off (perfect GCP survey, no matching noise), each
+// budget run switches one on alone, the last both. What each source must do follows from its
+// model: the georeferencing draw is a rigid shift of the whole cloud, so it moves the volume (by
+// dz x area: the datum's 2.2 cm over 779 m^2 is 3.5 % of the pool) and leaves the DSM's NMAD
+// exactly as it was; the matching noise roughens the DSM and biases the volume only a little
+// (the TIN across noisy wall points: measured 0.3 %). Measured contributions to the volume's mean
+// square: 6.4 (georeferencing) against 0.72 (matching) %^2, so the bound is 3x; to the NMAD's:
+// 2e-3 m^2 against 1e-29.
+TEST(Sweep, BudgetModeOnSwitchesEachSourceOnAlone) {
+  TempDir dir;
+  const fs::path file = write_sweep(dir, "on",
+                                    "set: {flight.raycast.spacing_px: 4.0, flight.gcp_survey.sigma_h_m: 0, flight.gcp_survey.sigma_v_m: 0, "
+                                    "flight.raycast.matching_sigma_px: 0}\n"
+                                    "axes:\n  flight.plan.altitude_agl_m: [30]\nrepetitions: 3\nseed: 5\nbudget_mode: on\n"
+                                    "budget:\n  georeferencing: {flight.gcp_survey.sigma_h_m: 0.025, flight.gcp_survey.sigma_v_m: 0.05}\n"
+                                    "  matching: {flight.raycast.matching_sigma_px: 0.5}\n");
+  const Result r = pitlab(dir, "--log-level warn sweep " + file.string() + " -o " + (dir / "o").string() + " -j 2");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  for (const char* id : {"c000_r02", "b_only_georeferencing_r00", "b_only_matching_r02", "b_all_r01"})
+    EXPECT_TRUE(fs::exists(dir / "o/runs" / id / "report/report.json")) << id;
+  const json b = read_json_file(dir / "o/report/sweep.json")["budget"];
+  auto source = [&](const std::string& metric, const std::string& name) {
+    for (const auto& x : b.at(metric).at("sources"))
+      if (x.at("name") == name) return x.at("mean_square_contribution").get<double>();
+    ADD_FAILURE() << name;
+    return 0.0;
+  };
+  EXPECT_EQ(b.at("volume.error_pct").at("mode"), "on");
+  EXPECT_GT(source("volume.error_pct", "georeferencing"), 3 * std::abs(source("volume.error_pct", "matching")));
+  EXPECT_GT(source("dsm.error.nmad_m", "matching"), 1e-4);
+  EXPECT_LT(std::abs(source("dsm.error.nmad_m", "georeferencing")), 1e-12);
+  EXPECT_GT(b.at("volume.error_pct").at("rms_all").get<double>(), b.at("volume.error_pct").at("rms_none").get<double>());
+  EXPECT_THAT(test::read_file(dir / "o/report/sweep.html"), HasSubstr("RMS with it alone on"));
+}
+
 TEST(SweepBadInput, AxesSizesAndSlurmNameTheProblem) {
   TempDir dir;
   auto error_of = [&](const std::string& body, const std::string& extra = "") {
@@ -166,6 +201,7 @@ TEST(SweepBadInput, AxesSizesAndSlurmNameTheProblem) {
   expect_error(error_of("axes:\n  flight.plan.altitude_agl_m: {min: 20, max: 40}\n"), {"bad.yaml:4", "random"});
   expect_error(error_of("axes:\n  flight.plan.altitude_agl_m: [20, 30, 40]\nrepetitions: 10\nmax_runs: 20\n"), {"30 runs exceed", "--yes"});
   expect_error(error_of("axes:\n  flight.plan.altitude_agl_m: [20]\nsed: 3\n"), {"bad.yaml:5", "sed"});
+  expect_error(error_of("axes:\n  flight.plan.altitude_agl_m: [20]\nbudget_mode: sideways\n"), {"bad.yaml:5", "budget_mode", "off or on"});
   expect_error(error_of("axes:\n  flight.plan.altitude_agl_m: [20]\n", " --slurm --sbatch /nonexistent/sbatch"), {"not found", "without --slurm"});
   EXPECT_FALSE(fs::exists(dir / "o/runs/c000_r00/report"));
 }

@@ -103,6 +103,22 @@ const char* texture_name(Material m) {
   return "PitlabGroundTexture";
 }
 
+// The middle of each texture's colour map above: what a texture-poor version fades to.
+const char* mean_colour(Material m) {
+  switch (m) {
+    case Material::Deck: return "<0.55, 0.55, 0.55>";
+    case Material::PoolTile: return "<0.30, 0.62, 0.80>";
+    case Material::BenchFace: return "<0.62, 0.50, 0.38>";
+    case Material::Berm: return "<0.58, 0.55, 0.48>";
+    case Material::Spoil: return "<0.42, 0.36, 0.28>";
+    case Material::Road: return "<0.62, 0.57, 0.49>";
+    case Material::Lawn: return "<0.30, 0.45, 0.18>";
+    case Material::Ground:
+    case Material::Hidden: return "<0.50, 0.43, 0.32>";
+  }
+  return "<0.5, 0.5, 0.5>";
+}
+
 std::string vec(const Eigen::Vector3d& enu) {
   const Eigen::Vector3d p = pov_from_enu(enu);
   return fmt::format("<{}, {}, {}>", p.x(), p.y(), p.z());
@@ -171,6 +187,14 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
         -cx, -cy, cx, cy);
   } else {
     out += "#declare PitlabDeckTexture = texture { pigment { PitlabConcretePigment } finish { PitlabFinish } }\n";
+  }
+  // Texture-poor surfaces: the texture averaged with its mean colour (the middle of its colour
+  // map), keeping `contrast` of its variation.
+  for (Material m : s.spec.low_texture) {
+    const std::string name = texture_name(m);
+    out += fmt::format("#declare {0}Rich = {0};\n#declare {0} = texture {{ average texture_map {{\n"
+                       "  [{1} pigment {{ rgb {2} }} finish {{ PitlabFinish }}]\n  [{3} {0}Rich] }} }}\n",
+                       name, 1.0 - s.spec.low_texture_contrast, mean_colour(m), s.spec.low_texture_contrast);
   }
   out += "\n#declare PitlabGround = union {\n";
   for (Material m : {Material::Deck, Material::PoolTile, Material::Ground, Material::Hidden, Material::BenchFace, Material::Berm,

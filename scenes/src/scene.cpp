@@ -108,6 +108,19 @@ SceneSpec load_scene(const fs::path& path) {
     throw root.error("a scene has one kind: pool, open_pit or rock_face");
   s.dsm_resolution_m = root.get("dsm_resolution_m", has_pit ? 0.5 : 0.1, Range::closed(0.005, 100.0));
   s.texture_scale = root.get("texture_scale", 1.0, Range::closed(0.1, 100.0));
+  if (auto lt = root.child("low_texture")) {
+    static const std::vector<std::pair<std::string, Material>> names{
+        {"ground", Material::Ground}, {"deck", Material::Deck},   {"pool_tile", Material::PoolTile}, {"bench_face", Material::BenchFace},
+        {"berm", Material::Berm},     {"spoil", Material::Spoil}, {"road", Material::Road},          {"lawn", Material::Lawn}};
+    for (const auto& m : lt->list<std::string>("materials")) {
+      const auto it = std::find_if(names.begin(), names.end(), [&](const auto& n) { return n.first == m; });
+      if (it == names.end())
+        throw lt->error_at("materials", "unknown material '" + m + "' (ground, deck, pool_tile, bench_face, berm, spoil, road, lawn)");
+      s.low_texture.push_back(it->second);
+    }
+    s.low_texture_contrast = lt->get("contrast", 0.1, Range::closed(0.0, 1.0));
+    lt->finish();
+  }
   if (auto sun = root.child("sun")) {
     if (sun->has("utc")) {
       if (sun->has("azimuth_deg") || sun->has("elevation_deg"))

@@ -65,5 +65,43 @@ TEST(PovRayRender, TargetsAppearAtTheirPredictedPixels) {
   EXPECT_GT(sum_naive / n, 0.5);
 }
 
+// Texture-poor surfaces: the deck rendered with low_texture contrast 0.1 keeps a tenth of its
+// grey-level variation (a 3 x 3 m patch of flat deck, straight down, so shading is constant):
+// the measured ratio is bounded by 0.2 (anti-aliasing and the colour map's clipping make it
+// differ a little from 0.1), and an unknown material is an error naming it.
+TEST(PovRayRender, LowTextureKeepsItsShareOfTheContrast) {
+  if (std::system("povray --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "povray is not installed";
+  TempDir dir;
+  auto patch_sd = [&](const std::string& extra) {
+    test::write_file(dir / "pool.yaml", "name: pool\nanchor: {lat_deg: 47.5, lon_deg: 19.0, h_m: 110}\npool: {surround_m: 2}\n"
+                                        "targets: {layout: random, count: 4, check_count: 1, size_m: 1.0, min_spacing_m: 3}\n" + extra);
+    const BuiltScene scene = build_scene(load_scene(dir / "pool.yaml"));
+    const OrthoView view = ortho_view_of(scene, 0.1);
+    write_text_atomically(dir / "scene.inc", povray_scene(scene));
+    write_text_atomically(dir / "top.pov", povray_ortho_camera(view, "scene.inc"));
+    const std::string cmd = fmt::format("cd {} && povray +Itop.pov +Otop.png +W{} +H{} -A -D +FN >povray.log 2>&1", dir.path().string(),
+                                        view.width_px, view.height_px);
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << test::read_file(dir / "povray.log");
+    const cv::Mat image = cv::imread((dir / "top.png").string(), cv::IMREAD_GRAYSCALE);
+    // The deck beyond the coping on the pool's long axis (the basin ends at x = 12.5 m, the deck at 17.5 m).
+    const Eigen::Vector2d c = ortho_pixel(view, {15.0, 0.0, 0.0});
+    cv::Scalar mean, sd;
+    cv::meanStdDev(image(cv::Rect(static_cast<int>(c.x()) - 15, static_cast<int>(c.y()) - 15, 30, 30)), mean, sd);
+    return sd[0];
+  };
+  const double rich = patch_sd(""), poor = patch_sd("low_texture: {materials: [deck], contrast: 0.1}\n");
+  RecordProperty("sd_rich", std::to_string(rich));
+  RecordProperty("sd_poor", std::to_string(poor));
+  EXPECT_GT(rich, 10.0);
+  EXPECT_LT(poor / rich, 0.2);
+  test::write_file(dir / "bad.yaml", "name: pool\nanchor: {lat_deg: 47.5, lon_deg: 19.0, h_m: 110}\npool: {}\nlow_texture: {materials: [sand]}\n");
+  try {
+    (void)load_scene(dir / "bad.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("unknown material 'sand'"));
+  }
+}
+
 }  // namespace
 }  // namespace pitlab::scenes

@@ -11,7 +11,10 @@
 //   sun: {azimuth_deg: 135, elevation_deg: 50}   # or {utc: 2024-06-21T09:30:00Z} at the anchor
 //   dsm_resolution_m: 0.1
 //   texture_scale: 1.0     # rendered textures' noise scales x this (coarse GSDs)
+//   low_texture: {materials: [berm, ground], contrast: 0.1}  # texture-poor surfaces (uniform sand, wet floors)
 #pragma once
+
+#include "pitlab/scenes/material.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -78,6 +81,10 @@ struct SceneSpec {
   // > 1 for renders whose pixels are much larger than the grain, which would otherwise alias
   // into noise and make POV-Ray's anti-aliasing sample every pixel at its limit.
   double texture_scale = 1.0;
+  // Texture-poor surfaces: these materials' textures blended towards their mean colour, keeping
+  // `contrast` of their variation (POV-Ray `average` texture_map), so matching finds little there.
+  std::vector<Material> low_texture;
+  double low_texture_contrast = 1.0;
   YAML::Node yaml;  // the file as read, echoed into truth.json
 };
 

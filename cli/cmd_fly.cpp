@@ -2,10 +2,12 @@
 // flight, renders the images with POV-Ray and writes the dataset (sim/survey.hpp).
 #include <fmt/format.h>
 #include <memory>
+#include <numbers>
 
 #include "command.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/scenes/scene.hpp"
+#include "pitlab/scenes/sun.hpp"
 #include "pitlab/sim/survey.hpp"
 
 namespace pitlab::cli {
@@ -30,6 +32,15 @@ Runner add_fly(CLI::App& app) {
     const std::filesystem::path dir(*out);
     const scenes::SceneFiles files = scenes::write_scene(s, dir / "scene");
     sim::SurveyInputs in{s.frame, &s.ground.mesh, s.targets, s.extent.outer, s.mask.outer, files.pov_include, s.spec.targets.size_m};
+    in.time_varying = !s.spec.movers.empty();
+    const Geodetic anchor = s.frame.anchor();
+    in.sun_at = [anchor](const std::string& start_utc, double t_s) {
+      scenes::UtcTime t = scenes::parse_utc(start_utc);
+      t.second += t_s;  // Meeus' Julian day takes the seconds as a fraction of the day, any size
+      const scenes::SunHorizontal h = scenes::sun_position(t, anchor.lat_deg, anchor.lon_deg);
+      const double az = h.azimuth_deg * std::numbers::pi / 180, el = h.elevation_deg * std::numbers::pi / 180;
+      return Eigen::Vector3d(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
+    };
     if (!epoch->empty()) {
       std::string known;
       for (std::size_t e = 1; e < s.epochs.size(); ++e) {

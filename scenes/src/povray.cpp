@@ -223,10 +223,39 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
                        a.y(), a.z(), b.x(), b.y(), b.z(), c.x(), c.y(), c.z(), p.x(), p.y(), p.z(), g.id, to_string(g.role));
   }
   out += "}\n\nobject { PitlabGround }\nobject { PitlabTargets }\n\n";
-  // The sun: a parallel light from the configured azimuth (clockwise from north) and elevation.
+  // Movers (haul trucks): each at its place at PitlabTime, which a render of image k declares as
+  // the image's time (sim/render.hpp); 0 in a plain render of the include. A mover shuttles: s =
+  // (t v + phase v) mod 2L along its track, at s or 2L - s from `from`, its height interpolated
+  // between the ground's at both ends.
+  if (!s.spec.movers.empty()) {
+    out += "#ifndef (PitlabTime) #declare PitlabTime = 0; #end\n"
+           "#declare PitlabTruck = union {\n"
+           "  box { <-0.45, 0, -0.45>, <0.45, 0.15, 0.45> pigment { rgb 0.05 } }\n"
+           "  box { <-0.5, 0.15, -0.5>, <0.5, 1, 0.5> pigment { granite color_map { [0 rgb <0.75, 0.55, 0.05>] [1 rgb <0.98, 0.80, 0.12>] } scale 0.05 } }\n"
+           "  finish { diffuse 0.8 ambient 0.1 }\n}\n";
+    for (std::size_t i = 0; i < s.spec.movers.size(); ++i) {
+      const auto& m = s.spec.movers[i];
+      const double length = (m.to - m.from).norm();
+      const Eigen::Vector2d d2 = (m.to - m.from) / length;
+      const Eigen::Vector3d d(d2.x(), d2.y(), 0.0), up(0, 0, 1), side = up.cross(d);
+      const double z0 = surface.height(m.from.x(), m.from.y()).value_or(0.0), z1 = surface.height(m.to.x(), m.to.y()).value_or(0.0);
+      const Eigen::Vector3d a = pov_from_enu(d), b = pov_from_enu(up), c = pov_from_enu(side);
+      out += fmt::format("#declare PitlabMover{0}S = mod((PitlabTime + {1}) * {2}, {3});\n"
+                         "#declare PitlabMover{0}U = select(PitlabMover{0}S - {4}, PitlabMover{0}S, {3} - PitlabMover{0}S) / {4};\n",
+                         i, m.phase_s, m.speed_mps, 2 * length, length);
+      out += fmt::format("object {{ PitlabTruck scale <{}, {}, {}> matrix <{}, {}, {}, {}, {}, {}, {}, {}, {}, 0, 0, 0>\n"
+                         "  translate <{} + {} * PitlabMover{}U, {} + {} * PitlabMover{}U, {} + {} * PitlabMover{}U> }}\n",
+                         m.size_m.x(), m.size_m.z(), m.size_m.y(), a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), c.x(), c.y(), c.z(),
+                         m.from.x(), m.to.x() - m.from.x(), i, z0, z1 - z0, i, m.from.y(), m.to.y() - m.from.y(), i);
+    }
+    out += "\n";
+  }
+  // The sun: a parallel light from the configured azimuth (clockwise from north) and elevation,
+  // unless a render declares its own direction (PitlabSunDirection: the sun at the image's time).
   const double az = s.spec.sun.azimuth_deg * std::numbers::pi / 180, el = s.spec.sun.elevation_deg * std::numbers::pi / 180;
   const Eigen::Vector3d sun_dir(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
-  out += fmt::format("light_source {{ {} rgb 1.0 parallel point_at <0, 0, 0> }}\n", vec(10000.0 * sun_dir));
+  out += fmt::format("#ifndef (PitlabSunDirection) #declare PitlabSunDirection = {}; #end\n", vec(sun_dir));
+  out += "light_source { 10000 * PitlabSunDirection rgb 1.0 parallel point_at <0, 0, 0> }\n";
   out += "sky_sphere { pigment { gradient y color_map { [0 rgb <0.85, 0.88, 0.92>] [1 rgb <0.35, 0.52, 0.85>] } } }\n";
   return out;
 }

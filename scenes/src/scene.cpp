@@ -121,6 +121,25 @@ SceneSpec load_scene(const fs::path& path) {
     s.low_texture_contrast = lt->get("contrast", 0.1, Range::closed(0.0, 1.0));
     lt->finish();
   }
+  if (root.has("movers")) {
+    for (const ConfigNode& m : root.children("movers")) {
+      SceneSpec::Mover v;
+      const auto from = m.list<double>("from"), to = m.list<double>("to");
+      if (from.size() != 2) throw m.error_at("from", "expected [x, y] in metres (ENU)");
+      if (to.size() != 2) throw m.error_at("to", "expected [x, y] in metres (ENU)");
+      v.from = {from[0], from[1]}, v.to = {to[0], to[1]};
+      if ((v.to - v.from).norm() < 1.0) throw m.error_at("to", "a mover's track must be at least 1 m long");
+      v.speed_mps = m.get("speed_mps", v.speed_mps, Range::closed(0.0, 50.0));
+      if (m.has("size_m")) {
+        const auto sz = m.list<double>("size_m");
+        if (sz.size() != 3 || *std::min_element(sz.begin(), sz.end()) <= 0) throw m.error_at("size_m", "expected [length, width, height] > 0");
+        v.size_m = {sz[0], sz[1], sz[2]};
+      }
+      v.phase_s = m.get("phase_s", 0.0, Range::closed(0.0, 1e6));
+      m.finish();
+      s.movers.push_back(v);
+    }
+  }
   if (auto sun = root.child("sun")) {
     if (sun->has("utc")) {
       if (sun->has("azimuth_deg") || sun->has("elevation_deg"))

@@ -25,6 +25,7 @@ EffectSettings parse_effects(const ConfigNode& n) {
   e.noise_sigma = n.get("noise_sigma", e.noise_sigma, Range::closed(0.0, 100.0));
   e.jpeg_quality = n.get("jpeg_quality", e.jpeg_quality, Range::closed(10, 100));
   if (auto c = n.child("cloud_shadows")) e.cloud_shadows = parse_cloud_shadows(*c);
+  e.sun_motion = n.get("sun_motion", e.sun_motion);
   n.finish();
   return e;
 }

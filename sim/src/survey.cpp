@@ -223,8 +223,16 @@ FlightResult run_flight(const SurveyInputs& in, const FlightSpec& spec, const fs
 
   // Render, then turn each ideal image into the camera's JPEG.
   std::vector<RenderJob> jobs;
-  for (const Shot& s : r.plan.shots)
-    jobs.push_back({s.name, r.plan.camera, s.pose, dir / "render" / (fs::path(s.name).stem().string() + ".png")});
+  if (spec.effects.sun_motion && !in.sun_at) throw Error("fly: effects.sun_motion needs the scene's anchor (no sun model given)");
+  for (const Shot& s : r.plan.shots) {
+    RenderJob job{s.name, r.plan.camera, s.pose, dir / "render" / (fs::path(s.name).stem().string() + ".png")};
+    if (in.time_varying) job.prelude += fmt::format("#declare PitlabTime = {:.3f};\n", s.time_s);
+    if (spec.effects.sun_motion) {
+      const Eigen::Vector3d d = in.sun_at(spec.start_utc, s.time_s);  // ENU; POV <e, u, n>
+      job.prelude += fmt::format("#declare PitlabSunDirection = <{:.6f}, {:.6f}, {:.6f}>;\n", d.x(), d.z(), d.y());
+    }
+    jobs.push_back(job);
+  }
   RenderOptions ro = spec.render;
   ro.cache_dir = render_cache.empty() ? dir / "cache" / "render" : render_cache;
   r.render = render_images(in.pov_include, jobs, ro);

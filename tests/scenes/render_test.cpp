@@ -103,5 +103,56 @@ TEST(PovRayRender, LowTextureKeepsItsShareOfTheContrast) {
   }
 }
 
+// A mover (haul truck) is where its shuttle puts it at the render's PitlabTime: straight down at
+// 0.1 m per pixel, the difference from the same scene without it marks the truck (and its
+// shadow); at t = 2 s it has moved 12 m (120 px) along its track (on the deck beside the basin)
+// from t = 0, at t = 7 s it is on its way back (24 m track at 6 m/s: 42 m travelled, 6 m from
+// the start). And a render's own sun direction (PitlabSunDirection, for sun motion) replaces the
+// scene's: the deck in a 10 degree sun is far darker than in a 60 degree one (Lambert: sin 10 /
+// sin 60 = 0.2 of the direct light).
+TEST(PovRayRender, MoversFollowTheRendersTimeAndTheSunItsDirection) {
+  if (std::system("povray --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "povray is not installed";
+  TempDir dir;
+  const std::string base = "name: pool\nanchor: {lat_deg: 47.5, lon_deg: 19.0, h_m: 110}\npool: {}\n"
+                           "targets: {layout: random, count: 4, check_count: 1, size_m: 1.0, min_spacing_m: 3}\n";
+  auto render = [&](const std::string& extra, const std::string& prelude, const std::string& name) {
+    test::write_file(dir / (name + ".yaml"), base + extra);
+    const BuiltScene scene = build_scene(load_scene(dir / (name + ".yaml")));
+    const OrthoView view = ortho_view_of(scene, 0.1);
+    write_text_atomically(dir / (name + ".inc"), povray_scene(scene));
+    std::string cam = povray_ortho_camera(view, name + ".inc");
+    cam.replace(cam.find("#include"), 0, prelude);
+    write_text_atomically(dir / (name + ".pov"), cam);
+    const std::string cmd = fmt::format("cd {} && povray +I{}.pov +O{}.png +W{} +H{} -A -D +FN >povray.log 2>&1", dir.path().string(), name,
+                                        name, view.width_px, view.height_px);
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << test::read_file(dir / "povray.log");
+    cv::Mat img = cv::imread((dir / (name + ".png")).string(), cv::IMREAD_GRAYSCALE);
+    return std::pair{img, view};
+  };
+  const std::string truck = "movers: [{from: [-12, 9.3], to: [12, 9.3], speed_mps: 6, size_m: [6, 3, 3]}]\n";
+  const auto [empty, view] = render("", "", "empty");
+  auto centre_x = [&](const cv::Mat& with) {
+    cv::Mat diff;
+    cv::absdiff(with, empty, diff);
+    const cv::Moments m = cv::moments(diff > 30, true);
+    EXPECT_GT(m.m00, 500.0);  // the truck's 6 x 3 m are 1800 px
+    return m.m10 / m.m00;
+  };
+  const double x0 = centre_x(render(truck, "#declare PitlabTime = 0;\n", "t0").first);
+  const double x2 = centre_x(render(truck, "#declare PitlabTime = 2;\n", "t2").first);
+  const double x7 = centre_x(render(truck, "#declare PitlabTime = 7;\n", "t7").first);
+  EXPECT_NEAR(x2 - x0, 120.0, 2.0);
+  EXPECT_NEAR(x7 - x0, 60.0, 2.0);
+  const Eigen::Vector2d deck = ortho_pixel(view, {0.0, -9.0, 0.0});
+  auto deck_mean = [&](const cv::Mat& img) {
+    return cv::mean(img(cv::Rect(static_cast<int>(deck.x()) - 20, static_cast<int>(deck.y()) - 20, 40, 40)))[0];
+  };
+  const double low = deck_mean(render("", "#declare PitlabSunDirection = <0, 0.17365, 0.98481>;\n", "low").first);
+  const double high = deck_mean(render("", "#declare PitlabSunDirection = <0, 0.86603, 0.5>;\n", "high").first);
+  RecordProperty("deck_low_sun", std::to_string(low));
+  RecordProperty("deck_high_sun", std::to_string(high));
+  EXPECT_LT(low, 0.7 * high);  // measured 0.58 (the ambient and the sky light lift the low sun)
+}
+
 }  // namespace
 }  // namespace pitlab::scenes

@@ -12,7 +12,10 @@
 //   dsm_resolution_m: 0.1
 //   texture_scale: 1.0     # rendered textures' noise scales x this (coarse GSDs)
 //   low_texture: {materials: [berm, ground], contrast: 0.1}  # texture-poor surfaces (uniform sand, wet floors)
+//   movers: [{from: [x, y], to: [x, y], speed_mps: 6, size_m: [9, 5, 4.5], phase_s: 0}]  # haul trucks
 #pragma once
+
+#include <Eigen/Core>
 
 #include "pitlab/scenes/material.hpp"
 
@@ -85,6 +88,19 @@ struct SceneSpec {
   // `contrast` of their variation (POV-Ray `average` texture_map), so matching finds little there.
   std::vector<Material> low_texture;
   double low_texture_contrast = 1.0;
+  // Objects that move between images (haul trucks): each shuttles between `from` and `to` on the
+  // ground at `speed_mps`, a box body of `size_m` (length along its track, width, height). They
+  // are not part of the truth (the DSM, the mesh, the volumes): a survey that reconstructs them
+  // carries them as error, as a real one does. Their position at time t is written into the
+  // POV-Ray include as a function of PitlabTime (seconds since the flight's first image), which
+  // the renderer declares per image.
+  struct Mover {
+    Eigen::Vector2d from = Eigen::Vector2d::Zero(), to = Eigen::Vector2d::Zero();
+    double speed_mps = 6.0;
+    Eigen::Vector3d size_m{9.0, 5.0, 4.5};
+    double phase_s = 0.0;  // where on its shuttle it starts
+  };
+  std::vector<Mover> movers;
   YAML::Node yaml;  // the file as read, echoed into truth.json
 };
 

@@ -53,8 +53,12 @@ struct EffectSettings {
   double noise_sigma = 0.0;
   int jpeg_quality = 95;
   CloudShadowSettings cloud_shadows;
+  // The sun follows the flight's clock: each image lit by the sun at start_utc + its time at the
+  // scene's anchor (scenes/sun.hpp), instead of the scene's one sun: ~0.25 degrees of azimuth a
+  // minute, so shadows turn along a long flight. Rendered per image (not a post-render effect).
+  bool sun_motion = false;
 };
-EffectSettings parse_effects(const ConfigNode& node);  // {distortion, exposure_s, readout_s, vignetting, gain_sigma, noise_sigma, jpeg_quality, cloud_shadows}
+EffectSettings parse_effects(const ConfigNode& node);  // {distortion, exposure_s, readout_s, vignetting, gain_sigma, noise_sigma, jpeg_quality, cloud_shadows, sun_motion}
 
 cv::Mat apply_effects(const cv::Mat& ideal, const Camera& camera, const EffectOptions& options, std::uint64_t seed);
 

@@ -41,6 +41,10 @@ struct RenderJob {
   Camera camera;             // size and intrinsics
   Pose pose;
   std::filesystem::path output_png;
+  // POV-Ray declarations before the scene include: what changes from image to image (the image's
+  // time for moving objects, PitlabTime; the sun's direction, PitlabSunDirection). Part of the
+  // cache key.
+  std::string prelude{};
 };
 
 struct RenderStats {

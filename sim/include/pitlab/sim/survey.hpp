@@ -17,6 +17,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,10 @@ struct SurveyInputs {
   Ring extent, mask;                  // the scene's area and volume mask
   std::filesystem::path pov_include;  // the scene for POV-Ray
   double target_size_m = 1.0;         // target disc diameter (check points picked in ray-cast clouds)
+  bool time_varying = false;          // the include has movers: each render declares its PitlabTime
+  // The sun's direction (ENU unit vector towards it) at `t_s` after `start_utc` at the scene's
+  // anchor, for effects.sun_motion; the cli fills it from scenes/sun.hpp.
+  std::function<Eigen::Vector3d(const std::string& start_utc, double t_s)> sun_at{};
 };
 
 struct FlightResult {

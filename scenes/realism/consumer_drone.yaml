@@ -22,5 +22,6 @@ set:
   flight.effects.noise_sigma: 2.5
   flight.effects.jpeg_quality: 85
   flight.effects.cloud_shadows: {cover: 0.3, size_m: 40, darkness: 0.5, wind_mps: 6, wind_from_deg: 270}
+  flight.effects.sun_motion: true
   flight.marking_sigma_px: 1.0
   flight.gnss.bias_walk_m_per_sqrt_s: 0.003

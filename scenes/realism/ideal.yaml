@@ -13,5 +13,6 @@ set:
   flight.effects.noise_sigma: 0
   flight.effects.jpeg_quality: 100
   flight.effects.cloud_shadows.cover: 0
+  flight.effects.sun_motion: false
   flight.marking_sigma_px: 0
   flight.gnss.bias_walk_m_per_sqrt_s: 0

@@ -22,5 +22,6 @@ set:
   flight.effects.noise_sigma: 1.0
   flight.effects.jpeg_quality: 95
   flight.effects.cloud_shadows.cover: 0
+  flight.effects.sun_motion: true
   flight.marking_sigma_px: 0.3
   flight.gnss.bias_walk_m_per_sqrt_s: 0.0005

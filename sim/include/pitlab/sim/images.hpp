@@ -53,9 +53,10 @@ struct EffectSettings {
   double noise_sigma = 0.0;
   int jpeg_quality = 95;
   CloudShadowSettings cloud_shadows;
-  // The sun follows the flight's clock: each image lit by the sun at start_utc + its time at the
-  // scene's anchor (scenes/sun.hpp), instead of the scene's one sun: ~0.25 degrees of azimuth a
-  // minute, so shadows turn along a long flight. Rendered per image (not a post-render effect).
+  // The sun follows the flight's clock: each image lit by the scene's sun moved by as much as the
+  // real sun moves (azimuth, elevation; scenes/sun.hpp at the anchor) between start_utc and the
+  // image's time: ~0.25 degrees a minute, so shadows turn along a long flight. Rendered per image
+  // (a POV-Ray declaration before the scene), not a post-render effect.
   bool sun_motion = false;
 };
 EffectSettings parse_effects(const ConfigNode& node);  // {distortion, exposure_s, readout_s, vignetting, gain_sigma, noise_sigma, jpeg_quality, cloud_shadows, sun_motion}

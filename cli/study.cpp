@@ -277,7 +277,6 @@ Study load_study(const fs::path& file) {
     const ConfigNode prof = ConfigNode::load(s.realism_file);
     s.realism = prof.require<std::string>("name");
     (void)prof.get<std::string>("description", "");
-    (void)prof.get<std::string>("sources", "");
     const auto pset = prof.child("set");
     if (!pset) throw prof.error_at("name", "a realism profile needs a `set` map of scene./flight. overrides");
     for (const auto& kv : pset->yaml()) overrides.emplace_back(kv.first.as<std::string>(), kv.second, pset->location_of(kv.first.as<std::string>()));

@@ -100,6 +100,22 @@ std::string metric_chart(const json& sweep, const std::string& metric, const std
   return gnuplot_chart(script, data, 760, 360, metric + " against " + axis);
 }
 
+// The error budget of one metric as bars: the RMS with every source off, with each source (alone
+// on, or off, by the budget's mode) and with all on.
+std::string budget_chart(const std::string& metric, const json& v) {
+  const bool on = v.value("mode", "off") == "on";
+  std::string d = fmt::format("\"every source off\" {}\n", v.at("rms_none").get<double>());
+  for (const auto& src : v.at("sources"))
+    d += fmt::format("\"{} {}\" {}\n", on ? "only" : "without", src.at("name").get<std::string>(),
+                     src.at(on ? "rms_alone" : "rms_without").get<double>());
+  d += fmt::format("\"all sources on\" {}\n", v.at("rms_all").get<double>());
+  const std::string script = fmt::format(
+      "set termoption noenhanced\nset style fill solid 0.6\nset boxwidth 0.7\nset grid ytics\nset yrange [0:*]\n"
+      "set xtics rotate by -30\nset ylabel 'RMS of {}'\nunset key\nplot 'budget.dat' using 0:2:xtic(1) with boxes lc rgb '#4a7ab5'\n",
+      metric);
+  return gnuplot_chart(script, {{"budget.dat", d}}, 760, 340, "error budget of " + metric);
+}
+
 }  // namespace
 
 void write_sweep_html(const json& sweep, const fs::path& path) {
@@ -168,7 +184,7 @@ void write_sweep_html(const json& sweep, const fs::path& path) {
                          num(find(src, on ? "rms_alone" : "rms_without")), num(find(src, "mean_square_contribution")), 100 * src.at("share").get<double>());
       if (on) b += fmt::format("<tr><td class=\"l\">all sources on</td><td>{}</td><td></td><td>100 %</td></tr>\n", num(find(v, "rms_all")));
       else b += none_row;
-      b += "</table>\n";
+      b += "</table>\n" + budget_chart(metric, v);
     }
     b += on ? "<p class=\"note\">Mean squares over the repetitions: a source's share is what the mean square gains when that source "
               "alone is switched on over the base (every source off), as a share of the mean square with all of them on. Shares need not add "

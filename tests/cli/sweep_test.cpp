@@ -181,7 +181,9 @@ TEST(Sweep, BudgetModeOnSwitchesEachSourceOnAlone) {
   EXPECT_GT(source("dsm.error.nmad_m", "matching"), 1e-4);
   EXPECT_LT(std::abs(source("dsm.error.nmad_m", "georeferencing")), 1e-12);
   EXPECT_GT(b.at("volume.error_pct").at("rms_all").get<double>(), b.at("volume.error_pct").at("rms_none").get<double>());
-  EXPECT_THAT(test::read_file(dir / "o/report/sweep.html"), HasSubstr("RMS with it alone on"));
+  const std::string html = test::read_file(dir / "o/report/sweep.html");
+  EXPECT_THAT(html, HasSubstr("RMS with it alone on"));
+  EXPECT_THAT(html, HasSubstr("alt=\"error budget of volume.error_pct\""));  // the bar chart
 }
 
 TEST(SweepBadInput, AxesSizesAndSlurmNameTheProblem) {

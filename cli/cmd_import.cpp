@@ -126,7 +126,8 @@ Runner add_import(CLI::App& app) {
         throw InputError({first.path.string()}, fmt::format("the image is {} x {} px, the model's camera {} x {} px", im.cols, im.rows,
                                                             rec.camera.width_px, rec.camera.height_px));
       std::pair<std::string, std::size_t> targets;
-      if (!a->targets.empty()) targets = measure_targets_csv(a->targets, a->target_diameter_m, rec);
+      // The predictions ride on the similarity onto the GNSS positions: no wider search than the target.
+      if (!a->targets.empty()) targets = measure_targets_csv(a->targets, a->target_diameter_m, 0.0, rec);
       std::optional<PointCloud> fused;  // read before anything is written
       if (!a->fused.empty()) {
         fused = read_cloud(a->fused);

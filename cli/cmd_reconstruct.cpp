@@ -67,7 +67,8 @@ bool is_image(const fs::path& p) {
 
 }  // namespace
 
-std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_path, double diameter_m, const estimators::Reconstruction& rec) {
+std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_path, double diameter_m, double position_sigma_m,
+                                                        const estimators::Reconstruction& rec) {
   const estimators::Component& c = rec.components.front();
   // Targets are predicted in the model's frame: the GNSS frame itself when the priors put the
   // model there, else through the similarity from the model's camera centres onto the GNSS
@@ -82,6 +83,7 @@ std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_
   estimators::TargetOptions o;
   o.target_diameter_m = diameter_m;
   o.model_units_per_m = model_from_gnss.scale;
+  o.position_sigma_m = position_sigma_m;
   const auto obs = estimators::measure_targets(paths, c.model.poses, c.model.camera, targets, o);
   std::string csv = "# measured target centres; pixels with the centre of the top-left pixel at (0, 0) (OpenCV)\n"
                     "id,image,x_px,y_px,predicted_x_px,predicted_y_px,harmonic_share\n";
@@ -184,7 +186,9 @@ Runner add_reconstruct(CLI::App& app) {
         a->video ? estimators::reconstruct_video(images, frame, camera, o) : estimators::reconstruct(images, frame, camera, o);
     // Targets are measured before anything is written, so that a failure leaves no model behind.
     std::pair<std::string, std::size_t> targets;
-    if (!a->targets.empty() && !rec.components.empty()) targets = measure_targets_csv(a->targets, a->target_diameter_m, rec);
+    // The search window: 3 x the positions' 3D sigma (a vertical error tilts and shifts the GNSS
+    // frame, which moves oblique predictions sideways: seen 1.75 m off with DGPS at 150 m).
+    if (!a->targets.empty() && !rec.components.empty()) targets = measure_targets_csv(a->targets, a->target_diameter_m, std::sqrt(2 * a->prior_h * a->prior_h + a->prior_v * a->prior_v), rec);
     const std::size_t target_observations = targets.second;
     auto files = estimators::write_reconstruction(out, rec);
     if (!targets.first.empty()) {

@@ -28,7 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct VolumeArgs {
-  std::string before, after, mask, out, frame, sigma_before, sigma_after;
+  std::string before, after, mask, out, frame, sigma_before, sigma_after, plane_outside;
   std::vector<std::string> systematic_from;
   std::optional<double> plane;
   double res = 0.0;
@@ -77,6 +77,9 @@ Runner add_volume(CLI::App& app) {
   auto* before = sub->add_option("--before", a->before, "earlier surface (DEM GeoTIFF, or a cloud)");
   sub->add_option("--plane", a->plane, "instead of --before: a horizontal plane at this height (m)")->excludes(before);
   sub->add_option("--mask", a->mask, "mask polygon (GeoJSON or CSV), e.g. the mine contour");
+  sub->add_option("--plane-outside", a->plane_outside,
+                  "with --plane: the plane's height is instead the median of the --after DEM's cells outside this polygon (and inside --mask): "
+                  "a reference surveyed with the surface, e.g. a pool's deck");
   sub->add_option("-o,--out", a->out, "output directory")->required();
   sub->add_option("--res", a->res, "cell size for clouds, metres (seed 000: 0.1)");
   sub->add_option("--frame", a->frame, "frame of inputs whose files name none");
@@ -112,6 +115,22 @@ Runner add_volume(CLI::App& app) {
       return estimators::grid_dem(read_cloud(path, ro), d).heights;
     };
     const Raster after = surface(a->after);
+    if (!a->plane_outside.empty()) {
+      if (!a->plane) throw Error("volume: --plane-outside needs --plane (the plane it replaces)");
+      const Polygon outside = read_polygon(a->plane_outside, after.frame);
+      const std::optional<Polygon> within = a->mask.empty() ? std::nullopt : std::optional<Polygon>(read_polygon(a->mask, after.frame));
+      std::vector<double> z;
+      for (int r = 0; r < after.height; ++r)
+        for (int c = 0; c < after.width; ++c) {
+          const double h = after.at(c, r);
+          const Eigen::Vector2d xy = after.transform.cell_center(c, r);
+          if (!std::isnan(h) && !outside.contains(xy) && (!within || within->contains(xy))) z.push_back(h);
+        }
+      if (z.size() < 10) throw Error(fmt::format("volume: --plane-outside {}: {} DEM cells outside it, too few for a plane", a->plane_outside, z.size()));
+      std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+      a->plane = z[z.size() / 2];
+      fmt::print("plane:   z = {:.4f} m, the median of {} cells outside {}\n", *a->plane, z.size(), a->plane_outside);
+    }
     const Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, surface(a->before));
     if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
     const estimators::VolumeResult v = estimators::volume(dod, o);
@@ -120,7 +139,9 @@ Runner add_volume(CLI::App& app) {
     fs::create_directories(out);
     nlohmann::json j = estimators::volume_record(v, o, dod.frame);
     j["inputs"] = {{"after", a->after}, {"before", a->plane ? nlohmann::json(nullptr) : nlohmann::json(a->before)},
-                   {"plane_m", a->plane ? nlohmann::json(*a->plane) : nlohmann::json(nullptr)}, {"mask", a->mask},
+                   {"plane_m", a->plane ? nlohmann::json(*a->plane) : nlohmann::json(nullptr)},
+                   {"plane_from", a->plane_outside.empty() ? nlohmann::json(nullptr) : nlohmann::json("median of the DEM outside " + a->plane_outside)},
+                   {"mask", a->mask},
                    {"systematic_from", a->systematic_from},
                    {"cell_m", dod.transform.cell_width}};
     write_text_atomically(out / "volume.json", j.dump(1) + "\n");

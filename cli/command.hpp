@@ -82,8 +82,10 @@ void convert_cloud(PointCloud& cloud, const Frame& to);
 
 // Measures the targets of `gcps_path` (a GCP CSV) in the registered images of `rec`'s main model,
 // predicted through the similarity of its camera centres onto the GNSS positions when the model
-// is in an arbitrary frame (cmd_reconstruct.cpp); returns targets.csv's content and the number of
-// observations.
-std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_path, double diameter_m, const estimators::Reconstruction& rec);
+// is in an arbitrary frame (cmd_reconstruct.cpp), searched within 3 x `position_sigma_m` (the
+// GNSS positions' 3D sigma) of the prediction at least; returns targets.csv's content and
+// the number of observations.
+std::pair<std::string, std::size_t> measure_targets_csv(const std::string& gcps_path, double diameter_m, double position_sigma_m,
+                                                        const estimators::Reconstruction& rec);
 
 }  // namespace pitlab::cli

@@ -456,6 +456,9 @@ Study load_study(const fs::path& file) {
     VolumeSpec vs;
     vs.truth = s.epoch.empty() ? v->require<std::string>("truth") : v->get<std::string>("truth", "");
     vs.plane_z_m = v->get("plane_z_m", vs.plane_z_m);
+    const std::string plane = v->get<std::string>("plane", "truth");
+    if (plane != "truth" && plane != "surveyed") throw v->error_at("plane", "expected truth or surveyed (got '" + plane + "')");
+    vs.plane_surveyed = plane == "surveyed";
     const std::string area = v->get<std::string>("area", "extent");
     if (area != "extent" && area != "mask") throw v->error_at("area", "expected extent or mask (got '" + area + "')");
     vs.inside_mask = area == "mask";
@@ -594,7 +597,12 @@ std::vector<Stage> plan_stages(const Study& s) {
     // The systematic part of its uncertainty: the datum's, as the georeferencing states it (none
     // for an imported cloud, whose georeferencing pitlab did not do).
     const std::string datum = !render ? "flight/georef.json" : imported_cloud ? "" : "georef/georef.json";
-    if (!datum.empty()) v.args.insert(v.args.end() - 2, {"--systematic-from", datum}), v.inputs.push_back(datum);
+    if (s.volume->plane_surveyed) {
+      // The plane from the DSM itself: the datum error cancels, so none is stated.
+      v.args.insert(v.args.end() - 2, {"--plane-outside", "scene/mask.geojson"}), v.inputs.push_back("scene/mask.geojson");
+    } else if (!datum.empty()) {
+      v.args.insert(v.args.end() - 2, {"--systematic-from", datum}), v.inputs.push_back(datum);
+    }
     st.push_back(v);
   }
   if (s.m3c2) {

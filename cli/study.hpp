@@ -96,6 +96,10 @@ struct VolumeSpec {
   std::string truth;  // name of the scene's truth volume
   double plane_z_m = 0.0;
   bool inside_mask = false;  // area: extent (default) | mask
+  // plane: truth (plane_z_m in the scene's frame, default) | surveyed: the median height of the
+  // DSM's cells outside the volume mask (the deck round a pool), as seed 000 measured its pool
+  // against its own deck: the georeferencing's vertical datum error cancels.
+  bool plane_surveyed = false;
 };
 
 // M3C2 between the two epochs (estimators/m3c2.hpp; needs Study::epoch), as seed 002 runs it: the

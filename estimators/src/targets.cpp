@@ -104,7 +104,10 @@ std::vector<TargetObservation> measure_targets(const std::vector<std::filesystem
         grey = cv::imread(images[i].string(), cv::IMREAD_GRAYSCALE);
         if (grey.empty()) throw InputError({images[i].string()}, "not an image OpenCV can read");
       }
-      if (auto ob = measure_target(grey, *px, radius, o)) {
+      TargetOptions oi = o;
+      const double search_px = std::max(o.search_fraction * radius, 3.0 * o.position_sigma_m * o.model_units_per_m * camera.fx_px / pc.z());
+      oi.search_fraction = search_px / radius;
+      if (auto ob = measure_target(grey, *px, radius, oi)) {
         ob->id = t.id;
         ob->image = static_cast<int>(i);
         per_image[i].push_back(*ob);

@@ -409,6 +409,34 @@ void write_epoch(const std::filesystem::path& path, bool cut, std::uint64_t seed
   write_cloud(path, c);
 }
 
+// --plane-outside: the reference plane surveyed with the surface (seed 000 measured its pool
+// against its own deck). A deck at exactly z = 0.3 m around a 4 x 4 m pit: the median of the
+// cells outside the pit's polygon is 0.3 m to rounding, and the volume is the one an explicit
+// --plane 0.3 gives; without --plane it is an error.
+TEST(Cli, VolumeAgainstAPlaneSurveyedOutsideAPolygon) {
+  TempDir dir;
+  PointCloud c;
+  c.frame = Frame::enu({47.5, 19.04, 110});
+  for (double x = -10; x <= 10; x += 0.25)
+    for (double y = -10; y <= 10; y += 0.25) c.positions.emplace_back(x, y, std::abs(x) < 2 && std::abs(y) < 2 ? -0.7 : 0.3);
+  write_cloud(dir / "deck.ply", c);
+  test::write_file(dir / "pit.csv", "# frame: ENU(47.5,19.04,110)\nx,y\n-2.5,-2.5\n2.5,-2.5\n2.5,2.5\n-2.5,2.5\n");
+  const std::string d = dir.path().string();
+  Result r = pitlab(dir, fmt::format("dem {0}/deck.ply --res 0.5 -o {0}/deck.tif", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = pitlab(dir, fmt::format("volume --after {0}/deck.tif --plane 0 --plane-outside {0}/pit.csv -o {0}/v1", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v1 = nlohmann::json::parse(test::read_file(dir / "v1/volume.json"));
+  EXPECT_NEAR(v1["inputs"]["plane_m"].get<double>(), 0.3, 1e-9);
+  r = pitlab(dir, fmt::format("volume --after {0}/deck.tif --plane 0.3 -o {0}/v2", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v2 = nlohmann::json::parse(test::read_file(dir / "v2/volume.json"));
+  EXPECT_NEAR(v1["net_m3"].get<double>(), v2["net_m3"].get<double>(), 1e-6);
+  EXPECT_NEAR(v1["net_m3"].get<double>(), -16.0, 3.0);  // the pit's 4 x 4 x 1 m, its walls smeared over a cell
+  expect_one_line_error(pitlab(dir, fmt::format("--log-level warn volume --after {0}/deck.tif --before {0}/deck.tif --plane-outside {0}/pit.csv -o {0}/v3", d)),
+                        {"--plane-outside needs --plane"});
+}
+
 TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
   TempDir dir;
   write_epoch(dir / "ref.ply", false, 1);

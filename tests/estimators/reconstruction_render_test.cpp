@@ -182,6 +182,24 @@ TEST_F(PoolQuickFlight, PriorsPutTheModelInEnuAndTargetsAreMeasuredToSubpixel) {
   RecordProperty("target_mean_error_px", std::to_string(sum / n));
   EXPECT_GE(n, 0.8 * expected) << "targets found in most images that show them whole";
   EXPECT_LT(sum / n, 0.3);
+
+  // Predictions 0.8 m off (the targets' coordinates shifted, as a DGPS-class frame would put them:
+  // 10 px at 8.2 cm GSD, beyond the default window of 0.6 x the 6 px radius): found only when the
+  // window widens to 3 x a 0.5 m position sigma, and then at the true centres again.
+  std::vector<TargetPoint> off = targets;
+  for (auto& t : off) t.position += Eigen::Vector3d(0.6, -0.53, 0.0);
+  const auto narrow = measure_targets(paths, m.poses, m.camera, off, {});
+  TargetOptions wide;
+  wide.position_sigma_m = 0.5;
+  const auto found = measure_targets(paths, m.poses, m.camera, off, wide);
+  EXPECT_LT(narrow.size(), 0.2 * obs.size());
+  EXPECT_GE(found.size(), 0.9 * obs.size());
+  double wide_sum = 0.0;
+  for (const auto& ob : found) {
+    const auto& shot = flight_->plan.shots[static_cast<std::size_t>(ob.image)];
+    wide_sum += (ob.pixel - *cam.project(shot.pose.cam_from_world_point(truth_targets_->find(ob.id)->position))).norm();
+  }
+  EXPECT_LT(wide_sum / static_cast<double>(std::max<std::size_t>(1, found.size())), 0.3);
 }
 
 }  // namespace

@@ -37,6 +37,10 @@ struct TargetOptions {
   double model_units_per_m = 1.0;   // scale of the poses' frame (a free network's is arbitrary)
   double min_radius_px = 4.0;       // targets imaged smaller cannot be measured reliably
   double search_fraction = 0.6;     // search window half-size as a fraction of the imaged radius
+  // 1-sigma horizontal error of the predictions' frame (the camera positions': RTK a few cm, DGPS
+  // half a metre), metres: the search window is at least 3 sigma, so that targets predicted from
+  // DGPS-class positions are still found (a surveyor clicks them wherever they are).
+  double position_sigma_m = 0.0;
   double min_harmonic_share = 0.5;  // of the circle profile's variance in the 2nd harmonic
   double max_first_harmonic_share = 0.25;
   double min_contrast = 25.0;       // grey levels (0-255) between the profile's quartiles

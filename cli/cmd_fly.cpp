@@ -2,7 +2,6 @@
 // flight, renders the images with POV-Ray and writes the dataset (sim/survey.hpp).
 #include <fmt/format.h>
 #include <memory>
-#include <numbers>
 
 #include "command.hpp"
 #include "pitlab/core/error.hpp"
@@ -33,19 +32,12 @@ Runner add_fly(CLI::App& app) {
     const scenes::SceneFiles files = scenes::write_scene(s, dir / "scene");
     sim::SurveyInputs in{s.frame, &s.ground.mesh, s.targets, s.extent.outer, s.mask.outer, files.pov_include, s.spec.targets.size_m};
     in.time_varying = !s.spec.movers.empty();
-    // Sun motion: the scene's sun moved by as much as the real sun moves between the flight's
-    // start and the image (Meeus' solar position at the anchor), so the scene keeps its lighting
-    // at the first image and the shadows turn from there.
+    // Sun motion (scenes/sun.hpp): the scene's sun moved as the real one moves since the start.
     const Geodetic anchor = s.frame.anchor();
     const scenes::Sun scene_sun = s.spec.sun;
     in.sun_at = [anchor, scene_sun](const std::string& start_utc, double t_s) {
-      const scenes::UtcTime t0 = scenes::parse_utc(start_utc);
-      scenes::UtcTime t = t0;
-      t.second += t_s;  // Meeus' Julian day takes the seconds as a fraction of the day, any size
-      const scenes::SunHorizontal h0 = scenes::sun_position(t0, anchor.lat_deg, anchor.lon_deg), h = scenes::sun_position(t, anchor.lat_deg, anchor.lon_deg);
-      const double az = (scene_sun.azimuth_deg + h.azimuth_deg - h0.azimuth_deg) * std::numbers::pi / 180;
-      const double el = (scene_sun.elevation_deg + h.elevation_deg - h0.elevation_deg) * std::numbers::pi / 180;
-      return Eigen::Vector3d(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
+      return scenes::moved_sun_direction(scene_sun.azimuth_deg, scene_sun.elevation_deg, scenes::parse_utc(start_utc), t_s, anchor.lat_deg,
+                                         anchor.lon_deg);
     };
     if (!epoch->empty()) {
       std::string known;

@@ -9,6 +9,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/scenes/material.hpp"
+#include "pitlab/scenes/sun.hpp"
 #include "pitlab/scenes/surface.hpp"
 
 namespace pitlab::scenes {
@@ -252,9 +253,8 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
   }
   // The sun: a parallel light from the configured azimuth (clockwise from north) and elevation,
   // unless a render declares its own direction (PitlabSunDirection: the sun at the image's time).
-  const double az = s.spec.sun.azimuth_deg * std::numbers::pi / 180, el = s.spec.sun.elevation_deg * std::numbers::pi / 180;
-  const Eigen::Vector3d sun_dir(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
-  out += fmt::format("#ifndef (PitlabSunDirection) #declare PitlabSunDirection = {}; #end\n", vec(sun_dir));
+  out += fmt::format("#ifndef (PitlabSunDirection) #declare PitlabSunDirection = {}; #end\n",
+                     vec(enu_direction(s.spec.sun.azimuth_deg, s.spec.sun.elevation_deg)));
   out += "light_source { 10000 * PitlabSunDirection rgb 1.0 parallel point_at <0, 0, 0> }\n";
   out += "sky_sphere { pigment { gradient y color_map { [0 rgb <0.85, 0.88, 0.92>] [1 rgb <0.35, 0.52, 0.85>] } } }\n";
   return out;

@@ -66,4 +66,17 @@ SunHorizontal sun_position(const UtcTime& t, double lat_deg, double lon_deg) {
   return {wrap360(az_south / kDeg + 180.0), elevation / kDeg};
 }
 
+Eigen::Vector3d enu_direction(double azimuth_deg, double elevation_deg) {
+  const double az = azimuth_deg * std::numbers::pi / 180, el = elevation_deg * std::numbers::pi / 180;
+  return {std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el)};
+}
+
+Eigen::Vector3d moved_sun_direction(double azimuth_deg, double elevation_deg, const UtcTime& start, double t_s, double lat_deg,
+                                    double lon_deg) {
+  UtcTime t = start;
+  t.second += t_s;  // Meeus' Julian day takes the seconds as a fraction of the day, any size
+  const SunHorizontal h0 = sun_position(start, lat_deg, lon_deg), h = sun_position(t, lat_deg, lon_deg);
+  return enu_direction(azimuth_deg + h.azimuth_deg - h0.azimuth_deg, elevation_deg + h.elevation_deg - h0.elevation_deg);
+}
+
 }  // namespace pitlab::scenes

@@ -30,6 +30,24 @@ EffectSettings parse_effects(const ConfigNode& n) {
   return e;
 }
 
+namespace {
+// `img` resampled (bilinear, edges replicated) so that output pixel (x, y) shows the input at
+// source_of(x, y).
+template <class SourceOf>
+cv::Mat resampled(const cv::Mat& img, SourceOf source_of) {
+  cv::Mat map_x(img.rows, img.cols, CV_32F), map_y(img.rows, img.cols, CV_32F);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const cv::Point2f p = source_of(x, y);
+      map_x.at<float>(y, x) = p.x;
+      map_y.at<float>(y, x) = p.y;
+    }
+  cv::Mat out;
+  cv::remap(img, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+}  // namespace
+
 cv::Mat apply_effects(const cv::Mat& ideal, const Camera& cam, const EffectOptions& o, std::uint64_t seed) {
   cv::Mat img = ideal.clone();
   if (!o.illumination.empty()) {
@@ -42,29 +60,18 @@ cv::Mat apply_effects(const cv::Mat& ideal, const Camera& cam, const EffectOptio
   }
   if (o.distortion && !cam.distortion.is_zero()) {
     // Output pixel p (distorted) shows what the ideal pinhole image has at undistort(p).
-    cv::Mat map_x(img.rows, img.cols, CV_32F), map_y(img.rows, img.cols, CV_32F);
-    for (int y = 0; y < img.rows; ++y)
-      for (int x = 0; x < img.cols; ++x) {
-        const Eigen::Vector2d xd((x - cam.cx_px) / cam.fx_px, (y - cam.cy_px) / cam.fy_px);
-        const auto xu = cam.undistort(xd);
-        map_x.at<float>(y, x) = xu ? static_cast<float>(cam.fx_px * xu->x() + cam.cx_px) : -1.f;
-        map_y.at<float>(y, x) = xu ? static_cast<float>(cam.fy_px * xu->y() + cam.cy_px) : -1.f;
-      }
-    cv::Mat out;
-    cv::remap(img, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    img = out;
+    img = resampled(img, [&](int x, int y) {
+      const Eigen::Vector2d xd((x - cam.cx_px) / cam.fx_px, (y - cam.cy_px) / cam.fy_px);
+      const auto xu = cam.undistort(xd);
+      return xu ? cv::Point2f(static_cast<float>(cam.fx_px * xu->x() + cam.cx_px), static_cast<float>(cam.fy_px * xu->y() + cam.cy_px))
+                : cv::Point2f(-1.f, -1.f);
+    });
   }
   if (o.rolling_shutter_px != 0.0) {
     // Output row y shows the ground the middle row's camera sees at row y - s (y / H - 1/2).
-    cv::Mat map_x(img.rows, img.cols, CV_32F), map_y(img.rows, img.cols, CV_32F);
-    for (int y = 0; y < img.rows; ++y)
-      for (int x = 0; x < img.cols; ++x) {
-        map_x.at<float>(y, x) = static_cast<float>(x);
-        map_y.at<float>(y, x) = static_cast<float>(y - o.rolling_shutter_px * (y / static_cast<double>(img.rows) - 0.5));
-      }
-    cv::Mat out;
-    cv::remap(img, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    img = out;
+    img = resampled(img, [&](int x, int y) {
+      return cv::Point2f(static_cast<float>(x), static_cast<float>(y - o.rolling_shutter_px * (y / static_cast<double>(img.rows) - 0.5)));
+    });
   }
   if (o.motion_blur_px >= 1.0) {
     const int k = static_cast<int>(std::round(o.motion_blur_px)) | 1;  // odd, centred

@@ -83,16 +83,15 @@ RenderStats render_images(const fs::path& scene_include, const std::vector<Rende
     tbb::parallel_for(std::size_t(0), jobs.size(), std::size_t(1), [&](std::size_t i) {
       const RenderJob& job = jobs[i];
       try {
-        const std::string camera = job.prelude + povray_camera(job.camera, job.pose);
+        const std::string camera = povray_camera(job.camera, job.pose);
         const std::string flags = fmt::format("+W{} +H{} {} -D -V +FN +WT1", job.camera.width_px, job.camera.height_px,
                                               o.antialias >= 0 ? fmt::format("+A{:.4f} +AM2 +R{}", o.antialias, o.antialias_depth) : std::string("-A"));
-        const std::string key = fmt::format("{:016x}", fnv1a64(scene_hash + "\n" + camera + flags + "\n" + version));
+        const std::string key = fmt::format("{:016x}", fnv1a64(scene_hash + "\n" + job.prelude + camera + flags + "\n" + version));
         const fs::path hit = o.cache_dir / (key + ".png");
         if (!fs::exists(hit)) {
           const fs::path work = o.cache_dir / fmt::format("tmp_{}_{}", ::getpid(), key);  // flights sharing the cache render apart
           fs::create_directories(work);
-          std::ofstream(work / "view.pov") << "#version 3.7;\n" << job.prelude << "#include \"" << include.string() << "\"\n"
-                                           << povray_camera(job.camera, job.pose);
+          std::ofstream(work / "view.pov") << "#version 3.7;\n" << job.prelude << "#include \"" << include.string() << "\"\n" << camera;
           const std::string cmd = fmt::format("cd {} && povray +Iview.pov +Oview.png {} >povray.log 2>&1", quoted(work), flags);
           if (std::system(cmd.c_str()) != 0 || !fs::exists(work / "view.png")) {
             const std::string log = fs::exists(work / "povray.log") ? read_file(work / "povray.log") : "";

@@ -3,6 +3,7 @@
 // 1998), chapter 25 (about 0.01 degree), as used by NOAA's solar calculator. No refraction.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 
 namespace pitlab::scenes {
@@ -25,5 +26,16 @@ struct SunHorizontal {
   double elevation_deg;  // above the horizon (negative at night)
 };
 SunHorizontal sun_position(const UtcTime& t, double lat_deg, double lon_deg);
+
+// The unit vector in local ENU (x east, y north, z up) towards azimuth `azimuth_deg` (clockwise
+// from north) and elevation `elevation_deg` (above the horizon): a scene's sun for POV-Ray.
+Eigen::Vector3d enu_direction(double azimuth_deg, double elevation_deg);
+
+// Sun motion along a flight (sim's effects.sun_motion): the direction of a sun that stood at
+// (azimuth_deg, elevation_deg) at `start`, `t_s` seconds later, moved by as much as the real sun
+// moves at (lat_deg, lon_deg) in that time (sun_position at both times), so a scene keeps its
+// lighting at the first image and the shadows turn from there.
+Eigen::Vector3d moved_sun_direction(double azimuth_deg, double elevation_deg, const UtcTime& start, double t_s, double lat_deg,
+                                    double lon_deg);
 
 }  // namespace pitlab::scenes

@@ -205,13 +205,13 @@ std::optional<json> dsm_dome(const Raster& err, const validation::DemErrorStats&
   for (int r = stride / 2; r < err.height; r += stride)
     for (int c = stride / 2; c < err.width; c += stride) {
       const double e = err.at(c, r);
-      if (std::isnan(e)) continue;
+      const Eigen::Vector2d xy = err.transform.cell_center(c, r);
+      if (std::isnan(e) || mask.contains(xy)) continue;
       if (std::abs(e - st.median) > 5 * std::max(st.nmad, 1e-4)) {
         ++off_bulk;
         continue;
       }
-      const Eigen::Vector2d xy = err.transform.cell_center(c, r);
-      if (!mask.contains(xy)) s.push_back({xy, e});
+      s.push_back({xy, e});
     }
   if (s.size() < 6) return std::nullopt;
   json j = dome_json(validation::fit_dome(s));

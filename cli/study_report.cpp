@@ -642,8 +642,10 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
       if (x.value("name", "") == s.volume->truth) tv = &x;
     if (!tv) throw InputError({(out / "scene/truth.json").string()}, fmt::format("the scene has no truth volume '{}'", s.volume->truth));
     const double t = tv->at("volume_m3").get<double>();
-    // Below the plane, net of what is above it (VolumeSpec): -net of surface - plane.
-    const double e = -v.at("net_m3").get<double>();
+    // Below the plane, net of what is above it (VolumeSpec): -net of surface - plane; a volume
+    // above its plane (a dump's, truth.json side "above"): +net.
+    const bool above = tv->value("side", "below") == "above";
+    const double e = (above ? 1.0 : -1.0) * v.at("net_m3").get<double>();
     const double sigma = v.at("sigma_net").value("total_m3", 0.0);
     j["volume"] = {{"name", s.volume->truth},
                    {"definition", tv->value("definition", "")},

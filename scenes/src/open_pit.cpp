@@ -9,6 +9,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 
 #include "mesh_builder.hpp"
 #include "pitlab/core/rng.hpp"
@@ -121,13 +122,10 @@ PitRings add_pit_surface(MeshBuilder& b, const OpenPitOptions& o, double sign, b
 
 }  // namespace
 
-OpenPitOptions parse_open_pit(const ConfigNode& n) {
-  OpenPitOptions o;
-  o.floor = parse_outline(n.require_child("outline"));
-  o.benches = n.get("benches", o.benches, Range::closed(1, 100));
-  o.bench_height_m = n.get("bench_height_m", o.bench_height_m, Range::positive());
-  o.face_angle_deg = n.get("face_angle_deg", o.face_angle_deg, Range{0.0, 89.0, true, false});
-  o.berm_width_m = n.get("berm_width_m", o.berm_width_m, Range::non_negative());
+namespace {
+
+// The keys a pit and a dump share: extent_m and ground.
+void parse_extent_and_ground(const ConfigNode& n, OpenPitOptions& o) {
   const auto e = get_list<double>(n, "extent_m", {o.extent_min_x_m, o.extent_min_y_m, o.extent_max_x_m, o.extent_max_y_m});
   if (e.size() != 4 || !(e[2] > e[0]) || !(e[3] > e[1]))
     throw n.error_at("extent_m", "extent_m must be [x_min, y_min, x_max, y_max] with max > min");
@@ -139,6 +137,36 @@ OpenPitOptions parse_open_pit(const ConfigNode& n) {
     o.ground.grid_m = g->get("grid_m", o.ground.grid_m, Range::closed(0.5, 1000));
     g->finish();
   }
+}
+
+// Every bench outline, and the apron around the crest, must lie inside the extent.
+void check_benches_fit(const ConfigNode& n, const OpenPitOptions& o, const char* bench, const char* crest) {
+  const Ring extent = open_pit_extent(o, Frame()).outer;
+  const auto levels = bench_levels(o);
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const double margin = k + 1 == levels.size() ? o.ground.apron_m : 0.0;
+    const double d = levels[k].offset_top_m + (k + 1 < levels.size() ? o.berm_width_m : 0.0);
+    for (const auto& p : offset_convex(o.floor, d)) {
+      if (!inside_convex(extent, p) || distance_to_ring(extent, p) < margin)
+        throw n.error_at("extent_m", fmt::format("{} {} (its {} reaches {:.1f} m from the {} outline) does not fit "
+                                                "inside extent_m{}",
+                                                bench, k + 1, k + 1 < levels.size() ? "berm" : crest, d,
+                                                std::string(bench) == "bench" ? "floor" : "plateau",
+                                                margin > 0 ? fmt::format(" with the {} m ground apron", margin) : ""));
+    }
+  }
+}
+
+}  // namespace
+
+OpenPitOptions parse_open_pit(const ConfigNode& n) {
+  OpenPitOptions o;
+  o.floor = parse_outline(n.require_child("outline"));
+  o.benches = n.get("benches", o.benches, Range::closed(1, 100));
+  o.bench_height_m = n.get("bench_height_m", o.bench_height_m, Range::positive());
+  o.face_angle_deg = n.get("face_angle_deg", o.face_angle_deg, Range{0.0, 89.0, true, false});
+  o.berm_width_m = n.get("berm_width_m", o.berm_width_m, Range::non_negative());
+  parse_extent_and_ground(n, o);
   if (auto r = n.child("ramp")) {
     o.ramp = parse_haul_ramp(*r, o);
     try {
@@ -147,20 +175,33 @@ OpenPitOptions parse_open_pit(const ConfigNode& n) {
       throw n.error_at("ramp", e.what());
     }
   }
-  // Every bench outline, and the apron around the crest, must lie inside the extent.
-  const Ring extent = open_pit_extent(o, Frame()).outer;
-  const auto levels = bench_levels(o);
-  for (std::size_t k = 0; k < levels.size(); ++k) {
-    const double margin = k + 1 == levels.size() ? o.ground.apron_m : 0.0;
-    const double d = levels[k].offset_top_m + (k + 1 < levels.size() ? o.berm_width_m : 0.0);
-    for (const auto& p : offset_convex(o.floor, d)) {
-      if (!inside_convex(extent, p) || distance_to_ring(extent, p) < margin)
-        throw n.error_at("extent_m", fmt::format("bench {} (its {} reaches {:.1f} m from the floor outline) does not fit "
-                                                "inside extent_m{}",
-                                                k + 1, k + 1 < levels.size() ? "berm" : "crest", d,
-                                                margin > 0 ? fmt::format(" with the {} m ground apron", margin) : ""));
-    }
+  check_benches_fit(n, o, "bench", "crest");
+  n.finish();
+  return o;
+}
+
+OpenPitOptions parse_dump(const ConfigNode& n) {
+  OpenPitOptions o;
+  const ConfigNode outline = n.require_child("outline");
+  const Ring toe = parse_outline(outline);
+  o.benches = n.get("lifts", 2, Range::closed(1, 100));
+  o.bench_height_m = n.get("lift_height_m", 10.0, Range::positive());
+  o.face_angle_deg = n.get("face_angle_deg", 37.0, Range{0.0, 89.0, true, false});
+  o.berm_width_m = n.get("berm_width_m", 6.0, Range::non_negative());
+  // The plateau: the toe moved inwards by every face's run and every berm. A mitred inset of a
+  // convex polygon keeps its edges' directions until an edge shrinks to nothing.
+  const double run = o.bench_height_m / std::tan(o.face_angle_deg * kPi / 180.0);
+  const double inset = o.benches * run + (o.benches - 1) * o.berm_width_m;
+  o.floor = offset_convex(toe, -inset);
+  for (std::size_t i = 0; i < toe.size(); ++i) {
+    const Eigen::Vector2d a = toe[(i + 1) % toe.size()] - toe[i], b = o.floor[(i + 1) % toe.size()] - o.floor[i];
+    if (a.dot(b) <= 0 || b.norm() < 0.01 * a.norm())
+      throw n.error_at("outline", fmt::format("the {} lifts need {:.1f} m from the toe inwards (faces {:.1f} m, berms {} m): "
+                                              "the outline is too small for them (no plateau left)",
+                                              o.benches, inset, run, o.berm_width_m));
   }
+  parse_extent_and_ground(n, o);
+  check_benches_fit(n, o, "lift", "toe");
   n.finish();
   return o;
 }
@@ -521,6 +562,22 @@ bool convex_apart(const Ring& a, const Ring& b, double gap_m) {
       if (amax + gap_m <= bmin || bmax + gap_m <= amin) return true;
     }
   return false;
+}
+
+Mesh make_dump_solid(const OpenPitOptions& o, std::uint64_t seed) {
+  if (o.ramp.enabled) throw std::invalid_argument("make_dump_solid: a dump has no haul ramp");
+  Mesh m = make_open_pit_solid(o, seed);
+  const Ring toe = offset_convex(o.floor, bench_levels(o).back().offset_top_m);
+  const double floor_z = bench_levels(o).front().z_bottom_m;  // the base lies 10 m below it
+  for (const auto v : m.vertices()) {
+    const MeshPoint& p = m.point(v);
+    if (p.z() < 0 && p.z() > floor_z - 1.0 && inside_convex(toe, {p.x(), p.y()})) m.point(v) = MeshPoint(p.x(), p.y(), -p.z());
+  }
+  // Faces keep their xy winding, so their normals still point up; the lift faces are tipped spoil.
+  auto material = material_map(m);
+  for (const auto f : m.faces())
+    if (material[f] == Material::BenchFace) material[f] = Material::Spoil;
+  return m;
 }
 
 Polygon open_pit_crest(const OpenPitOptions& o, const Frame& frame) {

@@ -103,10 +103,10 @@ SceneSpec load_scene(const fs::path& path) {
   s.name = root.require<std::string>("name");
   s.seed = root.get<std::uint64_t>("seed", 1);
   s.anchor = parse_anchor(root.require_child("anchor"));
-  const bool has_pool = root.has("pool"), has_pit = root.has("open_pit"), has_face = root.has("rock_face");
-  if (int(has_pool) + int(has_pit) + int(has_face) > 1)
-    throw root.error("a scene has one kind: pool, open_pit or rock_face");
-  s.dsm_resolution_m = root.get("dsm_resolution_m", has_pit ? 0.5 : 0.1, Range::closed(0.005, 100.0));
+  const bool has_pool = root.has("pool"), has_pit = root.has("open_pit"), has_face = root.has("rock_face"), has_dump = root.has("dump");
+  if (int(has_pool) + int(has_pit) + int(has_face) + int(has_dump) > 1)
+    throw root.error("a scene has one kind: pool, open_pit, dump or rock_face");
+  s.dsm_resolution_m = root.get("dsm_resolution_m", has_pit ? 0.5 : has_dump ? 0.25 : 0.1, Range::closed(0.005, 100.0));
   s.texture_scale = root.get("texture_scale", 1.0, Range::closed(0.1, 100.0));
   if (auto lt = root.child("low_texture")) {
     static const std::vector<std::pair<std::string, Material>> names{
@@ -168,11 +168,14 @@ SceneSpec load_scene(const fs::path& path) {
   } else if (auto pit = root.child("open_pit")) {
     s.kind = "open_pit";
     s.open_pit = parse_open_pit(*pit);
+  } else if (auto dump = root.child("dump")) {
+    s.kind = "dump";
+    s.open_pit = parse_dump(*dump);
   } else if (auto face = root.child("rock_face")) {
     s.kind = "rock_face";
     s.rock_face = parse_rock_face(*face);
   } else {
-    throw root.error("scene has no kind: add a 'pool', 'open_pit' or 'rock_face' section");
+    throw root.error("scene has no kind: add a 'pool', 'open_pit', 'dump' or 'rock_face' section");
   }
   {
     // Refuse DSMs that would not fit in memory before any work is done.
@@ -182,7 +185,7 @@ SceneSpec load_scene(const fs::path& path) {
     const double face_size = f.length_m + f.floor_depth_m + f.top_depth_m + f.height_m;
     Eigen::Vector2d size(face_size, face_size);
     if (!has_face) {
-      const Bounds2 b = bounds_of((has_pit ? open_pit_extent(s.open_pit, Frame()) : pool_deck_outline(s.pool, Frame())).outer);
+      const Bounds2 b = bounds_of((has_pit || has_dump ? open_pit_extent(s.open_pit, Frame()) : pool_deck_outline(s.pool, Frame())).outer);
       size = b.max - b.min;
     }
     const double w = size.x(), h = size.y();
@@ -266,6 +269,32 @@ void build_open_pit(BuiltScene& b, TargetSite& site) {
   floor.outer = o.floor;
   site.allowed = {outside, floor};
   site.perimeter = offset_convex(o.floor, bench_levels(o).back().offset_top_m + o.ground.apron_m / 2);
+  for (const auto& p : o.floor) site.centre += p / static_cast<double>(o.floor.size());
+}
+
+void build_dump(BuiltScene& b, TargetSite& site) {
+  const OpenPitOptions& o = b.spec.open_pit;
+  b.ground = {b.frame, make_dump_solid(o, b.spec.seed)};
+  b.extent = open_pit_extent(o, b.frame);
+  b.mask = open_pit_crest(o, b.frame);  // the toe
+  b.volumes.push_back({"dump_above_toe", volume_above_plane(b.ground.mesh, b.mask.outer, 0.0), open_pit_volume_closed_form(o),
+                       "volume of the dump above its toe plane z = 0, inside the toe outline (mask)", VolumeSide::AbovePlane});
+  // Targets on the ground around the dump, on its berms and on its plateau; never on the faces.
+  Polygon outside = b.extent;
+  outside.holes.push_back(b.mask.outer);
+  Polygon plateau;
+  plateau.frame = b.frame;
+  plateau.outer = o.floor;
+  site.allowed = {outside, plateau};
+  const auto levels = bench_levels(o);
+  for (std::size_t k = 0; k + 1 < levels.size(); ++k) {
+    Polygon berm;
+    berm.frame = b.frame;
+    berm.outer = offset_convex(o.floor, levels[k].offset_top_m + o.berm_width_m);
+    berm.holes.push_back(offset_convex(o.floor, levels[k].offset_top_m));
+    site.allowed.push_back(berm);
+  }
+  site.perimeter = offset_convex(o.floor, levels.back().offset_top_m + o.ground.apron_m / 2);
   for (const auto& p : o.floor) site.centre += p / static_cast<double>(o.floor.size());
 }
 
@@ -390,6 +419,7 @@ BuiltScene build_scene(const SceneSpec& spec) {
   TargetSite site;
   if (spec.kind == "pool") build_pool(b, site);
   else if (spec.kind == "open_pit") build_open_pit(b, site);
+  else if (spec.kind == "dump") build_dump(b, site);
   else build_rock_face(b, site);
   if (const std::string problem = solid_problem(b.ground.mesh); !problem.empty())
     throw Error(fmt::format("{}: {} mesh is not a valid solid: {}", spec.file, spec.kind, problem));
@@ -420,7 +450,8 @@ json truth_json(const BuiltScene& b) {
   j["mesh"] = {{"file", "mesh.ply"}, {"triangles", b.triangles}, {"closed", true}};
   json vols = json::array();
   for (const auto& v : b.volumes) {
-    json jv = {{"name", v.name}, {"volume_m3", v.mesh_m3}, {"closed_form_m3", nullptr}, {"definition", v.definition}};
+    json jv = {{"name", v.name}, {"volume_m3", v.mesh_m3}, {"closed_form_m3", nullptr}, {"definition", v.definition},
+               {"side", v.side == VolumeSide::AbovePlane ? "above" : "below"}};
     if (v.closed_form_m3) {
       jv["closed_form_m3"] = *v.closed_form_m3;
       jv["relative_difference"] = (v.mesh_m3 - *v.closed_form_m3) / *v.closed_form_m3;

@@ -27,16 +27,13 @@ std::string solid_problem(const Mesh& mesh) {
 
 double enclosed_volume(const Mesh& mesh) { return PMP::volume(mesh); }
 
-double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref) {
-  const double z_base = PMP::bbox(solid).zmin() + 1e-3 * (z_ref - PMP::bbox(solid).zmin());  // inside the solid
-  // The prism's top stands kEpsilon above z_ref: a mask drawn along the mesh's own edges at z_ref
-  // (a pit's crest) would otherwise meet the surface in edges shared by three faces, and CGAL
-  // refuses non-manifold output. The slab this adds is taken off again below; it is exact where
-  // the surface inside the mask lies below z_ref and otherwise errs by at most kEpsilon x area.
-  constexpr double kEpsilon = 1e-6;
+namespace {
+
+// The vertical prism over a counter-clockwise ring between two heights, as a closed mesh.
+Mesh prism(const Ring& ring, double z_lo, double z_hi) {
   MeshBuilder b;
   std::vector<MeshBuilder::Index> lo, hi;
-  for (const auto& p : ring) lo.push_back(b.vertex({p.x(), p.y(), z_base})), hi.push_back(b.vertex({p.x(), p.y(), z_ref + kEpsilon}));
+  for (const auto& p : ring) lo.push_back(b.vertex({p.x(), p.y(), z_lo})), hi.push_back(b.vertex({p.x(), p.y(), z_hi}));
   b.polygon(lo, {0, 0, -1}, Material::Hidden);
   b.polygon(hi, {0, 0, 1}, Material::Hidden);
   for (std::size_t i = 0; i < ring.size(); ++i) {
@@ -45,10 +42,32 @@ double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref) {
     const Eigen::Vector3d out(e.y(), -e.x(), 0.0);  // counter-clockwise ring: outward is to the right
     b.polygon({lo[i], lo[j], hi[j], hi[i]}, out, Material::Hidden);
   }
-  Mesh prism = b.take(), rock = solid, air;
-  if (!PMP::corefine_and_compute_difference(prism, rock, air))
+  return b.take();
+}
+
+// The prism reaches kEpsilon past z_ref: a mask drawn along the mesh's own edges at z_ref (a
+// pit's crest, a dump's toe) would otherwise meet the surface in edges shared by three faces, and
+// CGAL refuses non-manifold output. The slab this adds is taken off again; it is exact where the
+// surface inside the mask lies on the prism's side of z_ref and otherwise errs by at most
+// kEpsilon x area.
+constexpr double kEpsilon = 1e-6;
+
+}  // namespace
+
+double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref) {
+  const double z_base = PMP::bbox(solid).zmin() + 1e-3 * (z_ref - PMP::bbox(solid).zmin());  // inside the solid
+  Mesh box = prism(ring, z_base, z_ref + kEpsilon), rock = solid, air;
+  if (!PMP::corefine_and_compute_difference(box, rock, air))
     throw std::runtime_error("volume_below_plane: CGAL could not intersect the prism with the solid");
   return (air.is_empty() ? 0.0 : PMP::volume(air)) - kEpsilon * signed_area(ring);
+}
+
+double volume_above_plane(const Mesh& solid, const Ring& ring, double z_ref) {
+  const double z_top = PMP::bbox(solid).zmax() + 1.0;  // above the solid
+  Mesh box = prism(ring, z_ref - kEpsilon, z_top), rock = solid, heap;
+  if (!PMP::corefine_and_compute_intersection(box, rock, heap))
+    throw std::runtime_error("volume_above_plane: CGAL could not intersect the prism with the solid");
+  return (heap.is_empty() ? 0.0 : PMP::volume(heap)) - kEpsilon * signed_area(ring);
 }
 
 SurfaceSampler::SurfaceSampler(const Mesh& mesh) : caster_(std::make_unique<RayCaster>(mesh)) {}

@@ -96,7 +96,8 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
       break;
     case TargetLayout::Grid: {
       // The most nearly square grid of >= count cells over the allowed area's bounding box; cells
-      // whose centre cannot hold a disc are skipped, then the first `count` are kept.
+      // whose centre cannot hold a disc are skipped, then `count` of them spread evenly through
+      // the rows are kept (the first `count` would leave the last rows empty).
       Eigen::Vector2d lo, hi;
       bounding_box(site.allowed, lo, hi);
       const Eigen::Vector2d size = hi - lo;
@@ -110,7 +111,11 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
             if (disc_fits(site, c, radius)) centres.push_back(c);
           }
       }
-      if (static_cast<int>(centres.size()) > o.count) centres.resize(static_cast<std::size_t>(o.count));
+      if (static_cast<int>(centres.size()) > o.count) {
+        std::vector<Eigen::Vector2d> kept;
+        for (int i = 0; i < o.count; ++i) kept.push_back(centres[static_cast<std::size_t>((2 * i + 1) * centres.size() / (2 * o.count))]);
+        centres = std::move(kept);
+      }
       break;
     }
     case TargetLayout::Random: {

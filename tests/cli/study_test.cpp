@@ -263,6 +263,35 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
   EXPECT_FALSE(fs::exists(out / "scene"));
 }
 
+// Every shipped study and sweep plans (dry run: each scene, flight, realism profile and key
+// resolved and validated; unknown keys are errors), and every shipped scene builds its truth:
+// a newcomer's first try of any of them must not fail on the file itself.
+TEST(Study, EveryShippedStudySweepAndSceneIsValid) {
+  TempDir dir;
+  int studies = 0, sweeps = 0, scenes = 0;
+  for (const auto& e : fs::directory_iterator(kSource / "scenes/studies")) {
+    if (e.path().extension() != ".yaml" || e.path().filename().string().rfind("gates_", 0) == 0) continue;  // gates: docs/gates.md
+    const Result r = pitlab(dir, "--log-level warn study " + e.path().string() + " -o " + (dir / ("st" + std::to_string(++studies))).string() + " --dry-run");
+    if (e.path().filename() == "pool_quick_colmap.yaml")  // takes COLMAP's model of a finished study: says how to make it
+      EXPECT_THAT(r.err, HasSubstr("scripts/colmap-model")) << r.err;
+    else
+      EXPECT_EQ(r.code, 0) << e.path() << r.out << r.err;
+  }
+  for (const auto& e : fs::directory_iterator(kSource / "scenes/sweeps")) {
+    if (e.path().extension() != ".yaml") continue;
+    const Result r = pitlab(dir, "--log-level warn sweep " + e.path().string() + " -o " + (dir / ("sw" + std::to_string(++sweeps))).string() + " --dry-run");
+    EXPECT_EQ(r.code, 0) << e.path() << r.out << r.err;
+  }
+  for (const char* name : {"pool", "seed001_dump", "rock_face", "pit_floor_cut"}) {
+    ++scenes;
+    const Result r = pitlab(dir, fmt::format("--log-level warn scene build {} -o {}", (kSource / "scenes" / (std::string(name) + ".yaml")).string(),
+                                             (dir / name).string()));
+    EXPECT_EQ(r.code, 0) << name << r.out << r.err;
+  }
+  EXPECT_GE(studies, 10);
+  EXPECT_GE(sweeps, 7);
+}
+
 // A realism profile sets the flight's error sources (the resolved config/flight.yaml carries the
 // consumer drone's rolling shutter, lens and cloud shadows), the study's own `set` overrides any
 // of them, the reconstruction starts from the nominal lens (--nominal-lens) unless told to take

@@ -41,6 +41,13 @@ struct OpenPitOptions {
 };
 
 OpenPitOptions parse_open_pit(const ConfigNode& node);  // throws InputError naming the field
+// A terraced waste dump (seed 001_efaf270d7c458382.txt's detritus dump) is the pit turned upside
+// down about its crest plane: its toe is the pit's crest (z = 0), its lifts are the pit's benches
+// (bench 1, the pit's lowest, is the dump's top lift), its plateau is the pit's floor. The `dump`
+// section gives the toe outline and lifts, lift_height_m, face_angle_deg (default 37, the angle of
+// repose of tipped rock), berm_width_m; the plateau is the toe's mitred inset by every face's run
+// and berm (an InputError when nothing is left). Returned as the pit it mirrors.
+OpenPitOptions parse_dump(const ConfigNode& node);
 
 // Outward unit normal of edge i (vertex i -> i + 1) of a counter-clockwise polygon.
 Eigen::Vector2d edge_normal(const Ring& polygon, std::size_t edge);
@@ -117,6 +124,10 @@ std::string bench_cut_problem(const OpenPitOptions& o, const std::vector<BenchCu
 // cuts move faces; the haul ramp, when enabled, is cut last (haul_ramp.hpp).
 Mesh make_open_pit_solid(const OpenPitOptions& o, std::uint64_t seed, const std::vector<FloorFeature>& features = {},
                          const std::vector<BenchCut>& cuts = {});
+// The dump as a closed solid: make_open_pit_solid with the surface inside the crest mirrored to
+// z -> -z, lift faces of Spoil. Its volume above the toe plane inside the toe is the pit's below
+// the crest, open_pit_volume_closed_form(o). No ramp (std::invalid_argument).
+Mesh make_dump_solid(const OpenPitOptions& o, std::uint64_t seed);
 // Natural ground height at (x, y) before tapering (the seeded undulation), m.
 double natural_ground_height(const GroundOptions& g, std::uint64_t seed, double x, double y);
 

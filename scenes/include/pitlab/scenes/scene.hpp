@@ -71,9 +71,9 @@ struct SceneSpec {
   std::string name;
   std::uint64_t seed = 1;
   Geodetic anchor;
-  std::string kind;  // "pool", "open_pit" or "rock_face"
+  std::string kind;  // "pool", "open_pit", "dump" or "rock_face"
   PoolOptions pool;
-  OpenPitOptions open_pit;
+  OpenPitOptions open_pit;  // an open pit, or the pit a dump mirrors (open_pit.hpp parse_dump)
   RockFaceOptions rock_face;
   TargetOptions targets;
   std::vector<EpochSpec> epochs;  // later epochs, cumulative, in survey order (open pit only)
@@ -107,12 +107,17 @@ struct SceneSpec {
 // Reads and validates a scene file; every problem is an InputError naming file:line:column.
 SceneSpec load_scene(const std::filesystem::path& path);
 
+// Which side of its reference plane a truth volume lies (truth.json "side"): a pool's water and a
+// pit's void below it, a dump's or heap's material above it.
+enum class VolumeSide { BelowPlane, AbovePlane };
+
 // One exactly known volume and how it was obtained.
 struct TruthVolume {
   std::string name;         // e.g. "pool_below_deck"
   double mesh_m3 = 0.0;     // from the mesh by the divergence theorem
   std::optional<double> closed_form_m3;  // from the shape's formula (an independent check), where one exists
   std::string definition;   // what the volume is, in words
+  VolumeSide side = VolumeSide::BelowPlane;
 };
 
 // One survey epoch: its ground and the exact changes since the previous epoch. Epoch 0 is the

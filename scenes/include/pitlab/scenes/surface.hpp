@@ -27,6 +27,11 @@ double enclosed_volume(const Mesh& mesh);
 // shape (ramps, cuts, heaps), to within 1e-6 m x the mask area where the surface rises above z_ref
 // inside the mask (see the implementation). m^3.
 double volume_below_plane(const Mesh& solid, const Ring& ring, double z_ref);
+// Volume of the solid above the plane z = z_ref inside a polygon (a heap's or dump's volume above
+// its toe plane): the prism over `ring` from z_ref up past the solid's top, intersected with the
+// solid, by the same corefinement and to the same 1e-6 m x area where the surface dips below z_ref
+// inside the mask. m^3.
+double volume_above_plane(const Mesh& solid, const Ring& ring, double z_ref);
 
 // Vertical ray casting against a mesh (core RayCaster, a CGAL AABB tree): the highest surface
 // point at each (x, y).

@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <map>
 
 #include "pitlab/core/error.hpp"
@@ -11,8 +12,11 @@ namespace pitlab::estimators {
 
 const char* to_string(GeorefMethod m) { return m == GeorefMethod::Helmert ? "helmert" : "gcp-ba"; }
 
-std::optional<Eigen::Vector3d> triangulate_views(const Camera& camera, const std::vector<Pose>& poses,
-                                                 const std::vector<Observation2D>& observations) {
+namespace {
+
+// The least-squares point of all the observations (DLT, then the point alone adjusted).
+std::optional<Eigen::Vector3d> triangulate_all(const Camera& camera, const std::vector<Pose>& poses,
+                                               const std::vector<Observation2D>& observations) {
   if (observations.size() < 2) return std::nullopt;
   // DLT on undistorted normalised coordinates: two rows per view of [x]_x P X = 0.
   Eigen::MatrixXd a(2 * static_cast<Eigen::Index>(observations.size()), 4);
@@ -43,6 +47,38 @@ std::optional<Eigen::Vector3d> triangulate_views(const Camera& camera, const std
   for (const auto& ob : observations)
     if (poses[static_cast<std::size_t>(ob.image)].cam_from_world_point(b.points[0]).z() <= 0) return std::nullopt;
   return b.points[0];
+}
+
+double reprojection_error_px(const Camera& camera, const Pose& pose, const Eigen::Vector2d& pixel, const Eigen::Vector3d& x) {
+  const auto px = camera.project(pose.cam_from_world_point(x));
+  return px ? (*px - pixel).norm() : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> triangulate_views(const Camera& camera, const std::vector<Pose>& poses,
+                                                 const std::vector<Observation2D>& observations) {
+  if (observations.size() < 3) return triangulate_all(camera, poses, observations);
+  // The largest set of observations consistent with the point triangulated from one pair of them
+  // (every pair tried: a target has a few to a few dozen), then the point of that set: a target
+  // measurement that took a texture saddle or a neighbouring target is left out, as a surveyor
+  // drops a misplaced click.
+  constexpr double kInlier_px = 3.0;
+  std::vector<Observation2D> best;
+  double best_sum = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < observations.size(); ++i)
+    for (std::size_t j = i + 1; j < observations.size(); ++j) {
+      const auto x = triangulate_all(camera, poses, {observations[i], observations[j]});
+      if (!x) continue;
+      std::vector<Observation2D> in;
+      double sum = 0.0;
+      for (const auto& ob : observations) {
+        const double e = reprojection_error_px(camera, poses[static_cast<std::size_t>(ob.image)], ob.pixel, *x);
+        if (e < kInlier_px) in.push_back(ob), sum += e;
+      }
+      if (in.size() > best.size() || (in.size() == best.size() && sum < best_sum)) best = std::move(in), best_sum = sum;
+    }
+  return triangulate_all(camera, poses, best.size() >= 2 ? best : observations);
 }
 
 namespace {

@@ -16,5 +16,5 @@ simulation: render
 reconstruction: {method: pitlab, features: sift, max_features: 4000, refine: [radial], prior_sigma_h_m: 3.0, prior_sigma_v_m: 6.0}
 georeferencing: {method: helmert}
 dense: {step_px: 2}
-dsm: {method: tin}
+dsm: {method: tin, max_edge_m: 30}   # bridge the dense cloud's holes (45 % of the dump covered at step 2)
 volume: {truth: dump_above_toe, plane_z_m: 0.0, area: mask}

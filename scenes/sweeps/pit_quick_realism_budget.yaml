@@ -6,7 +6,10 @@
 # trucks driving on the floor while it is flown (scene movers, not in the truth). Each run flies,
 # reconstructs and georeferences both epochs; the metrics are the DoD volume error of the epoch's
 # excavation, the first epoch's check points and DSM. The raw renders are shared by every run but
-# the trucks' (the effects are applied after the render cache). About 70 minutes on 2 cores.
+# the trucks' (the effects are applied after the render cache). Not here, as measured on the pool
+# (pool_quick_realism_budget.yaml): motion blur (1/500 s at 8 m/s is 0.06 px at 27 cm, the blur
+# model acts from 1 px) and marking (pitlab measures the targets itself; marking perturbs only the
+# gcp_list.txt handed to other tools). About 90 minutes on 2 cores.
 name: pit_quick_realism_budget
 study: ../studies/open_pit_two_epochs.yaml
 set:
@@ -23,11 +26,9 @@ budget_mode: on
 budget:
   lens: {flight.effects.distortion: true, flight.camera.distortion: {k1: -0.12, k2: 0.10, k3: -0.02, p1: 0.0008, p2: -0.0005}}
   rolling_shutter: {flight.effects.readout_s: 0.033}
-  motion_blur: {flight.effects.exposure_s: 0.002}
   vignetting_gain: {flight.effects.vignetting: 0.3, flight.effects.gain_sigma: 0.05}
   cloud_shadows: {flight.effects.cloud_shadows: {cover: 0.3, size_m: 40, darkness: 0.5, wind_mps: 6, wind_from_deg: 270}}
   noise_jpeg: {flight.effects.noise_sigma: 2.5, flight.effects.jpeg_quality: 85}
-  marking: {flight.marking_sigma_px: 1.0}
   gnss_drift: {flight.gnss.bias_walk_m_per_sqrt_s: 0.003}
   haul_trucks:
     scene.movers:

@@ -7,6 +7,7 @@
 // rays: 0.7 cm horizontally, and x H / B = 5 worse vertically: 3.5 cm) and the datum from 8 GCPs
 // (2 / sqrt 8 = 0.7 cm, 4 / sqrt 8 = 1.4 cm): per axis ~1.2 cm horizontal and ~3.8 cm vertical.
 // Bounds at 3 sigma on the check-point RMSE: RMSE_H < 3 sqrt(2) 1.2 = 5 cm, RMSE_V < 11 cm.
+#include <map>
 #include <random>
 
 #include "../core/test_util.hpp"
@@ -96,6 +97,25 @@ TEST(Georef, SnoopingDropsA30cmGcpBlunder) {
   ASSERT_EQ(r.rejected.size(), 1u);
   EXPECT_EQ(r.rejected[0], "G4");
   expect_checks_within_noise(b, r);
+}
+
+// A wide target search can take a texture saddle or a neighbouring target for the target (seed
+// 001's 3 m GPS frame): one measurement of every target moved 40 px (0.9 m at 50 m / 900 px) is
+// left out by the triangulation, so the checks stay within the noise; with every measurement used
+// (checked once) the checks' RMSE is 23 cm / 90 cm and C2 1.3 m off.
+TEST(Georef, AWrongTargetMeasurementIsLeftOut) {
+  Block b = make_block(7);
+  std::map<std::string, bool> moved;
+  for (auto& ob : b.observations)
+    if (!moved[ob.id]) ob.pixel += Eigen::Vector2d(40, -25), moved[ob.id] = true;
+  expect_checks_within_noise(b, georeference(b.free, b.gcps, b.observations));
+  std::vector<Observation2D> views;
+  for (const auto& ob : b.observations)
+    if (ob.id == "C2") views.push_back({ob.image, 0, ob.pixel});
+  ASSERT_GE(views.size(), 4u);
+  const auto robust = triangulate_views(b.truth.camera, b.truth.poses, views);
+  ASSERT_TRUE(robust);
+  EXPECT_LT((*robust - b.true_targets[2]).norm(), 0.05);  // 0.3 px noise over ~6 rays at 50 m: ~1-4 cm
 }
 
 TEST(Georef, TooFewObservedControlPointsAreNamed) {

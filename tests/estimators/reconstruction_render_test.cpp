@@ -200,6 +200,20 @@ TEST_F(PoolQuickFlight, PriorsPutTheModelInEnuAndTargetsAreMeasuredToSubpixel) {
     wide_sum += (ob.pixel - *cam.project(shot.pose.cam_from_world_point(truth_targets_->find(ob.id)->position))).norm();
   }
   EXPECT_LT(wide_sum / static_cast<double>(std::max<std::size_t>(1, found.size())), 0.3);
+
+  // Camera positions known to metres (autonomous GNSS, 3 m): a window of 3 x 3 m = 9 m (110 px), reaching
+  // past the 547 x 365 px frame and holding the texture's own saddles; the checkerboard test picks
+  // the target among them, at the true centres again.
+  TargetOptions metres;
+  metres.position_sigma_m = 3.0;
+  const auto far = measure_targets(paths, m.poses, m.camera, off, metres);
+  EXPECT_GE(far.size(), 0.9 * obs.size());
+  double far_sum = 0.0;
+  for (const auto& ob : far) {
+    const auto& shot = flight_->plan.shots[static_cast<std::size_t>(ob.image)];
+    far_sum += (ob.pixel - *cam.project(shot.pose.cam_from_world_point(truth_targets_->find(ob.id)->position))).norm();
+  }
+  EXPECT_LT(far_sum / static_cast<double>(std::max<std::size_t>(1, far.size())), 0.3);
 }
 
 }  // namespace

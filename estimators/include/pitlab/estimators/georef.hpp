@@ -67,8 +67,10 @@ GeorefResult georeference(const BundleProblem& model, const GcpSet& gcps, const 
                           const GeorefOptions& options = {});
 
 // A point from its observations in posed images: the linear multi-view DLT (Hartley & Zisserman
-// 12.2) refined by a bundle adjustment of the point alone (poses fixed). nullopt when fewer than
-// 2 observations or the point ends up behind a camera.
+// 12.2) refined by a bundle adjustment of the point alone (poses fixed). With 3 or more
+// observations, of the largest set within 3 px of the point some pair of them triangulates (a
+// RANSAC over all pairs), so that a wrong measurement is left out. nullopt when fewer than 2
+// observations or the point ends up behind a camera.
 std::optional<Eigen::Vector3d> triangulate_views(const Camera& camera, const std::vector<Pose>& poses,
                                                  const std::vector<Observation2D>& observations);
 

@@ -4,13 +4,15 @@
 //
 // Targets are 2 x 2 checkerboard discs (scenes/targets.hpp; the common "chequered" aerial
 // target): the surveyed point is the checkerboard's centre, a saddle point of the image
-// intensity. Detection: the most negative determinant of the Hessian of the image smoothed at a
+// intensity. Detection: local minima of the determinant of the Hessian of the image smoothed at a
 // third of the target's imaged radius, inside the search window (rotation invariant, so the
-// target's yaw does not matter); refinement: cv::cornerSubPix, whose gradient-orthogonality
-// condition holds at a saddle as at a corner (Forstner & Gulch 1987). Rejection of false
-// detections: the intensity on a circle of half the radius around the refined centre must be the
-// square wave a checkerboard gives: most of its variance in the second angular harmonic (a square
-// wave has 8 / pi^2 = 81 % there), little in the first, and enough contrast.
+// target's yaw does not matter), strongest first; refinement: cv::cornerSubPix, whose
+// gradient-orthogonality condition holds at a saddle as at a corner (Forstner & Gulch 1987).
+// Rejection of false detections: the intensity on circles of half and 0.8 of the radius around the
+// refined centre must be the square wave a checkerboard gives: most of its variance in the second
+// angular harmonic (a square wave has 8 / pi^2 = 81 % there), little in the first, and enough
+// contrast; of the candidates that pass with at least 0.8 of the best contrast, the nearest the
+// prediction is the target (the window, cut to the image, may be wide).
 // Pixels follow core/camera.hpp (centre of the top-left pixel at (0, 0)).
 #pragma once
 
@@ -58,8 +60,11 @@ struct TargetObservation {
 std::optional<TargetObservation> measure_target(const cv::Mat& grey, const Eigen::Vector2d& predicted, double radius_px,
                                                 const TargetOptions& options = {});
 
-// All targets in all images with a pose (unregistered images are skipped). Throws InputError when
-// an image cannot be read.
+// All targets in all images with a pose (unregistered images are skipped). With position_sigma_m
+// (a frame known to metres), in two passes: the first in the wide window, then, from the median
+// ground offset of its detections (the block's shift) and their spread, again with every target
+// moved by that shift in a window of 3 x the spread. Throws InputError when an image cannot be
+// read.
 std::vector<TargetObservation> measure_targets(const std::vector<std::filesystem::path>& images, const std::vector<std::optional<Pose>>& poses,
                                                const Camera& camera, const std::vector<TargetPoint>& targets,
                                                const TargetOptions& options = {});

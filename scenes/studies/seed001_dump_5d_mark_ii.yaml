@@ -6,7 +6,7 @@
 # k1, k2), SfM on the autopilot's GPS positions as weak priors (3 / 6 m), then, as the seed did,
 # a 7-parameter Helmert (Bursa-Wolf) transformation onto the RTK-surveyed control after SfM, and
 # the volume of the dump above its toe plane. Of the 17 targets, 12 are check points (the seed
-# compared 12) and 5 control. docs/realism.md has the numbers beside the seed's. About 8 minutes
+# compared 12) and 5 control. docs/realism.md has the numbers beside the seed's. About 15 minutes
 # on 2 cores.
 name: seed001_dump_5d_mark_ii
 scene: ../seed001_dump.yaml

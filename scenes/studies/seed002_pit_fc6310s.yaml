@@ -6,7 +6,8 @@
 # self-calibrated: k1, k2), 8 RTK control points in the bundle adjustment as Photoscan uses
 # them, 8 independent check points, the camera positions as weak priors (3 / 6 m). The sweep
 # scenes/sweeps/seed002_altitudes.yaml flies it at the seed's lowest and highest altitudes.
-# docs/realism.md has the numbers beside the seed's. About 12 minutes on 2 cores.
+# docs/realism.md has the numbers beside the seed's. About 25 minutes on 2 cores (rendering 63 images
+# of 1368 x 912 px).
 name: seed002_pit_fc6310s
 scene: ../open_pit.yaml
 flight: ../../flights/seed002_fc6310s.yaml

@@ -15,6 +15,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "median.hpp"
 #include "pitlab/core/error.hpp"
 
 namespace pitlab::estimators {
@@ -78,12 +79,6 @@ struct DepthMap {
   }
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 std::string DenseOptions::problem() const {
@@ -122,7 +117,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   for (std::size_t i = 0; i < n; ++i) {
     std::vector<double> depth;
     for (int k : seen[i]) depth.push_back(images[i].pose.cam_from_world_point(sparse[static_cast<std::size_t>(k)]).z());
-    const double z = median(depth);
+    const double z = detail::upper_median(depth);
     DensePair none;
     none.reference = static_cast<int>(i), none.depth_m = z;
     if (seen[i].size() < 20 || !(z > 0)) {

@@ -97,12 +97,13 @@ Similarity3 model_from_positions(const Reconstruction& rec, const Component& c) 
     if (const auto& p = rec.images[static_cast<std::size_t>(i)].position)
       pairs.push_back({std::to_string(i), c.model.poses[static_cast<std::size_t>(i)]->centre, *p, Eigen::Vector3d::Zero(),
                        Eigen::Vector3d::Constant(1.0)});
-  if (!rec.positions_frame.is_georeferenced() || (pairs.size() < 3 && c.images.size() >= 3))
-    throw InputError({}, "predicting targets in the model needs the images' GNSS positions (an image list with positions)");
-  if (pairs.size() < 3)
+  const std::string no_positions = "predicting targets in the model needs the images' GNSS positions (an image list with positions)";
+  if (!rec.positions_frame.is_georeferenced()) throw InputError({}, no_positions);
+  if (c.images.size() < 3)
     throw InputError({}, fmt::format("predicting targets needs a model of at least 3 images; the largest has {} of {}: the images did not "
                                      "connect (too little overlap or texture, or a lens far from the camera model it started from)",
                                      c.images.size(), rec.images.size()));
+  if (pairs.size() < 3) throw InputError({}, no_positions);
   return estimate_helmert(pairs).dst_from_src.inverse();
 }
 

@@ -10,6 +10,7 @@
 #include <complex>
 #include <numbers>
 
+#include "median.hpp"
 #include "pitlab/core/error.hpp"
 
 namespace pitlab::estimators {
@@ -129,12 +130,6 @@ std::optional<TargetObservation> measure_target(const cv::Mat& grey, const Eigen
 
 namespace {
 
-double median(std::vector<double> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 // One pass over all images: each target predicted from the poses (its position moved by `shift`,
 // in the poses' frame) and searched within max(default window, 3 sigma_m). Also returns, per
 // observation, the offset of the measured from the predicted centre on the ground, in the poses'
@@ -192,12 +187,12 @@ std::vector<TargetObservation> measure_targets(const std::vector<std::filesystem
     for (int a = 0; a < 3; ++a) {
       std::vector<double> v;
       for (const auto& f : first) v.push_back(f.second(a));
-      shift(a) = median(v);
+      shift(a) = detail::upper_median(v);
     }
     for (const auto& f : first) spread.push_back((f.second - shift).head<2>().norm());
     // Per-axis sigma of the horizontal offsets from their median distance (Rayleigh: median =
     // sigma sqrt(2 ln 2)), in metres.
-    const double sigma = median(spread) / std::sqrt(2 * std::log(2.0)) / o.model_units_per_m;
+    const double sigma = detail::upper_median(spread) / std::sqrt(2 * std::log(2.0)) / o.model_units_per_m;
     first = measure_pass(images, poses, camera, targets, o, shift, std::min(sigma, o.position_sigma_m));
   }
   for (const auto& f : first) out.push_back(f.first);

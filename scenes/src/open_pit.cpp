@@ -140,7 +140,8 @@ void parse_extent_and_ground(const ConfigNode& n, OpenPitOptions& o) {
 }
 
 // Every bench outline, and the apron around the crest, must lie inside the extent.
-void check_benches_fit(const ConfigNode& n, const OpenPitOptions& o, const char* bench, const char* crest) {
+// `bench`, `crest`, `floor`: the words for them in messages (a dump's lift, toe and plateau).
+void check_benches_fit(const ConfigNode& n, const OpenPitOptions& o, const char* bench, const char* crest, const char* floor) {
   const Ring extent = open_pit_extent(o, Frame()).outer;
   const auto levels = bench_levels(o);
   for (std::size_t k = 0; k < levels.size(); ++k) {
@@ -150,8 +151,7 @@ void check_benches_fit(const ConfigNode& n, const OpenPitOptions& o, const char*
       if (!inside_convex(extent, p) || distance_to_ring(extent, p) < margin)
         throw n.error_at("extent_m", fmt::format("{} {} (its {} reaches {:.1f} m from the {} outline) does not fit "
                                                 "inside extent_m{}",
-                                                bench, k + 1, k + 1 < levels.size() ? "berm" : crest, d,
-                                                std::string(bench) == "bench" ? "floor" : "plateau",
+                                                bench, k + 1, k + 1 < levels.size() ? "berm" : crest, d, floor,
                                                 margin > 0 ? fmt::format(" with the {} m ground apron", margin) : ""));
     }
   }
@@ -175,7 +175,7 @@ OpenPitOptions parse_open_pit(const ConfigNode& n) {
       throw n.error_at("ramp", e.what());
     }
   }
-  check_benches_fit(n, o, "bench", "crest");
+  check_benches_fit(n, o, "bench", "crest", "floor");
   n.finish();
   return o;
 }
@@ -201,7 +201,7 @@ OpenPitOptions parse_dump(const ConfigNode& n) {
                                               o.benches, inset, run, o.berm_width_m));
   }
   parse_extent_and_ground(n, o);
-  check_benches_fit(n, o, "lift", "toe");
+  check_benches_fit(n, o, "lift", "toe", "plateau");
   n.finish();
   return o;
 }
@@ -567,7 +567,7 @@ bool convex_apart(const Ring& a, const Ring& b, double gap_m) {
 Mesh make_dump_solid(const OpenPitOptions& o, std::uint64_t seed) {
   if (o.ramp.enabled) throw std::invalid_argument("make_dump_solid: a dump has no haul ramp");
   Mesh m = make_open_pit_solid(o, seed);
-  const Ring toe = offset_convex(o.floor, bench_levels(o).back().offset_top_m);
+  const Ring toe = open_pit_crest(o, Frame()).outer;
   const double floor_z = bench_levels(o).front().z_bottom_m;  // the base lies 10 m below it
   for (const auto v : m.vertices()) {
     const MeshPoint& p = m.point(v);

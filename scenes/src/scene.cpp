@@ -235,6 +235,21 @@ void build_pool(BuiltScene& b, TargetSite& site) {
   site.centre = {0.0, 0.0};
 }
 
+// The target site of a pit, or of the dump that mirrors one: the natural ground outside the crest
+// (a dump's toe) and the floor (its plateau) allowed, the perimeter ring half the ground apron
+// outside the crest, the centre at the floor's.
+void pit_target_site(const BuiltScene& b, TargetSite& site) {
+  const OpenPitOptions& o = b.spec.open_pit;
+  Polygon outside = b.extent;
+  outside.holes.push_back(b.mask.outer);
+  Polygon floor;
+  floor.frame = b.frame;
+  floor.outer = o.floor;
+  site.allowed = {outside, floor};
+  site.perimeter = offset_convex(o.floor, bench_levels(o).back().offset_top_m + o.ground.apron_m / 2);
+  for (const auto& p : o.floor) site.centre += p / static_cast<double>(o.floor.size());
+}
+
 void build_open_pit(BuiltScene& b, TargetSite& site) {
   const OpenPitOptions& o = b.spec.open_pit;
   b.ground = {b.frame, make_open_pit_solid(o, b.spec.seed)};
@@ -262,14 +277,7 @@ void build_open_pit(BuiltScene& b, TargetSite& site) {
     for (const Ring& q : b.ramp.footprint) site.forbidden.push_back(q);
   }
   // Targets on natural ground outside the crest, or on the pit floor; never on faces or berms.
-  Polygon outside = b.extent;
-  outside.holes.push_back(b.mask.outer);
-  Polygon floor;
-  floor.frame = b.frame;
-  floor.outer = o.floor;
-  site.allowed = {outside, floor};
-  site.perimeter = offset_convex(o.floor, bench_levels(o).back().offset_top_m + o.ground.apron_m / 2);
-  for (const auto& p : o.floor) site.centre += p / static_cast<double>(o.floor.size());
+  pit_target_site(b, site);
 }
 
 void build_dump(BuiltScene& b, TargetSite& site) {
@@ -279,13 +287,9 @@ void build_dump(BuiltScene& b, TargetSite& site) {
   b.mask = open_pit_crest(o, b.frame);  // the toe
   b.volumes.push_back({"dump_above_toe", volume_above_plane(b.ground.mesh, b.mask.outer, 0.0), open_pit_volume_closed_form(o),
                        "volume of the dump above its toe plane z = 0, inside the toe outline (mask)", VolumeSide::AbovePlane});
-  // Targets on the ground around the dump, on its berms and on its plateau; never on the faces.
-  Polygon outside = b.extent;
-  outside.holes.push_back(b.mask.outer);
-  Polygon plateau;
-  plateau.frame = b.frame;
-  plateau.outer = o.floor;
-  site.allowed = {outside, plateau};
+  // Targets on the ground around the dump, on its plateau and, unlike a pit's, on its berms (a
+  // lift's berm is as wide as a road); never on the faces.
+  pit_target_site(b, site);
   const auto levels = bench_levels(o);
   for (std::size_t k = 0; k + 1 < levels.size(); ++k) {
     Polygon berm;
@@ -294,8 +298,6 @@ void build_dump(BuiltScene& b, TargetSite& site) {
     berm.holes.push_back(offset_convex(o.floor, levels[k].offset_top_m));
     site.allowed.push_back(berm);
   }
-  site.perimeter = offset_convex(o.floor, levels.back().offset_top_m + o.ground.apron_m / 2);
-  for (const auto& p : o.floor) site.centre += p / static_cast<double>(o.floor.size());
 }
 
 // The floor features present in epoch e (0 = the scene itself), each tagged with its edit.

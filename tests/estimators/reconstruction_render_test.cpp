@@ -188,18 +188,22 @@ TEST_F(PoolQuickFlight, PriorsPutTheModelInEnuAndTargetsAreMeasuredToSubpixel) {
   // window widens to 3 x a 0.5 m position sigma, and then at the true centres again.
   std::vector<TargetPoint> off = targets;
   for (auto& t : off) t.position += Eigen::Vector3d(0.6, -0.53, 0.0);
+  // Mean distance of measured centres from the true centres projected through the true poses.
+  auto mean_error_px = [&](const std::vector<TargetObservation>& found) {
+    double sum = 0.0;
+    for (const auto& ob : found) {
+      const auto& shot = flight_->plan.shots[static_cast<std::size_t>(ob.image)];
+      sum += (ob.pixel - *cam.project(shot.pose.cam_from_world_point(truth_targets_->find(ob.id)->position))).norm();
+    }
+    return sum / static_cast<double>(std::max<std::size_t>(1, found.size()));
+  };
   const auto narrow = measure_targets(paths, m.poses, m.camera, off, {});
   TargetOptions wide;
   wide.position_sigma_m = 0.5;
   const auto found = measure_targets(paths, m.poses, m.camera, off, wide);
   EXPECT_LT(narrow.size(), 0.2 * obs.size());
   EXPECT_GE(found.size(), 0.9 * obs.size());
-  double wide_sum = 0.0;
-  for (const auto& ob : found) {
-    const auto& shot = flight_->plan.shots[static_cast<std::size_t>(ob.image)];
-    wide_sum += (ob.pixel - *cam.project(shot.pose.cam_from_world_point(truth_targets_->find(ob.id)->position))).norm();
-  }
-  EXPECT_LT(wide_sum / static_cast<double>(std::max<std::size_t>(1, found.size())), 0.3);
+  EXPECT_LT(mean_error_px(found), 0.3);
 
   // Camera positions known to metres (autonomous GNSS, 3 m): a window of 3 x 3 m = 9 m (110 px), reaching
   // past the 547 x 365 px frame and holding the texture's own saddles; the checkerboard test picks
@@ -208,12 +212,7 @@ TEST_F(PoolQuickFlight, PriorsPutTheModelInEnuAndTargetsAreMeasuredToSubpixel) {
   metres.position_sigma_m = 3.0;
   const auto far = measure_targets(paths, m.poses, m.camera, off, metres);
   EXPECT_GE(far.size(), 0.9 * obs.size());
-  double far_sum = 0.0;
-  for (const auto& ob : far) {
-    const auto& shot = flight_->plan.shots[static_cast<std::size_t>(ob.image)];
-    far_sum += (ob.pixel - *cam.project(shot.pose.cam_from_world_point(truth_targets_->find(ob.id)->position))).norm();
-  }
-  EXPECT_LT(far_sum / static_cast<double>(std::max<std::size_t>(1, far.size())), 0.3);
+  EXPECT_LT(mean_error_px(far), 0.3);
 }
 
 }  // namespace

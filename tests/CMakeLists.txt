@@ -34,7 +34,7 @@ find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
 target_link_libraries(core_tests PRIVATE pitlab::core opencv_core opencv_calib3d GDAL::GDAL ${GeographicLib_LIBRARIES})
 target_include_directories(core_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 
-pitlab_add_test_exe(scenes unit scenes/haul_ramp_test.cpp scenes/dump_test.cpp scenes/open_pit_test.cpp scenes/pool_test.cpp scenes/rock_face_test.cpp scenes/sun_test.cpp core/test_util.cpp)
+pitlab_add_test_exe(scenes unit scenes/haul_ramp_test.cpp scenes/dump_test.cpp scenes/open_pit_test.cpp scenes/pool_test.cpp scenes/rock_face_test.cpp scenes/sun_test.cpp scenes/targets_test.cpp core/test_util.cpp)
 target_link_libraries(scenes_tests PRIVATE pitlab::scenes)
 
 # Scene renders through the real povray binary (a few seconds): integration label.

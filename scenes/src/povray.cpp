@@ -207,16 +207,13 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
       "#declare PitlabTarget = cylinder {{ <0, 0, 0>, <0, 0.002, 0>, {}\n"
       "  pigment {{ checker rgb 0.03, rgb 0.97 scale {} }} finish {{ diffuse 0.9 ambient 0.15 }} }}\n",
       s.spec.targets.size_m / 2, s.spec.targets.size_m / 2);
-  // Each disc lies in the local tangent plane of the ground (from heights 0.5 m around its centre),
-  // so that it is neither buried in nor floating above sloping ground.
+  // Each disc lies in the ground's tangent plane at the target's surveyed centre, which
+  // target_disc raised so that no crease of the mesh cuts it (scenes/targets.hpp).
   out += "#declare PitlabTargets = union {\n";
   const SurfaceSampler surface(ground);
   for (const auto& g : s.targets.points) {
-    const double x = g.position.x(), y = g.position.y(), r = 0.5;
-    const auto hx0 = surface.height(x - r, y), hx1 = surface.height(x + r, y);
-    const auto hy0 = surface.height(x, y - r), hy1 = surface.height(x, y + r);
-    Eigen::Vector3d n(0, 0, 1);
-    if (hx0 && hx1 && hy0 && hy1) n = Eigen::Vector3d(-(*hx1 - *hx0) / (2 * r), -(*hy1 - *hy0) / (2 * r), 1.0).normalized();
+    const auto disc = target_disc(surface, g.position.head<2>(), s.spec.targets.size_m / 2);
+    const Eigen::Vector3d n = disc ? disc->normal : Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d t1 = Eigen::Vector3d::UnitY().cross(n).normalized(), t2 = n.cross(t1);
     // POV's matrix maps local (x, y, z) to x * row1 + y * row2 + z * row3 + row4; local y is the axis.
     const Eigen::Vector3d a = pov_from_enu(t1), b = pov_from_enu(n), c = pov_from_enu(t2), p = pov_from_enu(g.position);

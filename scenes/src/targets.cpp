@@ -1,6 +1,8 @@
 #include "pitlab/scenes/targets.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <fmt/format.h>
 
 #include "pitlab/core/rng.hpp"
@@ -81,6 +83,30 @@ TargetOptions parse_targets(const ConfigNode& n) {
   return o;
 }
 
+std::optional<TargetDisc> target_disc(const SurfaceSampler& surface, const Eigen::Vector2d& xy, double radius) {
+  const auto z = surface.height(xy.x(), xy.y());
+  if (!z) return std::nullopt;
+  TargetDisc d;
+  const double h = 0.5;
+  const auto hx0 = surface.height(xy.x() - h, xy.y()), hx1 = surface.height(xy.x() + h, xy.y());
+  const auto hy0 = surface.height(xy.x(), xy.y() - h), hy1 = surface.height(xy.x(), xy.y() + h);
+  if (hx0 && hx1 && hy0 && hy1) d.normal = Eigen::Vector3d(-(*hx1 - *hx0) / (2 * h), -(*hy1 - *hy0) / (2 * h), 1.0).normalized();
+  // The disc's plane through (xy, z): z + slope . offset. Sampled on 4 rings of 32, so a crease
+  // between samples rises less than its slope change x radius / 32 above the plane.
+  double lift = 0.0;
+  for (int ring = 1; ring <= 4; ++ring)
+    for (int k = 0; k < 32; ++k) {
+      const double t = 2 * std::numbers::pi * k / 32, r = radius * ring / 4;
+      const Eigen::Vector2d p = xy + r * Eigen::Vector2d(std::cos(t), std::sin(t));
+      const auto g = surface.height(p.x(), p.y());
+      if (!g) continue;
+      const double plane = *z - (d.normal.x() * (p.x() - xy.x()) + d.normal.y() * (p.y() - xy.y())) / d.normal.z();
+      lift = std::max(lift, *g - plane);
+    }
+  d.centre = {xy.x(), xy.y(), *z + lift};
+  return d;
+}
+
 GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const SurfaceSampler& surface, const Frame& frame,
                      std::uint64_t seed, const Location& where) {
   auto error = [&](const char* field, const std::string& message) {
@@ -154,12 +180,12 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
   set.frame = frame;
   int nc = 0, nk = 0;
   for (std::size_t i = 0; i < centres.size(); ++i) {
-    const auto z = surface.height(centres[i].x(), centres[i].y());
-    if (!z) throw error("count", fmt::format("target {} is off the surface", i + 1));
+    const auto disc = target_disc(surface, centres[i], radius);
+    if (!disc) throw error("count", fmt::format("target {} is off the surface", i + 1));
     Gcp g;
     g.role = is_check[i] ? GcpRole::Check : GcpRole::Control;
     g.id = is_check[i] ? fmt::format("C{}", ++nk) : fmt::format("G{}", ++nc);
-    g.position = {centres[i].x(), centres[i].y(), *z};
+    g.position = disc->centre;
     set.points.push_back(g);
   }
   return set;

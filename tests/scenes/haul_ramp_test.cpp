@@ -115,7 +115,11 @@ TEST(HaulRamp, TargetsKeepOffTheRoad) {
   const SurfaceSampler surface(b.ground.mesh);
   for (const Gcp& g : b.targets.points) {
     for (const Ring& q : b.ramp.footprint) EXPECT_GE(distance_to_convex(q, g.position.head<2>()), 0.5) << g.id;
-    EXPECT_NEAR(*surface.height(g.position.x(), g.position.y()), g.position.z(), kHeightTol_m) << g.id;
+    // On the ground, raised only over the mesh's creases under the disc (scenes/targets.hpp):
+    // on this ground's 2 m undulation meshed at 5 m, millimetres.
+    const double above = g.position.z() - *surface.height(g.position.x(), g.position.y());
+    EXPECT_GE(above, -kHeightTol_m) << g.id;
+    EXPECT_LT(above, 0.005) << g.id;
   }
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,17 @@ struct TargetSite {
   Ring perimeter;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
 };
+
+// A target disc's place on the ground (scene frame, metres): its axis the ground's normal from the
+// heights 0.5 m either side of its centre, and its centre the ground's height there
+// raised until no ground within the disc rises above its plane. A mesh is planar per triangle: a
+// disc tilted to the mean of two triangles' slopes would otherwise be cut by the crease between
+// them, leaving a sliver of the checkerboard to see (measured: half a 0.6 m disc buried on
+// ground of 2 m undulation meshed at 5 m). The raised centre is the surveyed point.
+struct TargetDisc {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::UnitZ();
+};
+std::optional<TargetDisc> target_disc(const SurfaceSampler& surface, const Eigen::Vector2d& xy, double radius);
 
 // Places the targets and returns their true centres (sigma 0) with ids G1.. (control) and C1..
 // (check). Throws InputError located at `where` (the YAML targets node) when a target falls off

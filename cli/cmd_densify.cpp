@@ -6,10 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "command.hpp"
 #include "pitlab/core/atomic_file.hpp"
@@ -68,6 +68,8 @@ Runner add_densify(CLI::App& app) {
   sub->add_flag("--all-paths", a->o.all_paths, "SGM along 8 paths (slower)");
   sub->add_option("--upsample", a->o.upsample, "match at this multiple of the image resolution (1-4)")->check(CLI::Range(1, 4));
   sub->add_option("--matching-sigma-px", a->o.matching_sigma_px, "matching precision for the sigma_depth_m field")->check(CLI::PositiveNumber);
+  sub->add_option("--partners", a->o.partners, "depth maps per image: its best neighbour, then the best in other directions (1-4)")
+      ->check(CLI::Range(1, 4));
   sub->add_option("--min-views", a->o.min_consistent_views, "other depth maps that must agree with a point (0: no consistency check)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--consistency-sigmas", a->o.consistency_sigmas, "depth agreement within this many combined depth sigmas")->check(CLI::PositiveNumber);
@@ -88,19 +90,19 @@ Runner add_densify(CLI::App& app) {
     fs::create_directories(out);
     write_cloud(out / "dense.ply", cloud);
     json pairs = json::array();
-    std::size_t used = 0;
+    std::set<int> used;
     for (const auto& p : r.pairs) {
-      used += p.neighbour >= 0;
+      if (p.neighbour >= 0) used.insert(p.reference);
       pairs.push_back({{"reference", names[static_cast<std::size_t>(p.reference)]},
                        {"neighbour", p.neighbour >= 0 ? json(names[static_cast<std::size_t>(p.neighbour)]) : json(nullptr)},
                        {"base_m", p.base_m}, {"depth_m", p.depth_m}, {"overlap", p.overlap}, {"min_disparity", p.min_disparity},
                        {"disparities", p.disparities}, {"vertical", p.vertical}, {"matched", p.matched}, {"kept", p.kept}});
     }
     json j{{"schema", "pitlab.dense"}, {"schema_version", 1}, {"frame", cloud.frame.to_string()}, {"points", cloud.size()},
-                 {"images", names.size()}, {"images_paired", used}, {"seconds", r.seconds},
+                 {"images", names.size()}, {"images_paired", used.size()}, {"seconds", r.seconds},
                  {"seconds_per_image", r.seconds / static_cast<double>(names.size())},
                  {"points_per_second", r.seconds > 0 ? static_cast<double>(cloud.size()) / r.seconds : 0.0},
-                 {"options", {{"step_px", a->o.step_px}, {"block_size", a->o.block_size}, {"matching_sigma_px", a->o.matching_sigma_px},
+                 {"options", {{"step_px", a->o.step_px}, {"partners", a->o.partners}, {"block_size", a->o.block_size}, {"matching_sigma_px", a->o.matching_sigma_px},
                               {"min_consistent_views", a->o.min_consistent_views}, {"consistency_sigmas", a->o.consistency_sigmas},
                               {"max_normal_angle_deg", a->o.max_normal_angle_deg}}},
                  {"pairs", pairs}};
@@ -122,9 +124,13 @@ Runner add_densify(CLI::App& app) {
                         {"hole_regions", c.hole_regions}, {"largest_hole_m2", c.largest_hole_m2}, {"counts_raster", "holes.tif"}};
       fmt::print("cover:   {:.2f} % of {} cells of {} m inside {}; {} holes, the largest {:.2f} m^2\n", 100.0 * c.fraction, c.cells, c.cell_m,
                  a->area, c.hole_regions, c.largest_hole_m2);
+      // One partner per image covers each ground point in few depth maps where the overlap is low
+      // for the relief (a dump's plateau nearer the camera): 45 % of seed 001's dump, 91 % with two.
+      if (c.fraction < 0.8 && a->o.partners == 1)
+        fmt::print("hint:    under 80 % covered: --partners 2 matches each image with its neighbours on both sides\n");
     }
     write_text_atomically(out / "dense.json", j.dump(1) + "\n");
-    fmt::print("dense:   {} points from {} of {} images in {:.1f} s ({:.2f} s per image)\n", cloud.size(), used, names.size(), r.seconds,
+    fmt::print("dense:   {} points from {} of {} images in {:.1f} s ({:.2f} s per image)\n", cloud.size(), used.size(), names.size(), r.seconds,
                r.seconds / static_cast<double>(names.size()));
     fmt::print("wrote:   {}\n         {}\n", (out / "dense.ply").string(), (out / "dense.json").string());
     return 0;

@@ -205,6 +205,15 @@ std::string stage_key(const Stage& st, const fs::path& out) {
   return fmt::format("{:016x}", fnv1a64(text));
 }
 
+// The densify command of a study's dense stage; --partners only when not the default, so that the
+// commands (and stage keys) of studies that leave it are as before.
+std::vector<std::string> dense_args(const fs::path& model, const DenseSpec& d, const std::string& area, const std::string& out) {
+  std::vector<std::string> args{"densify", model.string(), "--step", std::to_string(d.step_px)};
+  if (d.partners != 1) args.insert(args.end(), {"--partners", std::to_string(d.partners)});
+  args.insert(args.end(), {"--area", area, "-o", out});
+  return args;
+}
+
 std::string shell_line(const std::vector<std::string>& args) {
   std::string s = "pitlab";
   for (const auto& a : args) s += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
@@ -381,6 +390,7 @@ Study load_study(const fs::path& file) {
     } else {
       const ConfigNode d = root.require_child("dense");
       s.dense.step_px = d.get("step_px", s.dense.step_px, Range::closed(1, 64));
+      s.dense.partners = d.get("partners", s.dense.partners, Range::closed(1, 4));
       d.finish();
     }
   }
@@ -541,7 +551,7 @@ std::vector<Stage> plan_stages(const Study& s) {
     if (s.dense.imported) return model / "fused.ply";
     if (!s.dense.enabled) return model / "sparse.ply";
     st.push_back({dense_dir,
-                  {"densify", model.string(), "--step", std::to_string(s.dense.step_px), "--area", s.flight_area, "-o", dense_dir},
+                  dense_args(model, s.dense, s.flight_area, dense_dir),
                   {model / "reconstruction.json", model / "colmap", images, s.flight_area},
                   {fs::path(dense_dir) / "dense.ply", fs::path(dense_dir) / "dense.json"}});
     return fs::path(dense_dir) / "dense.ply";

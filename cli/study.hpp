@@ -16,7 +16,7 @@
 //                   or {method: cloud, cloud: FILE, frame: F}  # any tool's georeferenced cloud of the flight
 //   dense: imported                  # with fused: that cloud instead of pitlab's dense matching
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
-//   dense: {step_px: 2}                # render only; or dense: none (DSM from the sparse points)
+//   dense: {step_px: 2, partners: 1}   # render only; or dense: none (DSM from the sparse points)
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
 //   dsm: {resolution_m: 0.1, method: tin}
 //   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
@@ -68,6 +68,7 @@ struct DenseSpec {
   bool enabled = true;
   bool imported = false;  // dense: imported: the reconstruction's own fused cloud (georef/model/fused.ply)
   int step_px = 2;
+  int partners = 1;  // depth maps per image (estimators/dense.hpp)
 };
 
 // The cloud the DSM is made from, cleaned: clipped to the scene's extent, statistical outliers

@@ -87,6 +87,7 @@ std::string DenseOptions::problem() const {
   if (!(min_base_to_depth > 0) || !(max_base_to_depth > min_base_to_depth))
     return fmt::format("dense: need 0 < min_base_to_depth < max_base_to_depth (got {}, {})", min_base_to_depth, max_base_to_depth);
   if (upsample < 1 || upsample > 4) return fmt::format("dense: upsample must be 1 to 4 (got {})", upsample);
+  if (partners < 1 || partners > 4) return fmt::format("dense: partners must be 1 to 4 (got {})", partners);
   if (!(min_overlap > 0 && min_overlap <= 1)) return fmt::format("dense: min_overlap must be in (0, 1] (got {})", min_overlap);
   if (min_consistent_views < 0) return fmt::format("dense: min_consistent_views must be >= 0 (got {})", min_consistent_views);
   if (!(consistency_sigmas > 0)) return fmt::format("dense: consistency_sigmas must be > 0 (got {})", consistency_sigmas);
@@ -147,17 +148,21 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       const double overlap = static_cast<double>(both) / static_cast<double>(seen[i].size());
       if (overlap >= o.min_overlap) cands.push_back({static_cast<int>(j), b, overlap, overlap - 0.01 * b / z});
     }
-    const Candidate* first = nullptr;
-    for (const auto& c : cands)
-      if (!first || c.score > first->score) first = &c;
-    if (!first) {
-      pairs.push_back(none);
-      continue;
+    // The best partner, then (partners > 1) the best of those whose base makes more than 60
+    // degrees with every partner chosen: the other side along the line, or the next line.
+    std::sort(cands.begin(), cands.end(), [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
+    std::vector<Eigen::Vector3d> chosen;
+    for (const auto& c : cands) {
+      if (static_cast<int>(chosen.size()) >= o.partners) break;
+      const Eigen::Vector3d dir = (images[static_cast<std::size_t>(c.j)].pose.centre - images[i].pose.centre).normalized();
+      if (std::any_of(chosen.begin(), chosen.end(), [&](const Eigen::Vector3d& d) { return d.dot(dir) > 0.5; })) continue;
+      chosen.push_back(dir);
+      DensePair p = none;
+      p.neighbour = c.j, p.base_m = c.base, p.overlap = c.overlap;
+      pairs.push_back(p);
+      paired[i] = 1;
     }
-    DensePair p = none;
-    p.neighbour = first->j, p.base_m = first->base, p.overlap = first->overlap;
-    pairs.push_back(p);
-    paired[i] = 1;
+    if (chosen.empty()) pairs.push_back(none);
   }
   if (std::none_of(paired.begin(), paired.end(), [](char x) { return x != 0; }))
     throw InputError({}, "dense: no image has a neighbour with enough overlap and base (is the model's scale in metres? are the images oriented?)");
@@ -166,9 +171,9 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   const cv::Matx<double, 1, 5> D(cam.distortion.k1, cam.distortion.k2, cam.distortion.p1, cam.distortion.p2, cam.distortion.k3);
   const cv::Size size(cam.width_px, cam.height_px);
 
-  // Per paired image, its depth map in its rectified frame (a distortion-free pinhole: the
-  // rectification rotation R1 after the camera's), z along the rectified axis, NaN unmatched.
-  std::vector<DepthMap> maps(n);
+  // Per pair, the reference's depth map in the pair's rectified frame (a distortion-free pinhole:
+  // the rectification rotation R1 after the camera's), z along the rectified axis, NaN unmatched.
+  std::vector<DepthMap> maps(pairs.size());
   Progress progress("pairs matched densely", pairs.size(), o.progress);
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t q) {
     DensePair& p = pairs[q];
@@ -248,7 +253,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       disp16.setTo(invalid, sq - mean.mul(mean) < o.min_texture_sd * o.min_texture_sd);
     }
     if (p.vertical) cv::transpose(disp16, disp16);
-    DepthMap& m = maps[i];
+    DepthMap& m = maps[q];
     m.rect_from_world = R1e * a.world_from_cam.transpose();
     m.centre = a.centre;
     m.f = f, m.cx = P1.at<double>(0, 2), m.cy = P1.at<double>(1, 2);
@@ -269,8 +274,9 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   });
   progress.finish();
 
-  // Images that share sparse points: the only candidates for each other's consistency checks.
-  std::vector<std::vector<int>> near(n);
+  // Depth maps whose reference images share sparse points: the only candidates for each other's
+  // consistency checks (a reference's other pairs included: independent matches of its pixels).
+  std::vector<std::vector<int>> near(pairs.size());
   {
     std::vector<std::vector<int>> seen_by_point(sparse.size());
     for (std::size_t i = 0; i < n; ++i)
@@ -279,9 +285,18 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     for (const auto& list : seen_by_point)
       for (int a : list)
         for (int b : list) ++shared[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t k = 0; k < n; ++k)
-        if (k != i && !maps[k].depth.empty() && shared[i][k] >= 10) near[i].push_back(static_cast<int>(k));
+    for (std::size_t q = 0; q < pairs.size(); ++q)
+      for (std::size_t k = 0; k < pairs.size(); ++k)
+        if (k != q && !maps[k].depth.empty() &&
+            shared[static_cast<std::size_t>(pairs[q].reference)][static_cast<std::size_t>(pairs[k].reference)] >= 10)
+          near[q].push_back(static_cast<int>(k));
+  }
+  std::vector<char> has_map(n, 0);
+  std::vector<std::size_t> first_pair(n, 0);  // pairs of one reference are consecutive
+  for (std::size_t q = pairs.size(); q-- > 0;) {
+    const auto i = static_cast<std::size_t>(pairs[q].reference);
+    first_pair[i] = q;
+    if (!maps[q].depth.empty()) has_map[i] = 1;
   }
 
   struct Part {
@@ -297,7 +312,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t q) {
     DensePair& p = pairs[q];
     const auto i = static_cast<std::size_t>(p.reference);
-    const DepthMap& m = maps[i];
+    const DepthMap& m = maps[q];
     if (m.depth.empty()) {
       fusing.advance();
       return;
@@ -325,7 +340,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
         const double own = (X.head<2>() - a.centre.head<2>()).squaredNorm();
         bool nearest = true;
         int violations = 0;
-        for (int k : checked ? near[i] : no_views) {
+        for (int k : checked ? near[q] : no_views) {
           const DepthMap& mk = maps[static_cast<std::size_t>(k)];
           const Eigen::Vector3d xk = mk.rect_from_world * (X - mk.centre);
           if (!(xk.z() > 0)) continue;
@@ -342,7 +357,9 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
           const Eigen::Vector3d nk = mk.normal(uk, vk, o.normal_window_px);
           if (!nk.allFinite() || nk.dot(n_i) < cos_normal) continue;
           ++agree;
-          if ((X.head<2>() - mk.centre.head<2>()).squaredNorm() < own) nearest = false;
+          // The same reference's other pair is as near: the first of its pairs keeps the point.
+          const double dk2 = (X.head<2>() - mk.centre.head<2>()).squaredNorm();
+          if (dk2 < own || (pairs[static_cast<std::size_t>(k)].reference == p.reference && k < static_cast<int>(q))) nearest = false;
           // Along view k's ray to X, at the depth view k measured.
           votes.push_back({mk.centre + (dk / xk.z()) * (X - mk.centre), 1.0 / (s_k * s_k)});
           n_sum += nk;
@@ -352,9 +369,17 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
         // One point per place: the reference keeps it when no view that agrees with it is nearer
         // (horizontally). Nearer views that do not agree (occluded there, or mismatched) do not
         // take it away, so a wall's foot is kept by the views that see it.
-        if (o.nearest_only && o.min_consistent_views == 0)  // no fusion: the nearest of all paired views
+        if (o.nearest_only && o.min_consistent_views == 0) {  // no fusion: the nearest of all paired views
           for (std::size_t j = 0; j < n && nearest; ++j)
-            if (j != i && !maps[j].depth.empty() && (X.head<2>() - images[j].pose.centre.head<2>()).squaredNorm() < own) nearest = false;
+            if (j != i && has_map[j] && (X.head<2>() - images[j].pose.centre.head<2>()).squaredNorm() < own) nearest = false;
+          // A pixel the reference's earlier pair matched too is that pair's.
+          for (std::size_t k = first_pair[i]; k < q && nearest; ++k)
+            if (!maps[k].depth.empty()) {
+              const Eigen::Vector3d xk = maps[k].rect_from_world * (X - maps[k].centre);
+              nearest = !(xk.z() > 0 && std::isfinite(maps[k].z_at(static_cast<int>(std::lround(maps[k].f * xk.x() / xk.z() + maps[k].cx)),
+                                                                     static_cast<int>(std::lround(maps[k].f * xk.y() / xk.z() + maps[k].cy)))));
+            }
+        }
         if (o.nearest_only && !nearest) continue;
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();
         double w = 0.0;

@@ -95,7 +95,8 @@ class Incremental {
     cv::Mat rvec, tvec;
     std::vector<int> inliers;
     cv::theRNG().state = 0x2545F4914F6CDD1DULL ^ static_cast<std::uint64_t>(image);  // per-thread RNG: seeded per call (reproducible)
-    const bool ok = world.size() >= 6 && cv::solvePnPRansac(world, pixels, K, dist, rvec, tvec, false, 200, static_cast<float>(o_.pnp_px),
+    const double pnp_px = o_.bundle.refine_radial ? std::max(o_.pnp_px, o_.pnp_px_self_calibrating) : o_.pnp_px;
+    const bool ok = world.size() >= 6 && cv::solvePnPRansac(world, pixels, K, dist, rvec, tvec, false, 200, static_cast<float>(pnp_px),
                                                             0.999, inliers, cv::SOLVEPNP_EPNP);
     if (!ok || static_cast<int>(inliers.size()) < o_.min_pnp_inliers) {
       ++at(failures_, image);

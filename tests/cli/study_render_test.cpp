@@ -72,17 +72,39 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   EXPECT_EQ(rep["reconstruction"]["registered_images"].get<int>(), 21);
 
   const PointCloud dense = read_cloud(out / "dense/dense.ply");
-  double fs2 = 0.0;
-  std::size_t fn = 0;
-  std::vector<char> cell(240 * 115, 0);  // 10 cm cells of the floor 0.5 m inside the walls
-  for (const auto& p : dense.positions) {
-    if (!(std::abs(p.x()) < 12.0 && std::abs(p.y()) < 5.75)) continue;
-    fs2 += std::pow(p.z() - (-1.6 - 0.032 * p.x()), 2), ++fn;
-    cell[static_cast<std::size_t>((p.y() + 5.75) * 10) * 240 + static_cast<std::size_t>((p.x() + 12.0) * 10)] = 1;
-  }
-  ASSERT_GT(fn, 10000u);
-  EXPECT_LT(std::sqrt(fs2 / static_cast<double>(fn)), gsd);
-  EXPECT_GT(static_cast<double>(std::count(cell.begin(), cell.end(), 1)) / static_cast<double>(cell.size()), 0.95);
+  struct Floor {
+    std::size_t n = 0;
+    double rms_m = 0.0, covered = 0.0;
+  };
+  auto floor_of = [](const PointCloud& c) {
+    Floor f;
+    double ss = 0.0;
+    std::vector<char> cell(240 * 115, 0);  // 10 cm cells of the floor 0.5 m inside the walls
+    for (const auto& p : c.positions) {
+      if (!(std::abs(p.x()) < 12.0 && std::abs(p.y()) < 5.75)) continue;
+      ss += std::pow(p.z() - (-1.6 - 0.032 * p.x()), 2), ++f.n;
+      cell[static_cast<std::size_t>((p.y() + 5.75) * 10) * 240 + static_cast<std::size_t>((p.x() + 12.0) * 10)] = 1;
+    }
+    f.rms_m = std::sqrt(ss / static_cast<double>(std::max<std::size_t>(f.n, 1)));
+    f.covered = static_cast<double>(std::count(cell.begin(), cell.end(), 1)) / static_cast<double>(cell.size());
+    return f;
+  };
+  const Floor floor = floor_of(dense);
+  ASSERT_GT(floor.n, 10000u);
+  EXPECT_LT(floor.rms_m, gsd);
+  EXPECT_GT(floor.covered, 0.95);
+  // Each image matched with its neighbours on both sides along the line (--partners 2, step 1 as in
+  // scenes/studies/pool_quick.yaml): about twice the depth maps, every image still paired, the
+  // floor as near its plane (the same bound) and at least as covered (to 0.2 %, a few cells). Run
+  // from the study's folder: the model's image paths are relative to it, as in the study's stages.
+  const std::string densify2 = "cd " + out.string() + " && " PITLAB_EXE " --log-level warn densify georef/model --step 1 --partners 2 -o " + (dir / "d2").string();
+  ASSERT_EQ(std::system(densify2.c_str()), 0);
+  const json d2 = read_json_file(dir / "d2/dense.json");
+  EXPECT_EQ(d2["images_paired"].get<int>(), 21);
+  EXPECT_GT(d2["pairs"].size(), 30u);
+  const Floor floor2 = floor_of(read_cloud(dir / "d2/dense.ply"));
+  EXPECT_LT(floor2.rms_m, gsd);
+  EXPECT_GE(floor2.covered, floor.covered - 0.002);
   EXPECT_EQ(rep["dense"]["points"].get<std::size_t>(), dense.size());
   // The report's own measure against the scene mesh after a similarity fit (issue 6: below 1 GSD).
   EXPECT_LT(rep["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);

@@ -14,28 +14,35 @@
 namespace pitlab::estimators {
 namespace {
 
-TEST(Sfm, RegistersEveryImageOfASyntheticBlock) {
+// The block's features seen through `seen_by` (0.5 px noise, 5 % wrong matches), its pairs
+// verified as after descriptor matching through `assumed` (the camera the survey believes in),
+// and the tracks.
+struct SyntheticBlock {
+  std::vector<Features> feats;
+  std::vector<PairMatches> pairs;
+  std::vector<Track> tracks;
+};
+SyntheticBlock synthetic_block(const Camera& seen_by, const Camera& assumed, const std::vector<Pose>& truth, int points = 600) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 0.5);
   std::uniform_real_distribution<double> ux(-25, 45), uy(-25, 35), uz(-12, 12), u01(0, 1), upx(0, 640);
-  const Camera cam = test::pinhole(640, 480, 800);
-  const std::vector<Pose> truth = test::nadir_lines(2, 6, 8.0, 14.0, 50.0);
-  std::vector<Features> feats(truth.size());
-  std::vector<std::vector<int>> feature_of(600, std::vector<int>(truth.size(), -1));
-  for (int pt = 0; pt < 600; ++pt) {
+  SyntheticBlock b;
+  auto& feats = b.feats;
+  feats.resize(truth.size());
+  std::vector<std::vector<int>> feature_of(static_cast<std::size_t>(points), std::vector<int>(truth.size(), -1));
+  for (int pt = 0; pt < points; ++pt) {
     const Eigen::Vector3d x(ux(rng), uy(rng), uz(rng));
     for (std::size_t im = 0; im < truth.size(); ++im) {
-      const auto px = cam.project(truth[im].cam_from_world_point(x));
-      if (!px || !cam.in_image(*px)) continue;
+      const auto px = seen_by.project(truth[im].cam_from_world_point(x));
+      if (!px || !seen_by.in_image(*px)) continue;
       feature_of[static_cast<std::size_t>(pt)][im] = static_cast<int>(feats[im].xy.size());
       feats[im].xy.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
     }
   }
-  std::vector<PairMatches> pairs;
   for (const auto& [i, j] : exhaustive_pairs(static_cast<int>(truth.size()))) {
     PairMatches p;
     p.i = i, p.j = j;
-    for (int pt = 0; pt < 600; ++pt) {
+    for (int pt = 0; pt < points; ++pt) {
       const int a = feature_of[static_cast<std::size_t>(pt)][static_cast<std::size_t>(i)], b = feature_of[static_cast<std::size_t>(pt)][static_cast<std::size_t>(j)];
       if (a < 0 || b < 0) continue;
       // 5 % wrong matches: paired with a random feature of image j.
@@ -43,12 +50,20 @@ TEST(Sfm, RegistersEveryImageOfASyntheticBlock) {
       p.matches.emplace_back(a, bb);
     }
     // Geometric verification removes the wrong matches as it would after descriptor matching.
-    PairMatches v = verify_matches(feats[static_cast<std::size_t>(i)], feats[static_cast<std::size_t>(j)], p.matches, MatchOptions{}, cam, i, j);
-    if (!v.matches.empty()) pairs.push_back(v);
+    PairMatches v = verify_matches(feats[static_cast<std::size_t>(i)], feats[static_cast<std::size_t>(j)], p.matches, MatchOptions{}, assumed, i, j);
+    if (!v.matches.empty()) b.pairs.push_back(v);
   }
   std::vector<int> counts;
   for (const auto& f : feats) counts.push_back(static_cast<int>(f.xy.size()));
-  const auto tracks = build_tracks(pairs, counts, 2);
+  b.tracks = build_tracks(b.pairs, counts, 2);
+  return b;
+}
+
+TEST(Sfm, RegistersEveryImageOfASyntheticBlock) {
+  const Camera cam = test::pinhole(640, 480, 800);
+  const std::vector<Pose> truth = test::nadir_lines(2, 6, 8.0, 14.0, 50.0);
+  const SyntheticBlock b = synthetic_block(cam, cam, truth);
+  const auto& [feats, pairs, tracks] = b;
   const SfmResult r = incremental_sfm(cam, feats, pairs, tracks);
   ASSERT_EQ(r.registered(), 12);
   EXPECT_LT(r.reprojection_rmse_px, 0.8);
@@ -60,6 +75,28 @@ TEST(Sfm, RegistersEveryImageOfASyntheticBlock) {
   for (const auto& v : h.residuals) sum += v.residual_m.squaredNorm();
   EXPECT_LT(std::sqrt(sum / 12), 0.1);
   EXPECT_GT(r.points.size(), 300u);
+}
+
+// Self-calibration from a nominal lens: the images taken through k1 -0.12, k2 0.1 at f 500 px
+// (a Phantom-class lens: 14 px at the corners, 10 px at the edges' middles) and reconstructed
+// from the distortion-free nominal camera with the radial terms refined: every image registers,
+// the adjustments recover k1 (within 0.02, the share k2 can take of the radial profile over this
+// frame; measured -0.118) and the observations reproject within the noise. This synthetic block
+// registers with PnP at 4 px too (its initial pair sees points over the whole frame, so the first
+// adjustment finds k1); the rendered pit at 547 px did not (docs/reconstruction.md), which is
+// what pnp_px_self_calibrating is for.
+TEST(Sfm, SelfCalibratingFromANominalLensRegistersEveryImage) {
+  Camera lens = test::pinhole(640, 480, 500);
+  lens.distortion.k1 = -0.12, lens.distortion.k2 = 0.1;
+  const Camera nominal = test::pinhole(640, 480, 500);
+  const std::vector<Pose> truth = test::nadir_lines(2, 6, 8.0, 14.0, 50.0);
+  const SyntheticBlock b = synthetic_block(lens, nominal, truth);
+  SfmOptions o;
+  o.bundle.refine_radial = true;
+  const SfmResult r = incremental_sfm(nominal, b.feats, b.pairs, b.tracks, o);
+  EXPECT_EQ(r.registered(), 12);
+  EXPECT_NEAR(r.camera.distortion.k1, -0.12, 0.02);
+  EXPECT_LT(r.reprojection_rmse_px, 0.8);
 }
 
 }  // namespace

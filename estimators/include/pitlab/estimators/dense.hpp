@@ -1,8 +1,9 @@
 // Dense matching of oriented images: for each image, the neighbour that best combines overlap and
-// intersection geometry; the pair rectified (cv::stereoRectify, epipolar lines horizontal or, for
+// intersection geometry (and, with `partners` > 1, the best ones whose bases make more than 60
+// degrees with those chosen: the other side along the line, the next line); each pair rectified (cv::stereoRectify, epipolar lines horizontal or, for
 // a baseline along the image's y axis, vertical and matched transposed), semi-global matching
 // (Hirschmueller 2008, IEEE TPAMI 30(2); OpenCV StereoSGBM with its left-right consistency check,
-// uniqueness test and speckle filter), giving one depth map per reference image.
+// uniqueness test and speckle filter), giving one depth map per pair.
 //
 // Fusion: each image contributes the points it is the reference view of, those whose nearest
 // camera centre (horizontally) is its own, so that neighbouring pairs do not stack layers of noise
@@ -58,6 +59,7 @@ struct DenseOptions {
   double min_base_to_depth = 0.08; // pair geometry: B / Z at least this (about 4.6 degrees)
   double max_base_to_depth = 0.6;
   double min_overlap = 0.5;        // share of the reference's sparse points the neighbour sees
+  int partners = 1;                // depth maps per reference: its best neighbour, then those in other directions
   double matching_sigma_px = 0.3;  // for sigma_depth_m and the consistency test
   int min_consistent_views = 2;    // other depth maps that must agree (0: no fusion, every matched point)
   double consistency_sigmas = 3.0; // depth agreement within this many combined sigmas
@@ -78,7 +80,7 @@ struct DensePair {
 
 struct DenseResult {
   PointCloud cloud;
-  std::vector<DensePair> pairs;  // one per image; neighbour -1: none found
+  std::vector<DensePair> pairs;  // per image its partners in turn (one entry with neighbour -1 when none)
   double seconds = 0.0;
 };
 

@@ -29,6 +29,12 @@ struct SfmOptions {
   double min_init_angle_deg = 4.0;
   int min_pnp_inliers = 25;
   double pnp_px = 4.0;
+  // The PnP threshold when the bundle refines the radial distortion: the lens it starts from is
+  // wrong by up to 14 px at the corners (a Phantom-class k1 -0.12 from zero at 547 px), so with
+  // 4 px only the images' centres verify and no third image registers. COLMAP's absolute-pose
+  // threshold is 12 px (abs_pose_max_error) for the same reason; the adjustments after it drop
+  // observations beyond max_reprojection_px as before.
+  double pnp_px_self_calibrating = 12.0;
   int bundle_every = 4;              // registrations between bundle adjustments
   double max_reprojection_px = 4.0;  // observations beyond this after an adjustment are dropped
   BundleOptions bundle;

@@ -16,7 +16,10 @@ dump:
   extent_m: [-75.0, -70.0, 75.0, 70.0]
   ground: {amplitude_m: 2.0, wavelength_m: 120.0, apron_m: 15.0, grid_m: 5.0}
 # The seed's 17 cross targets "approximately evenly distributed over the site": a grid over the
-# site, on the flat ground round the dump, its berm and its plateau; 12 of them check points.
-targets: {layout: grid, count: 17, check_count: 12, size_m: 0.6}
+# site, on the flat ground round the dump, its berm and its plateau. The seed registered its cloud
+# on the GCPs and compared 12 of them ("12 control points are participated"): here 12 control
+# points and 5 check points spread through the grid (12 checks would leave 5 control points on
+# one diagonal, a tilt the Helmert fit cannot fix: 34 cm at the far checks).
+targets: {layout: grid, count: 17, check_count: 5, size_m: 0.6}
 sun: {utc: "2013-07-08T02:00:00Z"}   # 10:00 China Standard Time on the seed's flight day
 dsm_resolution_m: 0.1

@@ -237,6 +237,43 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
   EXPECT_THAT(html, HasSubstr("<section id=\"m3c2\">"));
 }
 
+// A heap's volume counts upwards: a ray-cast study of a square dump (a 40 m toe, one 5 m lift at
+// 45 degrees to a 30 m plateau, on flat ground) measures its volume above the toe plane as +net,
+// against the frustum h (A1 + A2 + sqrt(A1 A2)) / 3 = 6,166.7 m^3 (not the scene code's). The
+// estimate is recomputed here from the DSM over the cells inside the toe (the toe's edges run
+// along cell edges: no partial cells); the error within 2 % (measured +0.33 %: the ray-cast
+// sampling's spacing rounds the toe and crest edges, and 0.1 % of the volume is 4 mm of height
+// over the toe's 1,600 m^2, the scale of the georeferencing draw).
+TEST(Study, RayCastDumpVolumeAboveItsToeCountsUpwards) {
+  TempDir dir;
+  test::write_file(dir / "dump.yaml",
+                   "name: d\nseed: 4\nanchor: {lat_deg: 25.19, lon_deg: 116.41, h_m: 400}\ndump:\n"
+                   "  outline: {shape: polygon, vertices_m: [[-20, -20], [20, -20], [20, 20], [-20, 20]]}\n"
+                   "  lifts: 1\n  lift_height_m: 5\n  face_angle_deg: 45\n  extent_m: [-50, -50, 50, 50]\n"
+                   "targets: {layout: grid, count: 9, check_count: 3, size_m: 1}\ndsm_resolution_m: 0.25\n");
+  test::write_file(dir / "study.yaml", fmt::format("name: dump\nseed: 3\nscene: {}\nflight: {}\nsimulation: raycast\n"
+                                                   "set: {{flight.plan.altitude_agl_m: 60}}\ncloud: {{clip: extent, outliers: none}}\n"
+                                                   "dsm: {{method: tin}}\nvolume: {{truth: dump_above_toe, plane_z_m: 0.0, area: mask}}\n",
+                                                   (dir / "dump.yaml").string(), (kSource / "flights/pit_raycast.yaml").string()));
+  const fs::path out = dir / "d";
+  const Result r = pitlab(dir, "--log-level warn study " + (dir / "study.yaml").string() + " -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const json rep = read_json_file(out / "report/report.json");
+  const double truth = 5.0 / 3 * (40.0 * 40 + 30 * 30 + 40 * 30);
+  EXPECT_NEAR(rep["volume"]["truth_m3"].get<double>(), truth, 1e-6 * truth);
+  const Raster dsm = read_geotiff(out / "dsm/dsm.tif");
+  double above = 0.0;
+  for (int row = 0; row < dsm.height; ++row)
+    for (int col = 0; col < dsm.width; ++col) {
+      const Eigen::Vector2d c = dsm.transform.cell_center(col, row);
+      if (std::abs(c.x()) < 20 && std::abs(c.y()) < 20 && !std::isnan(dsm.at(col, row))) above += dsm.at(col, row) * dsm.transform.cell_area();
+    }
+  EXPECT_GT(rep["volume"]["estimate_m3"].get<double>(), 0.0);
+  EXPECT_NEAR(rep["volume"]["estimate_m3"].get<double>(), above, 0.002 * truth);
+  EXPECT_NEAR(above / truth, 1.0, 0.02);
+  EXPECT_NEAR(rep["volume"]["error_pct"].get<double>(), 100.0 * (rep["volume"]["estimate_m3"].get<double>() - truth) / truth, 1e-6);
+}
+
 // The rendered two-epoch study, planned (--dry-run): each flight rendered, reconstructed,
 // georeferenced and densified on its own, the later one from its own folders; M3C2's external
 // test from both georeferencings' check points; the DoD's systematic sigma from ICP. Nothing but

@@ -25,6 +25,9 @@ TEST(Dense, BadInputNamesTheProblem) {
   o = {};
   o.min_base_to_depth = 0.7;
   EXPECT_THAT(o.problem(), ::testing::HasSubstr("base_to_depth"));
+  o = {};
+  o.partners = 0;
+  EXPECT_THAT(o.problem(), ::testing::HasSubstr("partners must be 1 to 4"));
   EXPECT_TRUE(DenseOptions{}.problem().empty());
 }
 

@@ -150,7 +150,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     }
     // The best partner, then (partners > 1) the best of those whose base makes more than 60
     // degrees with every partner chosen: the other side along the line, or the next line.
-    std::sort(cands.begin(), cands.end(), [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
+    std::stable_sort(cands.begin(), cands.end(), [](const Candidate& x, const Candidate& y) { return x.score > y.score; });  // ties: the first, as before
     std::vector<Eigen::Vector3d> chosen;
     for (const auto& c : cands) {
       if (static_cast<int>(chosen.size()) >= o.partners) break;

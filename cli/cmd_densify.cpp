@@ -16,6 +16,7 @@
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/median.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
 #include "pitlab/estimators/dense.hpp"
@@ -115,8 +116,7 @@ Runner add_densify(CLI::App& app) {
         for (const auto& p : r.pairs)
           if (p.neighbour >= 0 && p.depth_m > 0) spacing.push_back(p.depth_m / oi.camera.fx_px * a->o.step_px);
         if (spacing.empty()) throw Error("densify: no image was paired: no point spacing to size the holes report's cells (give --hole-cell)");
-        std::nth_element(spacing.begin(), spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2), spacing.end());
-        cell = std::ceil(120.0 * spacing[spacing.size() / 2]) / 100.0;
+        cell = std::ceil(120.0 * upper_median(spacing)) / 100.0;
       }
       const estimators::Coverage c = estimators::coverage_of(cloud, read_polygon(a->area), cell);
       write_geotiff(out / "holes.tif", c.counts);

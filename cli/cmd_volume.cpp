@@ -15,6 +15,7 @@
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/median.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/raster_io.hpp"
 #include "pitlab/core/text.hpp"
@@ -127,8 +128,7 @@ Runner add_volume(CLI::App& app) {
           if (!std::isnan(h) && !outside.contains(xy) && (!within || within->contains(xy))) z.push_back(h);
         }
       if (z.size() < 10) throw Error(fmt::format("volume: --plane-outside {}: {} DEM cells outside it, too few for a plane", a->plane_outside, z.size()));
-      std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
-      a->plane = z[z.size() / 2];
+      a->plane = upper_median(z);
       fmt::print("plane:   z = {:.4f} m, the median of {} cells outside {}\n", *a->plane, z.size(), a->plane_outside);
     }
     const Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, surface(a->before));

@@ -16,6 +16,7 @@
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/frame.hpp"
 #include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/median.hpp"
 #include "pitlab/core/ply.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/core/mesh.hpp"
@@ -321,8 +322,7 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
       }
       auto median = [](std::vector<double> v) -> json {
         if (v.empty()) return json();
-        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-        return v[v.size() / 2];
+        return upper_median(std::move(v));
       };
       edits.push_back({{"epoch", ep.at("name")}, {"type", ed.at("type")}, {"name", ed.at("name")}, {"core_points", n},
                        {"median_distance_m", median(d)}, {"median_true_distance_m", median(t)},

@@ -15,8 +15,8 @@
 #include <mutex>
 #include <numbers>
 
-#include "median.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/median.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -118,7 +118,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   for (std::size_t i = 0; i < n; ++i) {
     std::vector<double> depth;
     for (int k : seen[i]) depth.push_back(images[i].pose.cam_from_world_point(sparse[static_cast<std::size_t>(k)]).z());
-    const double z = detail::upper_median(depth);
+    const double z = upper_median(depth);
     DensePair none;
     none.reference = static_cast<int>(i), none.depth_m = z;
     if (seen[i].size() < 20 || !(z > 0)) {

@@ -20,6 +20,7 @@
 
 #include "kdtree.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/median.hpp"
 #include "pitlab/core/rng.hpp"
 
 namespace pitlab::estimators {
@@ -379,8 +380,7 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
     double d2[2];
     if (tree.knn(ref[i], 2, idx, d2) == 2) spacing.push_back(std::sqrt(d2[1]));
   }
-  std::nth_element(spacing.begin(), spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2), spacing.end());
-  const double ref_spacing = spacing[spacing.size() / 2];
+  const double ref_spacing = upper_median(spacing);
   // A point-to-plane pair is capped on its plane distance; its nearest neighbour may lie a few
   // sample spacings away on the same plane.
   const double pair_support = o.metric == IcpMetric::PointToPlane ? 3.0 * ref_spacing : 0.0;
@@ -466,8 +466,7 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
         // them being changed).
         std::vector<double> a(pairs.residual.size());
         for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::abs(pairs.residual[i]);
-        std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2), a.end());
-        refine_cap = 3.0 * 1.4826 * a[a.size() / 2];
+        refine_cap = 3.0 * 1.4826 * upper_median(a);
         refining = true;
       } else if (refining || ++stage == static_cast<int>(caps.size())) {
         res.converged = true;

@@ -10,8 +10,8 @@
 #include <complex>
 #include <numbers>
 
-#include "median.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/median.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -187,12 +187,12 @@ std::vector<TargetObservation> measure_targets(const std::vector<std::filesystem
     for (int a = 0; a < 3; ++a) {
       std::vector<double> v;
       for (const auto& f : first) v.push_back(f.second(a));
-      shift(a) = detail::upper_median(v);
+      shift(a) = upper_median(v);
     }
     for (const auto& f : first) spread.push_back((f.second - shift).head<2>().norm());
     // Per-axis sigma of the horizontal offsets from their median distance (Rayleigh: median =
     // sigma sqrt(2 ln 2)), in metres.
-    const double sigma = detail::upper_median(spread) / std::sqrt(2 * std::log(2.0)) / o.model_units_per_m;
+    const double sigma = upper_median(spread) / std::sqrt(2 * std::log(2.0)) / o.model_units_per_m;
     first = measure_pass(images, poses, camera, targets, o, shift, std::min(sigma, o.position_sigma_m));
   }
   for (const auto& f : first) out.push_back(f.first);

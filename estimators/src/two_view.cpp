@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "pitlab/core/median.hpp"
+
 namespace pitlab::estimators {
 namespace {
 
@@ -100,8 +102,7 @@ std::optional<TwoViewModel> two_view_model(const Camera& cam, const Features& fa
                      std::numbers::pi);
   }
   if (static_cast<int>(m.points.size()) < min_points) return std::nullopt;
-  std::nth_element(angles.begin(), angles.begin() + static_cast<long>(angles.size() / 2), angles.end());
-  m.median_angle_deg = angles[angles.size() / 2];
+  m.median_angle_deg = upper_median(angles);
   return m;
 }
 

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/median.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -54,8 +55,7 @@ double median_angle_deg(const Camera& cam, const std::vector<cv::Point2f>& a, co
   }
   if (angles.empty()) return -1;
   // The median: robust to the few tracks the RANSAC threshold lets through.
-  std::nth_element(angles.begin(), angles.begin() + static_cast<std::ptrdiff_t>(angles.size() / 2), angles.end());
-  return angles[angles.size() / 2] * 180.0 / std::numbers::pi;
+  return upper_median(angles) * 180.0 / std::numbers::pi;
 }
 
 }  // namespace

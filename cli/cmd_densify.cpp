@@ -3,6 +3,7 @@
 // (reconstruction.json for the image paths and frame, colmap/ for the poses and sparse points).
 // Writes DIR/dense.ply and DIR/dense.json (the pairs and their counts).
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -127,7 +128,7 @@ Runner add_densify(CLI::App& app) {
       // One partner per image covers each ground point in few depth maps where the overlap is low
       // for the relief (a dump's plateau nearer the camera): 45 % of seed 001's dump, 91 % with two.
       if (c.fraction < 0.8 && a->o.partners == 1)
-        fmt::print("hint:    under 80 % covered: --partners 2 matches each image with its neighbours on both sides\n");
+        spdlog::warn("densify: under 80 % of the area covered: --partners 2 matches each image with its neighbours on both sides");
     }
     write_text_atomically(out / "dense.json", j.dump(1) + "\n");
     fmt::print("dense:   {} points from {} of {} images in {:.1f} s ({:.2f} s per image)\n", cloud.size(), used.size(), names.size(), r.seconds,

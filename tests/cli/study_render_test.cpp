@@ -105,6 +105,13 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   const Floor floor2 = floor_of(read_cloud(dir / "d2/dense.ply"));
   EXPECT_LT(floor2.rms_m, gsd);
   EXPECT_GE(floor2.covered, floor.covered - 0.002);
+  // One partner over an area 4 x the flown extent (at most a quarter of it can be covered): the run
+  // succeeds and warns, naming the remedy.
+  test::write_file(dir / "wide.csv", "x,y\n-35,-22.5\n35,-22.5\n35,22.5\n-35,22.5\n");
+  const std::string wide = "cd " + out.string() + " && " PITLAB_EXE " densify georef/model --step 4 --area " + (dir / "wide.csv").string() +
+                           " -o " + (dir / "d3").string() + " 2>" + (dir / "d3.err").string() + " >/dev/null";
+  ASSERT_EQ(std::system(wide.c_str()), 0);
+  EXPECT_THAT(test::read_file(dir / "d3.err"), HasSubstr("--partners 2"));
   EXPECT_EQ(rep["dense"]["points"].get<std::size_t>(), dense.size());
   // The report's own measure against the scene mesh after a similarity fit (issue 6: below 1 GSD).
   EXPECT_LT(rep["dense"]["surface_error"]["aligned"]["rmse_gsd"].get<double>(), 1.0);

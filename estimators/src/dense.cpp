@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <mutex>
 #include <numbers>
+#include <optional>
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/median.hpp"
@@ -56,6 +57,17 @@ struct DepthMap {
   cv::Mat depth;   // CV_32F, z in metres (model units), NaN where unmatched
   cv::Mat colour;  // rectified BGR image
 
+  // Where a world point falls in this map: its nearest pixel (possibly outside the image) and its
+  // depth along the rectified axis; nullopt behind the camera.
+  struct Seen {
+    int u = 0, v = 0;
+    double z = 0.0;
+  };
+  std::optional<Seen> seen(const Eigen::Vector3d& x) const {
+    const Eigen::Vector3d r = rect_from_world * (x - centre);
+    if (!(r.z() > 0)) return std::nullopt;
+    return Seen{static_cast<int>(std::lround(f * r.x() / r.z() + cx)), static_cast<int>(std::lround(f * r.y() / r.z() + cy)), r.z()};
+  }
   double z_at(int u, int v) const {
     if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) return std::numeric_limits<double>::quiet_NaN();
     return depth.at<float>(v, u);
@@ -114,7 +126,6 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   std::vector<std::vector<int>> seen(n);
   for (std::size_t i = 0; i < n; ++i) seen[i] = seen_by(cam, images[i].pose, sparse);
   std::vector<DensePair> pairs;
-  std::vector<char> paired(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     std::vector<double> depth;
     for (int k : seen[i]) depth.push_back(images[i].pose.cam_from_world_point(sparse[static_cast<std::size_t>(k)]).z());
@@ -160,11 +171,10 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       DensePair p = none;
       p.neighbour = c.j, p.base_m = c.base, p.overlap = c.overlap;
       pairs.push_back(p);
-      paired[i] = 1;
     }
     if (chosen.empty()) pairs.push_back(none);
   }
-  if (std::none_of(paired.begin(), paired.end(), [](char x) { return x != 0; }))
+  if (std::none_of(pairs.begin(), pairs.end(), [](const DensePair& p) { return p.neighbour >= 0; }))
     throw InputError({}, "dense: no image has a neighbour with enough overlap and base (is the model's scale in metres? are the images oriented?)");
 
   const cv::Matx33d K(cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1);
@@ -342,26 +352,23 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
         int violations = 0;
         for (int k : checked ? near[q] : no_views) {
           const DepthMap& mk = maps[static_cast<std::size_t>(k)];
-          const Eigen::Vector3d xk = mk.rect_from_world * (X - mk.centre);
-          if (!(xk.z() > 0)) continue;
-          const int uk = static_cast<int>(std::lround(mk.f * xk.x() / xk.z() + mk.cx));
-          const int vk = static_cast<int>(std::lround(mk.f * xk.y() / xk.z() + mk.cy));
-          if (uk < 0 || vk < 0 || uk >= size.width || vk >= size.height) continue;
-          const double dk = mk.depth.at<float>(vk, uk);
+          const auto xk = mk.seen(X);
+          if (!xk) continue;
+          const double dk = mk.z_at(xk->u, xk->v);  // NaN outside the image
           if (!std::isfinite(dk)) continue;
-          const double s_k = mk.sigma_m(xk.z(), o.matching_sigma_px);
+          const double s_k = mk.sigma_m(xk->z, o.matching_sigma_px);
           const double tol = o.consistency_sigmas * std::sqrt(s_i * s_i + s_k * s_k);
           // View k saw beyond X: X lies in space that view found empty (a free-space violation).
-          if (dk > xk.z() + tol) ++violations;
-          if (std::abs(dk - xk.z()) > tol) continue;
-          const Eigen::Vector3d nk = mk.normal(uk, vk, o.normal_window_px);
+          if (dk > xk->z + tol) ++violations;
+          if (std::abs(dk - xk->z) > tol) continue;
+          const Eigen::Vector3d nk = mk.normal(xk->u, xk->v, o.normal_window_px);
           if (!nk.allFinite() || nk.dot(n_i) < cos_normal) continue;
           ++agree;
           // The same reference's other pair is as near: the first of its pairs keeps the point.
           const double dk2 = (X.head<2>() - mk.centre.head<2>()).squaredNorm();
           if (dk2 < own || (pairs[static_cast<std::size_t>(k)].reference == p.reference && k < static_cast<int>(q))) nearest = false;
           // Along view k's ray to X, at the depth view k measured.
-          votes.push_back({mk.centre + (dk / xk.z()) * (X - mk.centre), 1.0 / (s_k * s_k)});
+          votes.push_back({mk.centre + (dk / xk->z) * (X - mk.centre), 1.0 / (s_k * s_k)});
           n_sum += nk;
         }
         if (agree < o.min_consistent_views) continue;
@@ -374,11 +381,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
             if (j != i && has_map[j] && (X.head<2>() - images[j].pose.centre.head<2>()).squaredNorm() < own) nearest = false;
           // A pixel the reference's earlier pair matched too is that pair's.
           for (std::size_t k = first_pair[i]; k < q && nearest; ++k)
-            if (!maps[k].depth.empty()) {
-              const Eigen::Vector3d xk = maps[k].rect_from_world * (X - maps[k].centre);
-              nearest = !(xk.z() > 0 && std::isfinite(maps[k].z_at(static_cast<int>(std::lround(maps[k].f * xk.x() / xk.z() + maps[k].cx)),
-                                                                     static_cast<int>(std::lround(maps[k].f * xk.y() / xk.z() + maps[k].cy)))));
-            }
+            if (const auto xk = maps[k].depth.empty() ? std::nullopt : maps[k].seen(X)) nearest = !std::isfinite(maps[k].z_at(xk->u, xk->v));
         }
         if (o.nearest_only && !nearest) continue;
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();

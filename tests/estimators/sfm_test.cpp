@@ -22,14 +22,15 @@ struct SyntheticBlock {
   std::vector<PairMatches> pairs;
   std::vector<Track> tracks;
 };
-SyntheticBlock synthetic_block(const Camera& seen_by, const Camera& assumed, const std::vector<Pose>& truth, int points = 600) {
+SyntheticBlock synthetic_block(const Camera& seen_by, const Camera& assumed, const std::vector<Pose>& truth) {
+  constexpr int points = 600;
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 0.5);
   std::uniform_real_distribution<double> ux(-25, 45), uy(-25, 35), uz(-12, 12), u01(0, 1), upx(0, 640);
   SyntheticBlock b;
   auto& feats = b.feats;
   feats.resize(truth.size());
-  std::vector<std::vector<int>> feature_of(static_cast<std::size_t>(points), std::vector<int>(truth.size(), -1));
+  std::vector<std::vector<int>> feature_of(points, std::vector<int>(truth.size(), -1));
   for (int pt = 0; pt < points; ++pt) {
     const Eigen::Vector3d x(ux(rng), uy(rng), uz(rng));
     for (std::size_t im = 0; im < truth.size(); ++im) {

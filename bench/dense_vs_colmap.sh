@@ -36,6 +36,7 @@ row() {  # name, extra args
   row fused
   row pairs_only --min-views 0 --max-violations -1
   row upsample2 --upsample 2
+  row partners2 --partners 2
   echo "fusion's share of the fused run: $(awk -v a="$seconds_fused" -v b="$seconds_pairs_only" 'BEGIN { printf "%.0f %%", 100 * (a - b) / a }')"
   if command -v colmap >/dev/null; then
     rm -rf "$work/colmap"

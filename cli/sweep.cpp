@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,7 +23,9 @@
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/process.hpp"
 #include "pitlab/core/progress.hpp"
+#include "pitlab/core/quote.hpp"
 #include "pitlab/core/rng.hpp"
 #include "pitlab/core/text.hpp"
 #include "pitlab/core/version.hpp"
@@ -387,23 +390,33 @@ std::string submit_slurm(const std::vector<Run>& runs, const fs::path& out, cons
   const fs::path self = fs::read_symlink("/proc/self/exe");
   std::string array = fmt::format("{}", fmt::join(pending, ","));
   if (o.max_parallel > 0) array += fmt::format("%{}", o.max_parallel);
+  // Slurm's options go on sbatch's command line and the task's command is shell-quoted: the sweep
+  // folder's name and the options are data, never lines of the script (docs/sweeps.md).
   std::string script = "#!/bin/bash\n";
-  script += fmt::format("#SBATCH --job-name=pitlab-{}\n#SBATCH --array={}\n#SBATCH --cpus-per-task={}\n#SBATCH --time={}\n", out.filename().string(),
-                        array, o.cpus_per_task, o.time);
-  script += fmt::format("#SBATCH --output={}/%A_%a.out\n", dir.string());
-  if (!o.partition.empty()) script += fmt::format("#SBATCH --partition={}\n", o.partition);
   script += "# One pitlab sweep run per array task (docs/sweeps.md); the run's study shares stages through the sweep's cache.\n";
-  script += fmt::format("exec {} --log-level info sweep run {} --index \"$SLURM_ARRAY_TASK_ID\" --threads {}\n", self.string(),
-                        fs::absolute(out).string(), o.cpus_per_task);
+  script += "# sbatch's options (array, cpus, time, output, partition) are on its command line: see pitlab's log.\n";
+  script += fmt::format("exec {} --log-level info sweep run {} --index \"$SLURM_ARRAY_TASK_ID\" --threads {}\n", shell_quote(self.string()),
+                        shell_quote(fs::absolute(out).string()), o.cpus_per_task);
   write_text_atomically(dir / "array.sh", script);
   fs::permissions(dir / "array.sh", fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
-  const std::string cmd = fmt::format("{} --parsable{} {} 2>&1", sbatch, o.wait ? " --wait" : "", (dir / "array.sh").string());
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) throw Error("sweep --slurm: cannot run " + sbatch);
-  std::string text;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) text += buf;
-  const int status = ::pclose(p);
+  std::vector<std::string> argv{sbatch, "--parsable"};
+  if (o.wait) argv.push_back("--wait");
+  std::string job_name = "pitlab-" + out.filename().string();  // squeue's column: letters, digits and . _ - only
+  for (char& c : job_name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') c = '_';
+  argv.insert(argv.end(), {"--job-name=" + job_name, "--array=" + array, fmt::format("--cpus-per-task={}", o.cpus_per_task),
+                           "--time=" + o.time, "--output=" + (dir / "%A_%a.out").string()});
+  if (!o.partition.empty()) argv.push_back("--partition=" + o.partition);
+  argv.push_back((dir / "array.sh").string());
+  std::string shown;
+  for (const auto& a : argv) shown += (shown.empty() ? "" : " ") + shell_quote(a);
+  spdlog::info("sweep --slurm: {}", shown);
+  ProcessOptions run;
+  run.capture = true;
+  const ProcessResult submitted = run_process(argv, run);
+  if (submitted.exit_code == 127 && submitted.output.empty()) throw Error("sweep --slurm: cannot run " + sbatch);
+  const int status = submitted.exit_code;
+  std::string text = submitted.output;
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
   const std::string last = text.substr(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
   if (status != 0 && !o.wait) throw Error(fmt::format("sweep --slurm: sbatch failed: {}", last));

@@ -25,7 +25,9 @@ add_library(pitlab_core STATIC
   src/point_cloud.cpp
   src/polygon.cpp
   src/polygon_io.cpp
+  src/process.cpp
   src/progress.cpp
+  src/quote.cpp
   src/raster_io.cpp
   src/ray_caster.cpp
   src/rng.cpp

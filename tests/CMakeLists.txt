@@ -27,6 +27,7 @@ pitlab_add_test_exe(core unit
   core/helpers_test.cpp
   core/ply_test.cpp
   core/polygon_test.cpp
+  core/quote_test.cpp
   core/raster_io_test.cpp
   core/test_util.cpp
 )

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/process.hpp"
 #include "pitlab/core/text.hpp"
 
 namespace pitlab::reports {
@@ -94,8 +95,10 @@ std::string gnuplot_chart(const std::string& script, const std::vector<std::pair
   std::ofstream(dir.path / "chart.gp") << fmt::format(
       "set terminal svg size {},{} enhanced font 'DejaVu Sans,12' background rgb 'white'\nset output 'chart.svg'\n{}\nunset output\n",
       width_px, height_px, script);
-  const std::string cmd = fmt::format("cd '{}' && gnuplot chart.gp > gnuplot.log 2>&1", dir.path.string());
-  const int rc = std::system(cmd.c_str());
+  ProcessOptions run;
+  run.cwd = dir.path;
+  run.output = dir.path / "gnuplot.log";
+  const int rc = run_process({"gnuplot", "chart.gp"}, run).exit_code;
   const std::string svg = fs::exists(dir.path / "chart.svg") ? read_file(dir.path / "chart.svg") : "";
   if (rc != 0 || svg.find("<svg") == std::string::npos) {
     std::string log = fs::exists(dir.path / "gnuplot.log") ? read_file(dir.path / "gnuplot.log") : "", first;

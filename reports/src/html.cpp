@@ -8,6 +8,7 @@
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/quote.hpp"
 #include "pitlab/core/raster_io.hpp"
 
 namespace pitlab::reports {
@@ -123,9 +124,9 @@ std::string histogram_chart(const json& h, const std::string& xlabel, const std:
   std::string d;
   std::size_t i = 0;
   for (const auto& c : h.at("counts")) d += fmt::format("{} {}\n", lo + (static_cast<double>(i++) + 0.5) * w, c.get<long long>());
-  return gnuplot_chart(fmt::format("set style fill solid 0.7 border lc rgb '#333333'\nset boxwidth {}\nset xlabel '{}'\nset ylabel 'cells'\n"
+  return gnuplot_chart(fmt::format("set style fill solid 0.7 border lc rgb '#333333'\nset boxwidth {}\nset xlabel {}\nset ylabel 'cells'\n"
                                    "set grid ytics\nplot 'h.dat' using 1:2 with boxes lc rgb '#4a7fb0' notitle",
-                                   w, xlabel),
+                                   w, gnuplot_string(xlabel)),
                        {{"h.dat", d}}, 700, 360, alt);
 }
 
@@ -390,7 +391,7 @@ std::string stages_section(const json& r) {
     t += fmt::format("<tr><td class=\"l\">{}</td><td>{:.1f}</td><td class=\"l\">{}</td><td class=\"l\"><code>{}</code></td></tr>\n",
                      xml_escape(s.at("stage").get<std::string>()), s.at("seconds").get<double>(), s.at("cached").get<bool>() ? "cached (earlier run)" : "this run",
                      xml_escape(s.at("command").get<std::string>()));
-    d += fmt::format("{} \"{}\" {}\n", i++, s.at("stage").get<std::string>(), s.at("seconds").get<double>());
+    d += fmt::format("{} {} {}\n", i++, gnuplot_data_string(s.at("stage").get<std::string>()), s.at("seconds").get<double>());
   }
   t += "</table>\n";
   // noenhanced: stage names hold underscores, which gnuplot's enhanced text reads as subscripts.

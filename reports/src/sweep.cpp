@@ -9,6 +9,7 @@
 
 #include "figures.hpp"
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/quote.hpp"
 
 namespace pitlab::reports {
 namespace fs = std::filesystem;
@@ -80,7 +81,7 @@ std::string metric_chart(const json& sweep, const std::string& metric, const std
     const std::string file = fmt::format("series{}.dat", g);
     data.emplace_back(file, d);
     const std::string title = series.empty() ? "mean +- 1 sd" : fmt::format("{} = {}", series, text_of(groups[g]));
-    plot += fmt::format("{}'{}' using 1:2:3 with yerrorlines lw 2 title '{}'", plot.empty() ? "" : ", ", file, title);
+    plot += fmt::format("{}'{}' using 1:2:3 with yerrorlines lw 2 title {}", plot.empty() ? "" : ", ", file, gnuplot_string(title));
   }
   if (plot.empty()) return "";
   data.emplace_back("runs.dat", dots);
@@ -88,7 +89,7 @@ std::string metric_chart(const json& sweep, const std::string& metric, const std
   std::string xt;
   if (!numeric) {
     xt = "set xtics (";
-    for (std::size_t i = 0; i < xs.size(); ++i) xt += fmt::format("{}'{}' {}", i ? ", " : "", text_of(xs[i]), i);
+    for (std::size_t i = 0; i < xs.size(); ++i) xt += fmt::format("{}{} {}", i ? ", " : "", gnuplot_string(text_of(xs[i])), i);
     xt += ")\nset xrange [-0.5:" + fmt::format("{}", xs.size() - 0.5) + "]\n";
   } else if (xs.size() > 1) {
     const double lo = xs.front().get<double>(), hi = xs.back().get<double>(), pad = 0.05 * (hi - lo);
@@ -96,7 +97,8 @@ std::string metric_chart(const json& sweep, const std::string& metric, const std
   }
   // noenhanced: the keys' underscores are text, not subscripts.
   const std::string script =
-      fmt::format("set termoption noenhanced\nset key outside right top\nset grid\nset xlabel '{}'\nset ylabel '{}'\n{}plot {}\n", axis, metric, xt, plot);
+      fmt::format("set termoption noenhanced\nset key outside right top\nset grid\nset xlabel {}\nset ylabel {}\n{}plot {}\n", gnuplot_string(axis),
+                  gnuplot_string(metric), xt, plot);
   return gnuplot_chart(script, data, 760, 360, metric + " against " + axis);
 }
 
@@ -106,13 +108,13 @@ std::string budget_chart(const std::string& metric, const json& v) {
   const bool on = v.value("mode", "off") == "on";
   std::string d = fmt::format("\"every source off\" {}\n", v.at("rms_none").get<double>());
   for (const auto& src : v.at("sources"))
-    d += fmt::format("\"{} {}\" {}\n", on ? "only" : "without", src.at("name").get<std::string>(),
+    d += fmt::format("{} {}\n", gnuplot_data_string(fmt::format("{} {}", on ? "only" : "without", src.at("name").get<std::string>())),
                      src.at(on ? "rms_alone" : "rms_without").get<double>());
   d += fmt::format("\"all sources on\" {}\n", v.at("rms_all").get<double>());
   const std::string script = fmt::format(
       "set termoption noenhanced\nset style fill solid 0.6\nset boxwidth 0.7\nset grid ytics\nset yrange [0:*]\n"
-      "set xtics rotate by -30\nset ylabel 'RMS of {}'\nunset key\nplot 'budget.dat' using 0:2:xtic(1) with boxes lc rgb '#4a7ab5'\n",
-      metric);
+      "set xtics rotate by -30\nset ylabel {}\nunset key\nplot 'budget.dat' using 0:2:xtic(1) with boxes lc rgb '#4a7ab5'\n",
+      gnuplot_string("RMS of " + metric));
   return gnuplot_chart(script, {{"budget.dat", d}}, 760, 340, "error budget of " + metric);
 }
 

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/quote.hpp"
 #include "pitlab/scenes/material.hpp"
 #include "pitlab/scenes/sun.hpp"
 #include "pitlab/scenes/surface.hpp"
@@ -260,10 +261,10 @@ std::string povray_scene(const BuiltScene& s, const Mesh& ground) {
 std::string povray_ortho_camera(const OrthoView& v, const std::string& include_file) {
   return fmt::format(
       "// Orthographic map view straight down: image right = east, image up = north.\n"
-      "// Render: povray +I<this file> +W{} +H{} +A0.1 +AM2 -D\n#version 3.7;\n#include \"{}\"\n"
+      "// Render: povray +I<this file> +W{} +H{} +A0.1 +AM2 -D\n#version 3.7;\n#include {}\n"
       "camera {{\n  orthographic\n  location <{}, 1000, {}>\n  right <{}, 0, 0>\n  up <0, 0, {}>\n"
       "  direction <0, -1, 0>\n}}\n",
-      v.width_px, v.height_px, include_file, v.centre.x(), v.centre.y(), v.width_m, v.height_m);
+      v.width_px, v.height_px, povray_string(include_file), v.centre.x(), v.centre.y(), v.width_m, v.height_m);
 }
 
 std::string povray_preview(const BuiltScene& s) {

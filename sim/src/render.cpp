@@ -15,6 +15,7 @@
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/text.hpp"
+#include "pitlab/core/process.hpp"
 #include "pitlab/core/progress.hpp"
 #include "pitlab/core/rng.hpp"
 
@@ -23,12 +24,6 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string pov(const Eigen::Vector3d& enu) { return fmt::format("<{:.17g}, {:.17g}, {:.17g}>", enu.x(), enu.z(), enu.y()); }
-
-std::string quoted(const fs::path& p) {
-  std::string s = "'";
-  for (char c : p.string()) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return s + "'";
-}
 
 
 // The last `lines` lines of a log, joined into one line for an error message.
@@ -54,12 +49,11 @@ std::string povray_camera(const Camera& c, const Pose& p) {
 }
 
 std::string povray_version() {
-  FILE* f = popen("povray --version 2>&1", "r");
-  if (!f) return {};
-  std::string out;
-  char buf[256];
-  while (fgets(buf, sizeof buf, f)) out += buf;
-  if (pclose(f) != 0) return {};
+  ProcessOptions o;
+  o.capture = true;
+  const ProcessResult r = run_process({"povray", "--version"}, o);
+  if (r.exit_code != 0) return {};
+  const std::string& out = r.output;
   const auto pos = out.find("POV-Ray");
   return pos == std::string::npos ? std::string() : out.substr(pos, out.find('\n', pos) - pos);
 }
@@ -84,16 +78,27 @@ RenderStats render_images(const fs::path& scene_include, const std::vector<Rende
       const RenderJob& job = jobs[i];
       try {
         const std::string camera = povray_camera(job.camera, job.pose);
-        const std::string flags = fmt::format("+W{} +H{} {} -D -V +FN +WT1", job.camera.width_px, job.camera.height_px,
-                                              o.antialias >= 0 ? fmt::format("+A{:.4f} +AM2 +R{}", o.antialias, o.antialias_depth) : std::string("-A"));
-        const std::string key = fmt::format("{:016x}", fnv1a64(scene_hash + "\n" + job.prelude + camera + flags + "\n" + version));
+        std::vector<std::string> flags{fmt::format("+W{}", job.camera.width_px), fmt::format("+H{}", job.camera.height_px)};
+        if (o.antialias >= 0)
+          flags.insert(flags.end(), {fmt::format("+A{:.4f}", o.antialias), "+AM2", fmt::format("+R{}", o.antialias_depth)});
+        else
+          flags.push_back("-A");
+        flags.insert(flags.end(), {"-D", "-V", "+FN", "+WT1"});
+        const std::string key = fmt::format("{:016x}", fnv1a64(scene_hash + "\n" + job.prelude + camera + fmt::format("{}", fmt::join(flags, " ")) + "\n" + version));
         const fs::path hit = o.cache_dir / (key + ".png");
         if (!fs::exists(hit)) {
           const fs::path work = o.cache_dir / fmt::format("tmp_{}_{}", ::getpid(), key);  // flights sharing the cache render apart
           fs::create_directories(work);
-          std::ofstream(work / "view.pov") << "#version 3.7;\n" << job.prelude << "#include \"" << include.string() << "\"\n" << camera;
-          const std::string cmd = fmt::format("cd {} && povray +Iview.pov +Oview.png {} >povray.log 2>&1", quoted(work), flags);
-          if (std::system(cmd.c_str()) != 0 || !fs::exists(work / "view.png")) {
+          // The scene is linked in as scene.inc: no path of the user's goes into the .pov file (POV-Ray
+          // limits its strings to 256 characters, and its quoting is its own).
+          fs::create_symlink(include, work / "scene.inc");
+          std::ofstream(work / "view.pov") << "#version 3.7;\n" << job.prelude << "#include \"scene.inc\"\n" << camera;
+          std::vector<std::string> argv{"povray", "+Iview.pov", "+Oview.png"};
+          argv.insert(argv.end(), flags.begin(), flags.end());
+          ProcessOptions run;
+          run.cwd = work;
+          run.output = work / "povray.log";
+          if (run_process(argv, run).exit_code != 0 || !fs::exists(work / "view.png")) {
             const std::string log = fs::exists(work / "povray.log") ? read_file(work / "povray.log") : "";
             fs::remove_all(work);
             throw Error(fmt::format("povray failed on {} ({}): ...{}", job.name, (work / "view.pov").string(), tail(log, 6)));

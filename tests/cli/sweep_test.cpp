@@ -10,6 +10,8 @@
 #include <map>
 
 #include "../core/test_util.hpp"
+#include "pitlab/core/process.hpp"
+#include "pitlab/core/quote.hpp"
 #include "run_pitlab.hpp"
 
 namespace pitlab {
@@ -184,6 +186,36 @@ TEST(Sweep, BudgetModeOnSwitchesEachSourceOnAlone) {
   const std::string html = test::read_file(dir / "o/report/sweep.html");
   EXPECT_THAT(html, HasSubstr("RMS with it alone on"));
   EXPECT_THAT(html, HasSubstr("alt=\"error budget of volume.error_pct\""));  // the bar chart
+}
+
+// Issue 28: `sweep --slurm` handed popen an unquoted path and wrote the folder's name into
+// #SBATCH lines. A sweep folder named with quotes, command substitutions and a newline followed
+// by a command is submitted with its name as data: sbatch (a stand-in that records its argv)
+// gets each option as one argument, and the array task's script, run by bash, hands pitlab the
+// folder exactly (pitlab reads the sweep's plan from it and refuses the out-of-range index).
+TEST(Sweep, SlurmSubmissionPassesHostileFolderNamesAsData) {
+  TempDir dir;
+  test::write_file(dir / "sbatch", fmt::format("#!/bin/sh\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done > {}\necho 4242\n", (dir / "args.txt").string()));
+  fs::permissions(dir / "sbatch", fs::perms::owner_all);
+  // Each command would create PWNED in the working directory (the test's, or `dir` for the task).
+  const fs::path out = dir / "o' $(touch PWNED) `touch PWNED`\ntouch PWNED\n#x";
+  const fs::path file = write_sweep(dir, "slurm", "axes:\n  flight.plan.altitude_agl_m: [30]\n");
+  const Result r = pitlab(dir, "sweep " + file.string() + " -o " + shell_quote(out.string()) + " --slurm --sbatch " + (dir / "sbatch").string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, HasSubstr("submitted Slurm job array 4242"));
+  const std::string args = test::read_file(dir / "args.txt");
+  EXPECT_THAT(args, HasSubstr("--parsable\n"));
+  EXPECT_THAT(args, HasSubstr("\n--array=0\n"));
+  EXPECT_THAT(args, HasSubstr("\n--job-name=pitlab-o____touch_PWNED___touch_PWNED__touch_PWNED__x\n"));  // a tidy job name
+  EXPECT_THAT(args, HasSubstr("\n" + (out / "slurm" / "array.sh").string() + "\n"));
+  ProcessOptions o;
+  o.capture = true;
+  o.cwd = dir.path();
+  const ProcessResult task = run_process({"env", "SLURM_ARRAY_TASK_ID=7", "bash", (out / "slurm" / "array.sh").string()}, o);
+  EXPECT_EQ(task.exit_code, 1) << task.output;
+  EXPECT_THAT(task.output, HasSubstr("index 7 is outside the sweep's 1 runs"));
+  EXPECT_FALSE(fs::exists(dir / "PWNED"));
+  EXPECT_FALSE(fs::exists("PWNED"));
 }
 
 TEST(SweepBadInput, AxesSizesAndSlurmNameTheProblem) {

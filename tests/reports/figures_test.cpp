@@ -1,10 +1,14 @@
 // The report's building blocks: base64 (RFC 4648's test vectors), HTML escaping, gnuplot charts
 // (a real gnuplot run), colour-mapped maps and the comparison table.
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "../core/test_util.hpp"
 #include "figures.hpp"
+#include "pitlab/core/process.hpp"
+#include "pitlab/core/quote.hpp"
 #include "pitlab/reports/html.hpp"
+#include "pitlab/reports/sweep.hpp"
 
 namespace pitlab::reports {
 namespace {
@@ -32,6 +36,54 @@ TEST(Figures, GnuplotChartIsAnSvgImageAndErrorsNameTheChart) {
     EXPECT_THAT(std::string(e.what()), HasSubstr("broken chart"));
     EXPECT_THAT(std::string(e.what()), HasSubstr("No data in plot"));  // gnuplot's own message
   }
+}
+
+// gnuplot itself is the truth: `print` of the literal shows the string (control characters as
+// spaces), and none of the substitutions gnuplot knows (backquotes, macros) runs.
+TEST(Figures, GnuplotStringLiteralsPrintBackAsWritten) {
+  test::TempDir dir;
+  const std::string marker = (dir / "PWNED").string();
+  for (const std::string& s : {std::string("plain"), std::string("it's ''quoted''"), "`touch " + marker + "`", "@macro $(touch " + marker + ")",
+                              "b' 1)\nsystem \"touch " + marker + "\"\nset xtics ('c", std::string("ends \\")}) {
+    test::write_file(dir / "p.gp", "print " + gnuplot_string(s) + "\n");
+    ProcessOptions o;
+    o.cwd = dir.path();
+    o.capture = true;
+    const ProcessResult r = run_process({"gnuplot", "p.gp"}, o);
+    std::string shown = s;
+    for (char& c : shown) c = c == '\n' ? ' ' : c;
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output, shown + "\n");
+  }
+  EXPECT_FALSE(std::filesystem::exists(marker));
+}
+
+// Issue 28: an axis value of a sweep file reached the report's gnuplot scripts unescaped, and
+// gnuplot's `system` ran a shell. Every string a sweep file controls (axis keys and values, metric
+// and budget source names) is hostile here; the report must be drawn and no command run.
+TEST(SweepReport, HostileAxisValuesAndNamesStayText) {
+  test::TempDir dir;
+  const std::string marker = (dir / "PWNED").string();
+  const std::string a = "b' 1)\nsystem \"touch " + marker + "\"\nset xtics ('c", b = "`touch " + marker + "`'$(touch " + marker + ")";
+  const std::string key = "flight.x')\nsystem 'touch " + marker + "'\n#", metric = "m' `touch " + marker + "`", source = "s\" 1\nsystem \"touch " + marker;
+  nlohmann::json runs = nlohmann::json::array(), configurations = nlohmann::json::array();
+  int id = 0;
+  for (const std::string& v : {a, b})
+    for (double m : {1.0, 2.0}) runs.push_back({{"id", fmt::format("r{}", id++)}, {"budget", ""}, {"status", "ok"}, {"values", {{key, v}}}, {"metrics", {{metric, m}}}});
+  for (const std::string& v : {a, b})
+    configurations.push_back({{"configuration", configurations.size()}, {"values", {{key, v}}}, {"ok", 2}, {"runs", 2},
+                              {"metrics", {{metric, {{"n", 2}, {"mean", 1.5}, {"sd", 0.7}}}}}});
+  const nlohmann::json sweep = {
+      {"name", "hostile"}, {"counts", {{"runs", 4}, {"ok", 4}, {"failed", 0}, {"not_run", 0}}}, {"design", "grid"}, {"repetitions", 2},
+      {"seeds", "common"}, {"seed", 1}, {"axes", {{{"key", key}, {"values", {a, b}}}}}, {"coverage", nlohmann::json::object()},
+      {"budget", {{metric, {{"mode", "on"}, {"rms_none", 1.0}, {"share_none", 0.5}, {"rms_all", 2.0},
+                            {"sources", {{{"name", source}, {"rms_alone", 1.5}, {"mean_square_contribution", 1.25}, {"share", 0.3}}}}}}}},
+      {"metrics", {metric}}, {"runs", runs}, {"configurations", configurations}, {"config", nlohmann::json::object()}};
+  write_sweep_html(sweep, dir / "sweep.html");
+  const std::string html = test::read_file(dir / "sweep.html");
+  EXPECT_THAT(html, HasSubstr("alt=\"" + xml_escape(metric + " against " + key) + "\""));  // the chart was drawn
+  EXPECT_THAT(html, HasSubstr("alt=\"" + xml_escape("error budget of " + metric) + "\""));
+  EXPECT_FALSE(std::filesystem::exists(marker));
 }
 
 TEST(Figures, RasterMapScalesUpAndLabelsItsColourBar) {

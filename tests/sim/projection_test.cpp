@@ -107,5 +107,35 @@ TEST(PovRayProjection, TargetsAppearWhereThePinholeModelPutsThem) {
   EXPECT_EQ(render_images(dir / "scene.inc", jobs, {kAntialias, 3, 0, dir / "cache"}).cached, static_cast<int>(jobs.size()));
 }
 
+// Issue 28: the scene include's path is written into each view's .pov file and the render ran
+// through a shell. A study folder named with quotes, a command substitution and a POV-Ray
+// directive renders as any other: the path reaches POV-Ray as a string and povray runs without a shell.
+TEST(PovRayRender, HostileFolderNamesAreOnlyNames) {
+  if (povray_version().empty()) GTEST_SKIP() << "povray is not installed";
+  TempDir dir;
+  const std::string marker = (dir / "PWNED").string();
+  const std::filesystem::path folder = dir / ("we\"ird\" 'it''s' $(touch " + marker + ") `touch " + marker + "`; #declare X = 1;");
+  std::filesystem::create_directories(folder);
+  test::write_file(folder / "scene.inc", "sphere { <0, 0, 0>, 1 pigment { rgb 1 } }\nlight_source { <0, 10, -10> rgb 1 }\n");
+  Camera cam;
+  cam.width_px = 32, cam.height_px = 24;
+  cam.fx_px = cam.fy_px = 30.0;
+  cam.cx_px = 15.5, cam.cy_px = 11.5;
+  Pose p = Pose::look_at({0, -5, 0}, {0, 0, 0}, {0, 0, 1});
+  const RenderStats stats = render_images(folder / "scene.inc", {{"hostile", cam, p, folder / "view.png"}}, {0.1, 3, 1, folder / "cache"});
+  EXPECT_EQ(stats.rendered, 1);
+  const cv::Mat img = cv::imread((folder / "view.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty());
+  EXPECT_GT(img.at<unsigned char>(12, 16), 100);  // the white sphere at the centre, lit
+  EXPECT_FALSE(std::filesystem::exists(marker));
+  // A deep folder: POV-Ray's strings hold at most 256 characters, a study folder's path need not.
+  std::filesystem::path deep = folder;
+  for (int k = 0; k < 5; ++k) deep /= std::string(60, static_cast<char>('a' + k));
+  std::filesystem::create_directories(deep);
+  std::filesystem::copy_file(folder / "scene.inc", deep / "scene.inc");
+  EXPECT_EQ(render_images(deep / "scene.inc", {{"deep", cam, p, deep / "view.png"}}, {0.1, 3, 1, deep / "cache"}).rendered, 1);
+  EXPECT_TRUE(std::filesystem::exists(deep / "view.png"));
+}
+
 }  // namespace
 }  // namespace pitlab::sim

@@ -7,6 +7,7 @@ add_executable(pitlab
   cmd_ortho.cpp
   cmd_dem.cpp
   cmd_densify.cpp
+  cmd_dense_score.cpp
   cmd_gate.cpp
   cmd_icp.cpp
   cmd_profile.cpp

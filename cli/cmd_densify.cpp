@@ -53,7 +53,7 @@ OrientedImages oriented_images(const fs::path& recon) {
 }
 
 Runner add_densify(CLI::App& app) {
-  auto* sub = app.add_subcommand("densify", "dense matching of a reconstruction's oriented images (semi-global matching of rectified pairs)");
+  auto* sub = app.add_subcommand("densify", "dense matching of a reconstruction's oriented images (semi-global matching of rectified pairs, or multi-view PatchMatch)");
   struct Args {
     std::string recon, out, area;
     double cell_m = 0.0;  // 0: from the point spacing
@@ -62,6 +62,13 @@ Runner add_densify(CLI::App& app) {
   auto a = std::make_shared<Args>();
   sub->add_option("RECON_DIR", a->recon, "output folder of pitlab reconstruct or pitlab georef (reconstruction.json, colmap/)")->required();
   sub->add_option("-o,--output", a->out, "output directory")->required();
+  sub->add_option_function<std::string>(
+         "--matcher", [a](const std::string& m) { a->o.matcher = m == "patchmatch" ? estimators::DenseMatcher::PatchMatch : estimators::DenseMatcher::Sgm; },
+         "sgm: semi-global matching of rectified pairs; patchmatch: multi-view PatchMatch with slanted planes (default sgm)")
+      ->check(CLI::IsMember({"sgm", "patchmatch"}));
+  sub->add_option("--pm-sources", a->o.pm_sources, "PatchMatch: source views per image (1-8)")->check(CLI::Range(1, 8));
+  sub->add_option("--pm-iterations", a->o.pm_iterations, "PatchMatch: red-black sweeps (1-20)")->check(CLI::Range(1, 20));
+  sub->add_option("--pm-max-cost", a->o.pm_max_cost, "PatchMatch: largest 1 - NCC kept")->check(CLI::Range(0.01, 2.0));
   sub->add_option("--step", a->o.step_px, "one point per STEP x STEP reference pixels")->check(CLI::PositiveNumber);
   sub->add_option("--block", a->o.block_size, "SGBM block size (odd)")->check(CLI::PositiveNumber);
   sub->add_flag("--all-points", [a](std::int64_t) { a->o.nearest_only = false; }, "keep every pair's points, not only those of the nearest image");
@@ -99,12 +106,17 @@ Runner add_densify(CLI::App& app) {
                        {"neighbour", p.neighbour >= 0 ? json(names[static_cast<std::size_t>(p.neighbour)]) : json(nullptr)},
                        {"base_m", p.base_m}, {"depth_m", p.depth_m}, {"overlap", p.overlap}, {"min_disparity", p.min_disparity},
                        {"disparities", p.disparities}, {"vertical", p.vertical}, {"matched", p.matched}, {"kept", p.kept}});
+      if (!p.sources.empty()) {
+        json src = json::array();
+        for (int k : p.sources) src.push_back(names[static_cast<std::size_t>(k)]);
+        pairs.back()["sources"] = src;
+      }
     }
     json j{{"schema", "pitlab.dense"}, {"schema_version", 1}, {"frame", cloud.frame.to_string()}, {"points", cloud.size()},
                  {"images", names.size()}, {"images_paired", used.size()}, {"seconds", r.seconds},
                  {"seconds_per_image", r.seconds / static_cast<double>(names.size())},
                  {"points_per_second", r.seconds > 0 ? static_cast<double>(cloud.size()) / r.seconds : 0.0},
-                 {"options", {{"step_px", a->o.step_px}, {"partners", a->o.partners}, {"block_size", a->o.block_size}, {"matching_sigma_px", a->o.matching_sigma_px},
+                 {"options", {{"matcher", a->o.matcher == estimators::DenseMatcher::PatchMatch ? "patchmatch" : "sgm"}, {"step_px", a->o.step_px}, {"partners", a->o.partners}, {"block_size", a->o.block_size}, {"matching_sigma_px", a->o.matching_sigma_px},
                               {"min_consistent_views", a->o.min_consistent_views}, {"consistency_sigmas", a->o.consistency_sigmas},
                               {"max_normal_angle_deg", a->o.max_normal_angle_deg}}},
                  {"pairs", pairs}};

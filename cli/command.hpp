@@ -43,6 +43,7 @@ Runner add_helmert(CLI::App& app);
 Runner add_accuracy(CLI::App& app);
 Runner add_reconstruct(CLI::App& app);
 Runner add_pose_accuracy(CLI::App& app);
+Runner add_dense_score(CLI::App& app);
 Runner add_georef(CLI::App& app);
 Runner add_icp(CLI::App& app);
 Runner add_dem(CLI::App& app);

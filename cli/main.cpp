@@ -25,6 +25,7 @@ constexpr pitlab::cli::Command kCommands[] = {
     {"accuracy", pitlab::cli::add_accuracy},
     {"reconstruct", pitlab::cli::add_reconstruct},
     {"pose-accuracy", pitlab::cli::add_pose_accuracy},
+    {"dense-score", pitlab::cli::add_dense_score},
     {"georef", pitlab::cli::add_georef},
     {"icp", pitlab::cli::add_icp},
     {"dem", pitlab::cli::add_dem},

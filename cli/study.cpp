@@ -210,6 +210,7 @@ std::string stage_key(const Stage& st, const fs::path& out) {
 std::vector<std::string> dense_args(const fs::path& model, const DenseSpec& d, const std::string& area, const std::string& out) {
   std::vector<std::string> args{"densify", model.string(), "--step", std::to_string(d.step_px)};
   if (d.partners != 1) args.insert(args.end(), {"--partners", std::to_string(d.partners)});
+  if (d.matcher != "sgm") args.insert(args.end(), {"--matcher", d.matcher});
   args.insert(args.end(), {"--area", area, "-o", out});
   return args;
 }
@@ -391,6 +392,9 @@ Study load_study(const fs::path& file) {
       const ConfigNode d = root.require_child("dense");
       s.dense.step_px = d.get("step_px", s.dense.step_px, Range::closed(1, 64));
       s.dense.partners = d.get("partners", s.dense.partners, Range::closed(1, 4));
+      s.dense.matcher = d.get<std::string>("matcher", s.dense.matcher);
+      if (s.dense.matcher != "sgm" && s.dense.matcher != "patchmatch")
+        throw d.error_at("matcher", "expected sgm or patchmatch (got '" + s.dense.matcher + "')");
       d.finish();
     }
   }

@@ -16,7 +16,7 @@
 //                   or {method: cloud, cloud: FILE, frame: F}  # any tool's georeferenced cloud of the flight
 //   dense: imported                  # with fused: that cloud instead of pitlab's dense matching
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
-//   dense: {step_px: 2, partners: 1}   # render only; or dense: none (DSM from the sparse points)
+//   dense: {step_px: 2, partners: 1, matcher: sgm}   # render only; or dense: none (DSM from the sparse points)
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
 //   dsm: {resolution_m: 0.1, method: tin}
 //   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
@@ -31,6 +31,10 @@
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/frame.hpp"
+#include "pitlab/core/mesh.hpp"
+#include "pitlab/core/polygon.hpp"
+#include "pitlab/core/ray_caster.hpp"
+#include "pitlab/core/transform.hpp"
 
 #include <filesystem>
 #include <functional>
@@ -69,6 +73,7 @@ struct DenseSpec {
   bool imported = false;  // dense: imported: the reconstruction's own fused cloud (georef/model/fused.ply)
   int step_px = 2;
   int partners = 1;  // depth maps per image (estimators/dense.hpp)
+  std::string matcher = "sgm";  // sgm or patchmatch (estimators/dense.hpp DenseMatcher)
 };
 
 // The cloud the DSM is made from, cleaned: clipped to the scene's extent, statistical outliers
@@ -193,6 +198,14 @@ int run_study(const Study& s, const std::filesystem::path& out, const RunOptions
 
 // All stage names a study can have, in order (for --from and messages).
 const std::vector<std::string>& stage_names();
+
+// The benchmark scores of a dense cloud (validation/dense_score.hpp) as report.json's
+// dense.score: `inside` in the estimate's frame, moved by `truth_from_estimate` onto the truth;
+// the camera from the COLMAP model in `colmap_dir`; samples seen by 2 of the `truth_poses`
+// (pitlab.true_poses) inside `extent`; tau = 0.5, 1, 2, 5 x `gsd_m`. Null when the model has no camera.
+nlohmann::json dense_score_json(const std::vector<Eigen::Vector3d>& inside, const Similarity3& truth_from_estimate, const Mesh& mesh,
+                                const RayCaster& caster, const std::filesystem::path& colmap_dir, const std::filesystem::path& truth_poses,
+                                const Polygon& extent, double gsd_m);
 
 // report.json of a finished study (the report stage): every number against the truth.
 nlohmann::json build_report(const Study& s, const std::filesystem::path& out, const nlohmann::json& stages);

@@ -12,6 +12,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/colmap_io.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/frame.hpp"
@@ -30,12 +31,55 @@
 #include "pitlab/validation/accuracy.hpp"
 #include "pitlab/validation/doming.hpp"
 #include "pitlab/validation/poses.hpp"
+#include "pitlab/validation/dense_score.hpp"
 #include "pitlab/validation/surface.hpp"
 #include "study.hpp"
 
 namespace pitlab::cli::study {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+
+// The benchmark scores of a dense cloud (validation/dense_score.hpp) after the similarity of its
+// cameras onto the true ones: accuracy, completeness and F-score at 0.5, 1, 2 and 5 GSD, overall
+// and per slope class of the true surface, completeness counted on the surface samples that at
+// least two true camera poses see. Samples about 1 per GSD^2, at most about 2 million over the
+// extent (coarser on large scenes: the samples are query points; the cloud's density is what is scored).
+json dense_score_json(const std::vector<Eigen::Vector3d>& inside, const Similarity3& T, const Mesh& mesh, const RayCaster& caster,
+                      const fs::path& colmap_dir, const fs::path& truth_poses, const Polygon& extent, double gsd_m) {
+  const ColmapModel model = read_colmap_text(colmap_dir);
+  if (model.cameras.empty()) return nullptr;
+  std::vector<Pose> poses;
+  for (const auto& p : validation::read_poses(truth_poses)) poses.push_back(p.pose);
+  std::vector<Eigen::Vector3d> points(inside.size());
+  for (std::size_t i = 0; i < inside.size(); ++i) points[i] = T * inside[i];
+  static const double kTauGsd[] = {0.5, 1.0, 2.0, 5.0};
+  validation::DenseScoreOptions o;
+  for (double t : kTauGsd) o.tau_m.push_back(t * gsd_m);
+  o.sample_spacing_m = std::max(gsd_m, std::sqrt(extent.area() / 2e6));
+  o.area = extent;
+  const validation::DenseScore sc = validation::score_dense(points, mesh, caster, model.cameras.begin()->second, poses, o);
+  auto series = [](const std::vector<validation::DenseScoreAt>& at) {
+    json a = json::array(), c = json::array(), f = json::array();
+    for (const auto& x : at) a.push_back(x.accuracy), c.push_back(x.completeness), f.push_back(x.f_score);
+    // tau = 1 GSD by name too, for gates and sweep metrics (dotted paths have no indices).
+    return json{{"accuracy", a}, {"completeness", c}, {"f_score", f},
+                {"at_1gsd", {{"accuracy", at[1].accuracy}, {"completeness", at[1].completeness}, {"f_score", at[1].f_score}}}};
+  };
+  json j = series(sc.at);
+  j["definition"] = "ETH3D / Tanks and Temples: accuracy = share of points within tau of the true mesh; completeness = share of true-surface "
+                    "samples seen by >= 2 true cameras within tau of a point; F = 2 a c / (a + c); after the similarity of the cameras onto the true ones";
+  j["tau_gsd"] = kTauGsd, j["tau_m"] = o.tau_m, j["points"] = sc.points, j["samples"] = sc.samples, j["samples_unseen"] = sc.samples_unseen,
+  j["sample_spacing_m"] = o.sample_spacing_m;
+  static const char* const kKeys[] = {"flat", "slopes", "steep"};
+  json classes = json::object();
+  for (std::size_t k = 0; k < sc.classes.size() && k < 3; ++k) {
+    json c = series(sc.classes[k].at);
+    c["name"] = sc.classes[k].name, c["points"] = sc.classes[k].points, c["samples"] = sc.classes[k].samples;
+    classes[kKeys[k]] = c;
+  }
+  j["classes"] = classes;
+  return j;
+}
 
 namespace {
 
@@ -72,7 +116,7 @@ json dem_stats_json(const validation::DemErrorStats& d) {
 // own (issue 6's measure; the usual alignment of benchmarks that know the true cameras).
 // `mesh`: the true surface of the flight's epoch; `truth_poses`: its flight's true poses.
 json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, const fs::path& out, double gsd_m, const fs::path& mesh_path,
-                        const fs::path& truth_poses) {
+                        const fs::path& truth_poses, json* score = nullptr) {
   const FramedMesh mesh = read_mesh_ply(mesh_path);
   const RayCaster caster(mesh.mesh);
   const Polygon extent = read_polygon(out / "scene/extent.geojson");
@@ -97,9 +141,11 @@ json surface_error_json(const fs::path& cloud_path, const fs::path& model_json, 
   json aligned = stats(T);
   aligned["similarity"] = {{"scale", T.scale}, {"translation_m", vec(T.translation)},
                            {"rotation_deg", Eigen::AngleAxisd(T.rotation).angle() * 180.0 / 3.14159265358979323846}};
-  return {{"points", inside.size()}, {"unit", "m, signed distance to the scene mesh (+ above / in front of the surface)"},
-          {"georeferenced", stats({})}, {"aligned", aligned},
-          {"alignment", "similarity of the model's camera centres onto the true ones"}};
+  json j{{"points", inside.size()}, {"unit", "m, signed distance to the scene mesh (+ above / in front of the surface)"},
+         {"georeferenced", stats({})}, {"aligned", aligned},
+         {"alignment", "similarity of the model's camera centres onto the true ones"}};
+  if (score) *score = dense_score_json(inside, T, mesh.mesh, caster, model_json.parent_path() / "colmap", truth_poses, extent, gsd_m);
+  return j;
 }
 
 // The check and control points of the georeferencing against the true targets.
@@ -450,7 +496,9 @@ json photogrammetry_json(const Study& s, const fs::path& out, const json& truth,
                   {"images_paired", d.at("images_paired")}, {"seconds", d.at("seconds")}, {"seconds_per_image", d.at("seconds_per_image")},
                   {"points_per_second", d.at("points_per_second")}, {"step_px", s.dense.step_px}};
     if (d.contains("coverage")) j["dense"]["coverage"] = d["coverage"];
-    j["dense"]["surface_error"] = surface_error_json(dense / "dense.ply", model / "reconstruction.json", out, gsd_m, mesh, truth_poses);
+    json score;
+    j["dense"]["surface_error"] = surface_error_json(dense / "dense.ply", model / "reconstruction.json", out, gsd_m, mesh, truth_poses, &score);
+    if (!score.is_null()) j["dense"]["score"] = score;
     *cloud_path = dense / "dense.ply";
   }
   return j;

@@ -11,6 +11,7 @@ add_library(pitlab_estimators STATIC
   src/icp.cpp
   src/m3c2.cpp
   src/model_io.cpp
+  src/patchmatch.cpp
   src/planes.cpp
   src/reconstruction.cpp
   src/records.cpp

@@ -2,6 +2,7 @@
 add_library(pitlab_validation STATIC
   src/accuracy.cpp
   src/gates.cpp
+  src/dense_score.cpp
   src/doming.cpp
   src/poses.cpp
   src/surface.cpp

@@ -18,6 +18,7 @@
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/median.hpp"
+#include "patchmatch.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -56,6 +57,7 @@ struct DepthMap {
   double f = 0, cx = 0, cy = 0, base_m = 0;
   cv::Mat depth;   // CV_32F, z in metres (model units), NaN where unmatched
   cv::Mat colour;  // rectified BGR image
+  cv::Mat normals; // CV_32FC3 unit normals in the rectified frame (PatchMatch's planes); empty: from the depths
 
   // Where a world point falls in this map: its nearest pixel (possibly outside the image) and its
   // depth along the rectified axis; nullopt behind the camera.
@@ -83,6 +85,12 @@ struct DepthMap {
   // Unit surface normal at (u, v) from the points h pixels either side (central differences),
   // towards the camera; NaN where a neighbour is unmatched.
   Eigen::Vector3d normal(int u, int v, int h) const {
+    if (!normals.empty()) {
+      if (u < 0 || v < 0 || u >= normals.cols || v >= normals.rows || !std::isfinite(z_at(u, v)))
+        return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      const cv::Vec3f n = normals.at<cv::Vec3f>(v, u);
+      return rect_from_world.transpose() * Eigen::Vector3d(n[0], n[1], n[2]);  // towards the camera, as PatchMatch keeps it
+    }
     const Eigen::Vector3d l = point(u - h, v), r = point(u + h, v), t = point(u, v - h), b = point(u, v + h);
     Eigen::Vector3d nrm = (r - l).cross(b - t);
     if (!nrm.allFinite() || !(nrm.norm() > 0)) return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -100,6 +108,9 @@ std::string DenseOptions::problem() const {
     return fmt::format("dense: need 0 < min_base_to_depth < max_base_to_depth (got {}, {})", min_base_to_depth, max_base_to_depth);
   if (upsample < 1 || upsample > 4) return fmt::format("dense: upsample must be 1 to 4 (got {})", upsample);
   if (partners < 1 || partners > 4) return fmt::format("dense: partners must be 1 to 4 (got {})", partners);
+  if (pm_sources < 1 || pm_sources > 8) return fmt::format("dense: pm_sources must be 1 to 8 (got {})", pm_sources);
+  if (pm_iterations < 1 || pm_iterations > 20) return fmt::format("dense: pm_iterations must be 1 to 20 (got {})", pm_iterations);
+  if (!(pm_max_cost > 0 && pm_max_cost <= 2)) return fmt::format("dense: pm_max_cost must be in (0, 2] (got {})", pm_max_cost);
   if (!(min_overlap > 0 && min_overlap <= 1)) return fmt::format("dense: min_overlap must be in (0, 1] (got {})", min_overlap);
   if (min_consistent_views < 0) return fmt::format("dense: min_consistent_views must be >= 0 (got {})", min_consistent_views);
   if (!(consistency_sigmas > 0)) return fmt::format("dense: consistency_sigmas must be > 0 (got {})", consistency_sigmas);
@@ -117,6 +128,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     if (!std::filesystem::exists(im.path)) throw InputError({im.path.string()}, "dense: image not found");
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = images.size();
+  const bool pm = o.matcher == DenseMatcher::PatchMatch;
 
   // Pair selection: for each reference, among the neighbours of similar orientation at a usable
   // base-to-depth ratio, the one that sees most of the reference's sparse points (ties: the
@@ -145,8 +157,9 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       if (j == i) continue;
       // Similar orientation only: an image of the next line, flown the other way, is turned half
       // a circle, and rectifying it would turn both images a quarter each.
+      // PatchMatch warps by each plane's homography, so any orientation serves.
       const Eigen::Matrix3d rel = images[j].pose.world_from_cam.transpose() * images[i].pose.world_from_cam;
-      if ((rel.trace() - 1.0) / 2.0 < std::cos(30.0 * std::numbers::pi / 180.0)) continue;
+      if (!pm && (rel.trace() - 1.0) / 2.0 < std::cos(30.0 * std::numbers::pi / 180.0)) continue;
       const Eigen::Vector3d dir = images[j].pose.centre - images[i].pose.centre;
       const double b = dir.norm();
       if (b / z < o.min_base_to_depth || b / z > o.max_base_to_depth) continue;
@@ -163,15 +176,22 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     // degrees with every partner chosen: the other side along the line, or the next line.
     std::stable_sort(cands.begin(), cands.end(), [](const Candidate& x, const Candidate& y) { return x.score > y.score; });  // ties: the first, as before
     std::vector<Eigen::Vector3d> chosen;
+    DensePair multi = none;  // PatchMatch: one map against all its sources
     for (const auto& c : cands) {
-      if (static_cast<int>(chosen.size()) >= o.partners) break;
+      if (static_cast<int>(chosen.size()) >= (pm ? o.pm_sources : o.partners)) break;
       const Eigen::Vector3d dir = (images[static_cast<std::size_t>(c.j)].pose.centre - images[i].pose.centre).normalized();
       if (std::any_of(chosen.begin(), chosen.end(), [&](const Eigen::Vector3d& d) { return d.dot(dir) > 0.5; })) continue;
       chosen.push_back(dir);
+      if (pm) {
+        if (multi.neighbour < 0) multi.neighbour = c.j, multi.base_m = c.base, multi.overlap = c.overlap;
+        multi.sources.push_back(c.j);
+        continue;
+      }
       DensePair p = none;
       p.neighbour = c.j, p.base_m = c.base, p.overlap = c.overlap;
       pairs.push_back(p);
     }
+    if (pm && !chosen.empty()) pairs.push_back(multi);
     if (chosen.empty()) pairs.push_back(none);
   }
   if (std::none_of(pairs.begin(), pairs.end(), [](const DensePair& p) { return p.neighbour >= 0; }))
@@ -184,7 +204,61 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
   // Per pair, the reference's depth map in the pair's rectified frame (a distortion-free pinhole:
   // the rectification rotation R1 after the camera's), z along the rectified axis, NaN unmatched.
   std::vector<DepthMap> maps(pairs.size());
-  Progress progress("pairs matched densely", pairs.size(), o.progress);
+  // PatchMatch: every image undistorted onto one square-pixel pinhole (the mean focal length), so
+  // that a plane maps between any two by a homography.
+  const double f_pm = 0.5 * (cam.fx_px + cam.fy_px);
+  const cv::Matx33d K_pm(f_pm, 0, cam.cx_px, 0, f_pm, cam.cy_px, 0, 0, 1);
+  cv::Mat pm_mx, pm_my;
+  if (pm) cv::initUndistortRectifyMap(K, D, cv::Matx33d::eye(), K_pm, size, CV_32FC1, pm_mx, pm_my);
+  auto undistorted = [&](std::size_t k, cv::Mat* colour) {
+    const cv::Mat c = cv::imread(images[k].path.string(), cv::IMREAD_COLOR);
+    if (c.empty() || c.size() != size) return cv::Mat();
+    cv::Mat u, g;
+    cv::remap(c, u, pm_mx, pm_my, cv::INTER_LINEAR);
+    cv::cvtColor(u, g, cv::COLOR_BGR2GRAY);
+    g.convertTo(g, CV_32F);
+    if (colour) *colour = u;
+    return g;
+  };
+  auto match_patchmatch = [&](std::size_t q) {
+    DensePair& p = pairs[q];
+    const auto i = static_cast<std::size_t>(p.reference);
+    const Pose& a = images[i].pose;
+    cv::Mat colour;
+    const cv::Mat ref = undistorted(i, &colour);
+    if (ref.empty()) return;  // reported as an image with nothing matched
+    std::vector<detail::PmSource> sources;
+    std::vector<double> bases;
+    for (int j : p.sources) {
+      const Pose& b = images[static_cast<std::size_t>(j)].pose;
+      detail::PmSource s;
+      s.gray = undistorted(static_cast<std::size_t>(j), nullptr);
+      if (s.gray.empty()) continue;
+      s.R = b.world_from_cam.transpose() * a.world_from_cam;
+      s.t = b.world_from_cam.transpose() * (a.centre - b.centre);
+      bases.push_back((b.centre - a.centre).norm());
+      sources.push_back(std::move(s));
+    }
+    std::vector<double> zs;
+    for (int k : seen[i]) zs.push_back(a.cam_from_world_point(sparse[static_cast<std::size_t>(k)]).z());
+    if (sources.empty() || zs.size() < 10) return;
+    std::sort(zs.begin(), zs.end());
+    detail::PmOptions po;
+    po.min_depth = 0.8 * zs[zs.size() / 100], po.max_depth = 1.25 * zs[zs.size() - 1 - zs.size() / 100];
+    po.iterations = o.pm_iterations, po.max_cost = o.pm_max_cost, po.min_texture_sd = o.min_texture_sd;
+    po.seed = 0x9d2c5680u + static_cast<std::uint64_t>(i);
+    const detail::PmResult pr = detail::patchmatch(ref, sources, f_pm, cam.cx_px, cam.cy_px, po);
+    DepthMap& m = maps[q];
+    m.rect_from_world = a.world_from_cam.transpose();
+    m.centre = a.centre;
+    m.f = f_pm, m.cx = cam.cx_px, m.cy = cam.cy_px;
+    m.base_m = upper_median(bases);
+    m.depth = pr.depth;
+    m.normals = pr.normal;
+    m.colour = colour;
+    p.matched = static_cast<std::size_t>(cv::countNonZero(pr.depth == pr.depth));  // NaN != NaN
+  };
+  Progress progress(pm ? "images matched densely" : "pairs matched densely", pairs.size(), o.progress);
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t q) {
     DensePair& p = pairs[q];
     const auto i = static_cast<std::size_t>(p.reference);
@@ -193,6 +267,11 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       return;
     }
     const Pose& a = images[i].pose;
+    if (pm) {
+      match_patchmatch(q);
+      progress.advance();
+      return;
+    }
     const Pose& b = images[static_cast<std::size_t>(p.neighbour)].pose;
     // OpenCV's R, T map camera a's coordinates to camera b's: X_b = R X_a + T.
     const Eigen::Matrix3d R = b.world_from_cam.transpose() * a.world_from_cam;

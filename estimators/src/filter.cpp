@@ -5,7 +5,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "kdtree.hpp"
+#include "pitlab/core/kdtree.hpp"
 #include "pitlab/core/error.hpp"
 
 namespace pitlab::estimators {
@@ -26,7 +26,7 @@ OutlierResult statistical_outliers(const PointCloud& cloud, const OutlierOptions
     for (std::size_t i = 0; i < n; ++i) r.kept.push_back(i);
     return r;
   }
-  const detail::KdTree3 tree(cloud.positions);
+  const KdTree3 tree(cloud.positions);
   std::vector<double> mean(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
     std::vector<std::uint32_t> idx(k + 1);

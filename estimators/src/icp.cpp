@@ -18,7 +18,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "kdtree.hpp"
+#include "pitlab/core/kdtree.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/median.hpp"
 #include "pitlab/core/rng.hpp"
@@ -93,7 +93,7 @@ void spatial_sort(std::span<Eigen::Vector3d> pts) {
 
 // Unit normals by PCA of the k nearest neighbours, oriented upwards (+z) so that signed residuals
 // read "moving above reference" as positive.
-std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3d>& pts, const detail::KdTree3& tree, int k) {
+std::vector<Eigen::Vector3d> pca_normals(const std::vector<Eigen::Vector3d>& pts, const KdTree3& tree, int k) {
   std::vector<Eigen::Vector3d> normals(pts.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 1024), [&](const auto& range) {
     std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
@@ -125,7 +125,7 @@ struct Pairing {
 };
 
 Pairing pair_up(std::span<const Eigen::Vector3d> mov, const std::vector<Eigen::Vector3d>& ref,
-                const std::vector<Eigen::Vector3d>& normals, const detail::KdTree3& tree, IcpMetric metric) {
+                const std::vector<Eigen::Vector3d>& normals, const KdTree3& tree, IcpMetric metric) {
   Pairing p;
   p.nearest.resize(mov.size());
   p.distance.resize(mov.size());
@@ -368,7 +368,7 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   }
 
   const double t_sample = done().seconds;
-  const detail::KdTree3 tree(ref);
+  const KdTree3 tree(ref);
   const double t_tree = done().seconds;
   const std::vector<Eigen::Vector3d> normals = pca_normals(ref, tree, o.normal_neighbours);
   spdlog::debug("ICP: sampling {:.2f} s, k-d tree {:.2f} s, normals {:.2f} s", t_sample, t_tree - t_sample, done().seconds - t_tree);

@@ -11,7 +11,7 @@
 #include <memory>
 #include <tuple>
 
-#include "kdtree.hpp"
+#include "pitlab/core/kdtree.hpp"
 #include "pca.hpp"
 #include "pitlab/core/error.hpp"
 
@@ -44,7 +44,7 @@ std::vector<Eigen::Vector3d> localised(const std::vector<Eigen::Vector3d>& p, co
 // -14 % at 170 points per cylinder, +13 % at 17).
 class CylinderQuery {
  public:
-  CylinderQuery(const std::vector<Eigen::Vector3d>& points, const detail::KdTree3& tree) : points_(points), tree_(tree) {}
+  CylinderQuery(const std::vector<Eigen::Vector3d>& points, const KdTree3& tree) : points_(points), tree_(tree) {}
 
   void run(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, double half_length, double expected_points,
            std::vector<double>& t) {
@@ -86,7 +86,7 @@ class CylinderQuery {
     std::size_t size() const { return t.size(); }
   };
   const std::vector<Eigen::Vector3d>& points_;
-  const detail::KdTree3& tree_;
+  const KdTree3& tree_;
 };
 
 struct Spread {
@@ -127,7 +127,7 @@ struct Normal {
 };
 
 // PCA normal of the points within each scale's D/2 of `centre`; the most planar scale wins.
-Normal pca_normal(const Eigen::Vector3d& centre, const std::vector<Eigen::Vector3d>& pts, const detail::KdTree3& tree,
+Normal pca_normal(const Eigen::Vector3d& centre, const std::vector<Eigen::Vector3d>& pts, const KdTree3& tree,
                   const M3C2Options& o, std::vector<std::pair<std::uint32_t, double>>& hits) {
   Normal best;
   double best_variation = std::numeric_limits<double>::infinity();
@@ -212,17 +212,17 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
   // The two clouds' copies and trees are independent: built side by side (nanoflann builds on one
   // thread, and at 10M points a tree takes seconds).
   std::vector<Eigen::Vector3d> ref, cmp;
-  std::unique_ptr<detail::KdTree3> ref_tree_ptr, cmp_tree_ptr;
+  std::unique_ptr<KdTree3> ref_tree_ptr, cmp_tree_ptr;
   tbb::parallel_invoke(
       [&] {
         ref = localised(reference.positions, origin, "reference");
-        ref_tree_ptr = std::make_unique<detail::KdTree3>(ref);
+        ref_tree_ptr = std::make_unique<KdTree3>(ref);
       },
       [&] {
         cmp = localised(compared.positions, origin, "compared");
-        cmp_tree_ptr = std::make_unique<detail::KdTree3>(cmp);
+        cmp_tree_ptr = std::make_unique<KdTree3>(cmp);
       });
-  const detail::KdTree3 &ref_tree = *ref_tree_ptr, &cmp_tree = *cmp_tree_ptr;
+  const KdTree3 &ref_tree = *ref_tree_ptr, &cmp_tree = *cmp_tree_ptr;
   const double radius = 0.5 * o.projection_scale_m;
   const double f_critical = external ? external->critical_value() : kNaN;
   const double t95 = 1.96;

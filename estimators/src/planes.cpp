@@ -8,7 +8,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "kdtree.hpp"
+#include "pitlab/core/kdtree.hpp"
 #include "pca.hpp"
 #include "pitlab/core/error.hpp"
 
@@ -41,7 +41,7 @@ std::vector<PlaneFit> fit_planes(const PointCloud& cloud, std::span<const Eigen:
     if (!cloud.positions[i].allFinite()) throw InputError({}, fmt::format("plane fit: point {} has a non-finite coordinate", i));
     pts[i] = cloud.positions[i] - origin;
   }
-  const detail::KdTree3 tree(pts);
+  const KdTree3 tree(pts);
   std::vector<PlaneFit> out(centres.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, centres.size(), 512), [&](const auto& range) {
     std::vector<std::pair<std::uint32_t, double>> hits;

@@ -243,6 +243,14 @@ std::string surface_rows(const json& d) {
   if (find(d, "surface_error.aligned"))
     t += row("the same after the similarity of the camera centres onto the true ones: RMSE",
              num(find(d, "surface_error.aligned.rmse_m"), 4) + " (" + num(find(d, "surface_error.aligned.rmse_gsd"), 2) + " GSD)", "m");
+  if (find(d, "score.at_1gsd")) {
+    t += row("benchmark scores at 1 GSD (ETH3D): F-score / accuracy / completeness",
+             num(find(d, "score.at_1gsd.f_score"), 3) + " / " + num(find(d, "score.at_1gsd.accuracy"), 3) + " / " + num(find(d, "score.at_1gsd.completeness"), 3), "");
+    for (const char* k : {"flat", "slopes", "steep"})
+      if (const json* c = find(d, std::string("score.classes.") + k); c && c->value("samples", 0) > 0)
+        t += row("&nbsp;&nbsp;" + xml_escape(c->value("name", k)) + ": F-score / accuracy / completeness",
+                 num(find(*c, "at_1gsd.f_score"), 3) + " / " + num(find(*c, "at_1gsd.accuracy"), 3) + " / " + num(find(*c, "at_1gsd.completeness"), 3), "");
+  }
   return t;
 }
 
@@ -422,6 +430,8 @@ const std::vector<Headline>& headlines() {
       {"DSM coverage", "dsm.coverage_fraction", ""},
       {"dense points to the true surface, RMSE (aligned)", "dense.surface_error.aligned.rmse_gsd", "GSD"},
       {"dense coverage of the extent (10 cm cells)", "dense.coverage.fraction", ""},
+      {"dense F-score at 1 GSD", "dense.score.at_1gsd.f_score", ""},
+      {"dense completeness at 1 GSD, steep faces", "dense.score.classes.steep.at_1gsd.completeness", ""},
       {"GSD", "gsd_m", "m"},
   };
   return h;

@@ -45,7 +45,16 @@ struct DenseImage {
   Pose pose;
 };
 
+// How the depth maps are matched: semi-global matching of rectified pairs (one map per pair), or
+// multi-view PatchMatch stereo with slanted planes (one map per image against its sources;
+// estimators/src/patchmatch.hpp).
+enum class DenseMatcher { Sgm, PatchMatch };
+
 struct DenseOptions {
+  DenseMatcher matcher = DenseMatcher::Sgm;
+  int pm_sources = 4;              // PatchMatch: source views per image (the best, then those in other directions)
+  int pm_iterations = 6;           // PatchMatch: red-black sweeps
+  double pm_max_cost = 0.5;        // PatchMatch: 1 - NCC above this gives no depth
   int step_px = 2;                 // one point per step x step reference pixels (density control)
   int block_size = 7;              // SGBM matching block, odd (in upsampled pixels)
   bool nearest_only = true;        // keep a point only in the image nearest to it
@@ -75,6 +84,7 @@ struct DensePair {
   double base_m = 0.0, depth_m = 0.0, overlap = 0.0;
   int min_disparity = 0, disparities = 0;
   bool vertical = false;               // epipolar lines along the image's y axis
+  std::vector<int> sources;            // PatchMatch: the source images (neighbour is the first)
   std::size_t matched = 0, kept = 0;   // pixels with a disparity; fused points kept as the reference's
 };
 

@@ -1,5 +1,6 @@
-// A nanoflann k-d tree over a vector of 3D points (float64), for nearest-neighbour queries in ICP,
-// normal estimation and later M3C2. Internal to estimators/. The points must outlive the tree.
+// A nanoflann k-d tree over a vector of 3D points (float64), for nearest-neighbour queries: ICP,
+// normals, M3C2 and the filters in estimators/, the dense cloud's completeness in validation/. The
+// points must outlive the tree.
 #pragma once
 
 #include <nanoflann.hpp>
@@ -8,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace pitlab::estimators::detail {
+namespace pitlab {
 
 struct PointsAdaptor {
   const std::vector<Eigen::Vector3d>& points;
@@ -53,4 +54,4 @@ class KdTree3 {
   Tree tree_;
 };
 
-}  // namespace pitlab::estimators::detail
+}  // namespace pitlab

@@ -66,6 +66,7 @@ Runner add_densify(CLI::App& app) {
          "--matcher", [a](const std::string& m) { a->o.matcher = m == "patchmatch" ? estimators::DenseMatcher::PatchMatch : estimators::DenseMatcher::Sgm; },
          "sgm: semi-global matching of rectified pairs; patchmatch: multi-view PatchMatch with slanted planes (default sgm)")
       ->check(CLI::IsMember({"sgm", "patchmatch"}));
+  sub->add_option("--cache", a->o.cache_dir, "PatchMatch: keep depth maps here by content hash, to redo only the fusion");
   sub->add_option("--pm-sources", a->o.pm_sources, "PatchMatch: source views per image (1-8)")->check(CLI::Range(1, 8));
   sub->add_option("--pm-iterations", a->o.pm_iterations, "PatchMatch: red-black sweeps (1-20)")->check(CLI::Range(1, 20));
   sub->add_option("--pm-max-cost", a->o.pm_max_cost, "PatchMatch: largest 1 - NCC kept")->check(CLI::Range(0.01, 2.0));

@@ -18,9 +18,12 @@
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/median.hpp"
+#include "pitlab/core/rng.hpp"
+#include "pitlab/core/text.hpp"
 #include "patchmatch.hpp"
 
 namespace pitlab::estimators {
+namespace fs = std::filesystem;
 namespace {
 
 cv::Matx33d to_cv(const Eigen::Matrix3d& m) {
@@ -55,6 +58,8 @@ struct DepthMap {
   Eigen::Matrix3d rect_from_world = Eigen::Matrix3d::Identity();
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double f = 0, cx = 0, cy = 0, base_m = 0;
+  double px_scale = 1.0;  // image pixels per map pixel (PatchMatch's stride)
+  int step = 1;           // map pixels between fusion candidates
   cv::Mat depth;   // CV_32F, z in metres (model units), NaN where unmatched
   cv::Mat colour;  // rectified BGR image
   cv::Mat normals; // CV_32FC3 unit normals in the rectified frame (PatchMatch's planes); empty: from the depths
@@ -64,11 +69,26 @@ struct DepthMap {
   struct Seen {
     int u = 0, v = 0;
     double z = 0.0;
+    Eigen::Vector3d ray = Eigen::Vector3d::Zero();  // the point's direction in the rectified frame, z = 1
   };
   std::optional<Seen> seen(const Eigen::Vector3d& x) const {
     const Eigen::Vector3d r = rect_from_world * (x - centre);
     if (!(r.z() > 0)) return std::nullopt;
-    return Seen{static_cast<int>(std::lround(f * r.x() / r.z() + cx)), static_cast<int>(std::lround(f * r.y() / r.z() + cy)), r.z()};
+    return Seen{static_cast<int>(std::lround(f * r.x() / r.z() + cx)), static_cast<int>(std::lround(f * r.y() / r.z() + cy)), r.z(), r / r.z()};
+  }
+  // The depth this map measured along s's ray: with planes (PatchMatch), the nearest pixel's plane
+  // where that ray crosses it, so that a slanted surface is not read a pixel off (on a steep face
+  // seen obliquely a pixel is metres of depth); otherwise the nearest pixel's depth.
+  double z_along(const Seen& s) const {
+    const double z = z_at(s.u, s.v);
+    if (normals.empty() || !std::isfinite(z)) return z;
+    const cv::Vec3f nv = normals.at<cv::Vec3f>(s.v, s.u);
+    const Eigen::Vector3d n(nv[0], nv[1], nv[2]);
+    const Eigen::Vector3d x0((s.u - cx) * z / f, (s.v - cy) * z / f, z);
+    const double denom = n.dot(s.ray);
+    if (!(std::abs(denom) > 1e-3)) return z;
+    const double zp = n.dot(x0) / denom;
+    return zp > 0 ? zp : z;
   }
   double z_at(int u, int v) const {
     if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) return std::numeric_limits<double>::quiet_NaN();
@@ -81,7 +101,7 @@ struct DepthMap {
     return rect_from_world.transpose() * Eigen::Vector3d((u - cx) * z / f, (v - cy) * z / f, z) + centre;
   }
   // Depth precision of the pair at depth z (stereo normal case): Z^2 / (f B) x sigma_px.
-  double sigma_m(double z, double sigma_px) const { return z * z / (f * base_m) * sigma_px; }
+  double sigma_m(double z, double sigma_px) const { return z * z / (f * px_scale * base_m) * sigma_px; }
   // Unit surface normal at (u, v) from the points h pixels either side (central differences),
   // towards the camera; NaN where a neighbour is unmatched.
   Eigen::Vector3d normal(int u, int v, int h) const {
@@ -243,18 +263,66 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     for (int k : seen[i]) zs.push_back(a.cam_from_world_point(sparse[static_cast<std::size_t>(k)]).z());
     if (sources.empty() || zs.size() < 10) return;
     std::sort(zs.begin(), zs.end());
+    // The cache key: the images' bytes, the poses and every option the maps depend on.
+    std::string key_text = fmt::format("pm1 {} {} {} {} {} {}\n", f_pm, cam.cx_px, cam.cy_px, o.pm_iterations, o.pm_max_cost, o.min_texture_sd);
+    for (std::size_t k : std::vector<std::size_t>{i}) key_text += fmt::format("{:016x}\n", fnv1a64(read_file(images[k].path)));
+    for (int j : p.sources) key_text += fmt::format("{:016x}\n", fnv1a64(read_file(images[static_cast<std::size_t>(j)].path)));
+    for (std::size_t k = 0; k <= p.sources.size(); ++k) {
+      const Pose& x = k == 0 ? a : images[static_cast<std::size_t>(p.sources[k - 1])].pose;
+      for (int e = 0; e < 9; ++e) key_text += fmt::format("{:.17g} ", x.world_from_cam(e / 3, e % 3));
+      key_text += fmt::format("{:.17g} {:.17g} {:.17g} {} {}\n", x.centre.x(), x.centre.y(), x.centre.z(), o.step_px, zs.size());
+    }
+    const std::string key = fmt::format("{:016x}", fnv1a64(key_text));
     detail::PmOptions po;
     po.min_depth = 0.8 * zs[zs.size() / 100], po.max_depth = 1.25 * zs[zs.size() - 1 - zs.size() / 100];
     po.iterations = o.pm_iterations, po.max_cost = o.pm_max_cost, po.min_texture_sd = o.min_texture_sd;
     po.seed = 0x9d2c5680u + static_cast<std::uint64_t>(i);
-    const detail::PmResult pr = detail::patchmatch(ref, sources, f_pm, cam.cx_px, cam.cy_px, po);
+    po.stride = o.step_px >= 2 ? 2 : 1;  // a depth where the fusion takes a point, at a quarter of the work
+    detail::PmResult pr;
+    const fs::path cached_depth = o.cache_dir / (key + "_depth.tif"), cached_normal = o.cache_dir / (key + "_normals.tif");
+    if (!o.cache_dir.empty() && fs::exists(cached_depth) && fs::exists(cached_normal)) {
+      pr.depth = cv::imread(cached_depth.string(), cv::IMREAD_UNCHANGED);
+      // Normals as their three components stacked in one single-channel image (a 3-channel float
+      // TIFF does not come back from OpenCV in the order it went in).
+      const cv::Mat stacked = cv::imread(cached_normal.string(), cv::IMREAD_UNCHANGED);
+      if (!pr.depth.empty() && stacked.type() == CV_32F && stacked.rows == 3 * pr.depth.rows && stacked.cols == pr.depth.cols) {
+        std::vector<cv::Mat> parts;
+        for (int c = 0; c < 3; ++c) parts.push_back(stacked.rowRange(c * pr.depth.rows, (c + 1) * pr.depth.rows));
+        cv::merge(parts, pr.normal);
+      }
+    }
+    if (pr.depth.empty() || pr.normal.empty()) {
+      pr = detail::patchmatch(ref, sources, f_pm, cam.cx_px, cam.cy_px, po);
+      if (!o.cache_dir.empty()) {
+        // Written under a temporary name and renamed: a killed run leaves no half map for the next.
+        fs::create_directories(o.cache_dir);
+        std::vector<cv::Mat> parts;
+        cv::split(pr.normal, parts);
+        cv::Mat stacked;
+        cv::vconcat(parts, stacked);
+        for (const auto& [path, mat] : {std::pair{cached_depth, pr.depth}, std::pair{cached_normal, stacked}}) {
+          const fs::path tmp = path.string() + fmt::format(".tmp{}.tif", q);
+          cv::imwrite(tmp.string(), mat);
+          fs::rename(tmp, path);
+        }
+      }
+    }
     DepthMap& m = maps[q];
     m.rect_from_world = a.world_from_cam.transpose();
     m.centre = a.centre;
-    m.f = f_pm, m.cx = cam.cx_px, m.cy = cam.cy_px;
+    // Map pixel (i, j) is image pixel (stride i, stride j): the same pinhole with f, cx, cy / stride.
+    m.px_scale = po.stride;
+    m.f = f_pm / po.stride, m.cx = cam.cx_px / po.stride, m.cy = cam.cy_px / po.stride;
+    m.step = std::max(1, o.step_px / po.stride);
     m.base_m = upper_median(bases);
     m.depth = pr.depth;
     m.normals = pr.normal;
+    if (po.stride > 1) {  // the colour of image pixel (stride i, stride j) at map pixel (i, j)
+      cv::Mat sub(pr.depth.size(), CV_8UC3);
+      for (int j = 0; j < sub.rows; ++j)
+        for (int k = 0; k < sub.cols; ++k) sub.at<cv::Vec3b>(j, k) = colour.at<cv::Vec3b>(j * po.stride, k * po.stride);
+      colour = sub;
+    }
     m.colour = colour;
     p.matched = static_cast<std::size_t>(cv::countNonZero(pr.depth == pr.depth));  // NaN != NaN
   };
@@ -347,6 +415,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     m.centre = a.centre;
     m.f = f, m.cx = P1.at<double>(0, 2), m.cy = P1.at<double>(1, 2);
     m.base_m = p.base_m;
+    m.step = o.step_px;
     m.depth = cv::Mat(size, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
     for (int v = 0; v < size.height; ++v)
       for (int u = 0; u < size.width; ++u) {
@@ -416,8 +485,8 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     // Without either test the other views are not looked at (each matched pixel of the nearest image).
     const bool checked = o.min_consistent_views > 0 || o.max_free_space_violations >= 0;
     const std::vector<int> no_views;
-    for (int v = 0; v < size.height; v += o.step_px)
-      for (int u = 0; u < size.width; u += o.step_px) {
+    for (int v = 0; v < m.depth.rows; v += m.step)
+      for (int u = 0; u < m.depth.cols; u += m.step) {
         const Eigen::Vector3d X = m.point(u, v);
         if (!X.allFinite()) continue;
         const double s_i = m.sigma_m(m.z_at(u, v), o.matching_sigma_px);
@@ -433,7 +502,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
           const DepthMap& mk = maps[static_cast<std::size_t>(k)];
           const auto xk = mk.seen(X);
           if (!xk) continue;
-          const double dk = mk.z_at(xk->u, xk->v);  // NaN outside the image
+          const double dk = mk.z_along(*xk);  // NaN outside the image
           if (!std::isfinite(dk)) continue;
           const double s_k = mk.sigma_m(xk->z, o.matching_sigma_px);
           const double tol = o.consistency_sigmas * std::sqrt(s_i * s_i + s_k * s_k);

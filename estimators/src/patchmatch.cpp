@@ -151,66 +151,72 @@ Eigen::Vector3f perturbed(const Eigen::Vector3f& n, double sigma, Random& rng, c
 }  // namespace
 
 PmResult patchmatch(const cv::Mat& ref, const std::vector<PmSource>& sources, double f, double cx, double cy, const PmOptions& o) {
-  const int w = ref.cols, h = ref.rows, r = o.window_radius;
+  const int r = o.window_radius, st = std::max(1, o.stride);
+  const int w = ref.cols / st, h = ref.rows / st;  // the map's grid
   PmResult out;
   out.depth = cv::Mat(h, w, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
   out.normal = cv::Mat(h, w, CV_32FC3, cv::Scalar(0, 0, 0));
   out.cost = cv::Mat(h, w, CV_32F, cv::Scalar(2.f));
-  if (sources.empty() || w <= 2 * r || h <= 2 * r) return out;
+  // Map pixels whose window lies inside the image: i in [lo, hi_u), j in [lo, hi_v).
+  const int lo = (r + st - 1) / st, hi_u = std::min(w, (ref.cols - 1 - r) / st + 1), hi_v = std::min(h, (ref.rows - 1 - r) / st + 1);
+  if (sources.empty() || hi_u <= lo || hi_v <= lo) return out;
   const Matcher matcher(ref, sources, f, cx, cy, o);
   std::vector<Hypothesis> hyp(static_cast<std::size_t>(w) * h);
   std::vector<float> cost(hyp.size(), 2.f);
   std::vector<char> textured(hyp.size(), 0);
-  auto at = [w](int u, int v) { return static_cast<std::size_t>(v) * w + u; };
+  auto at = [w](int i, int j) { return static_cast<std::size_t>(j) * w + i; };
   const double inv_lo = 1.0 / o.max_depth, inv_hi = 1.0 / o.min_depth;
 
   // Random start: inverse depth uniform over the range, the normal within about 35 degrees of
   // facing the camera (Galliani et al.: random planes, most of them wrong; propagation spreads the good ones).
-  tbb::parallel_for(r, h - r, [&](int v) {
+  tbb::parallel_for(lo, hi_v, [&](int j) {
     float centred[kMaxSamples], var_a = 0;
-    for (int u = r; u < w - r; ++u) {
-      Random rng{o.seed ^ mix(static_cast<std::uint64_t>(at(u, v)))};
-      const std::size_t i = at(u, v);
-      if (!(textured[i] = matcher.window(u, v, centred, &var_a))) continue;
+    for (int i = lo; i < hi_u; ++i) {
+      const int u = i * st, v = j * st;
+      Random rng{o.seed ^ mix(static_cast<std::uint64_t>(at(i, j)))};
+      const std::size_t k = at(i, j);
+      if (!(textured[k] = matcher.window(u, v, centred, &var_a))) continue;
       const Eigen::Vector3f ray = matcher.ray(u, v);
-      hyp[i].z = static_cast<float>(1.0 / (inv_lo + rng.uniform() * (inv_hi - inv_lo)));
-      hyp[i].n = perturbed(-ray.normalized(), 0.6, rng, ray);
-      cost[i] = matcher.cost(u, v, hyp[i], centred, var_a);
+      hyp[k].z = static_cast<float>(1.0 / (inv_lo + rng.uniform() * (inv_hi - inv_lo)));
+      hyp[k].n = perturbed(-ray.normalized(), 0.6, rng, ray);
+      cost[k] = matcher.cost(u, v, hyp[k], centred, var_a);
     }
   });
 
-  // Red-black sweeps: pixels of one colour take the best of their neighbours' planes (the four
-  // adjacent and four at 5 pixels, all of the other colour) and then random refinements.
+  // Red-black sweeps on the map's grid: pixels of one colour take the best of their neighbours'
+  // planes (the four adjacent and four at 5 map pixels, all of the other colour) and then random
+  // refinements.
   static const int kNb[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-5, 0}, {5, 0}, {0, -5}, {0, 5}};
   for (int it = 0; it < o.iterations; ++it)
     for (int colour = 0; colour < 2; ++colour)
-      tbb::parallel_for(r, h - r, [&](int v) {
+      tbb::parallel_for(lo, hi_v, [&](int j) {
         float centred[kMaxSamples], var_a = 0;
-        for (int u = r + ((v + colour + r) & 1); u < w - r; u += 2) {
-          const std::size_t i = at(u, v);
-          if (!textured[i]) continue;
+        for (int i = lo + ((j + colour + lo) & 1); i < hi_u; i += 2) {
+          const std::size_t k = at(i, j);
+          if (!textured[k]) continue;
+          const int u = i * st, v = j * st;
           matcher.window(u, v, centred, &var_a);
           const Eigen::Vector3f ray = matcher.ray(u, v);
-          Hypothesis best = hyp[i];
-          float best_cost = cost[i];
+          Hypothesis best = hyp[k];
+          float best_cost = cost[k];
           auto consider = [&](const Hypothesis& c) {
             if (!(c.z >= o.min_depth && c.z <= o.max_depth)) return;
-            const float k = matcher.cost(u, v, c, centred, var_a);
-            if (k < best_cost) best_cost = k, best = c;
+            const float q = matcher.cost(u, v, c, centred, var_a);
+            if (q < best_cost) best_cost = q, best = c;
           };
           for (const auto& d : kNb) {
-            const int un = u + d[0], vn = v + d[1];
-            if (un < r || vn < r || un >= w - r || vn >= h - r || !textured[at(un, vn)]) continue;
-            const Hypothesis& nb = hyp[at(un, vn)];
+            const int in = i + d[0], jn = j + d[1];
+            if (in < lo || jn < lo || in >= hi_u || jn >= hi_v || !textured[at(in, jn)]) continue;
+            const Hypothesis& nb = hyp[at(in, jn)];
             // The neighbour's plane, where it crosses this pixel's ray.
             const float denom = nb.n.dot(ray);
             if (!(denom < -1e-3f)) continue;
-            const Hypothesis c{nb.z * nb.n.dot(matcher.ray(un, vn)) / denom, nb.n};
+            const Hypothesis c{nb.z * nb.n.dot(matcher.ray(in * st, jn * st)) / denom, nb.n};
             // Converged regions share one plane: a candidate that is the pixel's own is not costed again.
             if (std::abs(c.z - best.z) < 1e-4f * best.z && c.n.dot(best.n) > 0.99999f) continue;
             consider(c);
           }
-          Random rng{o.seed ^ mix(static_cast<std::uint64_t>(i) * 131 + static_cast<std::uint64_t>(it) * 2 + static_cast<std::uint64_t>(colour) + 1)};
+          Random rng{o.seed ^ mix(static_cast<std::uint64_t>(k) * 131 + static_cast<std::uint64_t>(it) * 2 + static_cast<std::uint64_t>(colour) + 1)};
           const double scale = std::pow(0.5, it + 1);
           const double inv = 1.0 / best.z + (rng.uniform() * 2 - 1) * 0.5 * scale * (inv_hi - inv_lo);
           const Hypothesis base = best;
@@ -218,17 +224,17 @@ PmResult patchmatch(const cv::Mat& ref, const std::vector<PmSource>& sources, do
           consider({base.z, perturbed(base.n, scale, rng, ray)});
           const double inv2 = 1.0 / base.z + (rng.uniform() * 2 - 1) * 0.1 * scale * (inv_hi - inv_lo);
           if (inv2 > 0) consider({static_cast<float>(1.0 / inv2), perturbed(base.n, 0.5 * scale, rng, ray)});
-          hyp[i] = best, cost[i] = best_cost;
+          hyp[k] = best, cost[k] = best_cost;
         }
       });
 
-  for (int v = r; v < h - r; ++v)
-    for (int u = r; u < w - r; ++u) {
-      const std::size_t i = at(u, v);
-      out.cost.at<float>(v, u) = cost[i];
-      if (!textured[i] || !(cost[i] <= o.max_cost)) continue;
-      out.depth.at<float>(v, u) = hyp[i].z;
-      out.normal.at<cv::Vec3f>(v, u) = cv::Vec3f(hyp[i].n.x(), hyp[i].n.y(), hyp[i].n.z());
+  for (int j = lo; j < hi_v; ++j)
+    for (int i = lo; i < hi_u; ++i) {
+      const std::size_t k = at(i, j);
+      out.cost.at<float>(j, i) = cost[k];
+      if (!textured[k] || !(cost[k] <= o.max_cost)) continue;
+      out.depth.at<float>(j, i) = hyp[k].z;
+      out.normal.at<cv::Vec3f>(j, i) = cv::Vec3f(hyp[k].n.x(), hyp[k].n.y(), hyp[k].n.z());
     }
   return out;
 }

@@ -31,11 +31,13 @@ struct PmOptions {
   int window_radius = 4;                      // window of (2 r + 1)^2 pixels ...
   int window_step = 2;                        // ... sampled every `step` pixels (25 samples at 4 and 2)
   int iterations = 6;                         // red and black half-sweeps each
+  int stride = 2;                             // a depth for every stride-th pixel in x and y (windows keep full resolution)
   double min_texture_sd = 1.0;                // reference windows flatter than this (grey levels) are not matched
   double max_cost = 0.5;                      // 1 - NCC above this: no depth
   std::uint64_t seed = 1;
 };
 
+// Maps of (width / stride) x (height / stride): map pixel (i, j) is image pixel (stride i, stride j).
 struct PmResult {
   cv::Mat depth;   // CV_32F, NaN where unmatched
   cv::Mat normal;  // CV_32FC3, unit normals in the reference camera frame (towards it)

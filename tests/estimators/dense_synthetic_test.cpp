@@ -132,6 +132,15 @@ TEST(DenseSynthetic, SlantedPlaneHasNoSubPixelBias) {
   o.progress = ProgressStyle::Silent;
   const DenseResult pm = densify(cam, images, sparse, o);
   const std::vector<double> pm_bias = bias_by_fraction(pm, images, cam, rc);
+  // The depth-map cache: a run that fills it and one that reads it give the uncached cloud exactly.
+  o.cache_dir = dir / "maps";
+  for (int pass = 0; pass < 2; ++pass) {
+    const DenseResult again = densify(cam, images, sparse, o);
+    ASSERT_EQ(again.cloud.size(), pm.cloud.size()) << "pass " << pass;
+    EXPECT_EQ(again.cloud.positions, pm.cloud.positions) << "pass " << pass;
+  }
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "maps"), std::filesystem::directory_iterator()), 12);  // depth + normals per image
+  o.cache_dir.clear();
   o.matcher = DenseMatcher::Sgm;
   const DenseResult sgm = densify(cam, images, sparse, o);
   const std::vector<double> sgm_bias = bias_by_fraction(sgm, images, cam, rc);

@@ -55,6 +55,7 @@ struct DenseOptions {
   int pm_sources = 4;              // PatchMatch: source views per image (the best, then those in other directions)
   int pm_iterations = 6;           // PatchMatch: red-black sweeps
   double pm_max_cost = 0.5;        // PatchMatch: 1 - NCC above this gives no depth
+  std::filesystem::path cache_dir; // PatchMatch: depth and normal maps kept here by content hash (empty: none)
   int step_px = 2;                 // one point per step x step reference pixels (density control)
   int block_size = 7;              // SGBM matching block, odd (in upsampled pixels)
   bool nearest_only = true;        // keep a point only in the image nearest to it

@@ -79,6 +79,14 @@ struct DepthMap {
   // The depth this map measured along s's ray: with planes (PatchMatch), the nearest pixel's plane
   // where that ray crosses it, so that a slanted surface is not read a pixel off (on a steep face
   // seen obliquely a pixel is metres of depth); otherwise the nearest pixel's depth.
+  // Whether this map's surface at s faces its camera within 45 degrees: with planes, a depth seen
+  // at grazing incidence (a steep face from across the pit) is too uncertain to say that a point
+  // of another view lies in empty space. Without planes (SGM) always.
+  bool squarely(const Seen& s) const {
+    if (normals.empty() || !std::isfinite(z_at(s.u, s.v))) return true;
+    const cv::Vec3f nv = normals.at<cv::Vec3f>(s.v, s.u);
+    return std::abs(Eigen::Vector3d(nv[0], nv[1], nv[2]).dot(s.ray.normalized())) > std::cos(45.0 * std::numbers::pi / 180.0);
+  }
   double z_along(const Seen& s) const {
     const double z = z_at(s.u, s.v);
     if (normals.empty() || !std::isfinite(z)) return z;
@@ -507,7 +515,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
           const double s_k = mk.sigma_m(xk->z, o.matching_sigma_px);
           const double tol = o.consistency_sigmas * std::sqrt(s_i * s_i + s_k * s_k);
           // View k saw beyond X: X lies in space that view found empty (a free-space violation).
-          if (dk > xk->z + tol) ++violations;
+          if (dk > xk->z + tol && mk.squarely(*xk)) ++violations;
           if (std::abs(dk - xk->z) > tol) continue;
           const Eigen::Vector3d nk = mk.normal(xk->u, xk->v, o.normal_window_px);
           if (!nk.allFinite() || nk.dot(n_i) < cos_normal) continue;

@@ -210,7 +210,9 @@ std::string stage_key(const Stage& st, const fs::path& out) {
 std::vector<std::string> dense_args(const fs::path& model, const DenseSpec& d, const std::string& area, const std::string& out) {
   std::vector<std::string> args{"densify", model.string(), "--step", std::to_string(d.step_px)};
   if (d.partners != 1) args.insert(args.end(), {"--partners", std::to_string(d.partners)});
-  if (d.matcher != "sgm") args.insert(args.end(), {"--matcher", d.matcher});
+  // PatchMatch's depth maps are kept by content hash in the study's cache: a change of the fusion
+  // options alone re-runs the fusion, not the matching.
+  if (d.matcher != "sgm") args.insert(args.end(), {"--matcher", d.matcher, "--cache", "cache/dense"});
   args.insert(args.end(), {"--area", area, "-o", out});
   return args;
 }

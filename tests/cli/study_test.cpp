@@ -296,6 +296,22 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
     EXPECT_THAT(r.out, HasSubstr(line));
   EXPECT_THAT(r.out, HasSubstr("[18/18] report"));
   EXPECT_EQ(r.out.find("--raycast"), std::string::npos);
+  // The matcher is a study key: PatchMatch keeps its depth maps in the study's cache; a matcher
+  // pitlab does not have is an error at its line.
+  std::string text = test::read_file(kSource / "scenes/studies/open_pit_two_epochs.yaml");
+  text.replace(text.find("scene: ../open_pit.yaml"), 23, "scene: " + (kSource / "scenes/open_pit.yaml").string());
+  text.replace(text.find("flight: ../../flights/pit_rtk.yaml"), 34, "flight: " + (kSource / "flights/pit_rtk.yaml").string());
+  text.replace(text.find("dense: {step_px: 2}"), 19, "dense: {step_px: 2, matcher: patchmatch}");
+  test::write_file(dir / "pm.yaml", text);
+  const Result pm = pitlab(dir, "study " + (dir / "pm.yaml").string() + " -o " + (dir / "pm").string() + " --dry-run");
+  ASSERT_EQ(pm.code, 0) << pm.err;
+  EXPECT_THAT(pm.out, HasSubstr("] dense: would run: pitlab densify georef/model --step 2 --matcher patchmatch --cache cache/dense --area"));
+  text.replace(text.find("matcher: patchmatch"), 19, "matcher: census");
+  test::write_file(dir / "bad.yaml", text);
+  const Result bad = pitlab(dir, "--log-level warn study " + (dir / "bad.yaml").string() + " -o " + (dir / "bad").string() + " --dry-run");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("bad.yaml:"));
+  EXPECT_THAT(bad.err, HasSubstr("expected sgm or patchmatch (got 'census')"));
   EXPECT_TRUE(fs::exists(out / "config/flight_epoch.yaml"));
   EXPECT_FALSE(fs::exists(out / "scene"));
 }

@@ -76,22 +76,25 @@ struct DepthMap {
     if (!(r.z() > 0)) return std::nullopt;
     return Seen{static_cast<int>(std::lround(f * r.x() / r.z() + cx)), static_cast<int>(std::lround(f * r.y() / r.z() + cy)), r.z(), r / r.z()};
   }
-  // The depth this map measured along s's ray: with planes (PatchMatch), the nearest pixel's plane
-  // where that ray crosses it, so that a slanted surface is not read a pixel off (on a steep face
-  // seen obliquely a pixel is metres of depth); otherwise the nearest pixel's depth.
+  // PatchMatch's plane normal at an in-image pixel, in the rectified frame (towards the camera).
+  Eigen::Vector3d plane_normal(int u, int v) const {
+    const cv::Vec3f n = normals.at<cv::Vec3f>(v, u);
+    return {n[0], n[1], n[2]};
+  }
   // Whether this map's surface at s faces its camera within 45 degrees: with planes, a depth seen
   // at grazing incidence (a steep face from across the pit) is too uncertain to say that a point
   // of another view lies in empty space. Without planes (SGM) always.
   bool squarely(const Seen& s) const {
     if (normals.empty() || !std::isfinite(z_at(s.u, s.v))) return true;
-    const cv::Vec3f nv = normals.at<cv::Vec3f>(s.v, s.u);
-    return std::abs(Eigen::Vector3d(nv[0], nv[1], nv[2]).dot(s.ray.normalized())) > std::cos(45.0 * std::numbers::pi / 180.0);
+    return std::abs(plane_normal(s.u, s.v).dot(s.ray.normalized())) > std::cos(45.0 * std::numbers::pi / 180.0);
   }
+  // The depth this map measured along s's ray: with planes (PatchMatch), the nearest pixel's plane
+  // where that ray crosses it, so that a slanted surface is not read a pixel off (on a steep face
+  // seen obliquely a pixel is metres of depth); otherwise the nearest pixel's depth.
   double z_along(const Seen& s) const {
     const double z = z_at(s.u, s.v);
     if (normals.empty() || !std::isfinite(z)) return z;
-    const cv::Vec3f nv = normals.at<cv::Vec3f>(s.v, s.u);
-    const Eigen::Vector3d n(nv[0], nv[1], nv[2]);
+    const Eigen::Vector3d n = plane_normal(s.u, s.v);
     const Eigen::Vector3d x0((s.u - cx) * z / f, (s.v - cy) * z / f, z);
     const double denom = n.dot(s.ray);
     if (!(std::abs(denom) > 1e-3)) return z;
@@ -116,8 +119,7 @@ struct DepthMap {
     if (!normals.empty()) {
       if (u < 0 || v < 0 || u >= normals.cols || v >= normals.rows || !std::isfinite(z_at(u, v)))
         return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-      const cv::Vec3f n = normals.at<cv::Vec3f>(v, u);
-      return rect_from_world.transpose() * Eigen::Vector3d(n[0], n[1], n[2]);  // towards the camera, as PatchMatch keeps it
+      return rect_from_world.transpose() * plane_normal(u, v);  // towards the camera, as PatchMatch keeps it
     }
     const Eigen::Vector3d l = point(u - h, v), r = point(u + h, v), t = point(u, v - h), b = point(u, v + h);
     Eigen::Vector3d nrm = (r - l).cross(b - t);
@@ -248,6 +250,9 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     if (colour) *colour = u;
     return g;
   };
+  // Each image's bytes hashed once for the cache keys (an image is the source of several others).
+  std::vector<std::uint64_t> hashes(pm && !o.cache_dir.empty() ? n : 0);
+  tbb::parallel_for(std::size_t{0}, hashes.size(), [&](std::size_t k) { hashes[k] = fnv1a64(read_file(images[k].path)); });
   auto match_patchmatch = [&](std::size_t q) {
     DensePair& p = pairs[q];
     const auto i = static_cast<std::size_t>(p.reference);
@@ -255,32 +260,39 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     cv::Mat colour;
     const cv::Mat ref = undistorted(i, &colour);
     if (ref.empty()) return;  // reported as an image with nothing matched
+    // The sources are read only when their maps are not in the cache.
     std::vector<detail::PmSource> sources;
     std::vector<double> bases;
-    for (int j : p.sources) {
-      const Pose& b = images[static_cast<std::size_t>(j)].pose;
-      detail::PmSource s;
-      s.gray = undistorted(static_cast<std::size_t>(j), nullptr);
-      if (s.gray.empty()) continue;
-      s.R = b.world_from_cam.transpose() * a.world_from_cam;
-      s.t = b.world_from_cam.transpose() * (a.centre - b.centre);
-      bases.push_back((b.centre - a.centre).norm());
-      sources.push_back(std::move(s));
-    }
+    auto read_sources = [&] {
+      for (int j : p.sources) {
+        const Pose& b = images[static_cast<std::size_t>(j)].pose;
+        detail::PmSource s;
+        s.gray = undistorted(static_cast<std::size_t>(j), nullptr);
+        if (s.gray.empty()) continue;
+        s.R = b.world_from_cam.transpose() * a.world_from_cam;
+        s.t = b.world_from_cam.transpose() * (a.centre - b.centre);
+        bases.push_back((b.centre - a.centre).norm());
+        sources.push_back(std::move(s));
+      }
+    };
     std::vector<double> zs;
     for (int k : seen[i]) zs.push_back(a.cam_from_world_point(sparse[static_cast<std::size_t>(k)]).z());
-    if (sources.empty() || zs.size() < 10) return;
+    if (o.cache_dir.empty()) read_sources();
+    if ((o.cache_dir.empty() && sources.empty()) || p.sources.empty() || zs.size() < 10) return;
     std::sort(zs.begin(), zs.end());
     // The cache key: the images' bytes, the poses and every option the maps depend on.
-    std::string key_text = fmt::format("pm1 {} {} {} {} {} {}\n", f_pm, cam.cx_px, cam.cy_px, o.pm_iterations, o.pm_max_cost, o.min_texture_sd);
-    for (std::size_t k : std::vector<std::size_t>{i}) key_text += fmt::format("{:016x}\n", fnv1a64(read_file(images[k].path)));
-    for (int j : p.sources) key_text += fmt::format("{:016x}\n", fnv1a64(read_file(images[static_cast<std::size_t>(j)].path)));
-    for (std::size_t k = 0; k <= p.sources.size(); ++k) {
-      const Pose& x = k == 0 ? a : images[static_cast<std::size_t>(p.sources[k - 1])].pose;
-      for (int e = 0; e < 9; ++e) key_text += fmt::format("{:.17g} ", x.world_from_cam(e / 3, e % 3));
-      key_text += fmt::format("{:.17g} {:.17g} {:.17g} {} {}\n", x.centre.x(), x.centre.y(), x.centre.z(), o.step_px, zs.size());
+    std::string key;
+    if (!o.cache_dir.empty()) {
+      std::string key_text = fmt::format("pm1 {} {} {} {} {} {}\n", f_pm, cam.cx_px, cam.cy_px, o.pm_iterations, o.pm_max_cost, o.min_texture_sd);
+      key_text += fmt::format("{:016x}\n", hashes[i]);
+      for (int j : p.sources) key_text += fmt::format("{:016x}\n", hashes[static_cast<std::size_t>(j)]);
+      for (std::size_t k = 0; k <= p.sources.size(); ++k) {
+        const Pose& x = k == 0 ? a : images[static_cast<std::size_t>(p.sources[k - 1])].pose;
+        for (int e = 0; e < 9; ++e) key_text += fmt::format("{:.17g} ", x.world_from_cam(e / 3, e % 3));
+        key_text += fmt::format("{:.17g} {:.17g} {:.17g} {} {}\n", x.centre.x(), x.centre.y(), x.centre.z(), o.step_px, zs.size());
+      }
+      key = fmt::format("{:016x}", fnv1a64(key_text));
     }
-    const std::string key = fmt::format("{:016x}", fnv1a64(key_text));
     detail::PmOptions po;
     po.min_depth = 0.8 * zs[zs.size() / 100], po.max_depth = 1.25 * zs[zs.size() - 1 - zs.size() / 100];
     po.iterations = o.pm_iterations, po.max_cost = o.pm_max_cost, po.min_texture_sd = o.min_texture_sd;
@@ -300,6 +312,8 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
       }
     }
     if (pr.depth.empty() || pr.normal.empty()) {
+      if (!o.cache_dir.empty()) read_sources();
+      if (sources.empty()) return;
       pr = detail::patchmatch(ref, sources, f_pm, cam.cx_px, cam.cy_px, po);
       if (!o.cache_dir.empty()) {
         // Written under a temporary name and renamed: a killed run leaves no half map for the next.
@@ -322,6 +336,8 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     m.px_scale = po.stride;
     m.f = f_pm / po.stride, m.cx = cam.cx_px / po.stride, m.cy = cam.cy_px / po.stride;
     m.step = std::max(1, o.step_px / po.stride);
+    if (bases.empty())  // read from the cache: the sources' bases from their poses
+      for (int j : p.sources) bases.push_back((images[static_cast<std::size_t>(j)].pose.centre - a.centre).norm());
     m.base_m = upper_median(bases);
     m.depth = pr.depth;
     m.normals = pr.normal;

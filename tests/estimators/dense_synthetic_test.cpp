@@ -186,10 +186,10 @@ TEST(DenseSynthetic, SteepBenchFaceIsReconstructed) {
                 steep.at[0].completeness, steep.at[0].accuracy, steep.at[1].completeness, steep.at[1].accuracy, steep.samples,
                 flat.at[0].completeness, flat.at[0].accuracy, flat.at[1].completeness, flat.at[1].accuracy);
   }
-  // Measured (PatchMatch / SGBM): the face's points within 1 GSD of the true face 0.975 / 0.752,
-  // the face's samples within 2 GSD of a point 0.898 / 0.832 (one point every 2 pixels, which the
+  // Measured (PatchMatch / SGBM): the face's points within 1 GSD of the true face 0.979 / 0.752,
+  // the face's samples within 2 GSD of a point 0.923 / 0.832 (one point every 2 pixels, which the
   // face's foreshortening spreads 2.4 times wider along its slope), the flat ground's within
-  // 1 GSD 0.854 / 0.581 (at most about 0.76 within 1 GSD of a perfect 2-pixel grid, more with
+  // 1 GSD 0.855 / 0.581 (at most about 0.76 within 1 GSD of a perfect 2-pixel grid, more with
   // the neighbouring images' points).
   const auto& steep = score[0].classes[2];
   ASSERT_GT(steep.samples, 1000u);

@@ -4,6 +4,7 @@
 // base). A and B are DEM GeoTIFFs or point clouds, gridded on one snapped grid at --res.
 // Writes DIR/volume.json and DIR/dod.tif.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <filesystem>
@@ -89,6 +90,9 @@ Runner add_volume(CLI::App& app) {
   sub->add_option("--lod-t,--lod", a->o.lod_t, "level of detection = t x sigma_dz (1.96: 95 %; 0: none)")->check(CLI::NonNegativeNumber);
   sub->add_option("--correlated-sigma", a->o.correlated_sigma_m, "spatially correlated error, 1-sigma, m");
   sub->add_option("--correlation-range", a->o.correlation_range_m, "its range, m (spherical variogram)");
+  sub->add_option("--min-coverage", a->o.min_coverage,
+                  "share of the area that must have data (0-1); below it the volume is flagged incomplete (default 0.95)")
+      ->check(CLI::Range(0.0, 1.0));
   auto* sys = sub->add_option("--systematic-sigma", a->o.systematic_sigma_m, "vertical bias common to the area, 1-sigma, m");
   sub->add_option("--systematic-from", a->systematic_from,
                   "instead: the vertical datum sigma stated by georef.json (datum_sigma_m) or icp.json files, in quadrature (one per epoch not aligned onto another)")
@@ -146,13 +150,18 @@ Runner add_volume(CLI::App& app) {
                    {"cell_m", dod.transform.cell_width}};
     write_text_atomically(out / "volume.json", j.dump(1) + "\n");
     write_geotiff(out / "dod.tif", dod);
-    fmt::print("volume over {:.1f} m^2 ({:.1f} m^2 without data){}:\n", v.valid_area_m2, v.nodata_area_m2, o.mask ? " inside the mask" : "");
+    fmt::print("volume over {:.1f} m^2 ({:.1f} m^2 without data: {:.1f} % covered{}){}:\n", v.valid_area_m2, v.nodata_area_m2, 100.0 * v.coverage,
+               v.incomplete ? ", INCOMPLETE" : "", o.mask ? " inside the mask" : "");
     fmt::print("  cut {:.3f} m^3, fill {:.3f} m^3, net {:+.3f} m^3 +- {:.3f} m^3 (1 sigma: random {:.3f}, correlated {:.3f}, systematic {:.3f})\n",
                v.cut_m3, v.fill_m3, v.net_m3, v.sigma.total_m3, v.sigma.random_m3, v.sigma.correlated_m3, v.sigma.systematic_m3);
     if (v.mean_lod_m > 0)
       fmt::print("  beyond LoD ({:.3f} m mean, t = {}): cut {:.3f} m^3, fill {:.3f} m^3, net {:+.3f} m^3 over {:.1f} m^2\n", v.mean_lod_m,
                  v.lod_t, v.lod_cut_m3, v.lod_fill_m3, v.lod_net_m3, v.lod_area_m2);
     if (a->plane) fmt::print("  below the plane z = {} m: {:.3f} m^3; above it: {:.3f} m^3\n", *a->plane, v.cut_m3, v.fill_m3);
+    if (v.incomplete)
+      spdlog::warn("volume: INCOMPLETE: {:.1f} % of the area ({:.1f} m^2) has no data and counts for nothing; change under those holes "
+                "is missing from the net (below --min-coverage {:g}; fill the holes or bridge them, e.g. pitlab dem --max-edge)",
+                100.0 * (1.0 - v.coverage), v.nodata_area_m2, o.min_coverage);
     fmt::print("wrote {}\n", (out / "volume.json").string());
     return 0;
   };

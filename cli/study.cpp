@@ -229,8 +229,11 @@ void print_headlines(const json& report) {
     return report[a][b].get<double>();
   };
   if (auto v = get("volume", "error_pct"))
-    fmt::print("volume:  {:.3f} m^3 estimated, {:.3f} m^3 true: error {:+.3f} %\n", report["volume"]["estimate_m3"].get<double>(),
-               report["volume"]["truth_m3"].get<double>(), *v);
+    fmt::print("volume:  {:.3f} m^3 estimated, {:.3f} m^3 true: error {:+.3f} %{}\n", report["volume"]["estimate_m3"].get<double>(),
+               report["volume"]["truth_m3"].get<double>(), *v,
+               report["volume"].value("incomplete", false)
+                   ? fmt::format(" (INCOMPLETE: {:.1f} % of the area without data)", 100.0 * (1.0 - report["volume"].value("coverage", 0.0)))
+                   : "");
   if (auto h = get("check", "rmse_h_m"))
     fmt::print("check:   {} points: RMSE_H {:.4f} m ({:.2f} GSD), RMSE_V {:.4f} m ({:.2f} GSD)\n", report["check"]["n"].get<int>(), *h,
                *get("check", "rmse_h_gsd"), *get("check", "rmse_v_m"), *get("check", "rmse_v_gsd"));

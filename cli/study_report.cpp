@@ -682,7 +682,9 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                    {"cut_m3", v.at("cut_m3")},
                    {"fill_m3", v.at("fill_m3")},
                    {"valid_area_m2", v.at("valid_area_m2")},
-                   {"nodata_area_m2", v.at("nodata_area_m2")}};
+                   {"nodata_area_m2", v.at("nodata_area_m2")},
+                   {"coverage", v.value("coverage", json(nullptr))},
+                   {"incomplete", v.value("incomplete", false)}};
   } else if (s.volume) {
     const json v = read_json(out / "volume/volume.json");
     const json* tv = nullptr;
@@ -710,7 +712,9 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                    {"cut_m3", v.at("cut_m3")},
                    {"fill_m3", v.at("fill_m3")},
                    {"valid_area_m2", v.at("valid_area_m2")},
-                   {"nodata_area_m2", v.at("nodata_area_m2")}};
+                   {"nodata_area_m2", v.at("nodata_area_m2")},
+                   {"coverage", v.value("coverage", json(nullptr))},
+                   {"incomplete", v.value("incomplete", false)}};
   }
 
   if (s.m3c2) j["m3c2"] = m3c2_report(s, out, truth, dir);

@@ -97,6 +97,9 @@ json volume_record(const VolumeResult& v, const VolumeOptions& o, const Frame& f
   j["mask_area_m2"] = v.mask_area_m2;
   j["valid_area_m2"] = v.valid_area_m2;
   j["nodata_area_m2"] = v.nodata_area_m2;
+  j["coverage"] = v.coverage;
+  j["min_coverage"] = o.min_coverage;
+  j["incomplete"] = v.incomplete;
   j["sigma_net"] = uncertainty(v.sigma);
   j["lod"] = {{"t", v.lod_t},           {"mean_lod_m", v.mean_lod_m}, {"cut_m3", v.lod_cut_m3},
               {"fill_m3", v.lod_fill_m3}, {"net_m3", v.lod_net_m3},   {"area_m2", v.lod_area_m2},

@@ -163,6 +163,7 @@ std::string VolumeOptions::problem() const {
   if (!(correlated_sigma_m >= 0) || !(correlation_range_m >= 0)) return "the correlated error's sigma and range must be >= 0";
   if (correlated_sigma_m > 0 && !(correlation_range_m > 0)) return "a correlated error needs its correlation range (> 0 m)";
   if (!(systematic_sigma_m >= 0)) return "the systematic sigma must be >= 0";
+  if (!(min_coverage >= 0 && min_coverage <= 1)) return fmt::format("min_coverage must be in [0, 1], not {}", min_coverage);
   return "";
 }
 
@@ -202,6 +203,8 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   if (o.mask && v.mask_area_m2 == 0) throw InputError({}, "the mask polygon lies outside the raster");
   if (v.valid_area_m2 == 0) throw InputError({}, o.mask ? "the raster has no data inside the mask polygon" : "the raster has no data");
   v.net_m3 = v.fill_m3 - v.cut_m3;
+  v.coverage = v.valid_area_m2 / v.mask_area_m2;
+  v.incomplete = v.coverage < o.min_coverage;
   v.lod_net_m3 = v.lod_fill_m3 - v.lod_cut_m3;
   v.mean_lod_m = lod_sum / v.valid_area_m2;
   v.sigma = combine(random_var, v.valid_area_m2, o);

@@ -211,6 +211,10 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
                      "{} m&sup2; without data.</p>\n",
                      xml_escape(v.value("definition", "")), xml_escape(v.value("area", "")), num(find(v, "cut_m3"), 3), num(find(v, "fill_m3"), 3),
                      num(find(v, "nodata_area_m2"), 2));
+  if (v.value("incomplete", false))
+    t += fmt::format("<p class=\"note\"><b>Incomplete:</b> {:.1f} % of the area has no data in one DSM or both; change under those holes is "
+                     "missing from the estimate and from its stated uncertainty.</p>\n",
+                     100.0 * (1.0 - v.value("coverage", 0.0)));
   if (v.contains("uncertainty")) {
     const json& u = v.at("uncertainty");
     const json w = u.value("truth_within_95", json(nullptr));

@@ -435,6 +435,28 @@ TEST(Cli, VolumeAgainstAPlaneSurveyedOutsideAPolygon) {
   EXPECT_NEAR(v1["net_m3"].get<double>(), -16.0, 3.0);  // the pit's 4 x 4 x 1 m, its walls smeared over a cell
   expect_one_line_error(pitlab(dir, fmt::format("--log-level warn volume --after {0}/deck.tif --before {0}/deck.tif --plane-outside {0}/pit.csv -o {0}/v3", d)),
                         {"--plane-outside needs --plane"});
+  // The pit's cells without data (its points removed: the 10 x 10 cells of 0.5 m between the
+  // nearest points left, 6.25 % of the 20 x 20 m deck): the volume misses the pit and says so, in its
+  // record and on the console; a user who accepts 90 % coverage gets no flag.
+  PointCloud holed = c;
+  holed.positions.clear();
+  for (const auto& p : c.positions)
+    if (!(std::abs(p.x()) < 2.6 && std::abs(p.y()) < 2.6)) holed.positions.push_back(p);
+  write_cloud(dir / "holed.ply", holed);
+  r = pitlab(dir, fmt::format("dem {0}/holed.ply --res 0.5 --max-edge 1 -o {0}/holed.tif", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = pitlab(dir, fmt::format("volume --after {0}/holed.tif --plane 0.3 -o {0}/v4", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v4 = nlohmann::json::parse(test::read_file(dir / "v4/volume.json"));
+  EXPECT_TRUE(v4["incomplete"].get<bool>());
+  EXPECT_NEAR(v4["coverage"].get<double>(), 1.0 - 25.0 / 400.0, 1e-9);
+  EXPECT_NEAR(v4["net_m3"].get<double>(), 0.0, 0.5);
+  EXPECT_NE(r.out.find("INCOMPLETE"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("INCOMPLETE"), std::string::npos) << r.err;
+  r = pitlab(dir, fmt::format("volume --after {0}/holed.tif --plane 0.3 --min-coverage 0.9 -o {0}/v5", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(nlohmann::json::parse(test::read_file(dir / "v5/volume.json"))["incomplete"].get<bool>());
+  EXPECT_EQ(r.err.find("INCOMPLETE"), std::string::npos) << r.err;
 }
 
 TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {

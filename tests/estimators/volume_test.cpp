@@ -77,6 +77,36 @@ TEST(Volume, ConstantAndSmoothChangesOverAPolygon) {
 // (5 cm per cell of the DoD): random 1 x sqrt(10,000) x 0.05 = 5 m^3; a correlated 5 cm error of
 // 50 m range over A = 10,000 m^2 (L = 56.4 m >= a): 10,000 x 0.05 x sqrt(2500 / (5 x 3183)) =
 // 198 m^3; a 2 cm systematic error: 200 m^3.
+// A hole holding change: a 10 x 10 m area of 0.5 m cells, 2 m of cut over its west 2 m (40 cells
+// x 10 rows of 400: 10 % of the area, 40 m^3). With the cut's cells without data the net misses
+// all of it, and the volume says so: coverage 0.9 < 0.95, incomplete. With 1 % without data it
+// is complete by the default 0.95 and incomplete by a user's 0.995.
+TEST(Volume, AreaWithTooLittleDataIsFlaggedIncomplete) {
+  Raster dod = grid(0.5, 20, 20, 0.0);
+  for (int r = 0; r < 20; ++r)
+    for (int c = 0; c < 4; ++c) dod.at(c, r) = -2.0;
+  VolumeResult v = volume(dod, {});
+  EXPECT_NEAR(v.net_m3, -40.0, 1e-9);
+  EXPECT_DOUBLE_EQ(v.coverage, 1.0);
+  EXPECT_FALSE(v.incomplete);
+  for (int r = 0; r < 20; ++r)
+    for (int c = 0; c < 2; ++c) dod.at(c, r) = std::nan("");
+  v = volume(dod, {});
+  EXPECT_NEAR(v.net_m3, -20.0, 1e-9);
+  EXPECT_NEAR(v.coverage, 0.9, 1e-12);
+  EXPECT_TRUE(v.incomplete);
+  for (int r = 0; r < 20; ++r) dod.at(1, r) = -2.0;
+  for (int r = 4; r < 20; ++r) dod.at(0, r) = -2.0;
+  v = volume(dod, {});
+  EXPECT_NEAR(v.coverage, 0.99, 1e-12);
+  EXPECT_FALSE(v.incomplete);
+  VolumeOptions strict;
+  strict.min_coverage = 0.995;
+  EXPECT_TRUE(volume(dod, strict).incomplete);
+  strict.min_coverage = 1.5;
+  EXPECT_THROW(volume(dod, strict), InputError);
+}
+
 TEST(Volume, UncertaintyPartsByHand) {
   const Raster dod = Raster::filled(100, 100, {0, 100, 1, -1}, kEnu, 0.0);
   VolumeOptions o;

@@ -17,6 +17,12 @@
 //               J. Glaciol. 55(192); used for DoD volumes by Anderson 2019, ESPL 44).
 //   systematic  a vertical bias common to the whole area (the two epochs' vertical georeferencing
 //               difference) does not average out: sigma_V = A sigma_sys.
+// Cells without data (a hole of the DEMs, e.g. a steep face the dense matching lost) count for
+// nothing: where change lies under them, the net volume misses it and no sigma above says so. A
+// volume whose area is covered less than min_coverage is therefore flagged `incomplete`; the
+// default 0.95 is the coverage pitlab's rendered pit study must reach (issue 25) and the share at
+// which a hole the size of the pit's cut-back benches changes its net volume by more than the
+// 1-1.5 % real surveys reach (docs/studies.md).
 // Level of detection (Wheaton et al. 2010, Earth Surf. Process. Landforms 35): a cell's change is
 // significant when |dz| > LoD_i = t sigma_dz,i; thresholded volumes count only those cells.
 #pragma once
@@ -49,6 +55,7 @@ struct VolumeOptions {
   double lod_t = 1.96;  // LoD = t sigma_dz (1.96: 95 % for normal errors); 0 = no thresholded volumes
   double correlated_sigma_m = 0.0, correlation_range_m = 0.0;
   double systematic_sigma_m = 0.0;
+  double min_coverage = 0.95;  // valid / mask area below this: the result is flagged incomplete
 
   std::string problem() const;
 };
@@ -63,6 +70,8 @@ struct VolumeResult {
   double mask_area_m2 = 0.0;    // of the mask (or of the grid)
   double valid_area_m2 = 0.0;   // inside the mask with data
   double nodata_area_m2 = 0.0;  // inside the mask without data: the volume there is unknown
+  double coverage = 0.0;        // valid_area_m2 / mask_area_m2
+  bool incomplete = false;      // coverage < VolumeOptions::min_coverage
   VolumeUncertainty sigma;      // of net_m3 over valid_area_m2
   // LoD-thresholded (cells with |dz| > t sigma_dz,i); all zero when lod_t == 0 or sigma_dz == 0.
   double lod_t = 0.0;

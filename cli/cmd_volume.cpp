@@ -30,7 +30,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct VolumeArgs {
-  std::string before, after, mask, out, frame, sigma_before, sigma_after, plane_outside;
+  std::string before, after, mask, out, frame, sigma_before, sigma_after, plane_outside, stable, stable_outside;
+  int ranges = 2;
   std::vector<std::string> systematic_from;
   std::optional<double> plane;
   double res = 0.0;
@@ -90,6 +91,13 @@ Runner add_volume(CLI::App& app) {
   sub->add_option("--lod-t,--lod", a->o.lod_t, "level of detection = t x sigma_dz (1.96: 95 %; 0: none)")->check(CLI::NonNegativeNumber);
   sub->add_option("--correlated-sigma", a->o.correlated_sigma_m, "spatially correlated error, 1-sigma, m");
   sub->add_option("--correlation-range", a->o.correlation_range_m, "its range, m (spherical variogram)");
+  auto* st = sub->add_option("--stable", a->stable,
+                              "polygon of stable ground (GeoJSON/CSV): the DoD's values there are its errors; their variogram gives the "
+                              "random and correlated terms");
+  sub->add_option("--stable-outside", a->stable_outside,
+                  "instead: polygon of the change; the stable ground is the rest of --mask (or of the DoD)")
+      ->excludes(st);
+  sub->add_option("--variogram-ranges", a->ranges, "spherical ranges fitted to the stable ground's variogram (1 or 2)")->check(CLI::Range(1, 2));
   sub->add_option("--min-coverage", a->o.min_coverage,
                   "share of the area that must have data (0-1); below it the volume is flagged incomplete (default 0.95)")
       ->check(CLI::Range(0.0, 1.0));
@@ -137,6 +145,45 @@ Runner add_volume(CLI::App& app) {
     }
     const Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, surface(a->before));
     if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
+    nlohmann::json stable_record;
+    if (!a->stable.empty() || !a->stable_outside.empty()) {
+      // Stable cells: wholly inside --stable, or wholly inside the mask and outside the change.
+      Raster w;
+      if (!a->stable.empty()) {
+        w = estimators::mask_fractions(dod, read_polygon(a->stable, dod.frame));
+        if (o.mask) {
+          const Raster m = estimators::mask_fractions(dod, *o.mask);
+          for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], m.values[i]);
+        }
+      } else {
+        const Raster change = estimators::mask_fractions(dod, read_polygon(a->stable_outside, dod.frame));
+        w = o.mask ? estimators::mask_fractions(dod, *o.mask) : Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 1.0);
+        for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], 1.0 - change.values[i]);
+      }
+      for (double& x : w.values) x = x >= 1.0 - 1e-9 ? 1.0 : 0.0;
+      estimators::VariogramOptions vo;
+      vo.ranges = a->ranges;
+      const auto e = estimators::empirical_variogram(dod, &w, vo);
+      o.dod_error = estimators::fit_variogram(e, a->ranges);
+      std::vector<double> z;
+      for (std::size_t i = 0; i < dod.values.size(); ++i)
+        if (w.values[i] > 0 && std::isfinite(dod.values[i])) z.push_back(dod.values[i]);
+      double mean = 0;
+      for (double x : z) mean += x;
+      mean /= static_cast<double>(z.size());
+      const double median = upper_median(z);
+      stable_record = {{"polygon", a->stable.empty() ? a->stable_outside : a->stable},
+                       {"polygon_is", a->stable.empty() ? "the change: stable = the rest of the area" : "the stable ground"},
+                       {"cells", z.size()},
+                       {"area_m2", static_cast<double>(z.size()) * dod.transform.cell_area()},
+                       {"mean_m", mean},
+                       {"median_m", median},
+                       {"empirical_variogram", estimators::empirical_variogram_record(e)}};
+      fmt::print("stable:  {} cells ({:.1f} m^2): DoD mean {:+.4f} m, median {:+.4f} m, sd {:.4f} m; variogram nugget sd {:.4f} m", z.size(),
+                 static_cast<double>(z.size()) * dod.transform.cell_area(), mean, median, std::sqrt(e.variance_m2), std::sqrt(o.dod_error->nugget_m2));
+      for (const auto& k : o.dod_error->components) fmt::print(", range {:.3g} m sd {:.4f} m", k.range_m, std::sqrt(k.sill_m2));
+      fmt::print("\n");
+    }
     const estimators::VolumeResult v = estimators::volume(dod, o);
 
     const fs::path out = a->out;
@@ -148,6 +195,7 @@ Runner add_volume(CLI::App& app) {
                    {"mask", a->mask},
                    {"systematic_from", a->systematic_from},
                    {"cell_m", dod.transform.cell_width}};
+    if (!stable_record.is_null()) j["stable_ground"] = stable_record;
     write_text_atomically(out / "volume.json", j.dump(1) + "\n");
     write_geotiff(out / "dod.tif", dod);
     fmt::print("volume over {:.1f} m^2 ({:.1f} m^2 without data: {:.1f} % covered{}){}:\n", v.valid_area_m2, v.nodata_area_m2, 100.0 * v.coverage,

@@ -18,6 +18,7 @@ add_library(pitlab_estimators STATIC
   src/sfm.cpp
   src/targets.cpp
   src/two_view.cpp
+  src/variogram.cpp
   src/video.cpp
   src/volume.cpp
 )

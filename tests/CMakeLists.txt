@@ -47,7 +47,7 @@ pitlab_add_test_exe(estimators unit estimators/features_test.cpp estimators/helm
 target_link_libraries(estimators_tests PRIVATE pitlab::estimators pitlab::validation opencv_imgproc opencv_imgcodecs)
 
 # Point-cloud estimators (ICP, DEMs, volumes) on clouds sampled from scenes/ truth surfaces.
-pitlab_add_test_exe(estimators_clouds unit estimators/dense_test.cpp estimators/dense_synthetic_test.cpp estimators/filter_test.cpp estimators/icp_test.cpp estimators/m3c2_test.cpp estimators/m3c2_scene_test.cpp estimators/planes_test.cpp estimators/pit_epochs_test.cpp estimators/dem_test.cpp estimators/volume_test.cpp core/test_util.cpp)
+pitlab_add_test_exe(estimators_clouds unit estimators/dense_test.cpp estimators/dense_synthetic_test.cpp estimators/filter_test.cpp estimators/icp_test.cpp estimators/m3c2_test.cpp estimators/m3c2_scene_test.cpp estimators/planes_test.cpp estimators/pit_epochs_test.cpp estimators/dem_test.cpp estimators/volume_test.cpp estimators/variogram_test.cpp core/test_util.cpp)
 target_link_libraries(estimators_clouds_tests PRIVATE pitlab::estimators pitlab::scenes pitlab::sim pitlab::validation opencv_imgcodecs)
 target_compile_definitions(estimators_clouds_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

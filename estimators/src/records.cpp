@@ -85,6 +85,22 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
   return j;
 }
 
+json variogram_model_record(const VariogramModel& m) {
+  json c = json::array();
+  for (const auto& k : m.components) c.push_back({{"sill_m2", k.sill_m2}, {"range_m", k.range_m}});
+  return {{"model", "nugget + spherical components (Hugonnet et al. 2022), fitted to the DoD on stable ground"},
+          {"nugget_m2", m.nugget_m2},
+          {"components", c},
+          {"sill_m2", m.sill_m2()},
+          {"rms_misfit_m2", m.rms_misfit_m2}};
+}
+
+json empirical_variogram_record(const EmpiricalVariogram& e) {
+  json bins = json::array();
+  for (std::size_t b = 0; b < e.lag_m.size(); ++b) bins.push_back({e.lag_m[b], e.gamma_m2[b], e.pairs[b]});
+  return {{"cells", e.cells}, {"variance_m2", e.variance_m2}, {"bins", bins}, {"bins_columns", {"lag_m", "gamma_m2", "pairs"}}};
+}
+
 json volume_record(const VolumeResult& v, const VolumeOptions& o, const Frame& frame) {
   json j;
   j["schema"] = "pitlab.volume";
@@ -109,6 +125,7 @@ json volume_record(const VolumeResult& v, const VolumeOptions& o, const Frame& f
                       {"correlated_sigma_m", o.correlated_sigma_m},
                       {"correlation_range_m", o.correlation_range_m},
                       {"systematic_sigma_m", o.systematic_sigma_m},
+                      {"measured", o.dod_error ? variogram_model_record(*o.dod_error) : json(nullptr)},
                       {"random", "per-cell errors independent between cells"},
                       {"correlated", "spherical variogram averaged over the area (Rolstad et al. 2009)"},
                       {"systematic", "a vertical bias common to the whole area; does not average out"}};

@@ -62,10 +62,18 @@ double correlated_factor(double area, double range) {
   return 1 - q + q * q * q / 5;
 }
 
-VolumeUncertainty combine(double random_var, double area, const VolumeOptions& o) {
+VolumeUncertainty combine(double random_var, double area, double cell_area, const VolumeOptions& o) {
   VolumeUncertainty u;
-  u.random_m3 = std::sqrt(random_var);
-  u.correlated_m3 = area * o.correlated_sigma_m * std::sqrt(correlated_factor(area, o.correlation_range_m));
+  if (o.dod_error) {
+    // mean_error_variance over N = area / A_c cells: nugget / N + sum_k s_k f; times area^2.
+    u.random_m3 = std::sqrt(area * cell_area * o.dod_error->nugget_m2);
+    double correlated = 0;
+    for (const auto& k : o.dod_error->components) correlated += k.sill_m2 * correlated_factor(area, k.range_m);
+    u.correlated_m3 = area * std::sqrt(correlated);
+  } else {
+    u.random_m3 = std::sqrt(random_var);
+    u.correlated_m3 = area * o.correlated_sigma_m * std::sqrt(correlated_factor(area, o.correlation_range_m));
+  }
   u.systematic_m3 = area * o.systematic_sigma_m;
   u.total_m3 = std::sqrt(u.random_m3 * u.random_m3 + u.correlated_m3 * u.correlated_m3 + u.systematic_m3 * u.systematic_m3);
   return u;
@@ -163,6 +171,10 @@ std::string VolumeOptions::problem() const {
   if (!(correlated_sigma_m >= 0) || !(correlation_range_m >= 0)) return "the correlated error's sigma and range must be >= 0";
   if (correlated_sigma_m > 0 && !(correlation_range_m > 0)) return "a correlated error needs its correlation range (> 0 m)";
   if (!(systematic_sigma_m >= 0)) return "the systematic sigma must be >= 0";
+  if (dod_error && (!(dod_error->nugget_m2 >= 0) || std::any_of(dod_error->components.begin(), dod_error->components.end(), [](const SphericalComponent& k) {
+                      return !(k.sill_m2 >= 0) || !(k.range_m > 0);
+                    })))
+    return "the stable-ground error model needs sills >= 0 and ranges > 0";
   if (!(min_coverage >= 0 && min_coverage <= 1)) return fmt::format("min_coverage must be in [0, 1], not {}", min_coverage);
   return "";
 }
@@ -207,8 +219,8 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   v.incomplete = v.coverage < o.min_coverage;
   v.lod_net_m3 = v.lod_fill_m3 - v.lod_cut_m3;
   v.mean_lod_m = lod_sum / v.valid_area_m2;
-  v.sigma = combine(random_var, v.valid_area_m2, o);
-  v.lod_sigma = combine(lod_random_var, v.lod_area_m2, o);
+  v.sigma = combine(random_var, v.valid_area_m2, ac, o);
+  v.lod_sigma = combine(lod_random_var, v.lod_area_m2, ac, o);
   return v;
 }
 

@@ -21,6 +21,7 @@
 #include "pitlab/core/orientation.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/pose.hpp"
+#include "pitlab/core/raster_io.hpp"
 #include "pitlab/core/transform.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -457,6 +458,43 @@ TEST(Cli, VolumeAgainstAPlaneSurveyedOutsideAPolygon) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(nlohmann::json::parse(test::read_file(dir / "v5/volume.json"))["incomplete"].get<bool>());
   EXPECT_EQ(r.err.find("INCOMPLETE"), std::string::npos) << r.err;
+}
+
+// The DoD's error measured on stable ground (--stable-outside the change): a 100 x 100 m DoD of
+// 1 m cells with independent errors of sd 0.1 m and a 20 x 20 m cut of 1 m. The variogram of
+// the 9,600 stable cells is flat at 0.01 m^2 (a nugget), so the random term is
+// sqrt(A A_c n) = sqrt(10,000 x 1 x 0.01) = 10 m^3 (+-10 %: the nugget of 9,600 cells is known to
+// 1.5 %, the fit's split between nugget and a short range is not), and the net is -400 m^3
+// within 4 of those sigmas. Without the option no such term is stated.
+TEST(Cli, VolumeUncertaintyFromStableGround) {
+  TempDir dir;
+  const Frame f = Frame::enu({47.5, 19.04, 110});
+  Raster before = Raster::filled(100, 100, {0, 100, 1, -1}, f, 0.0), after = before;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (int r = 0; r < 100; ++r)
+    for (int c = 0; c < 100; ++c) after.at(c, r) = noise(rng) + (c >= 40 && c < 60 && r >= 40 && r < 60 ? -1.0 : 0.0);
+  write_geotiff(dir / "before.tif", before);
+  write_geotiff(dir / "after.tif", after);
+  test::write_file(dir / "cut.csv", "# frame: ENU(47.5,19.04,110)\nx,y\n40,40\n60,40\n60,60\n40,60\n");
+  const std::string d = dir.path().string();
+  Result r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif --stable-outside {0}/cut.csv -o {0}/v", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v = nlohmann::json::parse(test::read_file(dir / "v/volume.json"));
+  EXPECT_EQ(v["stable_ground"]["cells"].get<int>(), 9600);
+  EXPECT_NEAR(v["stable_ground"]["empirical_variogram"]["variance_m2"].get<double>(), 0.01, 0.001);
+  EXPECT_NEAR(v["error_model"]["measured"]["sill_m2"].get<double>(), 0.01, 0.001);
+  const double random = v["sigma_net"]["random_m3"].get<double>(), total = v["sigma_net"]["total_m3"].get<double>();
+  EXPECT_NEAR(random, 10.0, 1.0) << v["error_model"]["measured"];
+  EXPECT_NEAR(v["net_m3"].get<double>(), -400.0, 4 * total);
+  EXPECT_NE(r.out.find("stable:  9600 cells"), std::string::npos) << r.out;
+  r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif -o {0}/w", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir / "w/volume.json"))["sigma_net"]["total_m3"].get<double>(), 0.0);
+  r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif --stable {0}/cut.csv --stable-outside {0}/cut.csv -o {0}/x", d));
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--stable excludes --stable-outside"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x"));
 }
 
 TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {

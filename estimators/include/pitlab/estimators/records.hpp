@@ -18,4 +18,9 @@ nlohmann::json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& 
 // volumes, the options' sigmas and assumptions.
 nlohmann::json volume_record(const VolumeResult& v, const VolumeOptions& o, const Frame& frame);
 
+// A fitted variogram (nugget, components, misfit) and the empirical one it was fitted to (bins
+// of lag, semivariance and pairs), as volume.json's error_model.measured and stable_ground hold them.
+nlohmann::json variogram_model_record(const VariogramModel& m);
+nlohmann::json empirical_variogram_record(const EmpiricalVariogram& e);
+
 }  // namespace pitlab::estimators

@@ -15,6 +15,11 @@
 //               disc of radius L = sqrt(A / pi): sigma_mean^2 = sigma_c^2 a^2 / (5 L^2) for L >= a,
 //               sigma_c^2 (1 - L / a + L^3 / (5 a^3)) for L < a (Rolstad, Haug & Denby 2009,
 //               J. Glaciol. 55(192); used for DoD volumes by Anderson 2019, ESPL 44).
+//   measured    instead of the two above, the DoD's error as measured on stable ground
+//               (VolumeOptions::dod_error, variogram.hpp: a nugget and one or two spherical ranges
+//               fitted to the DoD's values where nothing changed): random = sqrt(A A_c n) for the
+//               nugget n over the area's cells, correlated = A sqrt(sum_k s_k f(L, a_k)) with the
+//               disc factor f above per component (Hugonnet et al. 2022; Rolstad et al. 2009).
 //   systematic  a vertical bias common to the whole area (the two epochs' vertical georeferencing
 //               difference) does not average out: sigma_V = A sigma_sys.
 // Cells without data (a hole of the DEMs, e.g. a steep face the dense matching lost) count for
@@ -32,6 +37,7 @@
 
 #include "pitlab/core/polygon.hpp"
 #include "pitlab/core/raster.hpp"
+#include "pitlab/estimators/variogram.hpp"
 
 namespace pitlab::estimators {
 
@@ -55,6 +61,9 @@ struct VolumeOptions {
   double lod_t = 1.96;  // LoD = t sigma_dz (1.96: 95 % for normal errors); 0 = no thresholded volumes
   double correlated_sigma_m = 0.0, correlation_range_m = 0.0;
   double systematic_sigma_m = 0.0;
+  // The DoD's error measured on stable ground: replaces the random and correlated terms (the
+  // sigmas above then only set the LoD).
+  std::optional<VariogramModel> dod_error;
   double min_coverage = 0.95;  // valid / mask area below this: the result is flagged incomplete
 
   std::string problem() const;

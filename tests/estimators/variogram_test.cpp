@@ -1,0 +1,130 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "pitlab/core/error.hpp"
+#include "pitlab/estimators/variogram.hpp"
+
+namespace pitlab::estimators {
+namespace {
+
+const Frame kEnu = Frame::enu({47.5, 19.04, 110});
+
+// A Gaussian random field on a w x h grid of 1 m cells whose covariance is exactly spherical of
+// range a = 2 rho and sill 1: the plane z = 0 of 3D white noise averaged over balls of radius
+// rho (the overlap volume of two balls at distance h is the spherical model; a plane section of
+// an isotropic 3D field keeps its covariance). Discretised on the cells, so its range is 2 rho
+// to within about a cell.
+Raster spherical_field(int w, int h, int rho, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  const int pad = rho, nx = w + 2 * pad, ny = h + 2 * pad, nz = 2 * rho + 1;
+  std::vector<double> noise(static_cast<std::size_t>(nx) * ny * nz);
+  for (double& v : noise) v = normal(rng);
+  std::vector<std::array<int, 3>> ball;
+  for (int dz = -rho; dz <= rho; ++dz)
+    for (int dy = -rho; dy <= rho; ++dy)
+      for (int dx = -rho; dx <= rho; ++dx)
+        if (dx * dx + dy * dy + dz * dz <= rho * rho) ball.push_back({dx, dy, dz});
+  const double norm = 1.0 / std::sqrt(static_cast<double>(ball.size()));
+  Raster r = Raster::filled(w, h, {0, static_cast<double>(h), 1, -1}, kEnu, 0.0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double s = 0;
+      for (const auto& b : ball)
+        s += noise[(static_cast<std::size_t>(b[2] + rho) * ny + static_cast<std::size_t>(y + pad + b[1])) * nx + static_cast<std::size_t>(x + pad + b[0])];
+      r.at(x, y) = s * norm;
+    }
+  return r;
+}
+
+// Nugget 0.25 m^2 (independent per cell) plus a spherical component of sill 1 m^2 and range
+// 12 m (rho 6), on 250 x 250 cells: the fit recovers them. Tolerances: one field of 250 m holds
+// about (250 / 12)^2 = 430 independent patches, so its sill is known to about 1.4 / sqrt(430) =
+// 7 % (1 sigma); 20 % on the sill and the range, 0.05 m^2 on the nugget (3 sigma and more).
+TEST(Variogram, RecoversAKnownSphericalRangeSillAndNugget) {
+  Raster z = spherical_field(250, 250, 6, 7);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> nugget(0.0, 0.5);
+  for (double& v : z.values) v += nugget(rng);
+  const EmpiricalVariogram e = empirical_variogram(z, nullptr);
+  EXPECT_EQ(e.cells, 250u * 250u);
+  EXPECT_NEAR(e.variance_m2, 1.25, 0.25);
+  const VariogramModel m = fit_variogram(e, 1);
+  ASSERT_EQ(m.components.size(), 1u);
+  EXPECT_NEAR(m.nugget_m2, 0.25, 0.05);
+  EXPECT_NEAR(m.components[0].sill_m2, 1.0, 0.2);
+  EXPECT_NEAR(m.components[0].range_m, 12.0, 2.4);
+  // The empirical semivariance itself at about half the range: 0.25 + Sph(0.5) = 0.9375.
+  for (std::size_t b = 0; b < e.lag_m.size(); ++b)
+    if (std::abs(e.lag_m[b] - 6.0) < 0.5) {
+      EXPECT_NEAR(e.gamma_m2[b], 0.9375, 0.15) << e.lag_m[b];
+    }
+}
+
+// Two ranges: 2 rho = 4 m (sill 0.5) and 20 m (sill 1), no nugget. The two-range fit finds both
+// (20 % on each), where one range alone cannot fit the short lags as well.
+TEST(Variogram, TwoRangesAreSeparated) {
+  Raster a = spherical_field(300, 300, 2, 3), b = spherical_field(300, 300, 10, 5);
+  Raster z = a;
+  for (std::size_t i = 0; i < z.values.size(); ++i) z.values[i] = std::sqrt(0.5) * a.values[i] + b.values[i];
+  const EmpiricalVariogram e = empirical_variogram(z, nullptr);
+  const VariogramModel two = fit_variogram(e, 2), one = fit_variogram(e, 1);
+  ASSERT_EQ(two.components.size(), 2u);
+  EXPECT_NEAR(two.components[0].range_m, 4.0, 0.8);
+  EXPECT_NEAR(two.components[0].sill_m2, 0.5, 0.1);
+  EXPECT_NEAR(two.components[1].range_m, 20.0, 4.0);
+  EXPECT_NEAR(two.components[1].sill_m2, 1.0, 0.2);
+  EXPECT_LT(two.nugget_m2, 0.05);
+  EXPECT_LT(two.rms_misfit_m2, 0.5 * one.rms_misfit_m2);
+}
+
+// Only the stable cells enter: a field of pure nugget (sd 0.1 m) on the stable half and a 5 m
+// step on the other (the change): the variogram of the stable half is flat at 0.01 m^2.
+TEST(Variogram, OnlyStableCellsEnter) {
+  Raster z = Raster::filled(100, 100, {0, 100, 1, -1}, kEnu, 0.0), stable = z;
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (int r = 0; r < 100; ++r)
+    for (int c = 0; c < 100; ++c) {
+      z.at(c, r) = noise(rng) + (c >= 50 ? -5.0 : 0.0);
+      stable.at(c, r) = c < 50 ? 1.0 : 0.0;
+    }
+  z.at(3, 3) = std::nan("");
+  const EmpiricalVariogram e = empirical_variogram(z, &stable);
+  EXPECT_EQ(e.cells, 4999u);
+  for (double g : e.gamma_m2) EXPECT_NEAR(g, 0.01, 0.003);
+  const VariogramModel m = fit_variogram(e, 1);
+  EXPECT_NEAR(m.sill_m2(), 0.01, 0.002);
+}
+
+// Rolstad et al. 2009's disc approximation by hand: sill 1 m^2, range 100 m. Over a disc of
+// radius L = 200 m (A = pi 40,000): a^2 / (5 L^2) = 0.05; of radius 50 m: 1 - 0.5 + 0.125 / 5 =
+// 0.525; a nugget of 0.04 m^2 over 10,000 cells adds 4e-6.
+TEST(Variogram, MeanErrorVarianceOverADisc) {
+  VariogramModel m;
+  m.components = {{1.0, 100.0}};
+  EXPECT_NEAR(mean_error_variance(m, std::numbers::pi * 200 * 200, 1e6), 0.05, 1e-12);
+  EXPECT_NEAR(mean_error_variance(m, std::numbers::pi * 50 * 50, 1e6), 0.525, 1e-12);
+  m.nugget_m2 = 0.04;
+  EXPECT_NEAR(mean_error_variance(m, std::numbers::pi * 200 * 200, 1e4), 0.05 + 4e-6, 1e-12);
+  EXPECT_DOUBLE_EQ(m.gamma(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(m.gamma(100.0), 1.04);
+  EXPECT_NEAR(m.gamma(50.0), 0.04 + 0.6875, 1e-12);
+}
+
+TEST(VariogramBadInput, TooFewCellsOrBadOptions) {
+  Raster z = Raster::filled(9, 9, {0, 9, 1, -1}, kEnu, 0.0);
+  EXPECT_THROW(empirical_variogram(z, nullptr), InputError);  // 81 cells
+  VariogramOptions o;
+  o.ranges = 3;
+  Raster big = Raster::filled(50, 50, {0, 50, 1, -1}, kEnu, 0.0);
+  EXPECT_THROW(empirical_variogram(big, nullptr, o), InputError);
+  Raster other = Raster::filled(40, 50, {0, 50, 1, -1}, kEnu, 1.0);
+  EXPECT_THROW(empirical_variogram(big, &other), InputError);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

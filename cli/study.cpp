@@ -72,6 +72,18 @@ std::uint64_t hash_path(const fs::path& p) {
   return fnv1a64(all);
 }
 
+// The volume stage's stable ground (VolumeSpec::stable), before its "-o DIR".
+void add_stable(Stage& v, const VolumeSpec& spec) {
+  if (spec.stable.empty()) return;
+  if (spec.stable == "outside_mask") {
+    v.args.insert(v.args.end() - 2, {"--stable-outside", "scene/mask.geojson"});
+    v.inputs.push_back("scene/mask.geojson");
+  } else {
+    v.args.insert(v.args.end() - 2, {"--stable", spec.stable});
+    v.inputs.push_back(spec.stable);
+  }
+}
+
 }  // namespace
 
 // Runs this executable with `args` in `cwd`, copying its stdout and stderr to `log` and, with
@@ -481,6 +493,15 @@ Study load_study(const fs::path& file) {
     const std::string area = v->get<std::string>("area", "extent");
     if (area != "extent" && area != "mask") throw v->error_at("area", "expected extent or mask (got '" + area + "')");
     vs.inside_mask = area == "mask";
+    if (v->has("stable")) {
+      vs.stable = v->require<std::string>("stable");
+      if (vs.stable == "outside_mask") {
+        if (vs.inside_mask) throw v->error_at("stable", "stable: outside_mask needs area: extent (the mask is the volume's area)");
+      } else {
+        vs.stable = (base / vs.stable).lexically_normal().string();
+        if (!fs::is_regular_file(vs.stable)) throw v->error_at("stable", "no such file: " + vs.stable);
+      }
+    }
     v->finish();
     s.volume = vs;
   }
@@ -608,6 +629,7 @@ std::vector<Stage> plan_stages(const Study& s) {
                   {"volume", "--before", "dsm/dsm.tif", "--after", "dsm_epoch/dsm.tif", "--mask", area, "--systematic-from", "icp/icp.json", "-o", "volume"},
                   {"dsm/dsm.tif", "dsm_epoch/dsm.tif", area, "icp/icp.json"},
                   {"volume/volume.json", "volume/dod.tif"}});
+    add_stable(st.back(), *s.volume);
   } else if (s.volume) {
     Stage v{"volume", {"volume", "--after", "dsm/dsm.tif", "--plane", fmt::format("{}", s.volume->plane_z_m), "-o", "volume"}, {"dsm/dsm.tif"},
             {"volume/volume.json", "volume/dod.tif"}};
@@ -622,6 +644,7 @@ std::vector<Stage> plan_stages(const Study& s) {
     } else if (!datum.empty()) {
       v.args.insert(v.args.end() - 2, {"--systematic-from", datum}), v.inputs.push_back(datum);
     }
+    add_stable(v, *s.volume);
     st.push_back(v);
   }
   if (s.m3c2) {

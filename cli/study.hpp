@@ -106,6 +106,10 @@ struct VolumeSpec {
   // DSM's cells outside the volume mask (the deck round a pool), as seed 000 measured its pool
   // against its own deck: the georeferencing's vertical datum error cancels.
   bool plane_surveyed = false;
+  // stable: ground whose DoD (or DSM - plane) values are its errors, for the random and
+  // correlated terms (pitlab volume --stable): "outside_mask" (the rest of the area outside the
+  // scene's volume mask: a pool's deck), a polygon file (absolute path), or empty (none measured).
+  std::string stable;
 };
 
 // M3C2 between the two epochs (estimators/m3c2.hpp; needs Study::epoch), as seed 002 runs it: the

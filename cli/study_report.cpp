@@ -200,6 +200,9 @@ json volume_uncertainty(const json& v, double error_m3, const std::string& syste
           {"systematic_m3", sn.value("systematic_m3", 0.0)},
           {"systematic_sigma_m", v.at("error_model").value("systematic_sigma_m", 0.0)},
           {"systematic_source", systematic_source},
+          {"random_correlated_source", v.at("error_model").contains("measured") && !v.at("error_model").at("measured").is_null()
+                                           ? "measured: the variogram of the DoD on stable ground (volume.json stable_ground)"
+                                           : "none measured (no stable ground given: volume.stable)"},
           {"error_sigmas", sigma > 0 ? json(error_m3 / sigma) : json(nullptr)},
           {"truth_within_95", sigma > 0 ? json(std::abs(error_m3) <= 1.96 * sigma) : json(nullptr)}};
 }

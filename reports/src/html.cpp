@@ -219,9 +219,9 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
     const json& u = v.at("uncertainty");
     const json w = u.value("truth_within_95", json(nullptr));
     t += fmt::format("<p class=\"note\">Stated uncertainty (1&sigma;): systematic {} m&sup3; (a vertical datum sigma of {} m over the area; {}), "
-                     "random {} m&sup3;, correlated {} m&sup3;. The error is {} &sigma;{}.</p>\n",
+                     "random {} m&sup3;, correlated {} m&sup3; ({}). The error is {} &sigma;{}.</p>\n",
                      num(find(u, "systematic_m3"), 3), num(find(u, "systematic_sigma_m"), 4), xml_escape(u.value("systematic_source", "")),
-                     num(find(u, "random_m3"), 3), num(find(u, "correlated_m3"), 3), num(find(u, "error_sigmas"), 2),
+                     num(find(u, "random_m3"), 3), num(find(u, "correlated_m3"), 3), xml_escape(u.value("random_correlated_source", "")), num(find(u, "error_sigmas"), 2),
                      w.is_boolean() ? (w.get<bool>() ? ": the truth lies inside the stated 95 % interval" : ": the truth lies outside the stated 95 % interval") : "");
   }
   std::string map;

@@ -12,4 +12,4 @@ reconstruction: {method: pitlab, features: sift, max_features: 4000, prior_sigma
 georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}
 dense: {step_px: 2}
 dsm: {method: tin}
-volume: {truth: pool_below_deck, plane_z_m: 0.0}
+volume: {truth: pool_below_deck, plane_z_m: 0.0, stable: outside_mask}   # the deck: its DSM - plane values measure the random and correlated error

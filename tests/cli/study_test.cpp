@@ -314,6 +314,33 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
   EXPECT_THAT(bad.err, HasSubstr("expected sgm or patchmatch (got 'census')"));
   EXPECT_TRUE(fs::exists(out / "config/flight_epoch.yaml"));
   EXPECT_FALSE(fs::exists(out / "scene"));
+  // Stable ground for the volume's measured error: a polygon file next to the study, passed to
+  // pitlab volume --stable as an input of the stage; outside_mask cannot be asked with the mask as
+  // the volume's area; a file that is not there is an error at its line.
+  std::string st = test::read_file(kSource / "scenes/studies/open_pit_two_epochs.yaml");
+  st.replace(st.find("scene: ../open_pit.yaml"), 23, "scene: " + (kSource / "scenes/open_pit.yaml").string());
+  st.replace(st.find("flight: ../../flights/pit_rtk.yaml"), 34, "flight: " + (kSource / "flights/pit_rtk.yaml").string());
+  test::write_file(dir / "benches.csv", "# frame: ENU(39.13,27.58,250)\nx,y\n-160,-5\n-70,-5\n-70,110\n-160,110\n");
+  const std::string with = st;
+  st.replace(st.find("volume: {area: mask}"), 20, "volume: {area: mask, stable: benches.csv}");
+  test::write_file(dir / "stable.yaml", st);
+  const Result sg = pitlab(dir, "study " + (dir / "stable.yaml").string() + " -o " + (dir / "sg").string() + " --dry-run");
+  ASSERT_EQ(sg.code, 0) << sg.err;
+  EXPECT_THAT(sg.out, HasSubstr("--stable " + (dir / "benches.csv").string() + " -o volume"));
+  std::string om = with;
+  om.replace(om.find("volume: {area: mask}"), 20, "volume: {area: mask, stable: outside_mask}");
+  test::write_file(dir / "om.yaml", om);
+  const Result bad_om = pitlab(dir, "--log-level warn study " + (dir / "om.yaml").string() + " -o " + (dir / "om").string() + " --dry-run");
+  EXPECT_EQ(bad_om.code, 1);
+  EXPECT_THAT(bad_om.err, HasSubstr("om.yaml:"));
+  EXPECT_THAT(bad_om.err, HasSubstr("needs area: extent"));
+  std::string nf = with;
+  nf.replace(nf.find("volume: {area: mask}"), 20, "volume: {area: mask, stable: nowhere.csv}");
+  test::write_file(dir / "nf.yaml", nf);
+  const Result bad_nf = pitlab(dir, "--log-level warn study " + (dir / "nf.yaml").string() + " -o " + (dir / "nf").string() + " --dry-run");
+  EXPECT_EQ(bad_nf.code, 1);
+  EXPECT_THAT(bad_nf.err, HasSubstr("nf.yaml:"));
+  EXPECT_THAT(bad_nf.err, HasSubstr("no such file"));
 }
 
 // Every shipped study and sweep plans (dry run: each scene, flight, realism profile and key

@@ -84,6 +84,9 @@ Runner add_densify(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--consistency-sigmas", a->o.consistency_sigmas, "depth agreement within this many combined depth sigmas")->check(CLI::PositiveNumber);
   sub->add_option("--max-violations", a->o.max_free_space_violations, "drop a point that more views than this saw beyond (-1: no test)");
+  sub->add_flag("--no-support-rule", [a](std::int64_t) { a->o.violations_below_support = false; },
+                "PatchMatch: drop a point that more than --max-violations views saw beyond, however many agree with it (by default a "
+                "point stays while fewer views saw beyond it than agree with it)");
   sub->add_option("--max-normal-angle", a->o.max_normal_angle_deg, "normal agreement within this angle (degrees)")->check(CLI::Range(0.0, 180.0));
   sub->add_option("--area", a->area, "polygon (GeoJSON/CSV) inside which to report holes: cells of --hole-cell with no point (writes holes.tif)")
       ->check(CLI::ExistingFile);

@@ -544,7 +544,8 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
           n_sum += nk;
         }
         if (agree < o.min_consistent_views) continue;
-        if (o.max_free_space_violations >= 0 && violations > o.max_free_space_violations) continue;
+        const int allowed = o.violations_below_support && !m.normals.empty() ? std::max(o.max_free_space_violations, agree - 1) : o.max_free_space_violations;
+        if (o.max_free_space_violations >= 0 && violations > allowed) continue;
         // One point per place: the reference keeps it when no view that agrees with it is nearer
         // (horizontally). Nearer views that do not agree (occluded there, or mismatched) do not
         // take it away, so a wall's foot is kept by the views that see it.

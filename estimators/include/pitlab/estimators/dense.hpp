@@ -76,6 +76,10 @@ struct DenseOptions {
   double max_normal_angle_deg = 60.0; // normals within this angle (pixel-scale normals are noisy at edges)
   int normal_window_px = 4;        // depth-map normals from the points this far either side
   int max_free_space_violations = 0;   // drop a point more views saw beyond than this (-1: no test)
+  // PatchMatch's maps: also keep a point while fewer views saw beyond it than agree with it
+  // (support outweighs violations, as in Merrell et al. 2007's stability-based fusion), so that
+  // a face seen by many views is not lost to one view's stray depth.
+  bool violations_below_support = true;
   ProgressStyle progress = ProgressStyle::Auto;
   std::string problem() const;     // empty when usable
 };

@@ -435,7 +435,8 @@ Study load_study(const fs::path& file) {
   }
   if (auto d = root.child("dsm")) {
     if (d->has("resolution_m")) s.dsm.resolution_m = d->require<double>("resolution_m", Range::positive());
-    if (d->has("max_edge_m")) s.dsm.max_edge_m = d->require<double>("max_edge_m", Range::positive());
+    // auto: the TIN's default (5 x the mean point spacing), so that a sweep can undo a study's value.
+    if (d->has("max_edge_m") && d->get<std::string>("max_edge_m", "") != "auto") s.dsm.max_edge_m = d->require<double>("max_edge_m", Range::positive());
     s.dsm.method = d->get<std::string>("method", s.dsm.method);
     if (s.dsm.method != "tin" && s.dsm.method != "mean" && s.dsm.method != "median" && s.dsm.method != "min" && s.dsm.method != "max")
       throw d->error_at("method", "expected tin, mean, median, min or max (got '" + s.dsm.method + "')");

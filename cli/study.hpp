@@ -87,7 +87,7 @@ struct CloudSpec {
 
 struct DsmSpec {
   std::optional<double> resolution_m;  // default: the truth DSM's cells (scene dsm_resolution_m)
-  std::optional<double> max_edge_m;    // TIN: longest interpolated edge (default: 5 x the mean point spacing)
+  std::optional<double> max_edge_m;    // TIN: longest interpolated edge (default or `auto`: 5 x the mean point spacing)
   std::string method = "tin";
 };
 

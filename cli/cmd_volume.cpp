@@ -32,6 +32,7 @@ namespace fs = std::filesystem;
 struct VolumeArgs {
   std::string before, after, mask, out, frame, sigma_before, sigma_after, plane_outside, stable, stable_outside;
   int ranges = 2;
+  bool correct_bias = false;
   std::vector<std::string> systematic_from;
   std::optional<double> plane;
   double res = 0.0;
@@ -92,11 +93,14 @@ Runner add_volume(CLI::App& app) {
   sub->add_option("--correlated-sigma", a->o.correlated_sigma_m, "spatially correlated error, 1-sigma, m");
   sub->add_option("--correlation-range", a->o.correlation_range_m, "its range, m (spherical variogram)");
   auto* st = sub->add_option("--stable", a->stable,
-                              "polygon of stable ground (GeoJSON/CSV): the DoD's values there are its errors; their variogram gives the "
-                              "random and correlated terms");
+                              "stable ground: a polygon (GeoJSON/CSV) or a GeoTIFF whose cells > 0 are stable; the DoD's values there are its "
+                              "errors, and their variogram gives the random and correlated terms");
   sub->add_option("--stable-outside", a->stable_outside,
                   "instead: polygon of the change; the stable ground is the rest of --mask (or of the DoD)")
       ->excludes(st);
+  sub->add_flag("--correct-bias", a->correct_bias,
+                "with --stable(-outside): subtract the stable ground's median DoD from every cell (the vertical step of co-registration on "
+                "stable terrain, Nuth & Kaab 2011); the median's own uncertainty joins the systematic term");
   sub->add_option("--variogram-ranges", a->ranges, "spherical ranges fitted to the stable ground's variogram (1 or 2)")->check(CLI::Range(1, 2));
   sub->add_option("--min-coverage", a->o.min_coverage,
                   "share of the area that must have data (0-1); below it the volume is flagged incomplete (default 0.95)")
@@ -143,13 +147,29 @@ Runner add_volume(CLI::App& app) {
       a->plane = upper_median(z);
       fmt::print("plane:   z = {:.4f} m, the median of {} cells outside {}\n", *a->plane, z.size(), a->plane_outside);
     }
-    const Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, surface(a->before));
+    Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, surface(a->before));
+    if (a->correct_bias && a->stable.empty() && a->stable_outside.empty()) throw Error("volume: --correct-bias needs --stable or --stable-outside");
     if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
     nlohmann::json stable_record;
     if (!a->stable.empty() || !a->stable_outside.empty()) {
       // Stable cells: wholly inside --stable, or wholly inside the mask and outside the change.
       Raster w;
-      if (!a->stable.empty()) {
+      if (!a->stable.empty() && is_raster(a->stable)) {
+        // A raster of stable ground (cells > 0), sampled at the DoD's cell centres.
+        const Raster s = read_geotiff(a->stable);
+        if (!(s.frame == dod.frame)) throw InputError({a->stable}, "--stable: the raster's frame is not the DoD's");
+        w = Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 0.0);
+        for (int r = 0; r < dod.height; ++r)
+          for (int c = 0; c < dod.width; ++c) {
+            const Eigen::Vector2d cr = s.transform.col_row(dod.transform.cell_center(c, r));
+            const int sc = static_cast<int>(std::floor(cr.x())), sr = static_cast<int>(std::floor(cr.y()));
+            if (sc >= 0 && sr >= 0 && sc < s.width && sr < s.height && s.at(sc, sr) > 0) w.at(c, r) = 1.0;
+          }
+        if (o.mask) {
+          const Raster m = estimators::mask_fractions(dod, *o.mask);
+          for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], m.values[i]);
+        }
+      } else if (!a->stable.empty()) {
         w = estimators::mask_fractions(dod, read_polygon(a->stable, dod.frame));
         if (o.mask) {
           const Raster m = estimators::mask_fractions(dod, *o.mask);
@@ -183,6 +203,19 @@ Runner add_volume(CLI::App& app) {
                  static_cast<double>(z.size()) * dod.transform.cell_area(), mean, median, std::sqrt(e.variance_m2), std::sqrt(o.dod_error->nugget_m2));
       for (const auto& k : o.dod_error->components) fmt::print(", range {:.3g} m sd {:.4f} m", k.range_m, std::sqrt(k.sill_m2));
       fmt::print("\n");
+      if (a->correct_bias) {
+        // The median's uncertainty as an estimate of the bias: the error of the stable ground's
+        // mean by its own variogram (its cells and area), added to the systematic term.
+        const double area = static_cast<double>(z.size()) * dod.transform.cell_area();
+        const double sigma = std::sqrt(estimators::mean_error_variance(*o.dod_error, area, static_cast<double>(z.size())));
+        for (double& x : dod.values)
+          if (std::isfinite(x)) x -= median;
+        o.systematic_sigma_m = std::hypot(o.systematic_sigma_m, sigma);
+        stable_record["bias_correction_m"] = -median;
+        stable_record["bias_sigma_m"] = sigma;
+        fmt::print("bias:    {:+.4f} m subtracted from every cell (the stable ground's median), its 1 sigma {:.4f} m joins the systematic term\n",
+                   median, sigma);
+      }
     }
     const estimators::VolumeResult v = estimators::volume(dod, o);
 

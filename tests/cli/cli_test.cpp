@@ -491,6 +491,23 @@ TEST(Cli, VolumeUncertaintyFromStableGround) {
   r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif -o {0}/w", d));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(test::read_file(dir / "w/volume.json"))["sigma_net"]["total_m3"].get<double>(), 0.0);
+  // A later epoch 5 cm high everywhere (a datum offset): the net is 500 m^3 off, and the stable
+  // ground's median, subtracted (--correct-bias), takes it back to -400 m^3 within 4 sigmas; the
+  // correction's sigma, the stable mean's (about 0.1 / sqrt(9,600) = 1 mm), is in the systematic term.
+  for (double& z : after.values) z += 0.05;
+  write_geotiff(dir / "high.tif", after);
+  r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --stable-outside {0}/cut.csv -o {0}/h", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "h/volume.json"))["net_m3"].get<double>(), 100.0, 10.0);
+  r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --stable-outside {0}/cut.csv --correct-bias -o {0}/hc", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto hc = nlohmann::json::parse(test::read_file(dir / "hc/volume.json"));
+  EXPECT_NEAR(hc["stable_ground"]["bias_correction_m"].get<double>(), -0.05, 0.005);
+  EXPECT_NEAR(hc["stable_ground"]["bias_sigma_m"].get<double>(), 0.001, 0.0005);
+  EXPECT_NEAR(hc["net_m3"].get<double>(), -400.0, 4 * hc["sigma_net"]["total_m3"].get<double>());
+  EXPECT_GT(hc["sigma_net"]["systematic_m3"].get<double>(), 5.0);
+  expect_one_line_error(pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --correct-bias -o {0}/hx", d)),
+                        {"--correct-bias needs --stable"});
   r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif --stable {0}/cut.csv --stable-outside {0}/cut.csv -o {0}/x", d));
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("--stable excludes --stable-outside"), std::string::npos) << r.err;

@@ -82,6 +82,7 @@ void add_stable(Stage& v, const VolumeSpec& spec) {
     v.args.insert(v.args.end() - 2, {"--stable", spec.stable});
     v.inputs.push_back(spec.stable);
   }
+  if (spec.correct_bias) v.args.insert(v.args.end() - 2, "--correct-bias");
 }
 
 }  // namespace
@@ -498,11 +499,16 @@ Study load_study(const fs::path& file) {
       vs.stable = v->require<std::string>("stable");
       if (vs.stable == "outside_mask") {
         if (vs.inside_mask) throw v->error_at("stable", "stable: outside_mask needs area: extent (the mask is the volume's area)");
+      } else if (vs.stable == "unchanged") {
+        if (s.epoch.empty()) throw v->error_at("stable", "stable: unchanged needs a later epoch (epoch:) to compare with");
+        vs.stable = "scene/epochs/" + s.epoch + "/stable.tif";
       } else {
         vs.stable = (base / vs.stable).lexically_normal().string();
         if (!fs::is_regular_file(vs.stable)) throw v->error_at("stable", "no such file: " + vs.stable);
       }
     }
+    vs.correct_bias = v->get("correct_bias", false);
+    if (vs.correct_bias && vs.stable.empty()) throw v->error_at("correct_bias", "correct_bias needs stable ground (stable:)");
     v->finish();
     s.volume = vs;
   }

@@ -108,8 +108,10 @@ struct VolumeSpec {
   bool plane_surveyed = false;
   // stable: ground whose DoD (or DSM - plane) values are its errors, for the random and
   // correlated terms (pitlab volume --stable): "outside_mask" (the rest of the area outside the
-  // scene's volume mask: a pool's deck), a polygon file (absolute path), or empty (none measured).
+  // scene's volume mask: a pool's deck), "unchanged" (two epochs: the scene's map of the works,
+  // scene/epochs/<epoch>/stable.tif), a polygon file (absolute path), or empty (none measured).
   std::string stable;
+  bool correct_bias = false;  // subtract the stable ground's median (pitlab volume --correct-bias)
 };
 
 // M3C2 between the two epochs (estimators/m3c2.hpp; needs Study::epoch), as seed 002 runs it: the

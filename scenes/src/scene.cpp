@@ -540,6 +540,25 @@ json truth_json(const BuiltScene& b) {
   return j;
 }
 
+Raster stable_map(const Raster& first, const Raster& later, double margin_m) {
+  if (first.width != later.width || first.height != later.height) throw InputError({}, "stable_map: the DSMs are not on one grid");
+  const int w = first.width, h = first.height;
+  const int m = static_cast<int>(std::ceil(margin_m / std::abs(first.transform.cell_width)));
+  // Changed cells, then dilated by m cells in x and then in y (a square window, separable).
+  std::vector<char> changed(first.values.size()), rows(first.values.size(), 0);
+  for (std::size_t i = 0; i < changed.size(); ++i) changed[i] = !(std::abs(later.values[i] - first.values[i]) < 0.001);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c)
+      if (changed[static_cast<std::size_t>(r) * w + c])
+        for (int d = std::max(0, c - m); d <= std::min(w - 1, c + m); ++d) rows[static_cast<std::size_t>(r) * w + d] = 1;
+  Raster out = Raster::filled(w, h, first.transform, first.frame, 1.0);
+  for (int c = 0; c < w; ++c)
+    for (int r = 0; r < h; ++r)
+      if (rows[static_cast<std::size_t>(r) * w + c])
+        for (int d = std::max(0, r - m); d <= std::min(h - 1, r + m); ++d) out.at(c, d) = 0.0;
+  return out;
+}
+
 SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
   const PovFiles pov = write_povray(b, dir);
   SceneFiles f{dir / "mesh.ply", dir / "truth.json", dir / "dsm.tif", dir / "mask.geojson", dir / "extent.geojson", dir / "targets.csv",
@@ -550,14 +569,17 @@ SceneFiles write_scene(const BuiltScene& b, const fs::path& dir) {
   const auto [lo, hi] = bounds_of(b.extent.outer);
   const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / res));
   const int h = static_cast<int>(std::ceil((hi.y() - lo.y()) / res));
-  write_geotiff(f.dsm, surface.dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame));
+  const Raster first = surface.dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame);
+  write_geotiff(f.dsm, first);
   write_polygon_geojson(f.mask, b.mask);
   write_polygon_geojson(f.extent, b.extent);
   write_gcp_csv(f.targets, b.targets);
   for (std::size_t e = 1; e < b.epochs.size(); ++e) {
     const fs::path d = dir / "epochs" / b.epochs[e].name;
     write_mesh_ply(d / "mesh.ply", b.epochs[e].ground);
-    write_geotiff(d / "dsm.tif", SurfaceSampler(b.epochs[e].ground.mesh).dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame));
+    const Raster later = SurfaceSampler(b.epochs[e].ground.mesh).dsm({lo.x(), hi.y(), res, -res}, w, h, b.frame);
+    write_geotiff(d / "dsm.tif", later);
+    write_geotiff(d / "stable.tif", stable_map(first, later));
     write_text_atomically(d / "scene.inc", povray_scene(b, b.epochs[e].ground.mesh));
     write_text_atomically(d / "preview.pov", povray_preview(b));
   }

@@ -327,6 +327,12 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
   const Result sg = pitlab(dir, "study " + (dir / "stable.yaml").string() + " -o " + (dir / "sg").string() + " --dry-run");
   ASSERT_EQ(sg.code, 0) << sg.err;
   EXPECT_THAT(sg.out, HasSubstr("--stable " + (dir / "benches.csv").string() + " -o volume"));
+  std::string un = with;
+  un.replace(un.find("volume: {area: mask}"), 20, "volume: {area: mask, stable: unchanged, correct_bias: true}");
+  test::write_file(dir / "un.yaml", un);
+  const Result su = pitlab(dir, "study " + (dir / "un.yaml").string() + " -o " + (dir / "un").string() + " --dry-run");
+  ASSERT_EQ(su.code, 0) << su.err;
+  EXPECT_THAT(su.out, HasSubstr("--stable scene/epochs/epoch_2/stable.tif --correct-bias -o volume"));
   std::string om = with;
   om.replace(om.find("volume: {area: mask}"), 20, "volume: {area: mask, stable: outside_mask}");
   test::write_file(dir / "om.yaml", om);

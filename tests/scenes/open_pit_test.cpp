@@ -7,6 +7,7 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include "pitlab/core/raster_io.hpp"
 #include "scene_test_util.hpp"
 #include "pitlab/scenes/open_pit.hpp"
 #include "pitlab/scenes/scene.hpp"
@@ -208,6 +209,20 @@ TEST(OpenPitEpochs, ChangesAreExactAndVisibleInTheDsm) {
   EXPECT_NEAR(*s2.height(0, 35 - 3.5), floor + 3, kHeightTol_m);
   EXPECT_NEAR(*s2.height(0, 35 + 4.5), floor, kHeightTol_m);  // the block's old back edge is bare floor now
   EXPECT_NEAR(*s1.height(0, 35 + 4.5), floor + (5 - 4.5) * std::tan(38 * std::numbers::pi / 180), kHeightTol_m);
+
+  // The map of the works (stable.tif): 0 on the cut (x -60..-30, y -10..10) and within 3 m of
+  // its edge, 1 on the floor 6 m beyond it and far from every edit.
+  const SceneFiles files = write_scene(b, dir / "out");
+  const Raster stable = read_geotiff(dir / "out/epochs/e1/stable.tif");
+  auto at = [&](double x, double y) {
+    const Eigen::Vector2d cr = stable.transform.col_row({x, y});
+    return stable.at(static_cast<int>(cr.x()), static_cast<int>(cr.y()));
+  };
+  EXPECT_EQ(at(-45, 0), 0.0);
+  EXPECT_EQ(at(-62, 0), 0.0);
+  EXPECT_EQ(at(-66, 0), 1.0);
+  EXPECT_EQ(at(-45, -80), 1.0);
+  EXPECT_TRUE(std::filesystem::exists(files.dsm));
 
   const auto truth = truth_json(b);
   ASSERT_EQ(truth["epochs"].size(), 3u);

@@ -157,10 +157,16 @@ BuiltScene build_scene(const SceneSpec& spec);
 struct SceneFiles {
   std::filesystem::path mesh, truth, dsm, mask, extent, targets, pov_include, pov_preview;
 };
+// The map of the works a surveyor has: 1 where the epoch's true DSM equals the first's (within
+// 1 mm) and no changed cell lies within margin_m (the edits' edges, where a DEM's interpolation
+// smears the change), 0 elsewhere and where either DSM has no data; on the DSMs' common grid.
+// The stable ground of a DoD's measured error (pitlab volume --stable).
+Raster stable_map(const Raster& first, const Raster& later, double margin_m = 3.0);
+
 // Writes mesh.ply, truth.json, dsm.tif, mask.geojson, extent.geojson (the scene's area, what the
 // DSM covers), targets.csv, and the POV-Ray files scene.inc
 // and preview.pov (povray.hpp) into `dir`, each atomically; later epochs go to
-// dir/epochs/<name>/ (mesh.ply, dsm.tif, scene.inc).
+// dir/epochs/<name>/ (mesh.ply, dsm.tif, stable.tif: stable_map against the first, scene.inc).
 SceneFiles write_scene(const BuiltScene& scene, const std::filesystem::path& dir);
 
 // The truth.json document (schema "pitlab.scene_truth", version 1): frame, anchor, extent,

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <fmt/format.h>
 
+#include "pitlab/core/text.hpp"
+
 namespace pitlab {
 namespace {
 std::string_view trim(std::string_view s) {
@@ -73,11 +75,12 @@ double CsvReader::number(std::size_t k, std::string_view name) const {
     throw InputError(where(k, fmt::format("column '{}'", name)),
                      fmt::format("missing value (line has {} fields)", fields_.size()));
   const std::string_view s = fields_[k];
-  double v = 0.0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || p != s.data() + s.size() || (ec != std::errc() && ec != std::errc::result_out_of_range))
-    throw InputError(where(k, fmt::format("column '{}'", name)), fmt::format("'{}' is not a number", s));
-  return v;
+  bool too_large = false;
+  const std::optional<double> v = parse_double(s, &too_large);
+  if (!v)
+    throw InputError(where(k, fmt::format("column '{}'", name)),
+                     too_large ? fmt::format("'{}' is beyond the range of a double", s) : fmt::format("'{}' is not a number", s));
+  return *v;
 }
 
 std::string comment_value(const std::vector<std::string>& comments, std::string_view key) {

@@ -18,6 +18,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
@@ -454,11 +455,13 @@ void read_ascii_vertices(std::FILE* f, const PlyHeader& h, const PlyElement& ver
       if (end == pos)
         throw InputError({file, line_no, pos + 1},
                          fmt::format("expected {} values, found {}", slots.size(), k));
-      double v = 0.0;  // from_chars also accepts "nan" and "inf", rejected below for coordinates
-      auto [p, ec] = std::from_chars(s.data() + pos, s.data() + end, v);
-      if (p != s.data() + end || (ec != std::errc() && ec != std::errc::result_out_of_range))
+      bool too_large = false;  // "nan" and "inf" are numbers here, rejected below for coordinates
+      const std::optional<double> parsed = parse_double(std::string_view(s).substr(pos, end - pos), &too_large);
+      if (!parsed)
         throw InputError({file, line_no, pos + 1, fmt::format("property '{}'", vertex.properties[k].name)},
-                         fmt::format("'{}' is not a number", s.substr(pos, end - pos)));
+                         too_large ? fmt::format("'{}' is beyond the range of a double", s.substr(pos, end - pos))
+                                   : fmt::format("'{}' is not a number", s.substr(pos, end - pos)));
+      double v = *parsed;
       const Slot& sl = slots[k];
       if (sl.type == ValueType::Float32) v = static_cast<float>(v);  // the value the file stores
       switch (sl.target) {

@@ -1,6 +1,9 @@
 #include "pitlab/core/text.hpp"
 
 #include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <sstream>
@@ -23,6 +26,22 @@ std::string read_file(const std::filesystem::path& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+std::optional<double> parse_double(std::string_view s, bool* out_of_range) {
+  if (out_of_range) *out_of_range = false;
+  double v = 0.0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || p != s.data() + s.size()) return std::nullopt;
+  if (ec == std::errc()) return v;
+  if (ec != std::errc::result_out_of_range) return std::nullopt;
+  // from_chars leaves v alone when out of range: strtod tells overflow (HUGE_VAL) from underflow.
+  const double r = std::strtod(std::string(s).c_str(), nullptr);
+  if (std::isinf(r)) {
+    if (out_of_range) *out_of_range = true;
+    return std::nullopt;
+  }
+  return r;
 }
 
 std::string utc_now_iso8601() {

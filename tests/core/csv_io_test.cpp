@@ -4,6 +4,7 @@
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/text.hpp"
 #include "test_util.hpp"
 
 namespace pitlab {
@@ -100,6 +101,34 @@ TEST(GcpCsv, BadInput) {
   PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "hdr.csv"), "hdr.csv:1", "header must be");
   test::write_file(dir / "frame.csv", "# frame: Lambert93\n" + header);
   PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "frame.csv"), "frame.csv", "unknown frame");
+  // A coordinate beyond a double's range was read as 0 (a GCP at the origin): now an error.
+  test::write_file(dir / "big.csv", header + "A,control,1e400,2,3,0.02,0.02,0.05\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_gcp_csv(dir / "big.csv"), "big.csv:2:11", "column 'x'", "'1e400' is beyond the range of a double");
+}
+
+// Numbers at a double's limits: overflow is refused (not 0, not infinity), underflow rounds to
+// the nearest double as strtod does (1e-400 is 0, 4e-320 a subnormal), text and partial numbers
+// are not numbers.
+TEST(ParseDouble, RangeLimits) {
+  bool big = false;
+  EXPECT_FALSE(parse_double("1e999", &big).has_value());
+  EXPECT_TRUE(big);
+  EXPECT_FALSE(parse_double("-1e309", &big).has_value());
+  EXPECT_TRUE(big);
+  EXPECT_EQ(parse_double("1e-400", &big), 0.0);
+  EXPECT_FALSE(big);
+  EXPECT_GT(*parse_double("4e-320"), 0.0);
+  EXPECT_EQ(parse_double("1.7976931348623157e308"), 1.7976931348623157e308);
+  EXPECT_EQ(parse_double("-2.5"), -2.5);
+  EXPECT_FALSE(parse_double("2.5x").has_value());
+  EXPECT_FALSE(parse_double("").has_value());
+  EXPECT_FALSE(parse_double("+1").has_value());
+}
+
+TEST(CsvCloud, OutOfRangeValueIsAnErrorNotZero) {
+  TempDir dir;
+  test::write_file(dir / "c.csv", "x,y,z\n1,2,3\n4,1e999,6\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "c.csv"), "c.csv:3:3", "column 'y'", "'1e999' is beyond the range of a double");
 }
 
 // The datum sigma of a control set: the standard error of a weighted mean, by hand. Four control

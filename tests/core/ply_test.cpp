@@ -195,6 +195,12 @@ TEST(PlyBadInput, TruncatedAscii) {
   PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "a.ply"), "a.ply:10", "2 of the 3 vertices");
 }
 
+TEST(PlyBadInput, OutOfRangeAsciiValueIsAnErrorNotZero) {
+  TempDir dir;
+  test::write_file(dir / "a.ply", "ply\nformat ascii 1.0\n" + kXyzDouble + "end_header\n1 2 3\n4 5 6\n7 8 -1e999\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "a.ply"), "a.ply:10:5", "property 'z'", "'-1e999' is beyond the range of a double");
+}
+
 TEST(PlyBadInput, NonNumericAsciiValueNamesLineAndColumn) {
   TempDir dir;
   test::write_file(dir / "a.ply", "ply\nformat ascii 1.0\n" + kXyzDouble + "end_header\n1 2 3\n4 five 6\n7 8 9\n");

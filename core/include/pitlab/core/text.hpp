@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -15,6 +16,11 @@ std::string lower_extension(const std::filesystem::path& path);
 std::string xml_escape(std::string_view text);
 // The whole content of a file, bytes as they are; InputError naming the file if it cannot be read.
 std::string read_file(const std::filesystem::path& path);
+// The whole of `s` as a decimal number (std::from_chars' syntax: no spaces, no leading '+'; "nan"
+// and "inf" are numbers, callers reject them where a coordinate must be finite), or nullopt. A
+// value beyond a double's range ("1e999") is nullopt with *out_of_range set, never 0 or infinity;
+// one too small to represent ("1e-999") is the nearest double, 0 or subnormal, as strtod rounds it.
+std::optional<double> parse_double(std::string_view s, bool* out_of_range = nullptr);
 // The current time in UTC as ISO 8601 with seconds ("2026-12-15T20:31:15Z"), for records.
 std::string utc_now_iso8601();
 

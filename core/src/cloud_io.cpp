@@ -136,6 +136,9 @@ PointCloud read_csv_cloud(const fs::path& path, const CloudReadOptions& options)
     if (has_normals) cloud.normals.push_back(n);
     if (has_colors) cloud.colors.push_back(rgb8);
   }
+  // As an empty file is: a cloud of no points is no survey (issue 28: a header alone read as 0 points).
+  if (cloud.positions.empty())
+    throw InputError({path.string()}, dropped ? fmt::format("no points: all {} have a NaN or infinite coordinate", dropped) : "a header and no points");
   if (dropped) spdlog::warn("{}: dropped {} points with NaN or infinite coordinates", path.string(), dropped);
   return cloud;
 }

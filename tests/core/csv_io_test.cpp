@@ -125,6 +125,16 @@ TEST(ParseDouble, RangeLimits) {
   EXPECT_FALSE(parse_double("+1").has_value());
 }
 
+TEST(CsvCloud, HeaderWithoutPointsIsAnError) {
+  TempDir dir;
+  test::write_file(dir / "h.csv", "x,y,z\n# nothing measured\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "h.csv"), "h.csv", "a header and no points");
+  test::write_file(dir / "n.csv", "x,y,z\nnan,1,2\n");
+  CloudReadOptions drop;
+  drop.drop_invalid = true;
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "n.csv", drop), "n.csv", "no points: all 1 have a NaN");
+}
+
 TEST(CsvCloud, OutOfRangeValueIsAnErrorNotZero) {
   TempDir dir;
   test::write_file(dir / "c.csv", "x,y,z\n1,2,3\n4,1e999,6\n");

@@ -152,35 +152,28 @@ Runner add_volume(CLI::App& app) {
     if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
     nlohmann::json stable_record;
     if (!a->stable.empty() || !a->stable_outside.empty()) {
-      // Stable cells: wholly inside --stable, or wholly inside the mask and outside the change.
-      Raster w;
-      if (!a->stable.empty() && is_raster(a->stable)) {
+      // Stable cells: wholly inside the area (the mask, or the whole DoD) and wholly inside
+      // --stable, or outside --stable-outside's change.
+      Raster stable;
+      if (!a->stable_outside.empty()) {
+        stable = estimators::mask_fractions(dod, read_polygon(a->stable_outside, dod.frame));
+        for (double& x : stable.values) x = 1.0 - x;
+      } else if (is_raster(a->stable)) {
         // A raster of stable ground (cells > 0), sampled at the DoD's cell centres.
         const Raster s = read_geotiff(a->stable);
         if (!(s.frame == dod.frame)) throw InputError({a->stable}, "--stable: the raster's frame is not the DoD's");
-        w = Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 0.0);
+        stable = Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 0.0);
         for (int r = 0; r < dod.height; ++r)
           for (int c = 0; c < dod.width; ++c) {
             const Eigen::Vector2d cr = s.transform.col_row(dod.transform.cell_center(c, r));
             const int sc = static_cast<int>(std::floor(cr.x())), sr = static_cast<int>(std::floor(cr.y()));
-            if (sc >= 0 && sr >= 0 && sc < s.width && sr < s.height && s.at(sc, sr) > 0) w.at(c, r) = 1.0;
+            if (sc >= 0 && sr >= 0 && sc < s.width && sr < s.height && s.at(sc, sr) > 0) stable.at(c, r) = 1.0;
           }
-        if (o.mask) {
-          const Raster m = estimators::mask_fractions(dod, *o.mask);
-          for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], m.values[i]);
-        }
-      } else if (!a->stable.empty()) {
-        w = estimators::mask_fractions(dod, read_polygon(a->stable, dod.frame));
-        if (o.mask) {
-          const Raster m = estimators::mask_fractions(dod, *o.mask);
-          for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], m.values[i]);
-        }
       } else {
-        const Raster change = estimators::mask_fractions(dod, read_polygon(a->stable_outside, dod.frame));
-        w = o.mask ? estimators::mask_fractions(dod, *o.mask) : Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 1.0);
-        for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], 1.0 - change.values[i]);
+        stable = estimators::mask_fractions(dod, read_polygon(a->stable, dod.frame));
       }
-      for (double& x : w.values) x = x >= 1.0 - 1e-9 ? 1.0 : 0.0;
+      Raster w = o.mask ? estimators::mask_fractions(dod, *o.mask) : Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 1.0);
+      for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], stable.values[i]) >= 1.0 - 1e-9 ? 1.0 : 0.0;
       estimators::VariogramOptions vo;
       vo.ranges = a->ranges;
       const auto e = estimators::empirical_variogram(dod, &w, vo);
@@ -192,21 +185,21 @@ Runner add_volume(CLI::App& app) {
       for (double x : z) mean += x;
       mean /= static_cast<double>(z.size());
       const double median = upper_median(z);
+      const double area = static_cast<double>(z.size()) * dod.transform.cell_area();
       stable_record = {{"polygon", a->stable.empty() ? a->stable_outside : a->stable},
                        {"polygon_is", a->stable.empty() ? "the change: stable = the rest of the area" : "the stable ground"},
                        {"cells", z.size()},
-                       {"area_m2", static_cast<double>(z.size()) * dod.transform.cell_area()},
+                       {"area_m2", area},
                        {"mean_m", mean},
                        {"median_m", median},
                        {"empirical_variogram", estimators::empirical_variogram_record(e)}};
       fmt::print("stable:  {} cells ({:.1f} m^2): DoD mean {:+.4f} m, median {:+.4f} m, sd {:.4f} m; variogram nugget sd {:.4f} m", z.size(),
-                 static_cast<double>(z.size()) * dod.transform.cell_area(), mean, median, std::sqrt(e.variance_m2), std::sqrt(o.dod_error->nugget_m2));
+                 area, mean, median, std::sqrt(e.variance_m2), std::sqrt(o.dod_error->nugget_m2));
       for (const auto& k : o.dod_error->components) fmt::print(", range {:.3g} m sd {:.4f} m", k.range_m, std::sqrt(k.sill_m2));
       fmt::print("\n");
       if (a->correct_bias) {
         // The median's uncertainty as an estimate of the bias: the error of the stable ground's
         // mean by its own variogram (its cells and area), added to the systematic term.
-        const double area = static_cast<double>(z.size()) * dod.transform.cell_area();
         const double sigma = std::sqrt(estimators::mean_error_variance(*o.dod_error, area, static_cast<double>(z.size())));
         for (double& x : dod.values)
           if (std::isfinite(x)) x -= median;

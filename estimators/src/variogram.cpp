@@ -21,15 +21,6 @@ T spherical(T h, T a) {
   return q < T(1) ? T(1.5) * q - T(0.5) * q * q * q : T(1);
 }
 
-// Rolstad et al. 2009: variance factor of the mean over a disc of radius l of a spherical
-// component of range a (its sill times this).
-double disc_factor(double l, double a) {
-  if (!(a > 0) || !(l > 0)) return 0.0;
-  if (l >= a) return a * a / (5 * l * l);
-  const double q = l / a;
-  return 1 - q + q * q * q / 5;
-}
-
 // One bin's misfit; p = [log nugget, (log sill, log range) per component], in units of the
 // values' variance so that the logs start near 0.
 struct BinResidual {
@@ -209,11 +200,18 @@ VariogramModel fit_variogram(const EmpiricalVariogram& v, int ranges) {
   return best;
 }
 
+double disc_variance_factor(double area_m2, double range_m) {
+  if (!(range_m > 0) || !(area_m2 > 0)) return 0.0;
+  const double l = std::sqrt(area_m2 / std::numbers::pi);
+  if (l >= range_m) return range_m * range_m / (5 * l * l);
+  const double q = l / range_m;
+  return 1 - q + q * q * q / 5;
+}
+
 double mean_error_variance(const VariogramModel& m, double area_m2, double cells) {
   if (!(area_m2 > 0) || !(cells > 0)) return 0.0;
-  const double l = std::sqrt(area_m2 / std::numbers::pi);
   double var = m.nugget_m2 / cells;
-  for (const auto& c : m.components) var += c.sill_m2 * disc_factor(l, c.range_m);
+  for (const auto& c : m.components) var += c.sill_m2 * disc_variance_factor(area_m2, c.range_m);
   return var;
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include <fmt/format.h>
 
@@ -53,26 +52,17 @@ double area_in_box(const Polygon& poly, double x0, double x1, double y0, double 
   return std::max(a, 0.0);
 }
 
-// Variance factor of the mean of a spherically correlated error over a disc of area A (see header).
-double correlated_factor(double area, double range) {
-  if (!(range > 0) || !(area > 0)) return 0.0;
-  const double l = std::sqrt(area / std::numbers::pi);
-  if (l >= range) return range * range / (5 * l * l);
-  const double q = l / range;
-  return 1 - q + q * q * q / 5;
-}
-
 VolumeUncertainty combine(double random_var, double area, double cell_area, const VolumeOptions& o) {
   VolumeUncertainty u;
   if (o.dod_error) {
     // mean_error_variance over N = area / A_c cells: nugget / N + sum_k s_k f; times area^2.
     u.random_m3 = std::sqrt(area * cell_area * o.dod_error->nugget_m2);
     double correlated = 0;
-    for (const auto& k : o.dod_error->components) correlated += k.sill_m2 * correlated_factor(area, k.range_m);
+    for (const auto& k : o.dod_error->components) correlated += k.sill_m2 * disc_variance_factor(area, k.range_m);
     u.correlated_m3 = area * std::sqrt(correlated);
   } else {
     u.random_m3 = std::sqrt(random_var);
-    u.correlated_m3 = area * o.correlated_sigma_m * std::sqrt(correlated_factor(area, o.correlation_range_m));
+    u.correlated_m3 = area * o.correlated_sigma_m * std::sqrt(disc_variance_factor(area, o.correlation_range_m));
   }
   u.systematic_m3 = area * o.systematic_sigma_m;
   u.total_m3 = std::sqrt(u.random_m3 * u.random_m3 + u.correlated_m3 * u.correlated_m3 + u.systematic_m3 * u.systematic_m3);

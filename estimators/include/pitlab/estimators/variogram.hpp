@@ -69,6 +69,11 @@ struct VariogramModel {
 // stay positive), from several starts, the best kept.
 VariogramModel fit_variogram(const EmpiricalVariogram& v, int ranges = 2);
 
+// Rolstad et al. 2009's factor for one spherical component of range `range_m` over a disc of area
+// `area_m2` (L = sqrt(A / pi)): a^2 / (5 L^2) for L >= a, 1 - L / a + L^3 / (5 a^3) below; the
+// variance of the mean is the component's sill times it. 0 for a non-positive area or range.
+double disc_variance_factor(double area_m2, double range_m);
+
 // Variance (m^2) of the mean error over an area of `area_m2` covered by `cells` independent
 // nugget cells, by the disc approximation above.
 double mean_error_variance(const VariogramModel& m, double area_m2, double cells);

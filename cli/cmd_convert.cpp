@@ -21,7 +21,7 @@ struct ConvertArgs {
 
 // Rotates normals into the target frame by differencing along each normal (exact for the rigid
 // ENU <-> ECEF case, first order for map projections); drops them for WGS84 degrees.
-void convert_cloud(PointCloud& c, const Frame& to) {
+void convert_cloud(PointCloud& c, const Frame& to, const std::string& source) {
   const FrameConverter conv(c.frame, to);
   if (conv.is_identity()) return;
   if (c.has_normals() && to.kind() == FrameKind::Wgs84) {
@@ -30,11 +30,16 @@ void convert_cloud(PointCloud& c, const Frame& to) {
   }
   for (std::size_t i = 0; i < c.size(); ++i) {
     const Eigen::Vector3d p = c.positions[i];
-    c.positions[i] = conv(p);
-    if (c.has_normals()) {
-      constexpr double kStep_m = 1.0;
-      const Eigen::Vector3d q = conv(p + kStep_m * c.normals[i].cast<double>());
-      c.normals[i] = (q - c.positions[i]).normalized().cast<float>();
+    try {
+      c.positions[i] = conv(p);
+      if (c.has_normals()) {
+        constexpr double kStep_m = 1.0;
+        const Eigen::Vector3d q = conv(p + kStep_m * c.normals[i].cast<double>());
+        c.normals[i] = (q - c.positions[i]).normalized().cast<float>();
+      }
+    } catch (const Error& e) {
+      throw InputError({source, 0, 0, fmt::format("point {}", i + 1)},
+                       fmt::format("cannot be converted to {}: {}", to.to_string(), e.what()));
     }
   }
   c.frame = to;
@@ -59,7 +64,7 @@ Runner add_convert(CLI::App& app) {
     const std::optional<Frame> to = a->to.empty() ? std::nullopt : std::optional(frame_option(a->to, "--to"));
     cloud_format_of(a->out);
     PointCloud c = read_cloud(a->in, ro);
-    if (to) convert_cloud(c, *to);
+    if (to) convert_cloud(c, *to, a->in);
     write_cloud(a->out, c, {a->ascii, a->as_float});
     spdlog::info("wrote {} points in frame {} to {}", c.size(), c.frame.to_string(), a->out);
     return 0;

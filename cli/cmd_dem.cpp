@@ -26,9 +26,10 @@ Runner add_dem(CLI::App& app) {
   auto a = std::make_shared<DemArgs>();
   sub->add_option("CLOUD", a->cloud, "point cloud (.ply .csv .xyz) in a map frame (ENU or UTM)")->required();
   sub->add_option("-o,--out", a->out, "output GeoTIFF")->required();
-  sub->add_option("--res", a->res, "cell size, metres (seed 000: 0.1)");
+  sub->add_option("--res", a->res, "cell size, metres (seed 000: 0.1)")->check(CLI::PositiveNumber);
   sub->add_option("--method", a->method, "tin, mean, min, max or median");
-  sub->add_option("--max-edge", a->max_edge, "TIN: longest interpolated triangle edge, m (0 = 5 x the mean point spacing)");
+  sub->add_option("--max-edge", a->max_edge, "TIN: longest interpolated triangle edge, m (0 = 5 x the mean point spacing)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--like", a->like, "grid onto this raster's cells (another epoch's DEM)");
   sub->add_option("--counts", a->counts, "also write the points per cell to this GeoTIFF");
   sub->add_option("--frame", a->frame, "frame of a cloud whose file names none");

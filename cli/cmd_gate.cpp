@@ -22,7 +22,9 @@ Runner add_gate(CLI::App& app) {
   sub->add_option("--junit", *junit, "write JUnit XML here");
   return [=]() {
     const auto list = validation::read_gates(*gates);
-    const auto results = validation::check_gates(read_json(*report), list);
+    const nlohmann::json record = read_json(*report);
+    validation::check_record_schema(record, *report);
+    const auto results = validation::check_gates(record, list);
     fmt::print("{}", validation::gate_table(results));
     const auto failed = std::count_if(results.begin(), results.end(), [](const auto& r) { return !r.passed; });
     if (!junit->empty()) write_text_atomically(*junit, validation::junit_xml(results, "pitlab gates: " + *gates));

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "command.hpp"
 #include "pitlab/core/cloud_io.hpp"
@@ -183,6 +184,8 @@ Runner add_georef(CLI::App& app) {
                  fmt::join(r.unobserved, ", "));
     fmt::print("helmert: scale {:.6f}, sigma0^2 {:.3f}, redundancy {}\n", r.helmert.dst_from_src.scale, r.helmert.sigma0_squared,
                r.helmert.redundancy);
+    // The control points' layout limits either method; the Helmert's own fit matters only when it is the result.
+    if (const std::string w = estimators::helmert_geometry_warning(r.helmert); !w.empty()) spdlog::warn("control points: {}", w);
     for (const auto& [label, errors] : {std::pair{"control", &control_errors}, std::pair{"check", &check_errors}}) {
       if (errors->empty()) continue;
       const auto rep = validation::accuracy_of(*errors, ao);

@@ -3,6 +3,7 @@
 // PAIRS.csv has a header naming id, src_x, src_y, src_z, dst_x, dst_y, dst_z and optionally
 // src_sx, src_sy, src_sz, dst_sx, dst_sy, dst_sz (1-sigma, metres; defaults 0 and 1).
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <map>
 #include <memory>
 
@@ -21,10 +22,14 @@ std::vector<estimators::PointPair> read_pairs(const std::string& path) {
   for (const char* need : {"id", "src_x", "src_y", "src_z", "dst_x", "dst_y", "dst_z"})
     if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("missing column '{}'", need));
   std::vector<estimators::PointPair> out;
+  std::map<std::string, std::size_t> line_of;  // a point paired twice would count twice in the fit
   while (csv.next()) {
     if (csv.fields().size() < col.size()) throw InputError(csv.where(csv.fields().size()), "too few fields");
     estimators::PointPair p;
     p.id = std::string(csv.fields()[col["id"]]);
+    if (p.id.empty()) throw InputError(csv.where(col["id"], "id"), "empty id");
+    if (const auto [it, added] = line_of.emplace(p.id, csv.line()); !added)
+      throw InputError(csv.where(col["id"], "id"), fmt::format("duplicate id '{}' (first on line {})", p.id, it->second));
     const char* axes[] = {"x", "y", "z"};
     for (int a = 0; a < 3; ++a) {
       const std::string sx = fmt::format("src_{}", axes[a]), dx = fmt::format("dst_{}", axes[a]);
@@ -50,7 +55,10 @@ Runner add_helmert(CLI::App& app) {
   auto params = std::make_shared<int>(7);
   auto convention = std::make_shared<std::string>("position-vector");
   auto snoop = std::make_shared<bool>(false);
-  est->add_option("PAIRS", *path, "CSV of point pairs (see pitlab helmert estimate --help)")->required();
+  est->add_option("PAIRS", *path,
+                  "CSV of point pairs: a header naming id, src_x, src_y, src_z, dst_x, dst_y, dst_z and optionally "
+                  "src_sx, src_sy, src_sz, dst_sx, dst_sy, dst_sz (1-sigma, metres; defaults 0 and 1); ids unique")
+      ->required();
   est->add_option("--parameters", *params, "7 (similarity), 4 (shift + yaw) or 3 (shift)")->check(CLI::IsMember({3, 4, 7}));
   est->add_option("--convention", *convention, "rotation sign convention of the printed angles")
       ->check(CLI::IsMember({"position-vector", "coordinate-frame"}));
@@ -71,6 +79,8 @@ Runner add_helmert(CLI::App& app) {
     }
     const auto& r = s.estimate;
     const auto& p = r.parameters;
+    for (const std::string& w : {estimators::helmert_geometry_warning(r), estimators::helmert_model_warning(r)})
+      if (!w.empty()) spdlog::warn("{}: {}", *path, w);
     fmt::print("model:      {}-parameter, {} pairs, redundancy {}, {} iterations, condition number {:.3g}\n", *params,
                r.residuals.size(), r.redundancy, r.iterations, r.condition_number);
     fmt::print("convention: {}\n", estimators::to_string(p.convention));

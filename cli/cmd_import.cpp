@@ -173,7 +173,7 @@ Runner add_import(CLI::App& app) {
       if (!absolute)
         for (auto& p : c.positions) p.head<2>() += f.offset;
       c.frame = f.frame;
-      if (to) convert_cloud(c, *to);
+      if (to) convert_cloud(c, *to, src.string());
       write_import(out, c, {{"tool", "OpenDroneMap"}, {"source", fs::absolute(src).string()}, {"source_fnv1a64", hash_of(src)},
                             {"source_frame", f.frame.to_string()}, {"offset_m", {f.offset.x(), f.offset.y()}}, {"offset_added", !absolute}});
       return 0;
@@ -188,7 +188,7 @@ Runner add_import(CLI::App& app) {
     if (c.frame.kind() == FrameKind::Unknown)
       throw InputError({a->cloud}, "the cloud names no frame: state it with --frame (e.g. --frame 'ENU(47.4979,19.0402,110)' or UTM34N)");
     const std::string source_frame = c.frame.to_string();
-    if (to) convert_cloud(c, *to);
+    if (to) convert_cloud(c, *to, a->cloud);
     write_import(out, c, {{"tool", "file"}, {"source", fs::absolute(a->cloud).string()}, {"source_fnv1a64", hash_of(a->cloud)},
                           {"source_frame", source_frame}});
     return 0;

@@ -79,9 +79,13 @@ Runner add_info(CLI::App& app) {
   auto* sub = app.add_subcommand("info", "print what a cloud, raster, GCP list or polygon holds: counts, bounds, fields, frame");
   auto path = std::make_shared<std::string>();
   auto frame = std::make_shared<std::string>();
+  auto drop_invalid = std::make_shared<bool>(false);
   sub->add_option("FILE", *path, "point cloud (.ply .csv .xyz .txt), raster (.tif), GCP CSV or polygon (.geojson)")->required();
   sub->add_option("--frame", *frame, "frame to assume when the file names none, e.g. UTM35N or ENU(39.13,27.58,250)");
-  return [path, frame]() {
+  sub->add_flag("--drop-invalid", *drop_invalid,
+                "describe a cloud without its points with NaN/infinite coordinates (counted in a warning) instead of failing, "
+                "as convert does");
+  return [path, frame, drop_invalid]() {
     const std::string ext = lower_extension(*path);
     if (ext == ".tif" || ext == ".tiff") {
       print_raster(*path, read_geotiff(*path));
@@ -96,7 +100,7 @@ Runner add_info(CLI::App& app) {
       return 0;
     }
     CloudReadOptions options;
-    options.drop_invalid = true;  // info describes what is there; it reports dropped points
+    options.drop_invalid = *drop_invalid;  // as convert: a cloud that other commands refuse is not described as valid
     if (!frame->empty()) options.default_frame = frame_option(*frame, "--frame");
     const PointCloud c = read_cloud(*path, options);
     std::string format = "CSV";

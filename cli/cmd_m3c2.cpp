@@ -102,8 +102,10 @@ Runner add_m3c2(CLI::App& app) {
   sub->add_option("--normal-scale", a->o.normal_scales_m, "D: diameter of the normal's neighbourhood, m (several, comma separated: the most planar)")
       ->delimiter(',')
       ->required();
-  sub->add_option("--projection-scale", a->o.projection_scale_m, "d: diameter of the projection cylinder, m")->required();
-  sub->add_option("--max-depth", a->o.max_depth_m, "half length of the cylinder along the normal, m");
+  sub->add_option("--projection-scale", a->o.projection_scale_m, "d: diameter of the projection cylinder, m")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-depth", a->o.max_depth_m, "half length of the cylinder along the normal, m")->check(CLI::PositiveNumber);
   sub->add_option("--core", a->core, "core points: all, subsample:SPACING_M (one per cube) or grid:SPACING_M (horizontal cells)");
   sub->add_option("--core-points", a->core_file, "core points from a cloud file instead");
   sub->add_option("--central", a->central, "mean (with standard deviation) or median (with IQR / 1.349)")->check(CLI::IsMember({"mean", "median"}));

@@ -28,7 +28,9 @@ Runner add_orient(CLI::App& app) {
   auto a = std::make_shared<Args>();
   sub->add_option("CLOUD", a->cloud, "point cloud (.ply .csv .xyz)")->required();
   sub->add_option("-o,--out", a->out, "output cloud of fit centres (.ply or .csv); the joint sets go beside it as .json")->required();
-  sub->add_option("--radius", a->fit.radius_m, "radius of the plane fits, m (seed 003: 0.225 at dense sites, 0.75 at sparse ones)")->required();
+  sub->add_option("--radius", a->fit.radius_m, "radius of the plane fits, m (seed 003: 0.225 at dense sites, 0.75 at sparse ones)")
+      ->required()
+      ->check(CLI::PositiveNumber);
   sub->add_option("--min-points", a->fit.min_points, "fewest points for a fit")->check(CLI::Range(3, 1000000));
   sub->add_option("--spacing", a->spacing_m, "fit at one point per cube of this size, m (0: at every point)")->check(CLI::NonNegativeNumber);
   sub->add_option("--min-planarity", a->min_planarity, "fits below this planarity (edges, corners) join no joint set")->check(CLI::Range(0.0, 1.0));

@@ -85,7 +85,7 @@ Runner add_volume(CLI::App& app) {
                   "with --plane: the plane's height is instead the median of the --after DEM's cells outside this polygon (and inside --mask): "
                   "a reference surveyed with the surface, e.g. a pool's deck");
   sub->add_option("-o,--out", a->out, "output directory")->required();
-  sub->add_option("--res", a->res, "cell size for clouds, metres (seed 000: 0.1)");
+  sub->add_option("--res", a->res, "cell size for clouds, metres (seed 000: 0.1)")->check(CLI::PositiveNumber);
   sub->add_option("--frame", a->frame, "frame of inputs whose files name none");
   sub->add_option("--sigma-before", a->sigma_before, "1-sigma of the earlier DEM per cell: metres or a GeoTIFF");
   sub->add_option("--sigma-after", a->sigma_after, "1-sigma of the later DEM per cell: metres or a GeoTIFF");

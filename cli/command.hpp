@@ -78,8 +78,9 @@ OrientedImages oriented_images(const std::filesystem::path& recon);
 std::vector<estimators::ImageInput> survey_images(const std::filesystem::path& dir, const std::string& images_csv, bool require_files, Frame& frame);
 
 // Moves a cloud into frame `to` (positions through GeographicLib, normals by differencing;
-// normals dropped for WGS84 degrees) (cmd_convert.cpp).
-void convert_cloud(PointCloud& cloud, const Frame& to);
+// normals dropped for WGS84 degrees) (cmd_convert.cpp). A point the target frame cannot hold (a UTM
+// zone's range) is an InputError naming `source` and the point's 1-based index.
+void convert_cloud(PointCloud& cloud, const Frame& to, const std::string& source);
 
 // Measures the targets of `gcps_path` (a GCP CSV) in the registered images of `rec`'s main model,
 // predicted through the similarity of its camera centres onto the GNSS positions when the model

@@ -73,10 +73,14 @@ ColmapModel read_colmap_text(const fs::path& dir) {
     int id = 0, w = 0, h = 0;
     std::string model, rest;
     if (!(s >> id >> model >> w >> h)) throw InputError({cams.string(), n}, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
+    if (m.cameras.count(id)) throw InputError({cams.string(), n}, fmt::format("duplicate camera id {}", id));
+    if (w <= 0 || h <= 0) throw InputError({cams.string(), n}, fmt::format("image size {} x {} is not positive", w, h));
     std::getline(s, rest);
     m.cameras[id] = camera_of(model, w, h, numbers(rest, cams, n), cams, n);
   }
   const auto lines = data_lines(imgs);
+  std::map<int, std::size_t> image_line;       // image id -> its line, for duplicates and tracks
+  std::vector<std::size_t> points_line;        // per image, the line of its 2D points (0: none)
   // Two lines per image; the second (2D points) may be empty, which data_lines skips: an image
   // line is recognised by its 10 fields with a name.
   for (std::size_t k = 0; k < lines.size(); ++k) {
@@ -87,10 +91,20 @@ ColmapModel read_colmap_text(const fs::path& dir) {
     if (!(s >> im.id >> q[0] >> q[1] >> q[2] >> q[3] >> t[0] >> t[1] >> t[2] >> im.camera_id >> im.name))
       throw InputError({imgs.string(), n}, "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME");
     if (!m.cameras.count(im.camera_id)) throw InputError({imgs.string(), n}, fmt::format("camera {} is not in cameras.txt", im.camera_id));
+    if (const auto [it, added] = image_line.emplace(im.id, n); !added)
+      throw InputError({imgs.string(), n}, fmt::format("duplicate image id {} (first on line {})", im.id, it->second));
+    // COLMAP writes unit quaternions to 17 digits; a hand-edited one rounded to 4 decimals is still
+    // within 1e-3. Anything further off (an all-zero one, which normalising would turn into noise or
+    // the identity) is not a rotation.
+    const double qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(std::abs(qn - 1.0) <= 1e-3))
+      throw InputError({imgs.string(), n}, fmt::format("quaternion ({}, {}, {}, {}) has norm {:.6g}, not 1: not a rotation", q[0],
+                                                      q[1], q[2], q[3], qn));
     const Eigen::Matrix3d r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();  // cam_from_world
     im.pose.world_from_cam = r.transpose();
     im.pose.centre = -r.transpose() * Eigen::Vector3d(t[0], t[1], t[2]);
     // The points line follows unless the next data line is itself an image line.
+    points_line.push_back(0);
     if (k + 1 < lines.size()) {
       const std::vector<double> p = [&] {
         try {
@@ -106,17 +120,38 @@ ColmapModel read_colmap_text(const fs::path& dir) {
           im.point3d_ids.push_back(static_cast<long>(p[j + 2]));
           im.triangulated += p[j + 2] >= 0;
         }
+        points_line.back() = lines[k + 1].first;
         ++k;
       }
     }
     m.images.push_back(std::move(im));
   }
-  if (fs::exists(pts))
-    for (const auto& [n, text] : data_lines(pts)) {
-      const std::vector<double> v = numbers(text, pts, n);
-      if (v.size() < 8 || (v.size() - 8) % 2 != 0) throw InputError({pts.string(), n}, "expected POINT3D_ID X Y Z R G B ERROR TRACK[]");
-      m.points.push_back({static_cast<long>(v[0]), {v[1], v[2], v[3]}, v[7], static_cast<int>((v.size() - 8) / 2)});
+  if (!fs::exists(pts)) return m;
+  std::map<int, const ColmapImage*> image_of;
+  for (const auto& im : m.images) image_of[im.id] = &im;
+  std::map<long, std::size_t> point_line;
+  for (const auto& [n, text] : data_lines(pts)) {
+    const std::vector<double> v = numbers(text, pts, n);
+    if (v.size() < 8 || (v.size() - 8) % 2 != 0) throw InputError({pts.string(), n}, "expected POINT3D_ID X Y Z R G B ERROR TRACK[]");
+    const long id = static_cast<long>(v[0]);
+    if (const auto [it, added] = point_line.emplace(id, n); !added)
+      throw InputError({pts.string(), n}, fmt::format("duplicate point id {} (first on line {})", id, it->second));
+    for (std::size_t j = 8; j + 1 < v.size(); j += 2) {
+      const auto im = image_of.find(static_cast<int>(v[j]));
+      if (im == image_of.end())
+        throw InputError({pts.string(), n}, fmt::format("point {}'s track names image {}, which images.txt lacks", id, v[j]));
+      if (!(v[j + 1] >= 0 && v[j + 1] < im->second->points2d))
+        throw InputError({pts.string(), n}, fmt::format("point {}'s track names 2D point {} of image {}, which has {}", id, v[j + 1],
+                                                       v[j], im->second->points2d));
     }
+    m.points.push_back({id, {v[1], v[2], v[3]}, v[7], static_cast<int>((v.size() - 8) / 2)});
+  }
+  // Every 2D point that names a 3D point must name one points3D.txt has.
+  for (std::size_t i = 0; i < m.images.size(); ++i)
+    for (const long id : m.images[i].point3d_ids)
+      if (id >= 0 && !point_line.count(id))
+        throw InputError({imgs.string(), points_line[i]},
+                         fmt::format("image {}'s 2D points name 3D point {}, which points3D.txt lacks", m.images[i].id, id));
   return m;
 }
 

@@ -5,6 +5,9 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace pitlab {
 namespace {
@@ -14,6 +17,28 @@ Location mark_location(const std::string& file, const YAML::Mark& m, std::string
   return {file, static_cast<std::size_t>(m.line + 1), static_cast<std::size_t>(m.column + 1), std::move(detail)};
 }
 
+
+// YAML 1.2 requires a mapping's keys to be unique, but yaml-cpp keeps both entries and a lookup
+// returns the first: a second `length_m:` a user added further down would silently lose. Every
+// mapping of the document is checked once, at load.
+void check_unique_keys(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) check_unique_keys(n[i], file, path + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::vector<std::pair<std::string, YAML::Mark>> seen;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+    const std::string child = path.empty() ? key : path + "." + key;
+    for (const auto& [k, mark] : seen)
+      if (k == key)
+        throw InputError(mark_location(file, it->first.Mark(), "key '" + child + "'"),
+                         fmt::format("duplicate key (first given on line {})", mark.line + 1));
+    seen.emplace_back(key, it->first.Mark());
+    check_unique_keys(it->second, file, child);
+  }
+}
 
 template <class T>
 T scalar_as(const YAML::Node& n, const Location& where, const char* expected) {
@@ -82,6 +107,7 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& name) {
     throw InputError(mark_location(name, e.mark, {}), fmt::format("YAML syntax error: {}", e.msg));
   }
   if (!root.IsMap()) throw InputError({name, 1, 1}, "top level must be a mapping of keys to values");
+  check_unique_keys(root, name, "");
   return ConfigNode(root, std::make_shared<const std::string>(name), "");
 }
 
@@ -89,6 +115,13 @@ bool ConfigNode::has(std::string_view key) const {
   if (!node_.IsMap()) return false;
   const YAML::Node v = node_[std::string(key)];
   return v.IsDefined() && !v.IsNull();
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> out;
+  if (node_.IsMap())
+    for (auto it = node_.begin(); it != node_.end(); ++it) out.push_back(it->first.IsScalar() ? it->first.Scalar() : std::string());
+  return out;
 }
 
 std::string ConfigNode::key_path(std::string_view key) const {

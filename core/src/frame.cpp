@@ -163,14 +163,46 @@ UtmCoordinate utm_from_geodetic(const Geodetic& g, int zone) {
   UtmCoordinate u;
   double gamma = 0.0, k = 0.0;
   const int setzone = zone >= 1 ? zone : GeographicLib::UTMUPS::STANDARD;
-  GeographicLib::UTMUPS::Forward(g.lat_deg, g.lon_deg, u.zone, u.north, u.easting_m, u.northing_m, gamma, k, setzone);
+  try {
+    GeographicLib::UTMUPS::Forward(g.lat_deg, g.lon_deg, u.zone, u.north, u.easting_m, u.northing_m, gamma, k,
+                                   setzone);
+  } catch (const GeographicLib::GeographicErr& e) {
+    throw Error(fmt::format("latitude {} longitude {} has no UTM coordinates{}: {}", g.lat_deg, g.lon_deg,
+                            zone >= 1 ? fmt::format(" in zone {}", zone) : std::string(), e.what()));
+  }
   return u;
+}
+
+UtmCoordinate utm_from_geodetic(const Geodetic& g, int zone, bool north) {
+  UtmCoordinate u = utm_from_geodetic(g, zone);
+  if (u.north == north) return u;
+  // A point across the equator from the frame's hemisphere: GeographicLib puts it in its own
+  // hemisphere's false northing; Transfer moves it to the frame's, continuing the northing across
+  // the equator, and Reverse checks it against that hemisphere's range (GeographicLib's: -9,100 to
+  // 9,600 km north, 900 to 19,600 km south), refusing it where that ends.
+  UtmCoordinate t;
+  t.north = north;
+  try {
+    GeographicLib::UTMUPS::Transfer(u.zone, u.north, u.easting_m, u.northing_m, u.zone, north, t.easting_m,
+                                    t.northing_m, t.zone);
+    double lat = 0.0, lon = 0.0;
+    GeographicLib::UTMUPS::Reverse(t.zone, north, t.easting_m, t.northing_m, lat, lon);
+  } catch (const GeographicLib::GeographicErr&) {
+    throw Error(fmt::format("latitude {} longitude {} lies outside UTM {}{}'s range: use UTM{}{}", g.lat_deg,
+                            g.lon_deg, u.zone, north ? 'N' : 'S', u.zone, north ? 'S' : 'N'));
+  }
+  return t;
 }
 
 Geodetic geodetic_from_utm(const UtmCoordinate& u, double h_m) {
   Geodetic g;
   g.h_m = h_m;
-  GeographicLib::UTMUPS::Reverse(u.zone, u.north, u.easting_m, u.northing_m, g.lat_deg, g.lon_deg);
+  try {
+    GeographicLib::UTMUPS::Reverse(u.zone, u.north, u.easting_m, u.northing_m, g.lat_deg, g.lon_deg);
+  } catch (const GeographicLib::GeographicErr& e) {
+    throw Error(fmt::format("easting {} northing {} is not a UTM {}{} coordinate: {}", u.easting_m, u.northing_m,
+                            u.zone, u.north ? 'N' : 'S', e.what()));
+  }
   return g;
 }
 
@@ -225,7 +257,7 @@ Eigen::Vector3d FrameConverter::from_ecef(const Eigen::Vector3d& x) const {
     }
     case FrameKind::Utm: {
       const Geodetic g = geodetic_from_ecef(x);
-      const UtmCoordinate u = utm_from_geodetic(g, to_.utm_zone());
+      const UtmCoordinate u = utm_from_geodetic(g, to_.utm_zone(), to_.utm_north());
       return {u.easting_m, u.northing_m, g.h_m};
     }
     default: break;

@@ -45,6 +45,9 @@ void write_mesh_ply(const fs::path& path, const FramedMesh& m) {
 
 FramedMesh read_mesh_ply(const fs::path& path) {
   const PlyHeader header = read_ply_header(path);  // also reports a missing or non-PLY file
+  // CGAL's reader trusts the file; pitlab's checks the counts, the values and every face's vertex
+  // indices against the vertex count first (a point cloud read that is discarded).
+  read_ply(path);
   FramedMesh out;
   for (const auto& c : header.comments)
     if (c.starts_with("pitlab_frame ")) out.frame = Frame::parse(c.substr(13), {path.string(), 0, 0, "comment pitlab_frame"});

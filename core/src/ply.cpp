@@ -344,7 +344,17 @@ void drop_points(PointCloud& cloud, const std::vector<std::size_t>& bad) {
   for (auto& f : cloud.fields) compact(f.values);
 }
 
-void skip_binary_element(std::FILE* f, const PlyElement& e, bool swap, const std::string& file) {
+bool is_index_list(const PlyProperty& p) { return p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"); }
+
+InputError bad_index(const std::string& file, std::size_t line, const PlyElement& e, std::size_t record, double index,
+                     std::size_t vertices) {
+  return InputError({file, line, 0, fmt::format("element '{}' {}", e.name, record)},
+                    fmt::format("vertex index {} outside the {} vertices the header declares", index, vertices));
+}
+
+// Moves past a binary element that is not the vertices, checking the vertex indices of a face
+// list against `vertices` (a face past the cloud's end means the file is corrupt).
+void pass_binary_element(std::FILE* f, const PlyElement& e, bool swap, const std::string& file, std::size_t vertices) {
   bool fixed = true;
   std::size_t size = 0;
   for (const auto& p : e.properties) {
@@ -364,9 +374,19 @@ void skip_binary_element(std::FILE* f, const PlyElement& e, bool swap, const std
         if (std::fread(buf, value_size(p.list_count_type), 1, f) != 1) throw truncated();
         double count = 0;
         decode(p.list_count_type, buf, 0, 1, &count, 1, swap);
+        if (!(count >= 0)) throw InputError({file, 0, 0, fmt::format("element '{}' {}", e.name, i)}, "negative list length");
         n = static_cast<std::size_t>(count);
       }
-      if (fseeko(f, static_cast<off_t>(n * value_size(p.type)), SEEK_CUR) != 0) throw truncated();
+      if (!is_index_list(p)) {
+        if (fseeko(f, static_cast<off_t>(n * value_size(p.type)), SEEK_CUR) != 0) throw truncated();
+        continue;
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        if (std::fread(buf, value_size(p.type), 1, f) != 1) throw truncated();
+        double index = 0;
+        decode(p.type, buf, 0, 1, &index, 1, swap);
+        if (!(index >= 0 && index < static_cast<double>(vertices))) throw bad_index(file, 0, e, i, index, vertices);
+      }
     }
 }
 
@@ -477,6 +497,43 @@ void read_ascii_vertices(std::FILE* f, const PlyHeader& h, const PlyElement& ver
       bad.push_back(i);
     }
   }
+  // The elements after the vertices, one line per record: faces' vertex indices are checked.
+  bool after = false;
+  for (const auto& e : h.elements) {
+    if (!after) {
+      after = &e == &vertex;
+      continue;
+    }
+    for (std::size_t r = 0; r < e.count; ++r) {
+      std::string_view s = next_line();
+      if (s.empty() && std::feof(f)) throw InputError({file, line_no + 1}, fmt::format("file ends inside element '{}'", e.name));
+      std::size_t pos = 0;
+      auto token = [&]() -> std::optional<double> {
+        while (pos < s.size() && std::isspace(static_cast<unsigned char>(s[pos]))) ++pos;
+        std::size_t end = pos;
+        while (end < s.size() && !std::isspace(static_cast<unsigned char>(s[end]))) ++end;
+        const std::optional<double> v = end > pos ? parse_double(s.substr(pos, end - pos)) : std::nullopt;
+        pos = end;
+        return v;
+      };
+      const Location here{file, line_no, 0, fmt::format("element '{}' {}", e.name, r)};
+      for (const auto& p : e.properties) {
+        const std::optional<double> first = token();
+        if (!first) throw InputError(here, fmt::format("expected a value for property '{}'", p.name));
+        if (!p.is_list) continue;
+        if (!(*first >= 0 && *first == std::floor(*first))) throw InputError(here, "bad list length");
+        for (double k = 0; k < *first; ++k) {
+          const std::optional<double> v = token();
+          if (!v) throw InputError(here, fmt::format("list '{}' shorter than its length {}", p.name, *first));
+          if (is_index_list(p) && !(*v >= 0 && *v < static_cast<double>(n))) throw bad_index(file, line_no, e, r, *v, n);
+        }
+      }
+    }
+  }
+  for (std::string_view s = next_line(); !(s.empty() && std::feof(f)); s = next_line())
+    if (s.find_first_not_of(" \t\r\n") != std::string_view::npos)
+      throw InputError({file, line_no},
+                       fmt::format("data beyond the elements the header declares ({} vertices): the header's counts are wrong", n));
 }
 
 }  // namespace
@@ -556,9 +613,24 @@ PointCloud read_ply(const fs::path& path, const CloudReadOptions& options) {
     const bool swap = (h.format == PlyFormat::BinaryBigEndian) == host_is_little_endian();
     for (const auto& e : h.elements) {
       if (&e == vertex) break;
-      skip_binary_element(f.get(), e, swap, file);
+      pass_binary_element(f.get(), e, swap, file, vertex->count);
     }
     read_binary_vertices(f.get(), h, *vertex, slots, cloud, options, file, bad);
+    bool after = false;
+    for (const auto& e : h.elements) {
+      if (after) pass_binary_element(f.get(), e, swap, file, vertex->count);
+      after = after || &e == vertex;
+    }
+    // A header that declares fewer records than the file holds would lose the rest unseen (a line
+    // end some writers leave after the data is tolerated: no record is that short).
+    int extra = 0, c = 0;
+    bool junk = false;
+    while (extra < 3 && (c = std::fgetc(f.get())) != EOF) ++extra, junk = junk || (c != '\n' && c != '\r');
+    if (junk || extra >= 3)
+      throw InputError({file, 0, 0, "end of data"},
+                       fmt::format("the file holds more data than the elements its header declares ({} vertices): the "
+                                   "header's counts are wrong",
+                                   vertex->count));
   } else {
     read_ascii_vertices(f.get(), h, *vertex, slots, cloud, options, file, bad);
   }

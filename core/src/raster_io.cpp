@@ -109,7 +109,16 @@ Raster read_geotiff(const fs::path& path, const RasterReadOptions& options) {
   if (!fs::exists(path, ec)) throw InputError({file}, "no such file");
   CPLErrorReset();
   Dataset ds(GDALDataset::Open(file.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
-  if (!ds) throw InputError({file}, fmt::format("not a readable raster: {}", CPLGetLastErrorMsg()));
+  if (!ds) {
+    // GDAL names no reason for some files (an empty one): say what the file is instead.
+    const std::string why = CPLGetLastErrorMsg();
+    const auto size = fs::file_size(path, ec);
+    throw InputError({file}, fmt::format("not a readable raster: {}",
+                                         !why.empty() ? why
+                                         : ec         ? std::string("GDAL cannot open it")
+                                         : size == 0  ? std::string("the file is empty")
+                                                      : fmt::format("GDAL recognises no raster format in its {} bytes", size)));
+  }
   if (ds->GetRasterCount() < 1) throw InputError({file}, "raster has no bands");
   Raster r;
   r.width = ds->GetRasterXSize();

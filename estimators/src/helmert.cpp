@@ -1,5 +1,7 @@
 #include "pitlab/estimators/helmert.hpp"
 
+#include <boost/math/distributions/chi_squared.hpp>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -129,10 +131,12 @@ HelmertResult estimate_helmert(const std::vector<PointPair>& pairs, const Helmer
     N_scaled = unit.asDiagonal().inverse() * N * unit.asDiagonal().inverse();
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(N_scaled);
     res.condition_number = eig.eigenvalues().maxCoeff() / std::max(eig.eigenvalues().minCoeff(), 1e-300);
-    if (!(res.condition_number < 1e12))
+    if (!(res.condition_number < kHelmertRefuseCondition))
       throw InputError({"", 0, 0, ""}, fmt::format("the points are collinear or too close together for a {}-parameter "
                                                    "transformation (condition number {:.3g})",
                                                    k, res.condition_number));
+    res.weakest_direction.setZero();
+    for (int c = 0; c < k; ++c) res.weakest_direction(free[static_cast<std::size_t>(c)]) = eig.eigenvectors()(c, 0);
     const Eigen::VectorXd d = N.ldlt().solve(b);
     Eigen::Matrix<double, 7, 1> step = Eigen::Matrix<double, 7, 1>::Zero();
     for (int c = 0; c < k; ++c) step(free[static_cast<std::size_t>(c)]) = d(c);
@@ -160,6 +164,9 @@ HelmertResult estimate_helmert(const std::vector<PointPair>& pairs, const Helmer
   }
   res.redundancy = 3 * n - k;
   res.sigma0_squared = res.redundancy > 0 ? vpv / res.redundancy : 0.0;
+  if (res.redundancy > 0)
+    res.sigma0_squared_bound95 =
+        boost::math::quantile(boost::math::chi_squared(res.redundancy), 0.95) / res.redundancy;
   // Back to the original coordinates: dst = s R src + (t + cd - s R cs).
   res.dst_from_src = {s, r, t + cd - s * r * cs};
   res.parameters = parameters_of(res.dst_from_src, o.convention);
@@ -178,6 +185,29 @@ HelmertResult estimate_helmert(const std::vector<PointPair>& pairs, const Helmer
   res.covariance = unit.asDiagonal() * c_full * unit.asDiagonal();
   res.sigmas = res.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
   return res;
+}
+
+std::string helmert_geometry_warning(const HelmertResult& r) {
+  if (!(r.condition_number > kHelmertWarnCondition)) return {};
+  {
+    static const char* names[] = {"tx", "ty", "tz", "rx", "ry", "rz", "dS"};
+    std::string dominant;
+    for (int c = 0; c < 7; ++c)
+      if (std::abs(r.weakest_direction(c)) >= 0.3)
+        dominant += fmt::format("{}{} {:+.2f}", dominant.empty() ? "" : ", ", names[c], r.weakest_direction(c));
+    return fmt::format("ill-conditioned geometry: condition number {:.3g} (warning above {:.0e}): the "
+                       "combination {} is determined {:.0f} times worse than the best; the points are "
+                       "nearly collinear or too close together for these parameters",
+                       r.condition_number, kHelmertWarnCondition, dominant, std::sqrt(r.condition_number));
+  }
+}
+
+std::string helmert_model_warning(const HelmertResult& r) {
+  if (!(r.redundancy > 0 && r.sigma0_squared > r.sigma0_squared_bound95)) return {};
+  return fmt::format("the model does not fit the data: sigma0^2 = {:.4g} exceeds its 95 % bound {:.3g} "
+                     "(redundancy {}): the input sigmas are too small, a pair is a blunder, or the model "
+                     "lacks parameters (a scale, rotations)",
+                     r.sigma0_squared, r.sigma0_squared_bound95, r.redundancy);
 }
 
 SnoopingResult snoop_blunders(std::vector<PointPair> pairs, const HelmertOptions& o, double critical_w, std::size_t min_pairs) {

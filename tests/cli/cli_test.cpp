@@ -109,15 +109,63 @@ TEST(CliBadInput, EachFailsWithOneLineAndLeavesNoOutput) {
   expect_one_line_error(pitlab(dir, "convert " + (dir / "nan.csv").string() + " " + (dir / "o5.ply").string() + " --to Mars"),
                         {"--to", "unknown frame 'Mars'"});
   expect_one_line_error(pitlab(dir, "info --frame 'ENU(1,2)' " + (dir / "nan.csv").string()), {"--frame"});
+  // info refuses what convert refuses (issue 28), and describes the rest with --drop-invalid.
+  expect_one_line_error(pitlab(dir, "info " + (dir / "nan.csv").string()), {"nan.csv:3", "NaN"});
+  const Result dropped = pitlab(dir, "info --drop-invalid " + (dir / "nan.csv").string());
+  EXPECT_EQ(dropped.code, 0) << dropped.err;
+  EXPECT_THAT(dropped.out, ::testing::HasSubstr("points: 1"));
 
   test::write_file(dir / "gcp.csv", "id,role,x,y,z,sx,sy,sz\nA,control,1,2,3,0,0,0\nA,check,1,2,3,0,0,0\n");
   expect_one_line_error(pitlab(dir, "info " + (dir / "gcp.csv").string()), {"gcp.csv:3:1", "duplicate id 'A'"});
 
   test::write_file(dir / "nocrs.tif", "II*\0");
   expect_one_line_error(pitlab(dir, "info " + (dir / "nocrs.tif").string()), {"nocrs.tif"});
+  test::write_file(dir / "empty.tif", "");
+  expect_one_line_error(pitlab(dir, "info " + (dir / "empty.tif").string()), {"empty.tif", "not a readable raster: "});
+  EXPECT_THAT(pitlab(dir, "info " + (dir / "empty.tif").string()).err, ::testing::Not(::testing::EndsWith("raster: \n")));
 
   // Nothing but the inputs (and the one successful output) is in the directory.
-  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"bad.csv", "gcp.csv", "nan.csv", "nocrs.tif", "o4.ply", "trunc.ply"}));
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"bad.csv", "empty.tif", "gcp.csv", "nan.csv", "nocrs.tif", "o4.ply", "trunc.ply"}));
+}
+
+// UTM frames fix their zone and hemisphere (issue 28): a point 5.5 km south of the equator written
+// in UTM30N has a negative northing that reads back to the same latitude (it was written with the
+// southern false northing and could not be read back); points that zone or hemisphere cannot hold
+// are one line naming the file and the point, and nothing is written.
+TEST(CliBadInput, UtmOutsideItsRangeIsRefused) {
+  TempDir dir;
+  test::write_file(dir / "equator.csv", "# frame: WGS84\nx,y,z\n-3.0,-0.05,10\n");
+  Result r = pitlab(dir, fmt::format("convert {0}/equator.csv {0}/n.csv --to UTM30N", dir.path().string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointCloud n = read_cloud(dir / "n.csv");
+  // On the central meridian (3 W is zone 30's) the northing is 0.9996 times the meridian arc, whose
+  // rate at the equator is a (1 - e^2) = 6,335,439.3 m per radian (WGS84): 0.05 degrees -> -5,526.50 m
+  // (the arc's next term, in phi^3, is below a micrometre here).
+  EXPECT_NEAR(n.positions[0].y(), -5526.50, 0.01);
+  EXPECT_NEAR(n.positions[0].x(), 500000.0, 1e-6);
+  r = pitlab(dir, fmt::format("convert {0}/n.csv {0}/back.csv --to WGS84", dir.path().string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(read_cloud(dir / "back.csv").positions[0].y(), -0.05, 1e-9);
+
+  // Further south the northing continues below zero (GeographicLib: to -9,100 km in a northern
+  // zone) and still reads back; at 85 S (beyond UTM's 80 S, UPS's domain) there is none.
+  test::write_file(dir / "south.csv", "# frame: WGS84\nx,y,z\n-3.0,10.0,1\n-3.0,-33.9,10\n");
+  r = pitlab(dir, fmt::format("convert {0}/south.csv {0}/s.csv --to UTM30N", dir.path().string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = pitlab(dir, fmt::format("convert {0}/s.csv {0}/s_back.csv --to WGS84", dir.path().string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(read_cloud(dir / "s_back.csv").positions[1].y(), -33.9, 1e-9);
+  test::write_file(dir / "pole.csv", "# frame: WGS84\nx,y,z\n-3.0,10.0,1\n-3.0,-85.0,10\n");
+  expect_one_line_error(pitlab(dir, fmt::format("convert {0}/pole.csv {0}/o1.csv --to UTM30N", dir.path().string())),
+                        {"pole.csv", "point 2", "cannot be converted to UTM30N", "no UTM coordinates in zone 30"});
+  test::write_file(dir / "east.csv", "# frame: WGS84\nx,y,z\n60.0,40.0,1\n");
+  expect_one_line_error(pitlab(dir, fmt::format("convert {0}/east.csv {0}/o2.csv --to UTM30N", dir.path().string())),
+                        {"east.csv", "point 1", "in zone 30"});
+  test::write_file(dir / "far.csv", "# frame: UTM30N\nx,y,z\n500000,20000000,1\n");
+  expect_one_line_error(pitlab(dir, fmt::format("convert {0}/far.csv {0}/o3.csv --to WGS84", dir.path().string())),
+                        {"far.csv", "point 1", "not a UTM 30N coordinate"});
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"back.csv", "east.csv", "equator.csv", "far.csv", "n.csv", "pole.csv", "s.csv",
+                                                     "s_back.csv", "south.csv"}));
 }
 
 // Bad input to reconstruct: each is one line naming the file or the option, and no model is written
@@ -294,6 +342,28 @@ TEST(Cli, HelmertEstimateAndAccuracy) {
   expect_one_line_error(pitlab(dir, "helmert estimate " + (dir / "none.csv").string()), {"none.csv"});
   test::write_file(dir / "two.csv", "id,src_x,src_y,src_z,dst_x,dst_y,dst_z\nA,0,0,0,1,1,1\nB,1,0,0,2,1,1\n");
   expect_one_line_error(pitlab(dir, "helmert estimate " + (dir / "two.csv").string()), {"two.csv", "at least 3 point pairs"});
+  // Issue 28: a point paired twice is refused; a 4-parameter fit of pairs that hold a 0.1 % scale
+  // (up to 25 cm over these points, against 2.5-5 cm sigmas) warns that the model does not fit; the
+  // help states the CSV's columns itself.
+  test::write_file(dir / "dup.csv", "id,src_x,src_y,src_z,dst_x,dst_y,dst_z\nA,0,0,0,1,1,1\nB,1,0,0,2,1,1\nC,0,1,0,1,2,1\nA,1,1,0,2,2,1\n");
+  expect_one_line_error(pitlab(dir, "helmert estimate " + (dir / "dup.csv").string()), {"dup.csv:5:1", "duplicate id 'A' (first on line 2)"});
+  std::string scaled = "id,src_x,src_y,src_z,dst_x,dst_y,dst_z,dst_sx,dst_sy,dst_sz\n";
+  for (int i = 0; i < 8; ++i)
+    scaled += fmt::format("G{},{},{},{},{},{},{},0.025,0.025,0.05\n", i + 1, pts[i][0], pts[i][1], pts[i][2], 1.001 * pts[i][0] + noise[i],
+                          1.001 * pts[i][1] - noise[7 - i], 1.001 * pts[i][2] + noise[i]);
+  test::write_file(dir / "scaled.csv", scaled);
+  const Result four = pitlab(dir, "helmert estimate --parameters 4 " + (dir / "scaled.csv").string());
+  EXPECT_EQ(four.code, 0) << four.err;
+  EXPECT_THAT(four.err, ::testing::HasSubstr("the model does not fit the data"));
+  const Result seven = pitlab(dir, "helmert estimate " + (dir / "scaled.csv").string());
+  EXPECT_EQ(seven.code, 0) << seven.err;
+  EXPECT_THAT(seven.err, ::testing::Not(::testing::HasSubstr("does not fit")));
+  EXPECT_THAT(pitlab(dir, "helmert estimate --help").out, ::testing::HasSubstr("src_sx, src_sy, src_sz"));
+  // An option's bad value names the option, not a placeholder.
+  const Result res = pitlab(dir, "dem " + (dir / "pairs.csv").string() + " --res 0 -o " + (dir / "d.tif").string());
+  EXPECT_NE(res.code, 0);
+  EXPECT_THAT(res.err, ::testing::HasSubstr("--res"));
+  EXPECT_THAT(res.err, ::testing::Not(::testing::HasSubstr("<input>")));
 
   // Accuracy: check points 1 cm east of their surveyed positions everywhere.
   test::write_file(dir / "truth.csv", "id,role,x,y,z,sx,sy,sz\nG1,control,0,0,0,0,0,0\nC1,check,10,0,0,0,0,0\nC2,check,0,10,1,0,0,0\n");
@@ -583,6 +653,12 @@ TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
   EXPECT_THAT(test::read_file(dir / "strict.xml"), ::testing::HasSubstr("<failure"));
   test::write_file(dir / "typo.yaml", "gates:\n  - {metric: net_m3, max: 0}\n  - {metric: nett_m3, max: 0}\n");
   expect_one_line_error(pitlab(dir, fmt::format("gate {0}/vol/volume.json {0}/typo.yaml", d)), {"typo.yaml:3", "'nett_m3'"});
+  auto newer = nlohmann::json::parse(test::read_file(dir / "vol/volume.json"));
+  newer["schema_version"] = 99;
+  test::write_file(dir / "newer.json", newer.dump());
+  expect_one_line_error(pitlab(dir, fmt::format("gate {0}/newer.json {0}/ok.yaml --junit {0}/newer.xml", d)),
+                        {"newer.json", "version 99 is newer"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "newer.xml"));
 
   r = pitlab(dir, fmt::format("profile {0}/ref.tif {0}/vol/dod.tif --line \"-20,-5 40,-5\" --spacing 5 -o {0}/p.csv", d));
   ASSERT_EQ(r.code, 0) << r.err;

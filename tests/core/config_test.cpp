@@ -67,6 +67,18 @@ TEST(Config, MissingRequiredKeyNamesTheParent) {
   PITLAB_EXPECT_INPUT_ERROR(pool.require<double>("length_m"), "t.yaml:2:3", "missing required key 'pool.length_m'");
 }
 
+// A key given twice in one mapping, at any depth or inside a list's mappings, is an error at the
+// second one (yaml-cpp would let the first win silently); the same key in sibling mappings is fine.
+TEST(Config, DuplicateKeysAreErrors) {
+  PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("name: a\nseed: 1\nname: b\n", "d.yaml"), "d.yaml:3:1", "key 'name'",
+                            "duplicate key (first given on line 1)");
+  PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("pool:\n  length_m: 25\n  width_m: 5\n  length_m: 30\n", "d.yaml"),
+                            "d.yaml:4:3", "key 'pool.length_m'", "first given on line 2");
+  PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("targets:\n  - {id: G1, id: G2}\n", "d.yaml"), "key 'targets[0].id'",
+                            "duplicate key");
+  EXPECT_NO_THROW(ConfigNode::parse("a: {k: 1}\nb: {k: 2}\nc: [{k: 1}, {k: 2}]\n", "ok.yaml"));
+}
+
 TEST(Config, SyntaxErrorAndFileErrors) {
   PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("a: [1, 2\nb: 3\n", "bad.yaml"), "bad.yaml:", "YAML syntax error");
   PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("- 1\n- 2\n", "list.yaml"), "list.yaml:1:1", "top level must be a mapping");

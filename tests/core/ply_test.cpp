@@ -246,6 +246,44 @@ TEST(Ply, SkipsFacesAndElementsBeforeVertices) {
   EXPECT_EQ(c.positions[2], Eigen::Vector3d(7, 8, 9));
 }
 
+// The header's counts must match the data (issue 28): rows beyond the declared vertices, bytes
+// beyond the declared elements and a face naming a vertex past the end are refused; a line end
+// after binary data, which some writers leave, is not.
+TEST(PlyBadInput, CountsAndIndicesMustMatchTheData) {
+  TempDir dir;
+  const std::string ascii = "ply\nformat ascii 1.0\n" + kXyzDouble;
+  const std::string face = "element face 1\nproperty list uchar int vertex_indices\n";
+  test::write_file(dir / "a.ply", ascii + "end_header\n1 2 3\n4 5 6\n7 8 9\n10 11 12\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "a.ply"), "a.ply:11", "data beyond the elements", "3 vertices");
+  test::write_file(dir / "a.ply", ascii + "end_header\n1 2 3\n4 5 6\n7 8 9\n\n");
+  EXPECT_EQ(read_ply(dir / "a.ply").size(), 3u);
+  test::write_file(dir / "a.ply", ascii + face + "end_header\n1 2 3\n4 5 6\n7 8 9\n3 0 1 3\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "a.ply"), "a.ply:13", "element 'face' 0", "vertex index 3 outside the 3 vertices");
+  test::write_file(dir / "a.ply", ascii + face + "end_header\n1 2 3\n4 5 6\n7 8 9\n3 0 1\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "a.ply"), "a.ply:13", "shorter than its length 3");
+  test::write_file(dir / "a.ply", ascii + face + "end_header\n1 2 3\n4 5 6\n7 8 9\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "a.ply"), "a.ply:13", "file ends inside element 'face'");
+  test::write_file(dir / "a.ply", ascii + face + "end_header\n1 2 3\n4 5 6\n7 8 9\n3 0 1 2\n");
+  EXPECT_EQ(read_ply(dir / "a.ply").size(), 3u);
+
+  const std::string xyz = doubles({1, 2, 3, 4, 5, 6, 7, 8, 9});
+  test::write_file(dir / "b.ply", binary_ply(kXyzDouble, xyz + doubles({10, 11, 12})));
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "b.ply"), "b.ply", "more data than the elements its header declares (3 vertices)");
+  test::write_file(dir / "b.ply", binary_ply(kXyzDouble, xyz + "\n"));
+  EXPECT_EQ(read_ply(dir / "b.ply").size(), 3u);
+  auto triangle = [](std::int32_t a, std::int32_t b, std::int32_t c) {
+    std::string out(1, '\x03');
+    for (const std::int32_t i : {a, b, c}) out += std::string(reinterpret_cast<const char*>(&i), 4);
+    return out;
+  };
+  test::write_file(dir / "b.ply", binary_ply(kXyzDouble + face, xyz + triangle(0, 1, 5)));
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "b.ply"), "b.ply", "element 'face' 0", "vertex index 5 outside the 3 vertices");
+  test::write_file(dir / "b.ply", binary_ply(kXyzDouble + face, xyz + triangle(0, -1, 2)));
+  PITLAB_EXPECT_INPUT_ERROR(read_ply(dir / "b.ply"), "b.ply", "vertex index -1");
+  test::write_file(dir / "b.ply", binary_ply(kXyzDouble + face, xyz + triangle(0, 1, 2)));
+  EXPECT_EQ(read_ply(dir / "b.ply").size(), 3u);
+}
+
 TEST(Ply, FailedWriteLeavesNothingBehind) {
   TempDir dir;
   PointCloud c;

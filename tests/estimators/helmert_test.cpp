@@ -140,5 +140,59 @@ TEST(HelmertBadInput, TooFewCollinearAndBadSigmas) {
   PITLAB_EXPECT_INPUT_ERROR(estimate_helmert(pairs), "G2", "sigmas must be > 0");
 }
 
+// Conditioning (issue 28). Five control points along a 100 m line (x = -50..50 m), offset from it
+// by d times (1, -1, 0, -1, 1) in y and (1, -2, 0, 2, -1) in z (centred, no cross moments): the
+// rotation about the line (rx) rests on the offsets alone. On the dimensionless scale of
+// HelmertResult::condition_number the normal matrix is diagonal, 5 for the translations and the
+// scale, 14 d^2 / spread^2 for rx (spread^2 = 1250 m^2 + 2.8 d^2, the points' mean square
+// distance from their centroid): a condition number of 5 spread^2 / (14 d^2). d = 0.1 mm gives
+// 4.46e10 (refused, above 1e10), d = 5 cm 1.79e5 (a warning naming rx), d = 5 m 18.9 (none).
+std::vector<PointPair> line_pairs(double d, std::mt19937_64& rng) {
+  const double py[] = {1, -1, 0, -1, 1}, pz[] = {1, -2, 0, 2, -1};
+  std::normal_distribution<double> g(0.0, 0.01);
+  std::vector<PointPair> out;
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::Vector3d x(-50.0 + 25.0 * i, d * py[i], d * pz[i]);
+    out.push_back({fmt::format("L{}", i), x, x + Eigen::Vector3d(g(rng), g(rng), g(rng)), Eigen::Vector3d::Zero(),
+                   Eigen::Vector3d::Constant(0.01)});
+  }
+  return out;
+}
+
+TEST(HelmertConditioning, RefusesOrWarnsByTheDocumentedThresholds) {
+  std::mt19937_64 rng(5);
+  PITLAB_EXPECT_INPUT_ERROR(estimate_helmert(line_pairs(1e-4, rng)), "collinear", "condition number 4.46e+10");
+  const HelmertResult weak = estimate_helmert(line_pairs(0.05, rng));
+  EXPECT_NEAR(weak.condition_number / 1.7857e5, 1.0, 0.01);
+  EXPECT_GT(std::abs(weak.weakest_direction(3)), 0.99);  // rx: the rotation about the line
+  const std::string w = helmert_geometry_warning(weak);
+  EXPECT_NE(w.find("condition number 1.79e+05"), std::string::npos) << w;
+  EXPECT_NE(w.find("combination rx "), std::string::npos) << w;
+  EXPECT_EQ(w.find("ry "), std::string::npos) << w;  // only rx dominates
+  EXPECT_EQ(w.find("rz "), std::string::npos) << w;
+  const HelmertResult fine = estimate_helmert(line_pairs(5.0, rng));
+  EXPECT_NEAR(fine.condition_number / 18.86, 1.0, 0.01);
+  EXPECT_EQ(helmert_geometry_warning(fine), "");
+  EXPECT_EQ(helmert_geometry_warning(estimate_helmert(noisy_pairs(rng, truth_transform(), 10))), "");
+}
+
+// The global test: the truth holds a 2,500 ppm scale (50 cm over 200 m) and tilts that a
+// 4-parameter model cannot take, against 2.5-5 cm sigmas: sigma0^2 of 63, far above the 95 % bound of
+// chi-square(26) / 26 = 1.49; the 7-parameter fit of the same pairs passes (its sigma0^2 averages 1,
+// RecoversAKnownTransformAndItsUncertainty).
+TEST(HelmertConditioning, GlobalTestFlagsAModelWithoutItsScale) {
+  std::mt19937_64 rng(9);
+  const std::vector<PointPair> pairs = noisy_pairs(rng, truth_transform(), 10);
+  HelmertOptions o;
+  o.model = HelmertModel::ShiftYaw4;
+  const HelmertResult four = estimate_helmert(pairs, o);
+  EXPECT_NEAR(four.sigma0_squared_bound95, 38.885 / 26.0, 1e-3);  // chi-square table, 26 degrees of freedom
+  EXPECT_GT(four.sigma0_squared, 20.0);
+  EXPECT_NE(helmert_model_warning(four).find("does not fit"), std::string::npos);
+  const HelmertResult seven = estimate_helmert(pairs);
+  EXPECT_LT(seven.sigma0_squared, seven.sigma0_squared_bound95);
+  EXPECT_EQ(helmert_model_warning(seven), "");
+}
+
 }  // namespace
 }  // namespace pitlab::estimators

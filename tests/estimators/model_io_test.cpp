@@ -98,5 +98,40 @@ TEST(ColmapImport, MalformedLinesAndModelsAreNamed) {
   EXPECT_THROW(read_colmap_text(dir.path()), InputError);  // camera 2 missing
 }
 
+// A model whose parts do not fit together is refused at the line that breaks it (issue 28): a
+// quaternion that is no rotation, a 2D point naming a 3D point points3D.txt lacks, a track naming
+// an image or a 2D point that does not exist, ids given twice.
+TEST(ColmapImport, InconsistentModelsAreRefused) {
+  test::TempDir dir;
+  test::write_file(dir / "cameras.txt", "1 PINHOLE 640 480 800 800 320 240\n");
+  const std::string img1 = "1 1 0 0 0 0 0 0 1 a.jpg\n10 20 7 30 40 -1\n";
+  const std::string img2 = "2 0.7071068 0 0.7071068 0 1 0 0 1 b.jpg\n11 21 7\n";
+  test::write_file(dir / "images.txt", img1 + img2);
+  test::write_file(dir / "points3D.txt", "7 1 2 3 255 0 0 0.5 1 0 2 0\n");
+  const ColmapModel ok = read_colmap_text(dir.path());  // the consistent model reads
+  ASSERT_EQ(ok.points.size(), 1u);
+  EXPECT_EQ(ok.points[0].track_length, 2);
+  auto refused = [&](const std::string& images, const std::string& points, std::vector<std::string> parts) {
+    test::write_file(dir / "images.txt", images);
+    test::write_file(dir / "points3D.txt", points);
+    try {
+      read_colmap_text(dir.path());
+      ADD_FAILURE() << "accepted: " << parts.front();
+    } catch (const InputError& e) {
+      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
+    }
+  };
+  const std::string pts = "7 1 2 3 255 0 0 0.5 1 0 2 0\n";
+  refused("1 0 0 0 0 0 0 0 1 a.jpg\n10 20 7\n" + img2, pts, {"images.txt:1", "norm 0, not 1"});
+  refused("1 2 0 0 0 0 0 0 1 a.jpg\n10 20 7\n" + img2, pts, {"images.txt:1", "norm 2"});
+  refused(img1 + "2 1 0 0 0 1 0 0 1 b.jpg\n11 21 8\n", pts, {"images.txt:4", "3D point 8, which points3D.txt lacks"});
+  refused(img1 + img2, "7 1 2 3 255 0 0 0.5 1 0 3 0\n", {"points3D.txt:1", "image 3, which images.txt lacks"});
+  refused(img1 + img2, "7 1 2 3 255 0 0 0.5 1 0 2 5\n", {"points3D.txt:1", "2D point 5 of image 2, which has 1"});
+  refused(img1 + img2, pts + pts, {"points3D.txt:2", "duplicate point id 7"});
+  refused(img1 + img1, pts, {"images.txt:3", "duplicate image id 1 (first on line 1)"});
+  test::write_file(dir / "cameras.txt", "1 PINHOLE 640 480 800 800 320 240\n1 PINHOLE 640 480 800 800 320 240\n");
+  refused(img1 + img2, pts, {"cameras.txt:2", "duplicate camera id 1"});
+}
+
 }  // namespace
 }  // namespace pitlab::estimators

@@ -70,5 +70,20 @@ TEST(GatesBadInput, MissingMetricsAndBadGatesNameTheLine) {
   PITLAB_EXPECT_INPUT_ERROR(read_gates(dir / "g.yaml"), "no gates");
 }
 
+// Gates read pitlab's own records only, of a version this pitlab writes (issue 28: a report with
+// schema_version 99 or a foreign schema passed).
+TEST(GatesBadInput, RecordsOfAForeignSchemaOrANewerVersionAreRefused) {
+  EXPECT_NO_THROW(check_record_schema({{"schema", "pitlab.volume"}, {"schema_version", 1}}, "v.json"));
+  PITLAB_EXPECT_INPUT_ERROR(check_record_schema({{"schema", "pitlab.report"}, {"schema_version", 99}}, "r.json"), "r.json",
+                            "pitlab.report schema version 99 is newer than this pitlab reads (1)");
+  PITLAB_EXPECT_INPUT_ERROR(check_record_schema({{"schema", "other.tool"}, {"schema_version", 1}}, "o.json"), "o.json",
+                            "not a pitlab record", "\"other.tool\"");
+  PITLAB_EXPECT_INPUT_ERROR(check_record_schema({{"net_m3", 1.0}}, "n.json"), "n.json", "'schema' is missing");
+  PITLAB_EXPECT_INPUT_ERROR(check_record_schema({{"schema", "pitlab.icp"}, {"schema_version", "1"}}, "i.json"),
+                            "without an integer 'schema_version'");
+  PITLAB_EXPECT_INPUT_ERROR(check_record_schema({{"schema", "pitlab.icp"}, {"schema_version", 0}}, "i.json"), "version 0");
+  PITLAB_EXPECT_INPUT_ERROR(check_record_schema(nlohmann::json::array(), "a.json"), "not a pitlab record");
+}
+
 }  // namespace
 }  // namespace pitlab::validation

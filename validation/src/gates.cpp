@@ -76,6 +76,23 @@ std::optional<double> metric_value(const nlohmann::json& report, const std::stri
   return node->get<double>();
 }
 
+void check_record_schema(const nlohmann::json& j, const std::string& file) {
+  constexpr int kNewestVersion = 1;
+  const nlohmann::json* schema = j.is_object() && j.contains("schema") ? &j["schema"] : nullptr;
+  if (!schema || !schema->is_string() || !schema->get<std::string>().starts_with("pitlab."))
+    throw InputError({file}, fmt::format("not a pitlab record: its 'schema' is {} (expected pitlab.report, pitlab.volume, ...)",
+                                         schema ? schema->dump() : "missing"));
+  const nlohmann::json* version = j.contains("schema_version") ? &j["schema_version"] : nullptr;
+  if (!version || !version->is_number_integer())
+    throw InputError({file}, fmt::format("{} record without an integer 'schema_version' ({})", schema->get<std::string>(),
+                                         version ? version->dump() : "missing"));
+  const auto v = version->get<long long>();
+  if (v > kNewestVersion)
+    throw InputError({file}, fmt::format("{} schema version {} is newer than this pitlab reads ({}): use a newer pitlab",
+                                         schema->get<std::string>(), v, kNewestVersion));
+  if (v < 1) throw InputError({file}, fmt::format("{} schema version {} is not one pitlab ever wrote", schema->get<std::string>(), v));
+}
+
 std::vector<GateResult> check_gates(const nlohmann::json& report, const std::vector<Gate>& gates) {
   std::vector<GateResult> out;
   for (const Gate& g : gates) {

@@ -58,6 +58,9 @@ class ConfigNode {
   static ConfigNode parse(const std::string& text, const std::string& name);
 
   bool has(std::string_view key) const;
+  // The mapping's keys in file order (empty when the node is not a mapping); reading them is not
+  // reading their values (finish() still reports those no one read).
+  std::vector<std::string> keys() const;
   // Value of an optional key (the default when absent), checked for type and range.
   template <class T>
   T get(std::string_view key, const T& default_value, const Range& range = {}) const {

@@ -80,7 +80,13 @@ struct UtmCoordinate {
   double easting_m = 0.0;
   double northing_m = 0.0;
 };
+// Outside the zone's range (GeographicLib's, e.g. more than about 9 degrees of longitude off its
+// meridian) these throw Error naming the coordinates.
 UtmCoordinate utm_from_geodetic(const Geodetic& g, int zone = 0);
+// The same in a fixed hemisphere (a frame's, e.g. UTM30N for a point 10 km south of the equator:
+// northing -11 km, UTM northings continuing across the equator as GeographicLib allows, to
+// -9,100 km north and 19,600 km south); Error where that range ends.
+UtmCoordinate utm_from_geodetic(const Geodetic& g, int zone, bool north);
 Geodetic geodetic_from_utm(const UtmCoordinate& utm, double h_m);
 
 // A local east-north-up tangent frame at an anchor: the same rotation and origin as

@@ -74,15 +74,41 @@ struct HelmertResult {
   Eigen::Matrix<double, 7, 7> covariance = Eigen::Matrix<double, 7, 7>::Zero();  // same units and order
   double sigma0_squared = 0.0;  // a-posteriori variance factor
   int redundancy = 0;           // observations - unknowns
-  double condition_number = 0.0;  // of the normal matrix (geometry: near-collinear points make it huge)
+  // Of the normal matrix with angles and ln s times the points' RMS spread as lengths (so that it
+  // is dimensionless): 1 to 10 for points spread in 2 or 3 dimensions, about (spread / offset)^2
+  // for points `offset` off a line. Its square root is how many times worse the weakest parameter
+  // combination is determined than the best.
+  double condition_number = 0.0;
+  // That weakest combination: the unit eigenvector of the smallest eigenvalue in the order of
+  // `sigmas` (tx, ty, tz, rx, ry, rz, dS; zero for fixed parameters), sign arbitrary.
+  Eigen::Matrix<double, 7, 1> weakest_direction = Eigen::Matrix<double, 7, 1>::Zero();
+  // The global test of the model (e.g. Teunissen, Testing theory, 2000, ch. 3): under a right
+  // model and right input sigmas r sigma0^2 is chi-square with r degrees of freedom; this is the
+  // bound it exceeds with 5 % probability (0 without redundancy).
+  double sigma0_squared_bound95 = 0.0;
   int iterations = 0;
   std::vector<PairResidual> residuals;
 };
 
-// Throws InputError when fewer than 3 pairs (2 for Shift3/ShiftYaw4... also 3, to have redundancy)
-// are given, sigmas are not positive, or the points are coincident or collinear (naming the
-// condition number).
+// Conditioning thresholds on HelmertResult::condition_number (about (spread / offset)^2 for points
+// an RMS `offset` off a line, spread being their RMS distance from the centroid). Above
+// kHelmertWarnCondition the weakest combination is determined 100 times worse than the best
+// (points about 1 % of their spread off a line: 35 cm for a 100 m line); above
+// kHelmertRefuseCondition 100,000 times (about 0.3 mm off a 100 m line, where the rotation about the
+// line can be wrong by hundreds of arc seconds) and the estimate is refused.
+inline constexpr double kHelmertWarnCondition = 1e4;
+inline constexpr double kHelmertRefuseCondition = 1e10;
+
+// Throws InputError when fewer than 3 pairs are given, sigmas are not positive, or the points are
+// coincident or collinear (condition number above kHelmertRefuseCondition, naming it).
 HelmertResult estimate_helmert(const std::vector<PointPair>& pairs, const HelmertOptions& options = {});
+
+// Doubts about an estimate, one line each, empty when there is none. Geometry: a condition number
+// above kHelmertWarnCondition, naming it and the parameters that dominate the weakest combination.
+// Model: sigma0^2 above its 95 % bound (the input sigmas are too small, a pair is a blunder, or the
+// model lacks parameters, e.g. the scale a 4-parameter model does not have).
+std::string helmert_geometry_warning(const HelmertResult& result);
+std::string helmert_model_warning(const HelmertResult& result);
 
 // Baarda's data snooping: repeatedly estimates, and while the largest |w| exceeds `critical_w`
 // (3.29: a two-sided test at alpha = 0.001, the usual choice) drops that pair, keeping at least

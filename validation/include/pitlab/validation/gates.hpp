@@ -43,6 +43,11 @@ struct GateResult {
 // The number at a dotted path, or nullopt when the report has none there (or it is not a number).
 std::optional<double> metric_value(const nlohmann::json& report, const std::string& path);
 
+// A pitlab record the gates can read: `schema` "pitlab.<kind>" and an integer `schema_version`
+// this pitlab writes (1 for every record so far). Throws InputError naming `file` otherwise (a
+// foreign JSON file, or one of a newer pitlab: its numbers may mean something else).
+void check_record_schema(const nlohmann::json& record, const std::string& file);
+
 // Throws InputError (at the gate's line) for a metric or `per` missing from the report.
 std::vector<GateResult> check_gates(const nlohmann::json& report, const std::vector<Gate>& gates);
 

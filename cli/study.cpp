@@ -5,17 +5,24 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <set>
+#include <spdlog/spdlog.h>
 #include <sstream>
 
 #include "pitlab/core/atomic_file.hpp"
@@ -85,7 +92,75 @@ void add_stable(Stage& v, const VolumeSpec& spec) {
   if (spec.correct_bias) v.args.insert(v.args.end() - 2, "--correct-bias");
 }
 
+// The stage processes running now (a sweep runs several at once), each the leader of its own
+// process group, and the first termination signal this process received. The handler forwards the
+// signal to each stage's whole group (the stage and what it started, e.g. povray) and returns:
+// the runner then waits for the stages to end before it ends itself (study.hpp, interrupted()).
+constexpr int kMaxChildren = 256;
+std::atomic<pid_t> g_children[kMaxChildren];
+volatile std::sig_atomic_t g_signal = 0;
+static_assert(std::atomic<pid_t>::is_always_lock_free, "the signal handler reads the pids");
+
+extern "C" void forward_signal(int sig) {
+  if (g_signal == 0) g_signal = sig;
+  for (auto& c : g_children)
+    if (const pid_t p = c.load(); p > 0) ::kill(-p, sig);
+}
+
+void install_forwarding() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    struct sigaction sa {};
+    sa.sa_handler = forward_signal;
+    sigemptyset(&sa.sa_mask);
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+  });
+}
+
+int register_child(pid_t pid) {
+  for (int i = 0; i < kMaxChildren; ++i) {
+    pid_t none = 0;
+    if (g_children[i].compare_exchange_strong(none, pid)) return i;
+  }
+  return -1;  // more than kMaxChildren at once: that one is not forwarded to (PDEATHSIG still ends it)
+}
+
 }  // namespace
+
+int interrupted() { return g_signal; }
+
+void end_as_interrupted() {
+  const int sig = g_signal;
+  if (sig == 0) return;
+  std::fflush(stdout);
+  std::signal(sig, SIG_DFL);
+  ::raise(sig);
+  ::_exit(128 + sig);  // not reached: the default action ends the process
+}
+
+RunLock::RunLock(const fs::path& dir, const std::string& what) {
+  fs::create_directories(dir);
+  const fs::path path = dir / ".lock";
+  // Not close-on-exec: every stage and whatever it starts inherit the descriptor, so the lock is
+  // held until the last process of this run has ended, also one the runner could not stop.
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (fd_ < 0) throw Error(fmt::format("{}: cannot create the {} lock {}", dir.string(), what, path.string()));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const std::string holder = read_file(path);
+    ::close(fd_);
+    fd_ = -1;
+    throw Error(fmt::format("{} is in use by another pitlab {} or sweep ({}, or a stage it started that still runs): wait for it or "
+                            "stop it, then run again",
+                            dir.string(), what, holder.empty() ? "pid unknown" : "pid " + holder));
+  }
+  const std::string pid = std::to_string(::getpid());
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
+    spdlog::debug("{}: could not record the pid in the lock", path.string());
+}
+
+RunLock::~RunLock() {
+  if (fd_ >= 0) ::close(fd_);  // the lock stays with the descriptors stages inherited, until they end
+}
 
 // Runs this executable with `args` in `cwd`, copying its stdout and stderr to `log` and, with
 // `echo`, to ours.
@@ -102,9 +177,16 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
   argv.push_back(nullptr);
   std::cout.flush();
   std::fflush(stdout);
+  install_forwarding();
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw Error("study: cannot start a stage (fork failed)");
   if (pid == 0) {
+    // Its own process group, so that a signal forwarded to the group reaches what the stage
+    // starts; and ended by the kernel when the runner dies without forwarding (SIGKILL).
+    ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(1);  // the runner died before the line above
     ::dup2(out_pipe[1], 1);
     ::dup2(err_pipe[1], 2);
     ::close(out_pipe[0]), ::close(err_pipe[0]), ::close(out_pipe[1]), ::close(err_pipe[1]);
@@ -114,6 +196,9 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
     ::execv("/proc/self/exe", argv.data());
     ::_exit(127);
   }
+  ::setpgid(pid, pid);  // also here: whichever of the two runs first, the group exists before a signal is forwarded
+  const int slot = register_child(pid);
+  if (g_signal != 0) ::kill(-pid, g_signal);  // a signal that came while the stage was starting
   ::close(out_pipe[1]), ::close(err_pipe[1]);
   std::ofstream file(log, std::ios::binary);
   pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
@@ -121,7 +206,10 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
   int open = 2;
   char buf[4096];
   while (open > 0) {
-    if (::poll(fds, 2, -1) < 0) break;
+    if (::poll(fds, 2, -1) < 0) {
+      if (errno == EINTR) continue;  // a signal, forwarded: the stage's end closes the pipes
+      break;
+    }
     for (int k = 0; k < 2; ++k) {
       if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
       const ssize_t n = ::read(fds[k].fd, buf, sizeof buf);
@@ -159,7 +247,9 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
       break;
     }
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (slot >= 0) g_children[slot].store(0);
   ChildResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   r.error = last_error;
@@ -692,6 +782,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
   if (!options.from.empty() && options.from != "report" &&
       std::none_of(stages.begin(), stages.end(), [&](const Stage& x) { return x.name == options.from; }))
     throw Error(fmt::format("study: --from: this study has no '{}' stage", options.from));
+  const RunLock lock(out, "study");
   auto outputs_exist = [&out](const Stage& st) {
     return std::all_of(st.outputs.begin(), st.outputs.end(), [&](const fs::path& p) { return fs::exists(out / p); });
   };
@@ -737,6 +828,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
       fmt::print("[{}/{}] {}: would run: {}\n", i + 1, stages.size() + 1, st.name, shell_line(st.args));
       continue;
     }
+    if (interrupted()) end_as_interrupted();  // a signal between two stages: start no other
     fs::create_directories(dir);
     fs::remove(manifest);
     fs::remove(dir / "log.txt");  // a new file: the old one may be a hard link into the shared cache
@@ -757,9 +849,16 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
     for (const auto& in : st.inputs) inputs[in.string()] = fs::exists(out / in) ? fmt::format("{:016x}", hash_path(out / in)) : "missing";
     m["inputs_fnv1a64"] = inputs;
     const bool produced = outputs_exist(st);
-    m["status"] = r.exit_code == 0 && produced ? "ok" : "failed";
+    m["status"] = r.exit_code == 0 && produced ? "ok" : interrupted() ? "interrupted" : "failed";
     if (r.exit_code != 0) m["error"] = r.error;
     write_text_atomically(manifest, m.dump(1) + "\n");
+    if (interrupted() && m["status"] != "ok") {
+      // Killed with the stage (or the stage alone): what finished is kept, and a re-run redoes this
+      // stage and what follows (its manifest is not "ok").
+      std::fprintf(stderr, "pitlab: study: interrupted by signal %d during stage '%s': finished stages are kept; run the same "
+                   "command again to redo '%s' and what follows\n", static_cast<int>(interrupted()), st.name.c_str(), st.name.c_str());
+      end_as_interrupted();
+    }
     if (r.exit_code != 0 || !produced) {
       const std::string why = r.exit_code != 0 ? (r.error.empty() ? fmt::format("exit code {}", r.exit_code) : r.error)
                                                : "it did not write its outputs";
@@ -783,6 +882,7 @@ int run_study(const Study& s, const fs::path& out, const RunOptions& options) {
     fmt::print("[{}/{}] report: would run\n", stages.size() + 1, stages.size() + 1);
     return 0;
   }
+  if (interrupted()) end_as_interrupted();
   fmt::print("[{}/{}] report\n", stages.size() + 1, stages.size() + 1);
   const auto t0 = std::chrono::steady_clock::now();
   json report = build_report(s, out, stage_log);

@@ -198,6 +198,26 @@ struct ChildResult {
 // `echo`, to this process's (the child's own error line is held back for the caller to report).
 ChildResult run_child(const std::vector<std::string>& args, const std::filesystem::path& cwd, const std::filesystem::path& log, bool echo = true);
 
+// Termination signals (SIGINT, SIGTERM, SIGHUP) that reach a runner while run_child runs stages
+// are forwarded to each stage's process group; the runner waits for the stages to end. interrupted()
+// is the first such signal (0: none); end_as_interrupted() ends this process by it (the exit
+// status a shell expects of a killed program), after the caller has recorded what was finished.
+int interrupted();
+void end_as_interrupted();
+
+// An exclusive lock on a study or sweep folder (DIR/.lock, flock), held until this process and
+// every stage it started have ended; a second runner on the folder is an Error naming it.
+class RunLock {
+ public:
+  RunLock(const std::filesystem::path& dir, const std::string& what);
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // Runs the study into `out`; returns the process exit code (0, or 1 when a stage or a gate
 // failed). Throws InputError for bad studies.
 int run_study(const Study& s, const std::filesystem::path& out, const RunOptions& options);

@@ -152,7 +152,8 @@ bool execute(const fs::path& out, const json& run, const std::string& log_level,
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const bool ok = fs::exists(dir / "report/report.json");
   *error = ok ? "" : (r.error.empty() ? fmt::format("exit code {}", r.exit_code) : r.error);
-  json j{{"schema", "pitlab.sweep_run"}, {"schema_version", 1}, {"id", run.at("id")}, {"status", ok ? "ok" : "failed"},
+  json j{{"schema", "pitlab.sweep_run"}, {"schema_version", 1}, {"id", run.at("id")},
+         {"status", ok ? "ok" : study::interrupted() ? "interrupted" : "failed"},
          {"exit_code", r.exit_code}, {"gates_failed", ok && r.exit_code == 1}, {"error", *error}, {"seconds", seconds},
          {"finished_utc", utc_now_iso8601()}, {"study_fnv1a64", fmt::format("{:016x}", fnv1a64(yaml))}, {"log", "log.txt"}};
   write_text_atomically(dir / "run.json", j.dump(1) + "\n");
@@ -333,6 +334,7 @@ void prepare(const Sweep& s, const std::vector<Run>& runs, const fs::path& out) 
 }
 
 int run_local(const std::vector<Run>& runs, const fs::path& out, const LocalOptions& o) {
+  const study::RunLock lock(out, "sweep");
   std::vector<const Run*> pending;
   for (const auto& r : runs)
     if (!finished(run_dir(out, r.id), r.study_yaml)) pending.push_back(&r);
@@ -348,11 +350,12 @@ int run_local(const std::vector<Run>& runs, const fs::path& out, const LocalOpti
   {
     Progress progress("runs finished", pending.size());
     auto worker = [&]() {
-      for (std::size_t i; (i = next++) < pending.size();) {
+      for (std::size_t i; !study::interrupted() && (i = next++) < pending.size();) {
         const Run& r = *pending[i];
         std::string error;
         const json run{{"id", r.id}};
         if (!execute(out, run, o.log_level, threads, false, &error)) {
+          if (study::interrupted()) break;  // not a failure of the run: it is redone next time
           ++failed;
           const std::lock_guard lock(print);
           spdlog::warn("run {} failed: {} (log: {})", r.id, error, (run_dir(out, r.id) / "log.txt").string());
@@ -363,6 +366,11 @@ int run_local(const std::vector<Run>& runs, const fs::path& out, const LocalOpti
     std::vector<std::thread> pool;
     for (int k = 0; k < std::min<int>(jobs, static_cast<int>(pending.size())); ++k) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
+  }
+  if (study::interrupted()) {
+    std::fprintf(stderr, "pitlab: sweep: interrupted by signal %d: finished runs are kept; run the same command again to run the "
+                 "rest\n", static_cast<int>(study::interrupted()));
+    study::end_as_interrupted();
   }
   return failed.load();
 }

@@ -2,7 +2,11 @@
 // numbers checked against the truth by computations of this test (the closed-form pool volume, the
 // scene's truth DSM and the ray-cast points' true positions, read from the files), the stage cache
 // and --from, a deliberately degraded config failing its gates, `pitlab compare`, and bad studies.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +14,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <thread>
+#include <tuple>
 
 #include "../core/test_util.hpp"
 #include "run_pitlab.hpp"
@@ -455,6 +461,82 @@ TEST(Study, BadStudiesAndFailedStagesNameTheProblem) {
   EXPECT_TRUE(fs::exists(dir / "out/flight/raycast.ply"));
   EXPECT_EQ(read_json_file(dir / "out/dsm/manifest.json")["status"], "failed");
   EXPECT_FALSE(fs::exists(dir / "out/report/report.json"));
+}
+
+
+// A killed study (issue 28): `pitlab study` forwards SIGTERM / SIGINT to its running stage, waits
+// for it, records the stage as interrupted and ends by the signal; nothing of the run is left
+// running (its folder's lock, held by every process of the run, is free again); while it runs a
+// second runner on the folder is refused; the re-run skips the finished stages, redoes the
+// interrupted one and what follows, and its report's numbers are those of a run never killed.
+// Killed twice: the parent alone (SIGTERM: as `kill PID` does) and the whole group (SIGINT: as
+// Ctrl-C in a terminal does), during the flight stage (the ray cast, the longest: seconds).
+TEST(Study, KilledStudyLeavesNothingRunningAndResumesWhereItStopped) {
+  TempDir dir;
+  const std::string study = (kSource / "scenes/studies/pool_raycast.yaml").string();
+  const Result whole = pitlab(dir, "study " + study + " -o " + (dir / "whole").string());
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const json truth = read_json_file(dir / "whole/report/report.json");
+
+  for (const auto& [name, signal, group] : {std::tuple{"term", SIGTERM, false}, std::tuple{"int", SIGINT, true}}) {
+    const fs::path out = dir / name;
+    // setsid: the runner leads its own group, as a shell's job does.
+    const std::string cmd = fmt::format("setsid {} study {} -o {} >{}/{}.log 2>&1 & echo $! >{}/{}.pid", PITLAB_EXE, study, out.string(),
+                                        dir.path().string(), name, dir.path().string(), name);
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const auto pid_file = dir / (std::string(name) + ".pid");
+    for (int i = 0; i < 500 && test::read_file(pid_file).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const pid_t pid = std::stoi(test::read_file(pid_file));
+    // Wait for the flight stage to start (its log appears), then kill.
+    bool started = false;
+    for (int i = 0; i < 6000 && !started; ++i) {
+      started = fs::exists(out / "flight/log.txt");
+      if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_TRUE(started) << test::read_file(dir / (std::string(name) + ".log"));
+    if (!group) {
+      // While it runs, the folder is taken.
+      const Result second = pitlab(dir, "--log-level warn study " + study + " -o " + out.string() + " --dry-run");
+      EXPECT_EQ(second.code, 1);
+      EXPECT_THAT(second.err, HasSubstr("is in use by another pitlab study"));
+    }
+    ASSERT_EQ(::kill(group ? -pid : pid, signal), 0);
+    // The runner ends (killed by the signal) and takes everything it started with it: the lock is free.
+    bool ended = false;
+    for (int i = 0; i < 3000 && !ended; ++i) {
+      ended = ::kill(pid, 0) != 0;
+      if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(ended) << name;
+    const int fd = ::open((out / ".lock").c_str(), O_RDWR);
+    ASSERT_GE(fd, 0);
+    bool free = false;
+    for (int i = 0; i < 500 && !free; ++i) {
+      free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+      if (!free) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ::close(fd);
+    EXPECT_TRUE(free) << name << ": a process of the killed study still holds its folder";
+    const std::string log = test::read_file(dir / (std::string(name) + ".log"));
+    const json m = read_json_file(out / "flight/manifest.json");
+    if (m["status"] == "ok") {
+      ADD_FAILURE() << name << ": the flight stage finished before the signal (a very fast machine?)";
+      continue;
+    }
+    EXPECT_EQ(m["status"], "interrupted") << m.dump();
+    EXPECT_THAT(log, HasSubstr("interrupted by signal " + std::to_string(signal) + " during stage 'flight'"));
+    EXPECT_FALSE(fs::exists(out / "report/report.json"));
+    // The re-run redoes the flight and what follows, not the scene.
+    const Result again = pitlab(dir, "study " + study + " -o " + out.string());
+    ASSERT_EQ(again.code, 0) << again.err;
+    EXPECT_THAT(again.out, HasSubstr("[1/6] scene: unchanged, skipped"));
+    EXPECT_THAT(again.out, HasSubstr("[2/6] flight: pitlab fly"));
+    const json rep = read_json_file(out / "report/report.json");
+    for (const char* key : {"volume", "dsm", "cloud"}) {
+      ASSERT_TRUE(truth.contains(key)) << key;
+      EXPECT_EQ(rep[key], truth[key]) << name << ": " << key;
+    }
+  }
 }
 
 }  // namespace

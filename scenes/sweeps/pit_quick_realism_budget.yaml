@@ -18,6 +18,15 @@ set:
   scene.targets.size_m: 3.0
   reconstruction.refine: [radial]
   reconstruction.max_features: 2000   # matching 87 images x 20 neighbours is most of a run's time
+  # The budget was measured on the study's earlier design (a nadir grid of 70/60 %, SGM, gaps
+  # bridged by 20 m edges, the volume as the DoD gives it); kept so that its numbers stay comparable.
+  flight.plan.pattern: grid
+  flight.plan.oblique_pitch_deg: 0
+  flight.plan.forward_overlap: 0.7
+  flight.plan.side_overlap: 0.6
+  dense.matcher: sgm
+  dsm.max_edge_m: 20
+  volume.correct_bias: false
 axes:
   flight.plan.altitude_agl_m: [100]
 repetitions: 1

@@ -283,7 +283,7 @@ TEST(Study, RayCastDumpVolumeAboveItsToeCountsUpwards) {
 // The rendered two-epoch study, planned (--dry-run): each flight rendered, reconstructed,
 // georeferenced and densified on its own, the later one from its own folders; M3C2's external
 // test from both georeferencings' check points; the DoD's systematic sigma from ICP. Nothing but
-// config/ is written. (Running it takes 20-25 minutes: docs/studies.md has its numbers.)
+// config/ is written. (Running it takes about 35 minutes: docs/studies.md has its numbers.)
 TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
   TempDir dir;
   const fs::path out = dir / "pit";
@@ -294,24 +294,23 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
         "] reconstruct_epoch: would run: pitlab reconstruct flight_epoch/images --images-csv flight_epoch/images.csv --camera config/flight_epoch.yaml "
         "--targets flight_epoch/gcps.csv",
         "] georef_epoch: would run: pitlab georef reconstruct_epoch --gcps flight_epoch/gcps.csv --method gcp-ba",
-        "] dense_epoch: would run: pitlab densify georef_epoch/model --step 2 --area scene/mask.geojson -o dense_epoch\n",
+        "] dense_epoch: would run: pitlab densify georef_epoch/model --step 2 --matcher patchmatch --cache cache/dense --area "
+        "scene/mask.geojson -o dense_epoch\n",
         "] cloud_epoch: would run: pitlab filter dense_epoch/dense.ply -o cloud_epoch/cloud.ply",
         "] icp: would run: pitlab icp cloud/cloud.ply cloud_epoch/cloud.ply -o icp\n",
-        "--mask scene/mask.geojson --systematic-from icp/icp.json -o volume\n",
+        "--mask scene/mask.geojson --systematic-from icp/icp.json --stable",
         "--external georef/georef.json georef_epoch/georef.json", "] report: would run\n"})
     EXPECT_THAT(r.out, HasSubstr(line));
   EXPECT_THAT(r.out, HasSubstr("[18/18] report"));
   EXPECT_EQ(r.out.find("--raycast"), std::string::npos);
-  // The matcher is a study key: PatchMatch keeps its depth maps in the study's cache; a matcher
-  // pitlab does not have is an error at its line.
+  // The shipped study densifies with PatchMatch, which keeps its depth maps in the study's cache,
+  // and measures the volume's error on the ground the epoch left unchanged; a matcher pitlab does
+  // not have is an error at its line.
+  EXPECT_THAT(r.out, HasSubstr("] dense: would run: pitlab densify georef/model --step 2 --matcher patchmatch --cache cache/dense --area"));
+  EXPECT_THAT(r.out, HasSubstr("--stable scene/epochs/epoch_2/stable.tif --correct-bias -o volume\n"));
   std::string text = test::read_file(kSource / "scenes/studies/open_pit_two_epochs.yaml");
   text.replace(text.find("scene: ../open_pit.yaml"), 23, "scene: " + (kSource / "scenes/open_pit.yaml").string());
   text.replace(text.find("flight: ../../flights/pit_rtk.yaml"), 34, "flight: " + (kSource / "flights/pit_rtk.yaml").string());
-  text.replace(text.find("dense: {step_px: 2}"), 19, "dense: {step_px: 2, matcher: patchmatch}");
-  test::write_file(dir / "pm.yaml", text);
-  const Result pm = pitlab(dir, "study " + (dir / "pm.yaml").string() + " -o " + (dir / "pm").string() + " --dry-run");
-  ASSERT_EQ(pm.code, 0) << pm.err;
-  EXPECT_THAT(pm.out, HasSubstr("] dense: would run: pitlab densify georef/model --step 2 --matcher patchmatch --cache cache/dense --area"));
   text.replace(text.find("matcher: patchmatch"), 19, "matcher: census");
   test::write_file(dir / "bad.yaml", text);
   const Result bad = pitlab(dir, "--log-level warn study " + (dir / "bad.yaml").string() + " -o " + (dir / "bad").string() + " --dry-run");
@@ -330,7 +329,8 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
   // The study with its volume line replaced, dry-run.
   auto variant = [&](const std::string& name, const std::string& volume, const std::string& options) {
     std::string text = st;
-    text.replace(text.find("volume: {area: mask}"), 20, volume);
+    const std::string shipped = "volume: {area: mask, stable: unchanged, correct_bias: true}";
+    text.replace(text.find(shipped), shipped.size(), volume);
     test::write_file(dir / (name + ".yaml"), text);
     return pitlab(dir, options + "study " + (dir / (name + ".yaml")).string() + " -o " + (dir / name).string() + " --dry-run");
   };

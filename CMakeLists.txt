@@ -13,6 +13,8 @@ option(PITLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
 # Off by default: CI and the README build the tests only (the 25-minute budget); bench/run and the
 # peer scripts configure their build with -DPITLAB_BUILD_BENCH=ON.
 option(PITLAB_BUILD_BENCH "Build the Google Benchmark executables" OFF)
+# libFuzzer targets of the parsers (tests/fuzz; clang only, scripts/fuzz configures it).
+option(PITLAB_FUZZ "Build the libFuzzer targets" OFF)
 # Tests and the CLI's argument wiring are compiled at -O1: their time goes into parsing and
 # optimising header-heavy code (CLI11, GoogleTest, Eigen, CGAL), not into running it; the libraries
 # that do the work stay at the build type's -O3. Measured: -O3 17.4 s, -O1 13.3 s for one CLI
@@ -25,6 +27,10 @@ list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 # Warnings as errors on pitlab's own code only: dependencies come in as SYSTEM includes.
 add_library(pitlab_warnings INTERFACE)
 target_compile_options(pitlab_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+if(PITLAB_FUZZ)
+  # The warnings gate is GCC's (the CI build); clang's differ, and the fuzz build is not the gate.
+  target_compile_options(pitlab_warnings INTERFACE -Wno-error)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GeographicLib REQUIRED)
@@ -52,4 +58,7 @@ if(PITLAB_BUILD_TESTS)
 endif()
 if(PITLAB_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(PITLAB_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -36,6 +36,15 @@ double parse_double(std::string_view s, std::string_view what) {
   return v;
 }
 
+// A zone number as written in a frame name: a whole number 1..60 (checked before the conversion
+// to int, which is undefined for a double out of int's range: "UTM1e300N").
+int parse_zone(std::string_view s) {
+  const double v = parse_double(s, "UTM zone");
+  if (!(v >= 1 && v <= 60)) throw std::invalid_argument(fmt::format("UTM zone {} outside [1, 60]", s));
+  if (v != std::floor(v)) throw std::invalid_argument(fmt::format("UTM zone {} is not a whole number", s));
+  return static_cast<int>(v);
+}
+
 void check_geodetic(const Geodetic& g) {
   if (!(g.lat_deg >= -90.0 && g.lat_deg <= 90.0))
     throw std::invalid_argument(fmt::format("latitude {} outside [-90, 90]", g.lat_deg));
@@ -100,11 +109,11 @@ Frame Frame::parse(std::string_view text) {
                 parse_double(parts[2], "height")});
   }
   if (s.starts_with("EPSG:326") || s.starts_with("EPSG:327")) {
-    const int zone = static_cast<int>(parse_double(std::string_view(s).substr(8), "UTM zone"));
+    const int zone = parse_zone(std::string_view(s).substr(8));
     return utm(zone, s[7] == '6');
   }
   if (s.starts_with("UTM") && s.size() > 4 && (s.back() == 'N' || s.back() == 'S')) {
-    const int zone = static_cast<int>(parse_double(std::string_view(s).substr(3, s.size() - 4), "UTM zone"));
+    const int zone = parse_zone(std::string_view(s).substr(3, s.size() - 4));
     return utm(zone, s.back() == 'N');
   }
   throw std::invalid_argument(fmt::format(

@@ -1,6 +1,7 @@
 #include "pitlab/core/image_list.hpp"
 
 #include <cmath>
+#include <fmt/format.h>
 #include <set>
 
 #include "pitlab/core/csv.hpp"
@@ -47,6 +48,10 @@ ImageList read_image_list(const std::filesystem::path& path) {
       r.position = Eigen::Vector3d(number(x, "x_m"), number(y, "y_m"), number(z, "z_m"));
     } else if (geodetic) {
       const Geodetic g{number(lat, "lat_deg"), number(lon, "lon_deg"), number(h, "h_m")};
+      if (!(g.lat_deg >= -90 && g.lat_deg <= 90))
+        throw InputError(csv.where(static_cast<std::size_t>(lat), "column 'lat_deg'"), fmt::format("latitude {} outside [-90, 90]", g.lat_deg));
+      if (!(g.lon_deg >= -180 && g.lon_deg <= 180))
+        throw InputError(csv.where(static_cast<std::size_t>(lon), "column 'lon_deg'"), fmt::format("longitude {} outside [-180, 180]", g.lon_deg));
       if (!enu) enu.emplace(g), list.frame = Frame::enu(g);
       r.position = enu->enu_from_geodetic(g);
     }

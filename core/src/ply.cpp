@@ -9,7 +9,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
+#include <limits>
+#include <type_traits>
 #include <fmt/format.h>
 #include <memory>
 #include <optional>
@@ -175,10 +178,27 @@ void store(unsigned char* p, T v, bool swap) {
     std::memcpy(p, b, sizeof(T));
 }
 
+// A stored value as the target type; a float beyond the target's range (a colour of 1e10, a normal
+// of 1e300 read into float) saturates, NaN becomes 0 for integers: the conversion is undefined
+// otherwise (found by the ply fuzz target).
+template <class Dst, class Src>
+Dst saturate(Src v) {
+  if constexpr (std::is_floating_point_v<Src> && std::is_integral_v<Dst>) {
+    if (!(v == v)) return 0;
+    const double lo = static_cast<double>(std::numeric_limits<Dst>::min()), hi = static_cast<double>(std::numeric_limits<Dst>::max());
+    return static_cast<Dst>(std::clamp(static_cast<double>(v), lo, hi));
+  } else if constexpr (std::is_floating_point_v<Src> && std::is_floating_point_v<Dst> && sizeof(Dst) < sizeof(Src)) {
+    const double m = std::numeric_limits<Dst>::max();
+    return v > m ? std::numeric_limits<Dst>::infinity() : v < -m ? -std::numeric_limits<Dst>::infinity() : static_cast<Dst>(v);
+  } else {
+    return static_cast<Dst>(v);
+  }
+}
+
 template <class Src, class Dst>
 void decode_column(const unsigned char* src, std::size_t stride, std::size_t n, Dst* dst, std::size_t dst_stride,
                    bool swap) {
-  for (std::size_t i = 0; i < n; ++i) dst[i * dst_stride] = static_cast<Dst>(load<Src>(src + i * stride, swap));
+  for (std::size_t i = 0; i < n; ++i) dst[i * dst_stride] = saturate<Dst>(load<Src>(src + i * stride, swap));
 }
 
 template <class Dst>
@@ -483,11 +503,11 @@ void read_ascii_vertices(std::FILE* f, const PlyHeader& h, const PlyElement& ver
                                    : fmt::format("'{}' is not a number", s.substr(pos, end - pos)));
       double v = *parsed;
       const Slot& sl = slots[k];
-      if (sl.type == ValueType::Float32) v = static_cast<float>(v);  // the value the file stores
+      if (sl.type == ValueType::Float32) v = saturate<float>(v);  // the value the file stores
       switch (sl.target) {
         case Target::Position: cloud.positions[i][sl.axis] = v; break;
-        case Target::Normal: cloud.normals[i][sl.axis] = static_cast<float>(v); break;
-        case Target::Color: (&cloud.colors[i].r)[sl.axis] = static_cast<std::uint8_t>(v); break;
+        case Target::Normal: cloud.normals[i][sl.axis] = saturate<float>(v); break;
+        case Target::Color: (&cloud.colors[i].r)[sl.axis] = saturate<std::uint8_t>(v); break;
         case Target::Field: cloud.fields[sl.field].values[i] = v; break;
       }
       pos = end;

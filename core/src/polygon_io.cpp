@@ -35,6 +35,10 @@ Polygon read_csv_polygon(const fs::path& path, const Frame& default_frame) {
     if (with_ring) {
       const double r = csv.number(2, "ring");
       if (r < 0 || r != std::floor(r)) throw InputError(csv.where(2, "column 'ring'"), "ring must be an integer >= 0");
+      // Holes are numbered 1, 2, ... in order: a number further on would allocate every ring before it.
+      if (r > static_cast<double>(poly.holes.size() + 1))
+        throw InputError(csv.where(2, "column 'ring'"), fmt::format("ring {} before ring {}: holes are numbered 1, 2, ... in order", r,
+                                                                    poly.holes.size() + 1));
       ring = static_cast<std::size_t>(r);
     }
     if (ring == 0) {
@@ -60,25 +64,33 @@ Ring json_ring(const json& coords, const std::string& file) {
   return ring;
 }
 
+// The "type" member of a GeoJSON object; empty when the node is not an object or has no string type.
+std::string type_of(const json& j) {
+  if (!j.is_object() || !j.contains("type") || !j["type"].is_string()) return {};
+  return j["type"].get<std::string>();
+}
+
 Polygon read_geojson_polygon(const fs::path& path, const Frame& default_frame) {
   const json doc = read_json(path);
   Polygon poly;
   poly.frame = default_frame.is_georeferenced() ? default_frame : Frame::wgs84();
+  if (!doc.is_object()) throw InputError({path.string()}, "a GeoJSON file holds an object (a Polygon, Feature or FeatureCollection)");
   if (doc.contains("pitlab_frame") && doc["pitlab_frame"].is_string())
     poly.frame = Frame::parse(doc["pitlab_frame"].get<std::string>(), {path.string(), 0, 0, "pitlab_frame"});
   const json* geom = &doc;
-  if (doc.value("type", "") == "FeatureCollection") {
+  if (type_of(doc) == "FeatureCollection") {
     if (!doc.contains("features") || !doc["features"].is_array() || doc["features"].empty())
       throw InputError({path.string(), 0, 0, "features"}, "FeatureCollection has no features");
     geom = &doc["features"][0];
   }
-  if (geom->value("type", "") == "Feature") {
+  if (type_of(*geom) == "Feature") {
     if (!geom->contains("geometry")) throw InputError({path.string(), 0, 0, "geometry"}, "Feature has no geometry");
     geom = &(*geom)["geometry"];
   }
-  if (geom->value("type", "") != "Polygon")
+  if (type_of(*geom) != "Polygon")
     throw InputError({path.string(), 0, 0, "type"},
-                     fmt::format("expected a GeoJSON Polygon, found '{}'", geom->value("type", "(none)")));
+                     fmt::format("expected a GeoJSON Polygon, found '{}'", type_of(*geom).empty() ? "(none)" : type_of(*geom)));
+  if (!geom->contains("coordinates")) throw InputError({path.string(), 0, 0, "coordinates"}, "Polygon has no coordinates");
   const json& rings = (*geom)["coordinates"];
   if (!rings.is_array() || rings.empty()) throw InputError({path.string(), 0, 0, "coordinates"}, "Polygon has no rings");
   poly.outer = json_ring(rings[0], path.string());

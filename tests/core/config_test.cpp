@@ -84,6 +84,10 @@ TEST(Config, SyntaxErrorAndFileErrors) {
   PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("- 1\n- 2\n", "list.yaml"), "list.yaml:1:1", "top level must be a mapping");
   PITLAB_EXPECT_INPUT_ERROR(ConfigNode::load("/nonexistent.yaml"), "/nonexistent.yaml", "no such file");
   PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("f: UTM99N\n", "f.yaml").require<Frame>("f"), "f.yaml:1:1", "UTM zone 99");
+  // Found by the cloud_csv fuzz target: a zone beyond int's range was converted to int (undefined;
+  // frame names are read upper-cased).
+  PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("f: UTM1e300N\n", "f.yaml").require<Frame>("f"), "UTM zone 1E300 outside [1, 60]");
+  PITLAB_EXPECT_INPUT_ERROR(ConfigNode::parse("f: EPSG:3262.5\n", "f.yaml").require<Frame>("f"), "UTM zone 2.5 is not a whole number");
 }
 
 TEST(Config, RangeRules) {

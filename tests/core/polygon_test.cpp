@@ -1,6 +1,9 @@
 // Polygon area, containment and validity against hand-computed shapes.
 #include "pitlab/core/point_cloud.hpp"
 #include "pitlab/core/polygon.hpp"
+#include "pitlab/core/image_list.hpp"
+#include "pitlab/core/ply.hpp"
+#include "pitlab/core/polygon_io.hpp"
 #include "test_util.hpp"
 
 namespace pitlab {
@@ -50,6 +53,38 @@ TEST(PointCloud, SelectCopiesOnlyTheSelection) {
   EXPECT_EQ(b.max, Eigen::Vector3d::Constant(3));
   c.normals.resize(2);
   EXPECT_THROW(c.check(), Error);
+}
+
+}  // namespace
+}  // namespace pitlab
+
+namespace pitlab {
+namespace {
+
+// Inputs the fuzz targets (tests/fuzz) found mishandled, each now one InputError naming the file:
+// a polygon CSV whose ring number jumps (it allocated every ring before it: 2 GB for 1e8), GeoJSON
+// whose members have the wrong JSON types (nlohmann's type_error escaped), an image list with a
+// longitude out of range (std::invalid_argument escaped), a PLY colour beyond a byte (undefined
+// conversion; it saturates).
+TEST(FuzzFindings, EachIsAnInputError) {
+  test::TempDir dir;
+  test::write_file(dir / "p.csv", "x,y,ring\n0,0,0\n1,0,0\n1,1,0\n0.2,0.2,100000000\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "p.csv"), "p.csv:5", "ring 100000000 before ring 1");
+  test::write_file(dir / "a.geojson", "[1, 2]");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "a.geojson"), "a.geojson", "holds an object");
+  test::write_file(dir / "t.geojson", R"({"type": 5, "coordinates": [[[0, 0], [1, 0], [1, 1]]]})");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "t.geojson"), "t.geojson", "expected a GeoJSON Polygon, found '(none)'");
+  test::write_file(dir / "n.geojson", R"({"type": "Polygon"})");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "n.geojson"), "n.geojson", "no coordinates");
+  test::write_file(dir / "images.csv", "name,lat_deg,lon_deg,h_m\na.jpg,47,800001,500\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_image_list(dir / "images.csv"), "images.csv:2", "longitude 800001 outside [-180, 180]");
+  test::write_file(dir / "c.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                                  "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n1 2 3 1e10 -5 nan\n");
+  const PointCloud c = read_ply(dir / "c.ply");
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c.colors[0].r, 255);
+  EXPECT_EQ(c.colors[0].g, 0);
+  EXPECT_EQ(c.colors[0].b, 0);
 }
 
 }  // namespace

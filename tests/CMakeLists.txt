@@ -102,7 +102,7 @@ pitlab_add_test_exe(reports unit reports/figures_test.cpp core/test_util.cpp)
 target_link_libraries(reports_tests PRIVATE pitlab::reports)
 target_include_directories(reports_tests PRIVATE ${PROJECT_SOURCE_DIR}/reports/src)
 # A survey of images pitlab did not make: a pool written by hand for POV-Ray, rendered by povray,
-# surveyed with the shipped defaults (about 3 minutes; renders cached in the build tree).
+# surveyed with the shipped defaults (about a minute; renders cached in the build tree).
 pitlab_add_test_exe(handmade integration cli/handmade_test.cpp core/test_util.cpp)
 target_link_libraries(handmade_tests PRIVATE pitlab::core)
 target_compile_definitions(handmade_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>" PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,7 +3,7 @@
 // fly it, rendered by povray, and surveyed with pitlab's commands as a user runs them, densify and
 // dem with their shipped defaults. The truth is the file's own geometry: a 20 x 10 m pool whose
 // floor slopes from 1.0 to 2.0 m below the deck, 300 m^3 exactly; and the targets' surveyed
-// centres. Skipped where povray is not installed. About 3 minutes on 2 cores (the renders are
+// centres. Skipped where povray is not installed. About a minute on 2 cores (the renders are
 // cached in the build tree).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -5,6 +5,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -97,6 +99,7 @@ void add_stable(Stage& v, const VolumeSpec& spec) {
 // signal to each stage's whole group (the stage and what it started, e.g. povray) and returns:
 // the runner then waits for the stages to end before it ends itself (study.hpp, interrupted()).
 constexpr int kMaxChildren = 256;
+constexpr int kForwarded[] = {SIGINT, SIGTERM, SIGHUP};
 std::atomic<pid_t> g_children[kMaxChildren];
 volatile std::sig_atomic_t g_signal = 0;
 static_assert(std::atomic<pid_t>::is_always_lock_free, "the signal handler reads the pids");
@@ -113,7 +116,7 @@ void install_forwarding() {
     struct sigaction sa {};
     sa.sa_handler = forward_signal;
     sigemptyset(&sa.sa_mask);
-    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+    for (const int sig : kForwarded) ::sigaction(sig, &sa, nullptr);
   });
 }
 
@@ -178,15 +181,28 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
   std::cout.flush();
   std::fflush(stdout);
   install_forwarding();
+  // The termination signals wait (blocked) from before the fork until the stage is registered:
+  // the child would otherwise run the inherited handler and lose one that came before its exec,
+  // and the runner would forward one to a group not yet known (a Ctrl-C at a stage's start).
+  sigset_t term, before;
+  sigemptyset(&term);
+  for (const int sig : kForwarded) sigaddset(&term, sig);
+  ::pthread_sigmask(SIG_BLOCK, &term, &before);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
-  if (pid < 0) throw Error("study: cannot start a stage (fork failed)");
+  if (pid < 0) {
+    ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
+    throw Error("study: cannot start a stage (fork failed)");
+  }
   if (pid == 0) {
     // Its own process group, so that a signal forwarded to the group reaches what the stage
     // starts; and ended by the kernel when the runner dies without forwarding (SIGKILL).
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(1);  // the runner died before the line above
+    // The default actions again, then unblocked: one already pending ends the stage here.
+    for (const int sig : kForwarded) ::signal(sig, SIG_DFL);
+    ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
+    if (::getppid() != parent) ::_exit(1);  // the runner died before the lines above
     ::dup2(out_pipe[1], 1);
     ::dup2(err_pipe[1], 2);
     ::close(out_pipe[0]), ::close(err_pipe[0]), ::close(out_pipe[1]), ::close(err_pipe[1]);
@@ -198,7 +214,8 @@ ChildResult run_child(const std::vector<std::string>& args, const fs::path& cwd,
   }
   ::setpgid(pid, pid);  // also here: whichever of the two runs first, the group exists before a signal is forwarded
   const int slot = register_child(pid);
-  if (g_signal != 0) ::kill(-pid, g_signal);  // a signal that came while the stage was starting
+  ::pthread_sigmask(SIG_SETMASK, &before, nullptr);  // one that came meanwhile is forwarded now
+  if (g_signal != 0) ::kill(-pid, g_signal);  // one that came before the fork
   ::close(out_pipe[1]), ::close(err_pipe[1]);
   std::ofstream file(log, std::ios::binary);
   pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};

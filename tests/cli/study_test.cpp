@@ -539,5 +539,37 @@ TEST(Study, KilledStudyLeavesNothingRunningAndResumesWhereItStopped) {
   }
 }
 
+
+// A signal at a stage's very start (issue 28; CI found it): between the fork and the exec the
+// stage process carried the runner's handler, which swallowed a forwarded SIGINT, and the stage
+// then ran to its end ("ok"). Sent the moment the flight's log appears, eight times; before the
+// fix about 4 in 10 such signals were lost on a loaded 2-core machine (scripted by hand), so
+// eight tries find it with a probability above 98 %.
+TEST(Study, SignalAtAStageStartIsNotLost) {
+  TempDir dir;
+  const std::string study = (kSource / "scenes/studies/pool_raycast.yaml").string();
+  for (int i = 0; i < 8; ++i) {
+    const fs::path out = dir / std::to_string(i);
+    const std::string cmd = fmt::format("setsid {} study {} -o {} >{}.log 2>&1 & echo $! >{}.pid", PITLAB_EXE, study, out.string(),
+                                        out.string(), out.string());
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const fs::path pid_file = out.string() + ".pid";
+    for (int k = 0; k < 500 && test::read_file(pid_file).empty(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const pid_t pid = std::stoi(test::read_file(pid_file));
+    bool started = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!started && std::chrono::steady_clock::now() < deadline) started = fs::exists(out / "flight/log.txt");  // no sleep: the window is short
+    ASSERT_TRUE(started) << test::read_file(out.string() + ".log");
+    ASSERT_EQ(::kill(-pid, SIGINT), 0);
+    bool ended = false;
+    for (int k = 0; k < 3000 && !ended; ++k) {
+      ended = ::kill(pid, 0) != 0;
+      if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(ended) << i;
+    EXPECT_EQ(read_json_file(out / "flight/manifest.json")["status"], "interrupted") << "try " << i << ": the flight ran to its end";
+  }
+}
+
 }  // namespace
 }  // namespace pitlab

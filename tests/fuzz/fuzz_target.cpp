@@ -27,13 +27,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// One folder per fuzzing process for the parsers that read files, removed when the process ends
+// normally (libFuzzer exits through exit(); a crash leaves it beside the finding).
+struct Scratch {
+  fs::path dir = fs::temp_directory_path() / ("pitlab-fuzz-" + std::to_string(::getpid()));
+  Scratch() { fs::create_directories(dir); }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
 const fs::path& scratch() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("pitlab-fuzz-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const Scratch s;
+  return s.dir;
 }
 
 fs::path write(std::string_view name, std::string_view bytes) {

@@ -54,6 +54,9 @@ Runner add_icp(CLI::App& app) {
   sub->add_option("--voxel", a->o.voxel_m, "voxel subsample of this size (m) instead of random")->check(CLI::NonNegativeNumber);
   sub->add_option("--stable-area", a->stable_area, "polygon (GeoJSON or CSV) of the unchanged area: only moving points inside are used");
   sub->add_flag("--scale", a->scale, "estimate a scale too (off: epochs of one survey)");
+  sub->add_flag("!--independent-sigmas", a->o.correlated_covariance,
+                "sigmas of independent residuals only (default: allow for the residuals' spatial correlation, measured by their variogram)");
+  sub->add_option("--correlation-ranges", a->o.correlation_ranges, "spherical ranges fitted to the residuals' variogram")->check(CLI::Range(1, 2));
   sub->add_option("--seed", a->o.seed, "subsampling seed");
   return [a]() {
     CloudReadOptions ro;
@@ -93,6 +96,7 @@ Runner add_icp(CLI::App& app) {
     fmt::print("  translation {:+.4f} {:+.4f} {:+.4f} m   (sigma {:.4f} {:.4f} {:.4f} m at the inliers' centre)\n", p.translation_m.x(),
                p.translation_m.y(), p.translation_m.z(), r.sigma_translation_m.x(), r.sigma_translation_m.y(), r.sigma_translation_m.z());
     fmt::print("  inlier rmse {:.4f} m, inliers {:.1f} %, overlap {:.1f} %\n", r.inlier_rmse_m, 100 * r.inlier_fraction, 100 * r.overlap);
+    fmt::print("  sigmas: {} (independent residuals alone: t_z {:.5f} m)\n", r.correlation.note, r.sigma_translation_independent_m.z());
     fmt::print("wrote {}\n", (out / "aligned.ply").string());
     return 0;
   };

@@ -256,6 +256,142 @@ Mat6 covariance_of(const Normal& ne, double rows) {
 
 Similarity3 shift(const Eigen::Vector3d& t) { return Similarity3::rigid(Eigen::Matrix3d::Identity(), t); }
 
+// The sandwich covariance of the point-to-plane estimate with spatially correlated residuals
+// (icp.hpp, IcpResult::covariance): the inliers' rows of J and residuals summed per grid cell,
+// the variogram of the cells' mean residuals fitted, then
+//   J^T Sigma J = nugget J^T J + sum over cell pairs (c, d) of A_c A_d^T C(|x_c - x_d|),
+// A_c the sum of cell c's rows, C(h) = sum_k s_k (1 - Sph(h / a_k)) the correlated part's
+// covariance (points of one cell taken at lag 0). Returns the independent form when the
+// residuals show no correlation or too few cells hold inliers (`out.note` says which).
+constexpr int kPermutations = 19;
+
+Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::vector<Eigen::Vector3d>& normals, const Pairing& p,
+                           const std::vector<std::size_t>& kept, const Eigen::Vector3d& c, const Normal& ne, const IcpOptions& o,
+                           IcpResult::Correlation& out) {
+  const double rows = static_cast<double>(kept.size());
+  const double sigma0_2 = ne.ssr / std::max(rows - 6.0, 1.0);
+  const Mat6 jtj = ne.a.topLeftCorner<6, 6>();
+  const Mat6 n_inv = jtj.ldlt().solve(Mat6::Identity());
+  const Mat6 independent = sigma0_2 * n_inv;
+  out.residual_variance_m2 = sigma0_2;
+  out.nugget_m2 = sigma0_2;
+  out.effective_residuals = rows;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(kInf), hi = -lo;
+  for (std::size_t i : kept) lo = lo.cwiseMin(mov[i].head<2>()), hi = hi.cwiseMax(mov[i].head<2>());
+  const Eigen::Vector2d span = (hi - lo).cwiseMax(1e-9);
+  const double cell = std::sqrt(span.x() * span.y() / o.correlation_cells);
+  const int w = std::max(1, static_cast<int>(std::ceil(span.x() / cell))), h = std::max(1, static_cast<int>(std::ceil(span.y() / cell)));
+  struct Sums {
+    Vec6 a = Vec6::Zero();
+    Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+    double r = 0.0;
+    std::size_t n = 0;
+  };
+  std::vector<Sums> sums(static_cast<std::size_t>(w) * h);
+  Vec6 a;
+  for (std::size_t i : kept) {
+    const int col = std::min(w - 1, static_cast<int>((mov[i].x() - lo.x()) / cell));
+    const int row = std::min(h - 1, static_cast<int>((hi.y() - mov[i].y()) / cell));
+    const Eigen::Vector3d& n = normals[p.nearest[i]];
+    a.head<3>() = (mov[i] - c).cross(n);
+    a.tail<3>() = n;
+    Sums& s = sums[static_cast<std::size_t>(row) * w + col];
+    s.a += a, s.xy += mov[i].head<2>(), s.r += p.residual[i], ++s.n;
+  }
+  Raster means = Raster::filled(w, h, {lo.x(), hi.y(), cell, -cell}, Frame{});
+  std::vector<std::size_t> filled;
+  for (std::size_t k = 0; k < sums.size(); ++k)
+    if (sums[k].n > 0) {
+      means.values[k] = sums[k].r / static_cast<double>(sums[k].n);
+      sums[k].xy /= static_cast<double>(sums[k].n);
+      filled.push_back(k);
+    }
+  out.cell_m = cell;
+  out.cells = filled.size();
+  // Correlation shows as semivariance below the cells' variance at short lags: the statistic
+  // of the permutation test below.
+  auto deficit = [&](const EmpiricalVariogram& e) {
+    double g = 0.0, n = 0.0;
+    for (std::size_t b = 0; b < e.lag_m.size(); ++b)
+      if (e.lag_m[b] <= 3.5 * cell) g += e.gamma_m2[b] * static_cast<double>(e.pairs[b]), n += static_cast<double>(e.pairs[b]);
+    return n > 0 && e.variance_m2 > 0 ? 1.0 - g / n / e.variance_m2 : 0.0;
+  };
+  VariogramOptions vo;
+  vo.seed = o.seed;
+  vo.long_pairs = 300000;
+  VariogramModel model;
+  double observed = 0.0;
+  try {
+    const EmpiricalVariogram e = empirical_variogram(means, nullptr, vo);
+    observed = deficit(e);
+    model = fit_variogram(e, o.correlation_ranges);
+  } catch (const Error& e) {
+    out.note = fmt::format("residual correlation not modelled ({}): independent residuals assumed", e.what());
+    return independent;
+  }
+  // A fitted range is not yet a correlation: the semivariances of a few thousand independent
+  // cells scatter by a few per cent, and a weak component of long range fitted to that scatter
+  // would multiply the stated variance of an offset several times. The short-lag deficit must
+  // exceed that of the same values shuffled among the cells, each of 19 times (p < 0.05).
+  Rng shuffle_rng = make_rng(o.seed, "icp.covariance.permutation");
+  std::vector<double> values;
+  for (std::size_t k : filled) values.push_back(means.values[k]);
+  int beaten = 0;
+  for (int perm = 0; perm < kPermutations && beaten == 0; ++perm) {
+    std::shuffle(values.begin(), values.end(), shuffle_rng);
+    for (std::size_t k = 0; k < filled.size(); ++k) means.values[filled[k]] = values[k];
+    beaten += deficit(empirical_variogram(means, nullptr, vo)) >= observed ? 1 : 0;
+  }
+  if (beaten > 0) {
+    out.note = fmt::format("no significant correlation in the residuals (their short-lag semivariance, {:.1f} % below their variance, "
+                           "does not stand out from that of the same values shuffled): independent residuals", 100 * observed);
+    return independent;
+  }
+  double sill = 0.0, reach = 0.0;
+  for (const SphericalComponent& k : model.components)
+    if (k.range_m > cell && k.sill_m2 > 0) {
+      out.components.push_back(k);
+      sill += k.sill_m2, reach = std::max(reach, k.range_m);
+    }
+  if (out.components.empty()) {
+    out.note = "no correlation beyond a cell in the residuals: independent residuals";
+    return independent;
+  }
+  // The components' sills are of the cells' means; the points' own variance bounds them.
+  const double scale = sill > sigma0_2 ? sigma0_2 / sill : 1.0;
+  for (SphericalComponent& k : out.components) k.sill_m2 *= scale;
+  sill *= scale;
+  out.nugget_m2 = sigma0_2 - sill;
+  auto covariance = [&](double d) {
+    double v = 0.0;
+    for (const SphericalComponent& k : out.components)
+      if (d < k.range_m) {
+        const double q = d / k.range_m;
+        v += k.sill_m2 * (1.0 - (1.5 * q - 0.5 * q * q * q));
+      }
+    return v;
+  };
+  Mat6 m = out.nugget_m2 * jtj;
+  for (std::size_t u = 0; u < filled.size(); ++u) {
+    const Sums& su = sums[filled[u]];
+    m.noalias() += sill * su.a * su.a.transpose();
+    for (std::size_t v = u + 1; v < filled.size(); ++v) {
+      const Sums& sv = sums[filled[v]];
+      const double d = (su.xy - sv.xy).norm();
+      if (d >= reach) continue;
+      const Mat6 outer = su.a * sv.a.transpose();
+      m.noalias() += covariance(d) * (outer + outer.transpose());
+    }
+  }
+  const Mat6 result = n_inv * m * n_inv;
+  out.modelled = true;
+  out.effective_residuals = rows * independent(5, 5) / std::max(result(5, 5), 1e-300);
+  out.note = fmt::format("sandwich covariance with the residuals' variogram: {} correlated component(s), longest range {:.3g} m, "
+                         "{:.0f} % of the residual variance; t_z variance x{:.1f}",
+                         out.components.size(), reach, 100 * sill / sigma0_2, result(5, 5) / std::max(independent(5, 5), 1e-300));
+  return result;
+}
+
 }  // namespace
 
 const char* to_string(IcpMetric m) { return m == IcpMetric::PointToPlane ? "point-to-plane" : "point-to-point"; }
@@ -275,6 +411,8 @@ std::string IcpOptions::problem() const {
   if (!(voxel_m >= 0.0)) return "voxel_m must be >= 0";
   if (normal_neighbours < 3 || normal_neighbours > 256) return "normal_neighbours must be in [3, 256]";
   if (histogram_bins < 1) return "histogram_bins must be >= 1";
+  if (correlation_cells < 100) return "correlation_cells must be >= 100";
+  if (correlation_ranges < 1 || correlation_ranges > 2) return "correlation_ranges must be 1 or 2";
   if (stable_area) {
     const std::string p = stable_area->problem();
     if (!p.empty()) return "stable_area: " + p;
@@ -492,9 +630,21 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   res.centre = c + origin;
   const Normal ne = o.metric == IcpMetric::PointToPlane ? plane_normal_equations(mov, normals, pairs, kept, c, false)
                                                         : point_normal_equations(mov, ref, pairs, kept, c);
-  res.covariance = covariance_of(ne, static_cast<double>(kept.size()) * (o.metric == IcpMetric::PointToPlane ? 1.0 : 3.0));
+  res.covariance_independent = covariance_of(ne, static_cast<double>(kept.size()) * (o.metric == IcpMetric::PointToPlane ? 1.0 : 3.0));
+  if (o.metric != IcpMetric::PointToPlane) {
+    res.correlation.note = "point-to-point: residual correlation not modelled, independent residuals assumed";
+    res.covariance = res.covariance_independent;
+  } else if (!o.correlated_covariance) {
+    res.correlation.note = "off (correlated_covariance false): independent residuals assumed";
+    res.covariance = res.covariance_independent;
+  } else {
+    res.covariance = correlated_covariance(mov, normals, pairs, kept, c, ne, o, res.correlation);
+  }
   res.sigma_rotation_deg = res.covariance.diagonal().head<3>().cwiseSqrt() / kDeg;
   res.sigma_translation_m = res.covariance.diagonal().tail<3>().cwiseSqrt();
+  res.sigma_rotation_independent_deg = res.covariance_independent.diagonal().head<3>().cwiseSqrt() / kDeg;
+  res.sigma_translation_independent_m = res.covariance_independent.diagonal().tail<3>().cwiseSqrt();
+  spdlog::debug("ICP covariance: {}", res.correlation.note);
 
   // Signed residuals of every pair, the end bins holding the tails (the changed area's, say).
   const double half = std::max(4.0 * res.inlier_rmse_m, 1e-6);

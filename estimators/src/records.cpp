@@ -39,7 +39,20 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
   j["uncertainty"] = {{"centre_m", vec(r.centre)},
                       {"sigma_rotation_deg", vec(r.sigma_rotation_deg)},
                       {"sigma_translation_m", vec(r.sigma_translation_m)},
-                      {"assumption", "independent residuals of the sample: a lower bound for spatially correlated errors"}};
+                      {"assumption", r.correlation.modelled ? "spatially correlated residuals (sandwich form with the inlier residuals' variogram)"
+                                                            : "independent residuals of the sample: a lower bound for spatially correlated errors"},
+                      {"independent", {{"sigma_rotation_deg", vec(r.sigma_rotation_independent_deg)},
+                                       {"sigma_translation_m", vec(r.sigma_translation_independent_m)}}}};
+  json components = json::array();
+  for (const SphericalComponent& k : r.correlation.components) components.push_back({{"sill_m2", k.sill_m2}, {"range_m", k.range_m}});
+  j["uncertainty"]["residual_correlation"] = {{"modelled", r.correlation.modelled},
+                                              {"note", r.correlation.note},
+                                              {"cell_m", r.correlation.cell_m},
+                                              {"cells", r.correlation.cells},
+                                              {"residual_variance_m2", r.correlation.residual_variance_m2},
+                                              {"nugget_m2", r.correlation.nugget_m2},
+                                              {"spherical", components},
+                                              {"effective_residuals", r.correlation.effective_residuals}};
   json cov = json::array();
   for (int i = 0; i < 6; ++i) {
     json row = json::array();
@@ -81,6 +94,9 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
                   {"coarse_sample", o.coarse_sample},
                   {"voxel_m", o.voxel_m},
                   {"normal_neighbours", o.normal_neighbours},
+                  {"correlated_covariance", o.correlated_covariance},
+                  {"correlation_cells", o.correlation_cells},
+                  {"correlation_ranges", o.correlation_ranges},
                   {"seed", o.seed}};
   return j;
 }

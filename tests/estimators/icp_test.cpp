@@ -7,6 +7,7 @@
 
 #include "../core/test_util.hpp"
 #include "pitlab/estimators/icp.hpp"
+#include "random_field.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -50,6 +51,69 @@ TEST(Icp, ReportedSigmaMatchesTheScatterOfEstimates) {
   for (int a = 0; a < 3; ++a) {
     EXPECT_GT(sd(a) / (sigma(a) / runs), 0.5) << "axis " << a;
     EXPECT_LT(sd(a) / (sigma(a) / runs), 2.0) << "axis " << a;
+  }
+}
+
+// Correlated errors (issue 26): the moving epoch's surface carries a Gaussian random field of
+// exactly spherical covariance (sill (3 cm)^2, range 12 m) plus 1 cm white noise; the reference is
+// nearly exact. Over 40 realisations the errors of the six parameters (about the inliers'
+// centre) are compared with the stated sigmas. The independent-residual sigmas are several
+// times too small (30,000 points but only about (100 / 12)^2 = 70 independent patches of
+// error); the correlated covariance must cover at the nominal rate.
+TEST(Icp, CorrelatedErrorsAreCoveredByTheCorrelatedCovariance) {
+  const Similarity3 err = Similarity3::rigid(Eigen::AngleAxisd(0.3 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix(), {0.3, -0.2, 0.1});
+  const int runs = 40;
+  int covered = 0, covered_independent = 0;
+  Eigen::Matrix<double, 6, 1> sum_z2 = Eigen::Matrix<double, 6, 1>::Zero(), sum_z2_independent = sum_z2;
+  for (int k = 0; k < runs; ++k) {
+    const Raster field = test::spherical_field(102, 102, 6, 500 + k);  // 1 m cells over [-51, 51]^2
+    std::mt19937_64 rng(900 + k);
+    std::uniform_real_distribution<double> u(-50, 50);
+    std::normal_distribution<double> white(0, 0.01);
+    PointCloud mov;
+    for (int i = 0; i < 30000; ++i) {
+      const double x = u(rng), y = u(rng);
+      // Bilinear in the field's cell centres (cell (c, r) centred at (c - 50.5, 50.5 - r)).
+      const double fc = x + 50.5, fr = 50.5 - y;
+      const int c0 = static_cast<int>(fc), r0 = static_cast<int>(fr);
+      const double ax = fc - c0, ay = fr - r0;
+      const double g = (1 - ax) * (1 - ay) * field.at(c0, r0) + ax * (1 - ay) * field.at(c0 + 1, r0) + (1 - ax) * ay * field.at(c0, r0 + 1) +
+                       ax * ay * field.at(c0 + 1, r0 + 1);
+      mov.positions.emplace_back(x, y, 2 * std::sin(x / 15) * std::cos(y / 11) + 0.03 * g + white(rng));
+    }
+    transform_cloud(err, mov);
+    const IcpResult r = icp(wavy(0, 300 + k, 0.002), mov, {});
+    ASSERT_TRUE(r.converged) << r.status;
+    ASSERT_TRUE(r.correlation.modelled) << k << ": " << r.correlation.note;
+    // The estimate's error as a small correction about the centre: rotation vector, and the
+    // centre's displacement.
+    const Similarity3 e = r.ref_from_mov * err;
+    Eigen::Matrix<double, 6, 1> d;
+    const Eigen::AngleAxisd aa(e.rotation);
+    d.head<3>() = aa.angle() * aa.axis();
+    d.tail<3>() = e * r.centre - r.centre;
+    const Eigen::Matrix<double, 6, 1> sigma = r.covariance.diagonal().cwiseSqrt(), sigma0 = r.covariance_independent.diagonal().cwiseSqrt();
+    for (int a = 0; a < 6; ++a) {
+      covered += std::abs(d(a)) <= 1.96 * sigma(a);
+      covered_independent += std::abs(d(a)) <= 1.96 * sigma0(a);
+      sum_z2(a) += std::pow(d(a) / sigma(a), 2);
+      sum_z2_independent(a) += std::pow(d(a) / sigma0(a), 2);
+    }
+  }
+  // Measured: 218 of 240 within 1.96 sigma (91 %), RMS(error / sigma) 0.99-1.17 per parameter;
+  // independent sigmas: 32 of 240, RMS 15-18. Bounds: 85 % (the 240 are 40 runs of 6 correlated
+  // parameters, so the rate is known to about +-4 points) and RMS in [0.75, 1.4] (40 runs give an
+  // RMS to about +-11 %, and the variogram of residuals misses what the fit absorbed: a few
+  // per cent low); the independent form must fail both.
+  const Eigen::Matrix<double, 6, 1> rms = (sum_z2 / runs).cwiseSqrt(), rms0 = (sum_z2_independent / runs).cwiseSqrt();
+  std::printf("covered %d of %d (independent sigmas: %d); RMS(error / sigma) %.2f %.2f %.2f %.2f %.2f %.2f (independent: %.1f to %.1f)\n",
+              covered, 6 * runs, covered_independent, rms(0), rms(1), rms(2), rms(3), rms(4), rms(5), rms0.minCoeff(), rms0.maxCoeff());
+  EXPECT_GE(covered, 204) << "of " << 6 * runs;
+  EXPECT_LE(covered_independent, 96);
+  for (int a = 0; a < 6; ++a) {
+    EXPECT_GT(rms(a), 0.75) << "parameter " << a;
+    EXPECT_LT(rms(a), 1.4) << "parameter " << a;
+    EXPECT_GT(rms0(a), 5.0) << "parameter " << a;
   }
 }
 

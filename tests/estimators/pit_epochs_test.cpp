@@ -76,9 +76,17 @@ TEST_F(PitEpochs, TrimmedPointToPlaneRecoversTheMisregistration) {
   EXPECT_LT(r.inlier_fraction, 0.89);
   EXPECT_LT(r.inlier_rmse_m, 0.05);
   EXPECT_GT(r.overlap, 0.85);
-  // The reported precision is a lower bound (independent residuals) but of the right order: the
-  // actual error is within a few of its sigmas and the sigmas are below a millimetre.
-  EXPECT_LT(r.sigma_translation_m.maxCoeff(), 1e-3);
+  // The sigmas. The points' noise is independent, but the point-to-plane residuals are not: at
+  // the benches' edges a plane fits neither face, and those misfits run along the edges. The
+  // residuals' variogram sees it (a long range, about 1 % of their variance), and the correlated
+  // sigmas (measured: t 2.2 / 1.8 / 1.0 mm, kappa 0.0022 deg) hold the actual error (2.0 mm at
+  // the centre, 0.0018 deg) where the independent ones (0.7 / 0.6 / 0.2 mm, 0.0008 deg) are 3-10
+  // times too small. Bounds: the error within 3 sigmas (the norms of the sigma vectors).
+  EXPECT_TRUE(r.correlation.modelled) << r.correlation.note;
+  EXPECT_LT(e.centre_m, 3 * r.sigma_translation_m.norm());
+  EXPECT_LT(e.rotation_deg, 3 * r.sigma_rotation_deg.norm());
+  EXPECT_LT(r.sigma_translation_m.maxCoeff(), 5e-3);
+  EXPECT_LT(r.sigma_translation_independent_m.maxCoeff(), 1e-3);
   EXPECT_GT(r.sigma_translation_m.minCoeff(), 0.0);
   // The log shows the descent: the first iteration's rmse is the misregistration's.
   ASSERT_GE(r.log.size(), 3u);

@@ -6,46 +6,19 @@
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/estimators/variogram.hpp"
+#include "random_field.hpp"
 
 namespace pitlab::estimators {
 namespace {
 
 const Frame kEnu = Frame::enu({47.5, 19.04, 110});
 
-// A Gaussian random field on a w x h grid of 1 m cells whose covariance is exactly spherical of
-// range a = 2 rho and sill 1: the plane z = 0 of 3D white noise averaged over balls of radius
-// rho (the overlap volume of two balls at distance h is the spherical model; a plane section of
-// an isotropic 3D field keeps its covariance). Discretised on the cells, so its range is 2 rho
-// to within about a cell.
-Raster spherical_field(int w, int h, int rho, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal;
-  const int pad = rho, nx = w + 2 * pad, ny = h + 2 * pad, nz = 2 * rho + 1;
-  std::vector<double> noise(static_cast<std::size_t>(nx) * ny * nz);
-  for (double& v : noise) v = normal(rng);
-  std::vector<std::array<int, 3>> ball;
-  for (int dz = -rho; dz <= rho; ++dz)
-    for (int dy = -rho; dy <= rho; ++dy)
-      for (int dx = -rho; dx <= rho; ++dx)
-        if (dx * dx + dy * dy + dz * dz <= rho * rho) ball.push_back({dx, dy, dz});
-  const double norm = 1.0 / std::sqrt(static_cast<double>(ball.size()));
-  Raster r = Raster::filled(w, h, {0, static_cast<double>(h), 1, -1}, kEnu, 0.0);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      double s = 0;
-      for (const auto& b : ball)
-        s += noise[(static_cast<std::size_t>(b[2] + rho) * ny + static_cast<std::size_t>(y + pad + b[1])) * nx + static_cast<std::size_t>(x + pad + b[0])];
-      r.at(x, y) = s * norm;
-    }
-  return r;
-}
-
 // Nugget 0.25 m^2 (independent per cell) plus a spherical component of sill 1 m^2 and range
 // 12 m (rho 6), on 250 x 250 cells: the fit recovers them. Tolerances: one field of 250 m holds
 // about (250 / 12)^2 = 430 independent patches, so its sill is known to about 1.4 / sqrt(430) =
 // 7 % (1 sigma); 20 % on the sill and the range, 0.05 m^2 on the nugget (3 sigma and more).
 TEST(Variogram, RecoversAKnownSphericalRangeSillAndNugget) {
-  Raster z = spherical_field(250, 250, 6, 7);
+  Raster z = test::spherical_field(250, 250, 6, 7, kEnu);
   std::mt19937_64 rng(11);
   std::normal_distribution<double> nugget(0.0, 0.5);
   for (double& v : z.values) v += nugget(rng);
@@ -67,7 +40,7 @@ TEST(Variogram, RecoversAKnownSphericalRangeSillAndNugget) {
 // Two ranges: 2 rho = 4 m (sill 0.5) and 20 m (sill 1), no nugget. The two-range fit finds both
 // (20 % on each), where one range alone cannot fit the short lags as well.
 TEST(Variogram, TwoRangesAreSeparated) {
-  Raster a = spherical_field(300, 300, 2, 3), b = spherical_field(300, 300, 10, 5);
+  Raster a = test::spherical_field(300, 300, 2, 3, kEnu), b = test::spherical_field(300, 300, 10, 5, kEnu);
   Raster z = a;
   for (std::size_t i = 0; i < z.values.size(); ++i) z.values[i] = std::sqrt(0.5) * a.values[i] + b.values[i];
   const EmpiricalVariogram e = empirical_variogram(z, nullptr);

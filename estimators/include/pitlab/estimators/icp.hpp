@@ -42,6 +42,7 @@
 #include "pitlab/core/point_cloud.hpp"
 #include "pitlab/core/polygon.hpp"
 #include "pitlab/core/transform.hpp"
+#include "pitlab/estimators/variogram.hpp"
 
 namespace pitlab::estimators {
 
@@ -78,6 +79,13 @@ struct IcpOptions {
   std::size_t coarse_sample = 10000;
   double voxel_m = 0.0;
   int normal_neighbours = 12;
+  // Covariance allowing for spatially correlated residuals (point-to-plane; see IcpResult::
+  // covariance): the inliers' residuals averaged on about this many grid cells over their
+  // horizontal extent give the variogram, with this many spherical ranges (1 or 2). Off: the
+  // covariance of independent residuals only.
+  bool correlated_covariance = true;
+  int correlation_cells = 2500;
+  int correlation_ranges = 2;
   std::uint64_t seed = 1;  // subsampling
   Similarity3 initial;     // ref_from_mov to start from
   int histogram_bins = 40;
@@ -123,14 +131,39 @@ struct IcpResult {
   double inlier_fraction = 0.0;     // final inliers / moving sample
   double overlap = 0.0;             // moving sample points with a reference point within the support distance
   // Covariance of a small correction [omega_x, omega_y, omega_z (rad), t_x, t_y, t_z (m)] of the
-  // result, the rotation about `centre` (the final inliers' centroid, reference frame):
-  // sigma0^2 (J^T J)^-1 with sigma0 from the inlier residuals. It assumes independent residuals,
-  // so it is the precision of the fit to this sample; spatially correlated errors of a
-  // photogrammetric cloud make the real uncertainty larger (treat it as a lower bound).
+  // result, the rotation about `centre` (the final inliers' centroid, reference frame).
+  //
+  // `covariance_independent` is sigma0^2 (J^T J)^-1, sigma0 from the inlier residuals: right for
+  // independent residuals, too small for a photogrammetric cloud, whose errors are correlated
+  // over metres to tens of metres (a pit's ray-cast DoD held its +-1.96 sigma in 9 of 15 runs).
+  // `covariance` allows for that correlation by the sandwich form of least squares,
+  //   C = (J^T J)^-1 J^T Sigma J (J^T J)^-1,
+  // with Sigma the residuals' covariance: a nugget (independent per point) plus the spherical
+  // components of the inlier residuals' variogram (variogram.hpp; measured on their means over a
+  // grid of about `correlation_cells` cells, so ranges shorter than a cell count as nugget),
+  // J^T Sigma J summed over pairs of cells with each cell's rows of J added up. It reduces to
+  // the independent form when no correlation is found. Not modelled: error correlated over more
+  // than the overlap (the fit absorbs it: a tilt or offset of the whole cloud is the transform
+  // itself) and point-to-point residuals (three per pair; there `covariance` is the independent
+  // one). `correlation` says what was found.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> covariance_independent = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();  // from `covariance`
   Eigen::Vector3d sigma_translation_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_rotation_independent_deg = Eigen::Vector3d::Zero();  // from `covariance_independent`
+  Eigen::Vector3d sigma_translation_independent_m = Eigen::Vector3d::Zero();
+  struct Correlation {
+    bool modelled = false;
+    std::string note;                   // what was done, or why not
+    double cell_m = 0.0;                // grid cell of the residual means
+    std::size_t cells = 0;              // cells with inliers
+    double residual_variance_m2 = 0.0;  // sigma0^2
+    double nugget_m2 = 0.0;             // its independent part per point
+    std::vector<SphericalComponent> components;  // its correlated part (ranges beyond a cell)
+    // Independent residuals that would give t_z's variance: inliers x var_independent / var.
+    double effective_residuals = 0.0;
+  } correlation;
   Histogram residuals;  // signed residuals of every pair at the result, metres; the end bins hold the tails
   std::vector<IcpIteration> log;
   double seconds = 0.0;  // wall time of icp(), subsampling included

@@ -2,13 +2,13 @@
 
 #include <GeographicLib/Geocentric.hpp>
 #include <GeographicLib/UTMUPS.hpp>
-#include <charconv>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
 #include <vector>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace {
@@ -28,18 +28,17 @@ std::string strip_spaces(std::string_view s) {
   return out;
 }
 
-double parse_double(std::string_view s, std::string_view what) {
-  double v = 0.0;
-  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v))
-    throw std::invalid_argument(fmt::format("{} '{}' is not a number", what, s));
-  return v;
+// core/text.hpp's parser, finite values only, as the exception the frame parser reports.
+double finite_number(std::string_view s, std::string_view what) {
+  const std::optional<double> v = pitlab::parse_double(s);
+  if (!v || !std::isfinite(*v)) throw std::invalid_argument(fmt::format("{} '{}' is not a number", what, s));
+  return *v;
 }
 
 // A zone number as written in a frame name: a whole number 1..60 (checked before the conversion
 // to int, which is undefined for a double out of int's range: "UTM1e300N").
 int parse_zone(std::string_view s) {
-  const double v = parse_double(s, "UTM zone");
+  const double v = finite_number(s, "UTM zone");
   if (!(v >= 1 && v <= 60)) throw std::invalid_argument(fmt::format("UTM zone {} outside [1, 60]", s));
   if (v != std::floor(v)) throw std::invalid_argument(fmt::format("UTM zone {} is not a whole number", s));
   return static_cast<int>(v);
@@ -105,8 +104,8 @@ Frame Frame::parse(std::string_view text) {
       }
     }
     if (parts.size() != 3) throw std::invalid_argument("ENU frame needs ENU(lat_deg,lon_deg,h_m)");
-    return enu({parse_double(parts[0], "latitude"), parse_double(parts[1], "longitude"),
-                parse_double(parts[2], "height")});
+    return enu({finite_number(parts[0], "latitude"), finite_number(parts[1], "longitude"),
+                finite_number(parts[2], "height")});
   }
   if (s.starts_with("EPSG:326") || s.starts_with("EPSG:327")) {
     const int zone = parse_zone(std::string_view(s).substr(8));

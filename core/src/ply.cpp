@@ -37,6 +37,16 @@ struct FileCloser {
 };
 using File = std::unique_ptr<std::FILE, FileCloser>;
 
+// The next whitespace-separated token of an ASCII PLY line from `pos` (empty at the line's end);
+// `pos` moves past it.
+std::string_view next_token(std::string_view s, std::size_t& pos) {
+  auto blank = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  while (pos < s.size() && blank(s[pos])) ++pos;
+  const std::size_t start = pos;
+  while (pos < s.size() && !blank(s[pos])) ++pos;
+  return s.substr(start, pos - start);
+}
+
 File open_for_reading(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError({path.string()}, "no such file");
@@ -489,18 +499,15 @@ void read_ascii_vertices(std::FILE* f, const PlyHeader& h, const PlyElement& ver
                        fmt::format("file ends after {} of the {} vertices its header declares (truncated?)", i, n));
     std::size_t pos = 0;
     for (std::size_t k = 0; k < slots.size(); ++k) {
-      while (pos < s.size() && (s[pos] == ' ' || s[pos] == '\t')) ++pos;
-      std::size_t end = pos;
-      while (end < s.size() && s[end] != ' ' && s[end] != '\t' && s[end] != '\r' && s[end] != '\n') ++end;
-      if (end == pos)
-        throw InputError({file, line_no, pos + 1},
-                         fmt::format("expected {} values, found {}", slots.size(), k));
+      const std::string_view tok = next_token(s, pos);
+      const std::size_t column = pos - tok.size() + 1;
+      if (tok.empty())
+        throw InputError({file, line_no, column}, fmt::format("expected {} values, found {}", slots.size(), k));
       bool too_large = false;  // "nan" and "inf" are numbers here, rejected below for coordinates
-      const std::optional<double> parsed = parse_double(std::string_view(s).substr(pos, end - pos), &too_large);
+      const std::optional<double> parsed = parse_double(tok, &too_large);
       if (!parsed)
-        throw InputError({file, line_no, pos + 1, fmt::format("property '{}'", vertex.properties[k].name)},
-                         too_large ? fmt::format("'{}' is beyond the range of a double", s.substr(pos, end - pos))
-                                   : fmt::format("'{}' is not a number", s.substr(pos, end - pos)));
+        throw InputError({file, line_no, column, fmt::format("property '{}'", vertex.properties[k].name)},
+                         too_large ? fmt::format("'{}' is beyond the range of a double", tok) : fmt::format("'{}' is not a number", tok));
       double v = *parsed;
       const Slot& sl = slots[k];
       if (sl.type == ValueType::Float32) v = saturate<float>(v);  // the value the file stores
@@ -510,7 +517,6 @@ void read_ascii_vertices(std::FILE* f, const PlyHeader& h, const PlyElement& ver
         case Target::Color: (&cloud.colors[i].r)[sl.axis] = saturate<std::uint8_t>(v); break;
         case Target::Field: cloud.fields[sl.field].values[i] = v; break;
       }
-      pos = end;
     }
     if (!cloud.positions[i].allFinite()) {
       if (!options.drop_invalid) throw bad_coordinate(file, line_no, i);
@@ -529,12 +535,8 @@ void read_ascii_vertices(std::FILE* f, const PlyHeader& h, const PlyElement& ver
       if (s.empty() && std::feof(f)) throw InputError({file, line_no + 1}, fmt::format("file ends inside element '{}'", e.name));
       std::size_t pos = 0;
       auto token = [&]() -> std::optional<double> {
-        while (pos < s.size() && std::isspace(static_cast<unsigned char>(s[pos]))) ++pos;
-        std::size_t end = pos;
-        while (end < s.size() && !std::isspace(static_cast<unsigned char>(s[end]))) ++end;
-        const std::optional<double> v = end > pos ? parse_double(s.substr(pos, end - pos)) : std::nullopt;
-        pos = end;
-        return v;
+        const std::string_view tok = next_token(s, pos);
+        return tok.empty() ? std::nullopt : parse_double(tok);
       };
       const Location here{file, line_no, 0, fmt::format("element '{}' {}", e.name, r)};
       for (const auto& p : e.properties) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <numbers>
 #include <sstream>
 
 #include "command.hpp"
@@ -15,6 +16,7 @@
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/median.hpp"
 #include "pitlab/core/version.hpp"
 #include "pitlab/estimators/m3c2.hpp"
 
@@ -27,6 +29,7 @@ using nlohmann::json;
 struct M3C2Args {
   std::string ref, comp, out, frame, core = "all", core_file, central = "mean", orient = "up";
   std::vector<std::string> external;  // two georef.json files
+  std::vector<std::string> registration;  // icp.json / georef.json files whose covariances add
   std::vector<double> check_ref, check_comp;  // rmse_x, rmse_y, rmse_z, count
   estimators::M3C2Options o;
   estimators::ExternalAccuracy ext;
@@ -42,6 +45,31 @@ estimators::CheckPointAccuracy check_accuracy_from(const fs::path& file) {
     throw InputError({}, fmt::format("{}: no check_accuracy (the georeferencing had no check points): the external test needs them", file.string()));
   const json& c = j["check_accuracy"];
   return {c.at("rmse_x_m").get<double>(), c.at("rmse_y_m").get<double>(), c.at("rmse_z_m").get<double>(), c.at("n").get<int>()};
+}
+
+// The registration covariance M3C2-EP propagates (estimators/m3c2.hpp), from the records that
+// state one: an icp.json's six-parameter covariance about its centre, or a georef.json's datum
+// sigmas (the translation block alone). Several add: each epoch's georeferencing is its own.
+estimators::RegistrationCovariance registration_from(const std::vector<std::string>& files) {
+  estimators::RegistrationCovariance r;
+  bool rotation = false;
+  for (const std::string& f : files) {
+    const json j = read_json(f);
+    const std::string schema = j.value("schema", "");
+    if (schema == "pitlab.icp" && j.contains("uncertainty") && j["uncertainty"].contains("covariance")) {
+      if (rotation) throw InputError({f}, "--registration-covariance: a second icp.json; give one alignment's covariance (the others' datum sigmas add)");
+      const json& u = j["uncertainty"];
+      for (int i = 0; i < 6; ++i)
+        for (int k = 0; k < 6; ++k) r.covariance(i, k) += u.at("covariance").at(i).at(k).get<double>();
+      for (int i = 0; i < 3; ++i) r.centre(i) = u.at("centre_m").at(i).get<double>();
+      rotation = true;
+    } else if (schema == "pitlab.georef" && j.contains("datum_sigma_m")) {
+      for (int i = 0; i < 3; ++i) r.covariance(3 + i, 3 + i) += std::pow(j["datum_sigma_m"].at(i).get<double>(), 2);
+    } else {
+      throw InputError({f}, "--registration-covariance: neither an icp.json with uncertainty.covariance nor a georef.json with datum_sigma_m");
+    }
+  }
+  return r;
 }
 
 estimators::CheckPointAccuracy check_accuracy_from(const std::vector<double>& v, const char* option) {
@@ -111,6 +139,9 @@ Runner add_m3c2(CLI::App& app) {
   sub->add_option("--central", a->central, "mean (with standard deviation) or median (with IQR / 1.349)")->check(CLI::IsMember({"mean", "median"}));
   sub->add_option("--orient", a->orient, "normal orientation: up, sensor (fields sensor_x/y/z) or towards:X,Y,Z");
   sub->add_option("--registration-error", a->o.registration_error_m, "registration error added to the LoD, m")->check(CLI::NonNegativeNumber);
+  sub->add_option("--registration-covariance", a->registration,
+                  "icp.json (its covariance) and/or georef.json files (their datum sigmas), added: the registration uncertainty propagated into "
+                  "each distance as M3C2-EP does (writes lod95_ep_m, significant_ep)");
   sub->add_option("--min-points", a->o.min_cylinder_points, "fewest points per cloud in a cylinder")->check(CLI::Range(2, 1000000));
   sub->add_option("--external", a->external, "the two epochs' georef.json (reference, compared): check-point RMSEs for the external test")
       ->expected(2);
@@ -125,6 +156,7 @@ Runner add_m3c2(CLI::App& app) {
     if (!a->frame.empty()) ro.default_frame = frame_option(a->frame, "--frame");
     a->o.central = a->central == "median" ? estimators::CentralValue::Median : estimators::CentralValue::Mean;
     parse_orientation(a->orient, a->o);
+    if (!a->registration.empty()) a->o.registration = registration_from(a->registration);
     if (const std::string p = a->o.problem(); !p.empty()) throw InputError({}, p);
     const bool external = !a->external.empty() || !a->check_ref.empty() || !a->check_comp.empty();
     if (external) {
@@ -170,7 +202,22 @@ Runner add_m3c2(CLI::App& app) {
                        {"rtk_sigma_xy_m", ext->rtk_sigma_xy_m}, {"rtk_sigma_z_m", ext->rtk_sigma_z_m}, {"alpha", ext->alpha},
                        {"f_critical", s.f_critical}, {"significant", s.significant_external}};
     }
-    write_cloud(a->out, estimators::m3c2_cloud(core, results, ref.frame, external));
+    if (a->o.registration) {
+      std::size_t significant = 0;
+      std::vector<double> lod;
+      for (const auto& r : results)
+        if (r.status == estimators::M3C2Status::Ok) significant += r.significant_ep, lod.push_back(r.lod95_ep_m);
+      const auto& c = a->o.registration->covariance;
+      j["registration"] = {{"files", a->registration},
+                           {"sigma_rotation_deg", {std::sqrt(c(0, 0)) * 180 / std::numbers::pi, std::sqrt(c(1, 1)) * 180 / std::numbers::pi, std::sqrt(c(2, 2)) * 180 / std::numbers::pi}},
+                           {"sigma_translation_m", {std::sqrt(c(3, 3)), std::sqrt(c(4, 4)), std::sqrt(c(5, 5))}},
+                           {"centre_m", {a->o.registration->centre.x(), a->o.registration->centre.y(), a->o.registration->centre.z()}},
+                           {"significant", significant},
+                           {"median_lod95_ep_m", lod.empty() ? json(nullptr) : json(upper_median(lod))},
+                           {"definition", "LoD95_EP = 1.96 sqrt(sigma1^2/n1 + sigma2^2/n2 + a^T C a), a = [(p - centre) x n, n] (M3C2-EP's registration term)"}};
+      fmt::print("EP:      median LoD95 with the registration covariance {:.4f} m; significant {}\n", lod.empty() ? 0.0 : upper_median(lod), significant);
+    }
+    write_cloud(a->out, estimators::m3c2_cloud(core, results, ref.frame, external, a->o.registration.has_value()));
     const fs::path summary = fs::path(a->out).replace_extension(".json");
     write_text_atomically(summary, j.dump(1) + "\n");
     const double pct = s.computed ? 100.0 / static_cast<double>(s.computed) : 0.0;

@@ -30,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct VolumeArgs {
-  std::string before, after, mask, out, frame, sigma_before, sigma_after, plane_outside, stable, stable_outside;
+  std::string before, after, mask, out, frame, sigma_before, sigma_after, plane_outside, stable, stable_outside, counts_before, counts_after;
   int ranges = 2;
   bool correct_bias = false;
   std::vector<std::string> systematic_from;
@@ -89,6 +89,10 @@ Runner add_volume(CLI::App& app) {
   sub->add_option("--frame", a->frame, "frame of inputs whose files name none");
   sub->add_option("--sigma-before", a->sigma_before, "1-sigma of the earlier DEM per cell: metres or a GeoTIFF");
   sub->add_option("--sigma-after", a->sigma_after, "1-sigma of the later DEM per cell: metres or a GeoTIFF");
+  sub->add_option("--counts-before", a->counts_before,
+                  "points per cell of the earlier DEM (pitlab dem --counts): its cells with a value and no point are bridged, and their "
+                  "height uncertainty enters the gap term");
+  sub->add_option("--counts-after", a->counts_after, "the same for the later DEM (or the one surface with --plane)");
   sub->add_option("--lod-t,--lod", a->o.lod_t, "level of detection = t x sigma_dz (1.96: 95 %; 0: none)")->check(CLI::NonNegativeNumber);
   sub->add_option("--correlated-sigma", a->o.correlated_sigma_m, "spatially correlated error, 1-sigma, m");
   sub->add_option("--correlation-range", a->o.correlation_range_m, "its range, m (spherical variogram)");
@@ -147,7 +151,21 @@ Runner add_volume(CLI::App& app) {
       a->plane = upper_median(z);
       fmt::print("plane:   z = {:.4f} m, the median of {} cells outside {}\n", *a->plane, z.size(), a->plane_outside);
     }
-    Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, surface(a->before));
+    const std::optional<Raster> before = a->plane ? std::nullopt : std::optional<Raster>(surface(a->before));
+    Raster dod = a->plane ? estimators::minus_plane(after, *a->plane) : estimators::dem_difference(after, *before);
+    // Bridged cells: the DEMs' points per cell, on the DoD's grid (DEMs gridded with --like).
+    auto bridged = [&](const std::string& counts, const Raster& dem, const char* option) -> std::optional<Raster> {
+      if (counts.empty()) return std::nullopt;
+      if (!is_raster(counts)) throw Error(fmt::format("volume: {} {}: not a GeoTIFF (write it with pitlab dem --counts)", option, counts));
+      const Raster c = read_geotiff(counts);
+      if (c.width != dod.width || c.height != dod.height || dem.width != dod.width || dem.height != dod.height)
+        throw Error(fmt::format("volume: {} {}: its grid ({} x {}) is not the DoD's ({} x {}); grid the DEMs on one grid (pitlab dem --like)",
+                                option, counts, c.width, c.height, dod.width, dod.height));
+      return estimators::bridged_sigma(dem, c);
+    };
+    if (a->plane && !a->counts_before.empty()) throw Error("volume: --counts-before needs --before (with --plane there is one surface: --counts-after)");
+    o.bridged_after = bridged(a->counts_after, after, "--counts-after");
+    if (before) o.bridged_before = bridged(a->counts_before, *before, "--counts-before");
     if (a->correct_bias && a->stable.empty() && a->stable_outside.empty()) throw Error("volume: --correct-bias needs --stable or --stable-outside");
     if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
     nlohmann::json stable_record;
@@ -226,8 +244,11 @@ Runner add_volume(CLI::App& app) {
     write_geotiff(out / "dod.tif", dod);
     fmt::print("volume over {:.1f} m^2 ({:.1f} m^2 without data: {:.1f} % covered{}){}:\n", v.valid_area_m2, v.nodata_area_m2, 100.0 * v.coverage,
                v.incomplete ? ", INCOMPLETE" : "", o.mask ? " inside the mask" : "");
-    fmt::print("  cut {:.3f} m^3, fill {:.3f} m^3, net {:+.3f} m^3 +- {:.3f} m^3 (1 sigma: random {:.3f}, correlated {:.3f}, systematic {:.3f})\n",
-               v.cut_m3, v.fill_m3, v.net_m3, v.sigma.total_m3, v.sigma.random_m3, v.sigma.correlated_m3, v.sigma.systematic_m3);
+    fmt::print("  cut {:.3f} m^3, fill {:.3f} m^3, net {:+.3f} m^3 +- {:.3f} m^3 (1 sigma: random {:.3f}, correlated {:.3f}, systematic {:.3f}, "
+               "gap {})\n",
+               v.cut_m3, v.fill_m3, v.net_m3, v.sigma.total_m3, v.sigma.random_m3, v.sigma.correlated_m3, v.sigma.systematic_m3,
+               o.bridged_before || o.bridged_after ? fmt::format("{:.3f} over {:.1f} m^2 bridged", v.sigma.gap_m3, v.bridged_area_m2)
+                                                   : std::string("not known: no --counts"));
     if (v.mean_lod_m > 0)
       fmt::print("  beyond LoD ({:.3f} m mean, t = {}): cut {:.3f} m^3, fill {:.3f} m^3, net {:+.3f} m^3 over {:.1f} m^2\n", v.mean_lod_m,
                  v.lod_t, v.lod_cut_m3, v.lod_fill_m3, v.lod_net_m3, v.lod_area_m2);

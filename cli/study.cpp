@@ -714,7 +714,9 @@ std::vector<Stage> plan_stages(const Study& s) {
   };
   st.push_back(clean_stage("cloud", cloud));
   cloud = "cloud/cloud.ply";
-  Stage dsm{"dsm", {"dem", cloud.string(), "--method", s.dsm.method, "-o", "dsm/dsm.tif"}, {cloud}, {"dsm/dsm.tif"}};
+  // With its points per cell: the volume's gap term counts the cells the grid bridged.
+  Stage dsm{"dsm", {"dem", cloud.string(), "--method", s.dsm.method, "--counts", "dsm/counts.tif", "-o", "dsm/dsm.tif"}, {cloud},
+            {"dsm/dsm.tif", "dsm/counts.tif"}};
   if (s.dsm.max_edge_m) dsm.args.insert(dsm.args.end(), {"--max-edge", fmt::format("{}", *s.dsm.max_edge_m)});
   if (s.dsm.resolution_m) {
     dsm.args.insert(dsm.args.end(), {"--res", fmt::format("{}", *s.dsm.resolution_m)});
@@ -732,21 +734,24 @@ std::vector<Stage> plan_stages(const Study& s) {
     st.push_back({"icp", {"icp", "cloud/cloud.ply", "cloud_epoch/cloud.ply", "-o", "icp"}, {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
                   {"icp/icp.json", "icp/aligned.ply"}});
     // On the first epoch's cells, so that the DoD compares the same cells.
-    Stage d2{"dsm_epoch", {"dem", "icp/aligned.ply", "--method", s.dsm.method, "-o", "dsm_epoch/dsm.tif", "--like", "dsm/dsm.tif"},
-             {"icp/aligned.ply", "dsm/dsm.tif"}, {"dsm_epoch/dsm.tif"}};
+    Stage d2{"dsm_epoch",
+             {"dem", "icp/aligned.ply", "--method", s.dsm.method, "--counts", "dsm_epoch/counts.tif", "-o", "dsm_epoch/dsm.tif", "--like", "dsm/dsm.tif"},
+             {"icp/aligned.ply", "dsm/dsm.tif"}, {"dsm_epoch/dsm.tif", "dsm_epoch/counts.tif"}};
     if (s.dsm.max_edge_m) d2.args.insert(d2.args.end(), {"--max-edge", fmt::format("{}", *s.dsm.max_edge_m)});
     st.push_back(d2);
   }
   if (s.volume && !s.epoch.empty()) {
     const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
     st.push_back({"volume",
-                  {"volume", "--before", "dsm/dsm.tif", "--after", "dsm_epoch/dsm.tif", "--mask", area, "--systematic-from", "icp/icp.json", "-o", "volume"},
-                  {"dsm/dsm.tif", "dsm_epoch/dsm.tif", area, "icp/icp.json"},
+                  {"volume", "--before", "dsm/dsm.tif", "--after", "dsm_epoch/dsm.tif", "--counts-before", "dsm/counts.tif", "--counts-after",
+                   "dsm_epoch/counts.tif", "--mask", area, "--systematic-from", "icp/icp.json", "-o", "volume"},
+                  {"dsm/dsm.tif", "dsm_epoch/dsm.tif", "dsm/counts.tif", "dsm_epoch/counts.tif", area, "icp/icp.json"},
                   {"volume/volume.json", "volume/dod.tif"}});
     add_stable(st.back(), *s.volume);
   } else if (s.volume) {
-    Stage v{"volume", {"volume", "--after", "dsm/dsm.tif", "--plane", fmt::format("{}", s.volume->plane_z_m), "-o", "volume"}, {"dsm/dsm.tif"},
-            {"volume/volume.json", "volume/dod.tif"}};
+    Stage v{"volume",
+            {"volume", "--after", "dsm/dsm.tif", "--counts-after", "dsm/counts.tif", "--plane", fmt::format("{}", s.volume->plane_z_m), "-o", "volume"},
+            {"dsm/dsm.tif", "dsm/counts.tif"}, {"volume/volume.json", "volume/dod.tif"}};
     const std::string area = s.volume->inside_mask ? "scene/mask.geojson" : "scene/extent.geojson";
     v.args.insert(v.args.end() - 2, {"--mask", area}), v.inputs.push_back(area);
     // The systematic part of its uncertainty: the datum's, as the georeferencing states it (none
@@ -769,13 +774,18 @@ std::vector<Stage> plan_stages(const Study& s) {
                 "--max-depth", fmt::format("{}", m.max_depth_m), "--core", fmt::format("grid:{}", m.core_spacing_m), "-o", "m3c2/m3c2.ply"},
                {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
                {"m3c2/m3c2.ply", "m3c2/m3c2.json"}};
+    // Each epoch's georeferencing record: the georeferencing's (render), or the ray-cast flight's.
+    const std::string g1 = render ? "georef/georef.json" : "flight/georef.json", g2 = render ? "georef_epoch/georef.json" : "flight_epoch/georef.json";
+    if (!imported_cloud) {
+      // Their datum sigmas, propagated into each distance (M3C2-EP's registration term).
+      st_m.args.insert(st_m.args.end() - 2, {"--registration-covariance", g1, g2});
+      st_m.inputs.insert(st_m.inputs.end(), {g1, g2});
+    }
     if (m.external) {
-      // Each epoch's check-point accuracy: the georeferencing's (render), or the ray-cast flight's
-      // picked in its cloud.
-      const std::string g1 = render ? "georef/georef.json" : "flight/georef.json", g2 = render ? "georef_epoch/georef.json" : "flight_epoch/georef.json";
+      // Their check-point accuracy, the seed's external test.
       st_m.args.insert(st_m.args.end() - 2, {"--external", g1, g2, "--rtk-sigma-xy", fmt::format("{}", m.rtk_sigma_xy_m), "--rtk-sigma-z",
                                               fmt::format("{}", m.rtk_sigma_z_m), "--alpha", fmt::format("{}", m.alpha)});
-      st_m.inputs.insert(st_m.inputs.end(), {g1, g2});
+      if (imported_cloud) st_m.inputs.insert(st_m.inputs.end(), {g1, g2});
     }
     st.push_back(st_m);
   }

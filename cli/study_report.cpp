@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 
 #include "pitlab/core/atomic_file.hpp"
@@ -181,6 +182,19 @@ std::optional<std::vector<Eigen::Vector3d>> point_errors(const PointCloud& c) {
   return e;
 }
 
+// The rigid transform estimate = T true that fits a ray-cast cloud's points to their true
+// positions (least squares, Umeyama 1991 without scale), or nothing without true positions.
+std::optional<Eigen::Isometry3d> rigid_error(const PointCloud& c) {
+  const auto *x = c.field("true_x"), *y = c.field("true_y"), *z = c.field("true_z");
+  if (!x || !y || !z || c.size() < 3) return std::nullopt;
+  Eigen::Matrix3Xd src(3, c.size()), dst(3, c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    src.col(static_cast<Eigen::Index>(i)) << x->values[i], y->values[i], z->values[i];
+    dst.col(static_cast<Eigen::Index>(i)) = c.positions[i];
+  }
+  return Eigen::Isometry3d(Eigen::umeyama(src, dst, false));
+}
+
 // The true surface of the study's later epoch: its mesh file (truth.json `epochs`).
 fs::path epoch_mesh(const Study& s, const fs::path& out, const json& truth) {
   for (const auto& x : truth.at("epochs"))
@@ -198,6 +212,8 @@ json volume_uncertainty(const json& v, double error_m3, const std::string& syste
           {"random_m3", sn.value("random_m3", 0.0)},
           {"correlated_m3", sn.value("correlated_m3", 0.0)},
           {"systematic_m3", sn.value("systematic_m3", 0.0)},
+          {"gap_m3", sn.value("gap_m3", 0.0)},
+          {"bridged_area_m2", v.value("bridged_area_m2", 0.0)},
           {"systematic_sigma_m", v.at("error_model").value("systematic_sigma_m", 0.0)},
           {"systematic_source", systematic_source},
           {"random_correlated_source", v.at("error_model").contains("measured") && !v.at("error_model").at("measured").is_null()
@@ -293,6 +309,8 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
   const auto* status = c.field("status");
   const auto* sig_ext = c.field("significant_external");
   const auto* sigma_cr = c.field("sigma_cr_m");
+  const auto* lod_ep = c.field("lod95_ep_m");
+  const auto* sig_ep = c.field("significant_ep");
   if (!dist || !lod || !sig || !ratio || !status) throw Error("report: m3c2/m3c2.ply lacks the M3C2 fields");
   const FramedMesh before = read_mesh_ply(out / "scene/mesh.ply"), after = read_mesh_ply(epoch_mesh(s, out, truth));
   const RayCaster r0(before.mesh), r1(after.mesh);
@@ -307,6 +325,8 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
   std::vector<double> truth_d(c.size(), std::numeric_limits<double>::quiet_NaN());
   std::vector<double> err;
   std::size_t unchanged = 0, changed = 0, fp_int = 0, fp_ext = 0, det_int = 0, det_ext = 0, in_lod = 0, in_ext = 0, with_truth = 0;
+  std::size_t fp_ep = 0, det_ep = 0, in_ep = 0;
+  const bool ep = lod_ep && sig_ep;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (status->values[i] != 0) continue;
     const Eigen::Vector3d n = c.normals[i].cast<double>();
@@ -319,8 +339,10 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
     in_lod += std::abs(e) <= lod->values[i];
     const bool si = sig->values[i] != 0, se = external && sig_ext->values[i] != 0;
     if (external) in_ext += std::abs(e) <= std::sqrt(3 * f_crit) * sigma_cr->values[i];
-    if (std::abs(t) < kUnchanged_m) ++unchanged, fp_int += si, fp_ext += se;
-    if (std::abs(t) >= kChanged_m) ++changed, det_int += si, det_ext += se;
+    const bool sp = ep && sig_ep->values[i] != 0;
+    if (ep) in_ep += std::abs(e) <= lod_ep->values[i];
+    if (std::abs(t) < kUnchanged_m) ++unchanged, fp_int += si, fp_ext += se, fp_ep += sp;
+    if (std::abs(t) >= kChanged_m) ++changed, det_int += si, det_ext += se, det_ep += sp;
   }
   auto rate = [](std::size_t k, std::size_t n) -> json { return n ? json(static_cast<double>(k) / static_cast<double>(n)) : json(); };
   json r;
@@ -344,6 +366,10 @@ json m3c2_report(const Study& s, const fs::path& out, const json& truth, const f
   if (external)
     r["external_test"] = {{"false_positive_rate", rate(fp_ext, unchanged)}, {"detection_rate", rate(det_ext, changed)},
                           {"interval_coverage", rate(in_ext, with_truth)}};
+  if (ep)
+    r["ep"] = {{"definition", "LoD95 with the registration covariance in quadrature (M3C2-EP's registration term; m3c2.json registration)"},
+               {"false_positive_rate", rate(fp_ep, unchanged)}, {"detection_rate", rate(det_ep, changed)},
+               {"interval_coverage", rate(in_ep, with_truth)}};
 
   // Per edit of the scene up to this epoch: where it acted (a landslide also where it went).
   json edits = json::array();
@@ -649,6 +675,29 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
       j["icp"]["registration_error_h_m"] = d.head<2>().norm();
       j["icp"]["registration_error_v_m"] = std::abs(d.z());
       j["icp"]["before_m"] = vec(*mean_error(point_errors(read_cloud(out / "cloud_epoch/cloud.ply"))) - *e1);
+    }
+    // The six parameters against the truth: the misregistration left, T2 T1^-1 (each epoch's
+    // rigid fit onto its true points), as the small correction icp.json's covariance is of
+    // (rotation vector, and the displacement of ICP's centre).
+    const auto t1 = rigid_error(cloud), t2 = rigid_error(read_cloud(out / "icp/aligned.ply"));
+    if (t1 && t2) {
+      const Eigen::Isometry3d left = *t2 * t1->inverse();
+      const Eigen::AngleAxisd aa(left.rotation());
+      const Eigen::Vector3d omega = aa.angle() * aa.axis() * 180.0 / std::numbers::pi;
+      const auto centre = icp.at("uncertainty").at("centre_m").get<std::vector<double>>();
+      const Eigen::Vector3d c(centre[0], centre[1], centre[2]);
+      const Eigen::Vector3d shift = left * c - c;
+      const auto sr = icp.at("uncertainty").at("sigma_rotation_deg").get<std::vector<double>>();
+      const auto st = icp.at("uncertainty").at("sigma_translation_m").get<std::vector<double>>();
+      const std::array<double, 6> err{omega.x(), omega.y(), omega.z(), shift.x(), shift.y(), shift.z()}, sig{sr[0], sr[1], sr[2], st[0], st[1], st[2]};
+      static const std::array<const char*, 6> names{"rx", "ry", "rz", "tx", "ty", "tz"};
+      json ratio = json::object(), inside = json::object();
+      for (std::size_t i = 0; i < 6; ++i)
+        if (sig[i] > 0) ratio[names[i]] = err[i] / sig[i], inside[names[i]] = std::abs(err[i]) <= 1.96 * sig[i];
+      j["icp"]["truth"] = {{"definition", "the misregistration ICP left: each epoch's cloud fitted rigidly onto its true points, T2 T1^-1 as a "
+                                          "rotation vector (degrees) and the displacement of ICP's centre (m), against icp.json's sigmas"},
+                           {"rotation_deg", {err[0], err[1], err[2]}}, {"translation_m", {err[3], err[4], err[5]}},
+                           {"error_sigmas", ratio}, {"within_95", inside}};
     }
   }
 

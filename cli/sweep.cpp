@@ -46,10 +46,13 @@ const std::vector<std::string> kDefaultMetrics{
     "volume.error_pct",           "volume.sigma_m3",      "volume.uncertainty.error_sigmas", "volume.uncertainty.truth_within_95",
     "check.rmse_h_m",             "check.rmse_v_m",       "dsm.error.median_m",              "dsm.error.nmad_m",
     "dsm.error.rmse_m",           "cloud.error.rmse_v_m", "reconstruction.reprojection_rmse_px",
-    "icp.registration_error_v_m", "m3c2.internal.interval_coverage", "m3c2.external_test.interval_coverage", "gsd_m",
+    "icp.registration_error_v_m", "m3c2.internal.interval_coverage", "m3c2.external_test.interval_coverage", "m3c2.ep.interval_coverage", "gsd_m",
     "georef.helmert_truth.within_95.tx", "georef.helmert_truth.within_95.ty", "georef.helmert_truth.within_95.tz",
     "georef.helmert_truth.within_95.rx", "georef.helmert_truth.within_95.ry", "georef.helmert_truth.within_95.rz",
-    "georef.helmert_truth.within_95.scale", "doming.dsm.dome_height_m", "doming.dsm.significant"};
+    "georef.helmert_truth.within_95.scale", "doming.dsm.dome_height_m", "doming.dsm.significant",
+    "icp.truth.within_95.rx", "icp.truth.within_95.ry", "icp.truth.within_95.rz", "icp.truth.within_95.tx", "icp.truth.within_95.ty",
+    "icp.truth.within_95.tz", "icp.truth.error_sigmas.rx", "icp.truth.error_sigmas.ry", "icp.truth.error_sigmas.rz", "icp.truth.error_sigmas.tx",
+    "icp.truth.error_sigmas.ty", "icp.truth.error_sigmas.tz"};
 
 // A value for a YAML document (JSON is YAML). yaml_to_json reads every number as a double; a
 // whole number is written back without its ".0", so that integer keys (targets.count) accept it
@@ -521,15 +524,18 @@ json collect(const fs::path& out) {
     for (const auto& [p, unit] : {std::pair{"tx", "m"}, {"ty", "m"}, {"tz", "m"}, {"rx", "arcsec"}, {"ry", "arcsec"}, {"rz", "arcsec"}, {"scale", "ppm"}})
       binary(std::string("georef.helmert_truth.within_95.") + p, std::string("helmert_") + p,
              fmt::format("Helmert {} +- 1.96 sigma ({}, stated by the adjustment)", p, unit));
-    for (const auto& [key, label] : {std::pair{"m3c2.internal.interval_coverage", "m3c2_internal"},
-                                     std::pair{"m3c2.external_test.interval_coverage", "m3c2_external"}}) {
+    for (const auto& [p, unit] : {std::pair{"rx", "deg"}, {"ry", "deg"}, {"rz", "deg"}, {"tx", "m"}, {"ty", "m"}, {"tz", "m"}})
+      binary(std::string("icp.truth.within_95.") + p, std::string("icp_") + p,
+             fmt::format("ICP {} +- 1.96 sigma ({}, icp.json's covariance)", p, unit));
+    for (const auto& [key, label, statement] :
+         {std::tuple{"m3c2.internal.interval_coverage", "m3c2_internal", "|distance error| <= LoD95 per core point (internal test)"},
+          std::tuple{"m3c2.external_test.interval_coverage", "m3c2_external", "|distance error| <= sqrt(3 F) sigma_cr per core point (external test)"},
+          std::tuple{"m3c2.ep.interval_coverage", "m3c2_ep",
+                     "|distance error| <= LoD95_EP per core point (the registration covariance in quadrature, M3C2-EP)"}}) {
       std::vector<double> v;
       for (const auto& r : runs)
         if (r.at("budget").get<std::string>().empty() && r["metrics"].contains(key)) v.push_back(r["metrics"][key].get<double>());
-      if (!v.empty())
-        coverage[label] = {{"statement", std::string(label) == "m3c2_internal" ? "|distance error| <= LoD95 per core point (internal test)"
-                                                                              : "|distance error| <= sqrt(3 F) sigma_cr per core point (external test)"},
-                           {"runs", v.size()}, {"coverage", stats_of(v)}, {"nominal", 0.95}};
+      if (!v.empty()) coverage[label] = {{"statement", statement}, {"runs", v.size()}, {"coverage", stats_of(v)}, {"nominal", 0.95}};
     }
   }
   // The error budget: mean squares of each error metric over the repetitions, all sources on

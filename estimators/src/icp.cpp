@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -263,7 +264,8 @@ Similarity3 shift(const Eigen::Vector3d& t) { return Similarity3::rigid(Eigen::M
 // A_c the sum of cell c's rows, C(h) = sum_k s_k (1 - Sph(h / a_k)) the correlated part's
 // covariance (points of one cell taken at lag 0). Returns the independent form when the
 // residuals show no correlation or too few cells hold inliers (`out.note` says which).
-constexpr int kPermutations = 19;
+constexpr int kPermutations = 99;
+constexpr int kSignificantReach = 5;  // of 99 shuffles reaching the observed statistic: p >= 0.05
 
 Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::vector<Eigen::Vector3d>& normals, const Pairing& p,
                            const std::vector<std::size_t>& kept, const Eigen::Vector3d& c, const Normal& ne, const IcpOptions& o,
@@ -271,11 +273,15 @@ Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::v
   const double rows = static_cast<double>(kept.size());
   const double sigma0_2 = ne.ssr / std::max(rows - 6.0, 1.0);
   const Mat6 jtj = ne.a.topLeftCorner<6, 6>();
-  const Mat6 n_inv = jtj.ldlt().solve(Mat6::Identity());
-  const Mat6 independent = sigma0_2 * n_inv;
+  const Mat6 independent = covariance_of(ne, rows);
   out.residual_variance_m2 = sigma0_2;
   out.nugget_m2 = sigma0_2;
   out.effective_residuals = rows;
+  if (!(sigma0_2 > 0)) {
+    out.note = "residuals all zero: nothing to correlate";
+    return independent;
+  }
+  const Mat6 n_inv = independent / sigma0_2;
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(kInf), hi = -lo;
   for (std::size_t i : kept) lo = lo.cwiseMin(mov[i].head<2>()), hi = hi.cwiseMax(mov[i].head<2>());
   const Eigen::Vector2d span = (hi - lo).cwiseMax(1e-9);
@@ -308,43 +314,88 @@ Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::v
     }
   out.cell_m = cell;
   out.cells = filled.size();
-  // Correlation shows as semivariance below the cells' variance at short lags: the statistic
-  // of the permutation test below.
-  auto deficit = [&](const EmpiricalVariogram& e) {
-    double g = 0.0, n = 0.0;
-    for (std::size_t b = 0; b < e.lag_m.size(); ++b)
-      if (e.lag_m[b] <= 3.5 * cell) g += e.gamma_m2[b] * static_cast<double>(e.pairs[b]), n += static_cast<double>(e.pairs[b]);
-    return n > 0 && e.variance_m2 > 0 ? 1.0 - g / n / e.variance_m2 : 0.0;
-  };
   VariogramOptions vo;
   vo.seed = o.seed;
   vo.long_pairs = 300000;
   VariogramModel model;
-  double observed = 0.0;
   try {
-    const EmpiricalVariogram e = empirical_variogram(means, nullptr, vo);
-    observed = deficit(e);
-    model = fit_variogram(e, o.correlation_ranges);
+    model = fit_variogram(empirical_variogram(means, nullptr, vo), o.correlation_ranges);
   } catch (const Error& e) {
     out.note = fmt::format("residual correlation not modelled ({}): independent residuals assumed", e.what());
     return independent;
   }
   // A fitted range is not yet a correlation: the semivariances of a few thousand independent
   // cells scatter by a few per cent, and a weak component of long range fitted to that scatter
-  // would multiply the stated variance of an offset several times. The short-lag deficit must
-  // exceed that of the same values shuffled among the cells, each of 19 times (p < 0.05).
-  Rng shuffle_rng = make_rng(o.seed, "icp.covariance.permutation");
+  // would multiply the stated variance of an offset several times. So a permutation test first.
+  // Its statistics: for blocks of 2 x 2, 4 x 4 and 8 x 8 cells, the between-block mean square of
+  // the cells' means over their variance (one-way ANOVA's F: about 1 for independent cells at
+  // every block size, larger where neighbours agree; the large blocks see the long ranges that
+  // matter most for an offset), and a neighbour statistic below. Each is standardised by its mean and spread over 99 shuffles of
+  // the values among the cells, the largest taken, and the residuals count as correlated when at
+  // most 4 shuffles reach the observed one (p < 0.05).
+  const int block_sizes[] = {2, 4, 8};
+  std::vector<int> cell_of(sums.size(), -1);
+  for (std::size_t k = 0; k < filled.size(); ++k) cell_of[filled[k]] = static_cast<int>(k);
+  auto statistics = [&](const std::vector<double>& v) {
+    std::array<double, 4> t{};
+    double mean = 0.0, ss = 0.0;
+    for (double x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    for (double x : v) ss += (x - mean) * (x - mean);
+    const double var = ss / std::max<double>(static_cast<double>(v.size()) - 1.0, 1.0);
+    for (int b = 0; b < 3; ++b) {
+      const int bs = block_sizes[b], bw = (w + bs - 1) / bs;
+      std::unordered_map<int, std::pair<double, int>> blocks;
+      for (std::size_t k = 0; k < filled.size(); ++k) {
+        const int c = static_cast<int>(filled[k] % static_cast<std::size_t>(w)), r = static_cast<int>(filled[k] / static_cast<std::size_t>(w));
+        auto& e = blocks[(r / bs) * bw + c / bs];
+        e.first += v[k], ++e.second;
+      }
+      double between = 0.0;
+      for (const auto& [id, e] : blocks) between += e.second * std::pow(e.first / e.second - mean, 2);
+      t[static_cast<std::size_t>(b)] = blocks.size() > 1 && var > 0 ? between / static_cast<double>(blocks.size() - 1) / var : 1.0;
+    }
+    // And 1 - Geary's c over the 4-neighbour pairs of cells (Geary 1954): 0 for independent
+    // cells, towards 1 where neighbours agree; the short ranges the blocks average away.
+    double d2 = 0.0, pairs = 0.0;
+    for (std::size_t k = 0; k < filled.size(); ++k) {
+      const std::size_t i = filled[k];
+      const int c = static_cast<int>(i % static_cast<std::size_t>(w));
+      for (const std::size_t j : {i + 1, i + static_cast<std::size_t>(w)}) {
+        if (j >= sums.size() || (j == i + 1 && c + 1 >= w) || cell_of[j] < 0) continue;
+        d2 += std::pow(v[k] - v[static_cast<std::size_t>(cell_of[j])], 2), pairs += 1;
+      }
+    }
+    t[3] = pairs > 0 && var > 0 ? 1.0 - d2 / (2.0 * pairs * var) : 0.0;
+    return t;
+  };
   std::vector<double> values;
   for (std::size_t k : filled) values.push_back(means.values[k]);
-  int beaten = 0;
-  for (int perm = 0; perm < kPermutations && beaten == 0; ++perm) {
+  const std::array<double, 4> observed = statistics(values);
+  Rng shuffle_rng = make_rng(o.seed, "icp.covariance.permutation");
+  std::vector<std::array<double, 4>> shuffled(kPermutations);
+  for (auto& t : shuffled) {
     std::shuffle(values.begin(), values.end(), shuffle_rng);
-    for (std::size_t k = 0; k < filled.size(); ++k) means.values[filled[k]] = values[k];
-    beaten += deficit(empirical_variogram(means, nullptr, vo)) >= observed ? 1 : 0;
+    t = statistics(values);
   }
-  if (beaten > 0) {
-    out.note = fmt::format("no significant correlation in the residuals (their short-lag semivariance, {:.1f} % below their variance, "
-                           "does not stand out from that of the same values shuffled): independent residuals", 100 * observed);
+  std::array<double, 4> mu{}, sd{};
+  for (std::size_t b = 0; b < 4; ++b) {
+    for (const auto& t : shuffled) mu[b] += t[b] / kPermutations;
+    for (const auto& t : shuffled) sd[b] += (t[b] - mu[b]) * (t[b] - mu[b]) / (kPermutations - 1);
+    sd[b] = std::sqrt(std::max(sd[b], 1e-300));
+  }
+  auto largest = [&](const std::array<double, 4>& t) {
+    double z = -std::numeric_limits<double>::infinity();
+    for (std::size_t b = 0; b < 4; ++b) z = std::max(z, (t[b] - mu[b]) / sd[b]);
+    return z;
+  };
+  const double z_observed = largest(observed);
+  int reached = 0;
+  for (const auto& t : shuffled) reached += largest(t) >= z_observed ? 1 : 0;
+  if (reached >= kSignificantReach) {
+    out.note = fmt::format("no significant correlation in the residuals (block means F = {:.2f} / {:.2f} / {:.2f} for blocks of 2 / 4 / 8 "
+                           "cells, 1 - Geary's c {:.3f}: reached by {} of {} shuffles): independent residuals",
+                           observed[0], observed[1], observed[2], observed[3], reached, kPermutations);
     return independent;
   }
   double sill = 0.0, reach = 0.0;
@@ -362,15 +413,9 @@ Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::v
   for (SphericalComponent& k : out.components) k.sill_m2 *= scale;
   sill *= scale;
   out.nugget_m2 = sigma0_2 - sill;
-  auto covariance = [&](double d) {
-    double v = 0.0;
-    for (const SphericalComponent& k : out.components)
-      if (d < k.range_m) {
-        const double q = d / k.range_m;
-        v += k.sill_m2 * (1.0 - (1.5 * q - 0.5 * q * q * q));
-      }
-    return v;
-  };
+  // The correlated part's covariance at lag d: its sill less its semivariance.
+  const VariogramModel correlated{0.0, out.components, 0.0};
+  auto covariance = [&](double d) { return sill - correlated.gamma(d); };
   Mat6 m = out.nugget_m2 * jtj;
   for (std::size_t u = 0; u < filled.size(); ++u) {
     const Sums& su = sums[filled[u]];

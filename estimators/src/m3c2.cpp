@@ -163,6 +163,12 @@ std::string M3C2Options::problem() const {
   if (!(registration_error_m >= 0) || !std::isfinite(registration_error_m))
     return fmt::format("m3c2: the registration error must be >= 0 m (got {})", registration_error_m);
   if (orientation == NormalOrientation::TowardsPoint && !orientation_point.allFinite()) return "m3c2: the orientation point is not finite";
+  if (registration) {
+    const auto& c = registration->covariance;
+    if (!c.allFinite() || !registration->centre.allFinite()) return "m3c2: the registration covariance or its centre is not finite";
+    if ((c - c.transpose()).cwiseAbs().maxCoeff() > 1e-9 * std::max(c.cwiseAbs().maxCoeff(), 1e-300) || c.diagonal().minCoeff() < 0)
+      return "m3c2: the registration covariance is not symmetric with a non-negative diagonal";
+  }
   return {};
 }
 
@@ -282,6 +288,14 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
       r.distance_m = s2.central - s1.central;
       r.lod95_m = t95 * (std::sqrt(s1.sigma * s1.sigma / r.n1 + s2.sigma * s2.sigma / r.n2) + o.registration_error_m);
       r.significant = std::abs(r.distance_m) > r.lod95_m;
+      if (o.registration) {
+        Eigen::Matrix<double, 6, 1> a;
+        a.head<3>() = (core[i] - o.registration->centre).cross(n);  // both in the clouds' frame, not the local one
+        a.tail<3>() = n;
+        r.sigma_reg_m = std::sqrt(std::max(a.dot(o.registration->covariance * a), 0.0));
+        r.lod95_ep_m = t95 * std::sqrt(s1.sigma * s1.sigma / r.n1 + s2.sigma * s2.sigma / r.n2 + r.sigma_reg_m * r.sigma_reg_m);
+        r.significant_ep = std::abs(r.distance_m) > r.lod95_ep_m;
+      }
       r.c_xy_m = std::abs(r.distance_m) * n.head<2>().norm();
       r.c_ratio = r.distance_m != 0 ? r.c_xy_m / r.distance_m : kNaN;
       if (external) {
@@ -375,7 +389,8 @@ std::vector<Eigen::Vector3d> core_points(const PointCloud& reference, CoreLayout
   return out;
 }
 
-PointCloud m3c2_cloud(std::span<const Eigen::Vector3d> core, std::span<const M3C2Point> results, const Frame& frame, bool with_external) {
+PointCloud m3c2_cloud(std::span<const Eigen::Vector3d> core, std::span<const M3C2Point> results, const Frame& frame, bool with_external,
+                      bool with_registration) {
   if (core.size() != results.size()) throw Error(fmt::format("m3c2_cloud: {} core points but {} results", core.size(), results.size()));
   PointCloud c;
   c.frame = frame;
@@ -390,15 +405,21 @@ PointCloud m3c2_cloud(std::span<const Eigen::Vector3d> core, std::span<const M3C
     names.push_back({"sigma_cr_m", ValueType::Float32});
     names.push_back({"significant_external", ValueType::UInt8});
   }
+  if (with_registration) {
+    names.push_back({"sigma_reg_m", ValueType::Float32});
+    names.push_back({"lod95_ep_m", ValueType::Float64});
+    names.push_back({"significant_ep", ValueType::UInt8});
+  }
   for (const auto& [name, type] : names) c.add_field(name, type);
   std::vector<std::vector<double>*> f;
   for (const auto& [name, type] : names) f.push_back(&c.field(name)->values);
   for (std::size_t i = 0; i < core.size(); ++i) {
     const M3C2Point& r = results[i];
     c.normals[i] = r.normal.cast<float>();
-    const double v[] = {r.distance_m, r.lod95_m, r.sigma1_m, r.sigma2_m, static_cast<double>(r.n1), static_cast<double>(r.n2),
-                        r.significant ? 1.0 : 0.0, r.normal_scale_m, static_cast<double>(r.status), r.c_xy_m, r.c_ratio,
-                        r.t_external, r.sigma_cr_m, r.significant_external ? 1.0 : 0.0};
+    std::vector<double> v = {r.distance_m, r.lod95_m, r.sigma1_m, r.sigma2_m, static_cast<double>(r.n1), static_cast<double>(r.n2),
+                             r.significant ? 1.0 : 0.0, r.normal_scale_m, static_cast<double>(r.status), r.c_xy_m, r.c_ratio};
+    if (with_external) v.insert(v.end(), {r.t_external, r.sigma_cr_m, r.significant_external ? 1.0 : 0.0});
+    if (with_registration) v.insert(v.end(), {r.sigma_reg_m, r.lod95_ep_m, r.significant_ep ? 1.0 : 0.0});
     for (std::size_t k = 0; k < f.size(); ++k) (*f[k])[i] = v[k];
   }
   return c;

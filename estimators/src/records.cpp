@@ -1,5 +1,6 @@
 #include "pitlab/estimators/records.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 
 namespace pitlab::estimators {
@@ -14,7 +15,7 @@ json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 json distance(double d) { return std::isfinite(d) ? json(d) : json(nullptr); }
 
 json uncertainty(const VolumeUncertainty& u) {
-  return {{"random_m3", u.random_m3}, {"correlated_m3", u.correlated_m3}, {"systematic_m3", u.systematic_m3}, {"total_m3", u.total_m3}};
+  return {{"random_m3", u.random_m3}, {"correlated_m3", u.correlated_m3}, {"systematic_m3", u.systematic_m3}, {"gap_m3", u.gap_m3}, {"total_m3", u.total_m3}};
 }
 
 }  // namespace
@@ -129,6 +130,7 @@ json volume_record(const VolumeResult& v, const VolumeOptions& o, const Frame& f
   j["mask_area_m2"] = v.mask_area_m2;
   j["valid_area_m2"] = v.valid_area_m2;
   j["nodata_area_m2"] = v.nodata_area_m2;
+  j["bridged_area_m2"] = v.bridged_area_m2;
   j["coverage"] = v.coverage;
   j["min_coverage"] = o.min_coverage;
   j["incomplete"] = v.incomplete;
@@ -144,7 +146,10 @@ json volume_record(const VolumeResult& v, const VolumeOptions& o, const Frame& f
                       {"measured", o.dod_error ? variogram_model_record(*o.dod_error) : json(nullptr)},
                       {"random", "per-cell errors independent between cells"},
                       {"correlated", "spherical variogram averaged over the area (Rolstad et al. 2009)"},
-                      {"systematic", "a vertical bias common to the whole area; does not average out"}};
+                      {"systematic", "a vertical bias common to the whole area; does not average out"},
+                      {"bridged", o.bridged_before || o.bridged_after ? json(fmt::format("given for the {} DEM", o.bridged_before && o.bridged_after ? "before and after" : o.bridged_before ? "before" : "after"))
+                                                                       : json("not given (no points-per-cell rasters): the gap term is 0 and bridged cells count as measured")},
+                      {"gap", "cells a DEM bridged without points: one unknown per hole, (max - min) / sqrt(12) of the heights around it"}};
   j["masked"] = o.mask.has_value();
   return j;
 }

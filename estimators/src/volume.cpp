@@ -1,6 +1,8 @@
 #include "pitlab/estimators/volume.hpp"
 
 #include <algorithm>
+#include <deque>
+#include <functional>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -52,8 +54,9 @@ double area_in_box(const Polygon& poly, double x0, double x1, double y0, double 
   return std::max(a, 0.0);
 }
 
-VolumeUncertainty combine(double random_var, double area, double cell_area, const VolumeOptions& o) {
+VolumeUncertainty combine(double random_var, double area, double cell_area, double gap_var, const VolumeOptions& o) {
   VolumeUncertainty u;
+  u.gap_m3 = std::sqrt(gap_var);
   if (o.dod_error) {
     // mean_error_variance over N = area / A_c cells: nugget / N + sum_k s_k f; times area^2.
     u.random_m3 = std::sqrt(area * cell_area * o.dod_error->nugget_m2);
@@ -65,8 +68,47 @@ VolumeUncertainty combine(double random_var, double area, double cell_area, cons
     u.correlated_m3 = area * o.correlated_sigma_m * std::sqrt(disc_variance_factor(area, o.correlation_range_m));
   }
   u.systematic_m3 = area * o.systematic_sigma_m;
-  u.total_m3 = std::sqrt(u.random_m3 * u.random_m3 + u.correlated_m3 * u.correlated_m3 + u.systematic_m3 * u.systematic_m3);
+  u.total_m3 = std::sqrt(u.random_m3 * u.random_m3 + u.correlated_m3 * u.correlated_m3 + u.systematic_m3 * u.systematic_m3 + gap_var);
   return u;
+}
+
+// Labels of the 4-connected groups of cells where `in` holds (-1 elsewhere); returns their count.
+int label_groups(int w, int h, const std::function<bool(std::size_t)>& in, std::vector<int>& label) {
+  label.assign(static_cast<std::size_t>(w) * h, -1);
+  int n = 0;
+  std::vector<std::size_t> stack;
+  for (std::size_t start = 0; start < label.size(); ++start) {
+    if (label[start] >= 0 || !in(start)) continue;
+    label[start] = n;
+    stack.push_back(start);
+    while (!stack.empty()) {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      const int c = static_cast<int>(i % static_cast<std::size_t>(w)), r = static_cast<int>(i / static_cast<std::size_t>(w));
+      const int dc[] = {1, -1, 0, 0}, dr[] = {0, 0, 1, -1};
+      for (int k = 0; k < 4; ++k) {
+        const int cc = c + dc[k], rr = r + dr[k];
+        if (cc < 0 || rr < 0 || cc >= w || rr >= h) continue;
+        const std::size_t j = static_cast<std::size_t>(rr) * w + cc;
+        if (label[j] < 0 && in(j)) label[j] = n, stack.push_back(j);
+      }
+    }
+    ++n;
+  }
+  return n;
+}
+
+// The gap term's variance over the cells `use` admits: per hole of `sigma` (> 0), the sum of
+// area x sigma (one unknown per hole), squared; holes add.
+double gap_variance(const Raster& sigma, const std::function<double(std::size_t)>& area_of) {
+  std::vector<int> label;
+  const int n = label_groups(sigma.width, sigma.height, [&](std::size_t i) { return sigma.values[i] > 0 && area_of(i) > 0; }, label);
+  std::vector<double> hole(static_cast<std::size_t>(n), 0.0);
+  for (std::size_t i = 0; i < label.size(); ++i)
+    if (label[i] >= 0) hole[static_cast<std::size_t>(label[i])] += area_of(i) * sigma.values[i];
+  double v = 0.0;
+  for (double x : hole) v += x * x;
+  return v;
 }
 
 void check_same_grid(const Raster& a, const Raster& b, const char* what) {
@@ -169,10 +211,63 @@ std::string VolumeOptions::problem() const {
   return "";
 }
 
+Raster bridged_sigma(const Raster& dem, const Raster& counts) {
+  check_same_grid(dem, counts, "counts");
+  const int w = dem.width, h = dem.height;
+  Raster out = dem;
+  auto measured = [&](std::size_t i) { return std::isfinite(dem.values[i]) && counts.values[i] > 0; };
+  // Cells (8-neighbour steps) from each cell with a value to the nearest measured one: a
+  // breadth-first search from all measured cells at once.
+  std::vector<int> dist(dem.values.size(), -1);
+  std::deque<std::size_t> queue;
+  double points = 0.0, valid = 0.0;
+  for (std::size_t i = 0; i < dem.values.size(); ++i) {
+    if (std::isfinite(out.values[i])) out.values[i] = 0.0, valid += 1;
+    if (measured(i)) dist[i] = 0, queue.push_back(i), points += counts.values[i];
+  }
+  while (!queue.empty()) {
+    const std::size_t i = queue.front();
+    queue.pop_front();
+    const int c = static_cast<int>(i % static_cast<std::size_t>(w)), r = static_cast<int>(i / static_cast<std::size_t>(w));
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int cc = c + dc, rr = r + dr;
+        if (cc < 0 || rr < 0 || cc >= w || rr >= h) continue;
+        const std::size_t j = static_cast<std::size_t>(rr) * w + cc;
+        if (dist[j] < 0 && std::isfinite(dem.values[j])) dist[j] = dist[i] + 1, queue.push_back(j);
+      }
+  }
+  // Points sparser than the cells leave gaps of about their spacing everywhere (1 / sqrt(points
+  // per cell) cells): the interpolation across those is gridding, not a hole. A cell is inside
+  // a hole when it lies more than twice that spacing (and more than one cell) from a measured cell.
+  const double per_cell = valid > 0 ? points / valid : 0.0;
+  const int reach = std::max(1, static_cast<int>(std::lround(2.0 / std::sqrt(std::max(per_cell, 1e-12)))));
+  for (std::size_t i = 0; i < dem.values.size(); ++i) {
+    if (!std::isfinite(dem.values[i])) continue;
+    if (dist[i] < 0) {
+      out.values[i] = std::numeric_limits<double>::quiet_NaN();  // no measured cell anywhere: no bound
+      continue;
+    }
+    if (dist[i] <= reach) continue;
+    // The heights that bound it: the measured cells within one step beyond its distance.
+    const int c = static_cast<int>(i % static_cast<std::size_t>(w)), r = static_cast<int>(i / static_cast<std::size_t>(w)), R = dist[i] + 1;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int rr = std::max(0, r - R); rr <= std::min(h - 1, r + R); ++rr)
+      for (int cc = std::max(0, c - R); cc <= std::min(w - 1, c + R); ++cc) {
+        const std::size_t j = static_cast<std::size_t>(rr) * w + cc;
+        if (measured(j)) lo = std::min(lo, dem.values[j]), hi = std::max(hi, dem.values[j]);
+      }
+    out.values[i] = (hi - lo) / std::sqrt(12.0);
+  }
+  return out;
+}
+
 VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   if (const std::string p = o.problem(); !p.empty()) throw InputError({}, "volume options: " + p);
   if (o.sigma_before) check_same_grid(dod, *o.sigma_before, "before-sigma");
   if (o.sigma_after) check_same_grid(dod, *o.sigma_after, "after-sigma");
+  if (o.bridged_before) check_same_grid(dod, *o.bridged_before, "before-bridged");
+  if (o.bridged_after) check_same_grid(dod, *o.bridged_after, "after-bridged");
   const Raster weights = o.mask ? mask_fractions(dod, *o.mask) : Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 1.0);
   const double ac = dod.transform.cell_area();
   VolumeResult v;
@@ -209,8 +304,24 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   v.incomplete = v.coverage < o.min_coverage;
   v.lod_net_m3 = v.lod_fill_m3 - v.lod_cut_m3;
   v.mean_lod_m = lod_sum / v.valid_area_m2;
-  v.sigma = combine(random_var, v.valid_area_m2, ac, o);
-  v.lod_sigma = combine(lod_random_var, v.lod_area_m2, ac, o);
+  // The gap term, over the valid cells (and over the significant ones for the LoD volume).
+  auto cell_area = [&](std::size_t i) { return std::isnan(dod.values[i]) ? 0.0 : std::max(weights.values[i], 0.0) * ac; };
+  auto lod_cell_area = [&](std::size_t i) {
+    if (std::isnan(dod.values[i]) || !(weights.values[i] > 0)) return 0.0;
+    const double sb = o.sigma_before ? o.sigma_before->values[i] : o.sigma_before_m;
+    const double sa = o.sigma_after ? o.sigma_after->values[i] : o.sigma_after_m;
+    const double lod = o.lod_t * std::sqrt(sb * sb + sa * sa);
+    return lod > 0 && std::abs(dod.values[i]) > lod ? weights.values[i] * ac : 0.0;
+  };
+  double gap_var = 0.0, lod_gap_var = 0.0;
+  for (const auto* b : {&o.bridged_before, &o.bridged_after})
+    if (*b) gap_var += gap_variance(**b, cell_area), lod_gap_var += gap_variance(**b, lod_cell_area);
+  for (std::size_t i = 0; i < dod.values.size(); ++i) {
+    const bool bridged = (o.bridged_before && o.bridged_before->values[i] > 0) || (o.bridged_after && o.bridged_after->values[i] > 0);
+    if (bridged) v.bridged_area_m2 += cell_area(i);
+  }
+  v.sigma = combine(random_var, v.valid_area_m2, ac, gap_var, o);
+  v.lod_sigma = combine(lod_random_var, v.lod_area_m2, ac, lod_gap_var, o);
   return v;
 }
 

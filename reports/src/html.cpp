@@ -219,9 +219,10 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
     const json& u = v.at("uncertainty");
     const json w = u.value("truth_within_95", json(nullptr));
     t += fmt::format("<p class=\"note\">Stated uncertainty (1&sigma;): systematic {} m&sup3; (a vertical datum sigma of {} m over the area; {}), "
-                     "random {} m&sup3;, correlated {} m&sup3; ({}). The error is {} &sigma;{}.</p>\n",
+                     "random {} m&sup3;, correlated {} m&sup3; ({}), gap {} m&sup3; ({} m&sup2; bridged by the grid without points). The error is {} &sigma;{}.</p>\n",
                      num(find(u, "systematic_m3"), 3), num(find(u, "systematic_sigma_m"), 4), xml_escape(u.value("systematic_source", "")),
-                     num(find(u, "random_m3"), 3), num(find(u, "correlated_m3"), 3), xml_escape(u.value("random_correlated_source", "")), num(find(u, "error_sigmas"), 2),
+                     num(find(u, "random_m3"), 3), num(find(u, "correlated_m3"), 3), xml_escape(u.value("random_correlated_source", "")),
+                     num(find(u, "gap_m3"), 3), num(find(u, "bridged_area_m2"), 1), num(find(u, "error_sigmas"), 2),
                      w.is_boolean() ? (w.get<bool>() ? ": the truth lies inside the stated 95 % interval" : ": the truth lies outside the stated 95 % interval") : "");
   }
   std::string map;
@@ -345,7 +346,8 @@ std::string m3c2_section(const json& r, const HtmlAssets& a, const std::optional
   auto pct = [](const json* v) { return v && v->is_number() ? fmt::format("{:.1f}", 100 * v->get<double>()) : std::string("&ndash;"); };
   std::string t = "<table>\n<tr><th class=\"l\">test</th><th>false alarms on unchanged ground (%)</th><th>detections of real change (%)</th>"
                   "<th>truth inside the interval (%)</th></tr>\n";
-  for (const auto& [label, key] : {std::pair{"internal (LoD95)", "internal"}, std::pair{"external (seed 002)", "external_test"}}) {
+  for (const auto& [label, key] : {std::pair{"internal (LoD95)", "internal"}, std::pair{"external (seed 002)", "external_test"},
+                                   std::pair{"with the registration covariance (M3C2-EP)", "ep"}}) {
     if (!m.contains(key)) continue;
     const json& x = m.at(key);
     t += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", label, pct(find(x, "false_positive_rate")),

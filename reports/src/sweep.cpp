@@ -156,7 +156,7 @@ void write_sweep_html(const json& sweep, const fs::path& path) {
                        : v.at("coverage").get<double>() < 0.95 ? "the stated uncertainty is too small"
                                                               : "the stated uncertainty is too large");
     }
-    for (const char* k : {"m3c2_internal", "m3c2_external"})
+    for (const char* k : {"m3c2_internal", "m3c2_external", "m3c2_ep"})
       if (cov.contains(k)) {
         const json& v = cov.at(k);
         c += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{:.1f} % of the core points (mean over runs; {:.1f}&ndash;{:.1f} %)</td><td>95 %</td><td class=\"l\"></td></tr>\n",

@@ -702,6 +702,14 @@ TEST(CliBadInput, PointCloudEstimatorsNameTheProblem) {
   test::write_file(dir / "plain.json", R"({"schema": "pitlab.georef", "method": "helmert"})");
   expect_one_line_error(pitlab(dir, fmt::format("--log-level warn volume --after {0}/a.tif --plane 0 --systematic-from {0}/plain.json -o {0}/v", d)),
                         {"plain.json", "datum_sigma_m"});
+  // The gap term's points-per-cell rasters: a GeoTIFF on the DoD's grid, and only for a surface given.
+  ASSERT_EQ(pitlab(dir, fmt::format("dem {0}/a.ply --res 2 --counts {0}/c2.tif -o {0}/a2.tif", d)).code, 0);
+  expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.tif --plane 0 --counts-after {0}/c2.tif -o {0}/v", d)),
+                        {"--counts-after", "c2.tif", "grid", "--like"});
+  expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.tif --plane 0 --counts-after {0}/bowtie.csv -o {0}/v", d)),
+                        {"--counts-after", "bowtie.csv", "GeoTIFF"});
+  expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/a.tif --plane 0 --counts-before {0}/c2.tif -o {0}/v", d)),
+                        {"--counts-before", "--before"});
   r = pitlab(dir, fmt::format("convert {0}/a.ply {0}/utm.ply --to UTM34N", d));
   ASSERT_EQ(r.code, 0) << r.err;
   ASSERT_EQ(pitlab(dir, fmt::format("dem {0}/utm.ply --res 1 -o {0}/utm.tif", d)).code, 0);

@@ -213,6 +213,14 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
   EXPECT_NEAR(net / truth_net, 1.0, 0.05);
   EXPECT_TRUE(rep["icp"]["converged"].get<bool>());
   EXPECT_LT(rep["icp"]["registration_error_v_m"].get<double>(), 0.01);
+  // The six parameters against the truth: the rigid fit's displacement at ICP's centre agrees with
+  // the mean point error (a translation estimated the other way) within 2 mm, the rotation left
+  // is small, and every parameter has its verdict.
+  const json& it = rep["icp"]["truth"];
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(it["translation_m"][k].get<double>(), rep["icp"]["registration_error_m"][k].get<double>(), 0.002) << k;
+  for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(it["rotation_deg"][k].get<double>()), 0.01) << k;
+  EXPECT_EQ(it["within_95"].size(), 6u);
   // The stated uncertainty of the aligned DoD: ICP's vertical translation sigma over the valid
   // area (the epochs share the first's datum after ICP).
   const double icp_sigma_z = read_json_file(out / "icp/icp.json")["uncertainty"]["sigma_translation_m"][2].get<double>();

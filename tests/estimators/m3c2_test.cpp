@@ -3,6 +3,7 @@
 // 2013's definition (no k-d tree, no cylinder slicing: every point tested against every core
 // point), and the external test of seed 002 (Eq. 5-6) against a published F table value.
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -260,6 +261,60 @@ TEST(M3C2, ExternalTestUsesTheSeedsStatisticAndTheFQuantile) {
     EXPECT_EQ(r[0].significant_external, significant) << offset;
     EXPECT_TRUE(r[0].significant) << offset;  // the internal test: LoD ~0.2 mm
   }
+}
+
+// The registration term (M3C2-EP, issue 26): the compared epoch of a tilted plane (z = 0.1 x,
+// 30 x 30 m, nothing changed) is displaced by a rigid correction drawn from a known covariance
+// (0.02 degrees about each axis, 1 / 1 / 2 cm) about a centre off the core points. (1) At one
+// core point the stated sigma_reg is sqrt(a^T C a), a = [(p - centre) x n, n], by hand with the
+// true normal. (2) Over 100 draws the truth (0) lies within LoD95_EP for 95 % of the core points
+// within sampling error (the draws are the independent trials: 100 give +-4 points; bound
+// 0.90-0.99; measured 93.2 % of 2,700), where Lague's LoD95 without it covers far fewer
+// (measured 10.5 %: the registration error is several times the spread terms).
+TEST(M3C2, RegistrationCovarianceGivesAnIntervalThatHolds) {
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  auto plane = [](double x, double) { return 0.1 * x; };
+  const PointCloud ref = noisy_surface(plane, 30, 16, 0.003, 21);
+  const PointCloud cmp0 = noisy_surface(plane, 30, 16, 0.003, 22);
+  const auto core = grid_cores(3, 27, 3);
+  Eigen::Matrix<double, 6, 1> sd;
+  sd << 0.02 * kDeg, 0.02 * kDeg, 0.02 * kDeg, 0.01, 0.01, 0.02;
+  M3C2Options o;
+  o.normal_scales_m = {2.0};
+  o.projection_scale_m = 1.0;
+  o.registration = RegistrationCovariance{sd.cwiseProduct(sd).asDiagonal(), Eigen::Vector3d(-10, 40, 5)};
+  {
+    const auto r = m3c2(ref, cmp0, core, o);
+    const Eigen::Vector3d n = Eigen::Vector3d(-0.1, 0, 1).normalized(), p = core[12];
+    Eigen::Matrix<double, 6, 1> a;
+    a.head<3>() = (p - o.registration->centre).cross(n);
+    a.tail<3>() = n;
+    ASSERT_EQ(r[12].status, M3C2Status::Ok);
+    EXPECT_NEAR(r[12].sigma_reg_m, std::sqrt(a.dot(o.registration->covariance * a)), 2e-4);  // the PCA normal within ~0.1 degree
+  }
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> z;
+  std::size_t in_ep = 0, in_lague = 0, total = 0;
+  for (int k = 0; k < 100; ++k) {
+    Eigen::Matrix<double, 6, 1> x;
+    for (int i = 0; i < 6; ++i) x(i) = sd(i) * z(rng);
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(x.head<3>().norm(), x.head<3>().normalized()).toRotationMatrix();
+    PointCloud cmp = cmp0;
+    for (auto& q : cmp.positions) q = o.registration->centre + R * (q - o.registration->centre) + x.tail<3>();
+    for (const M3C2Point& r : m3c2(ref, cmp, core, o)) {
+      if (r.status != M3C2Status::Ok) continue;
+      ++total;
+      in_ep += std::abs(r.distance_m) <= r.lod95_ep_m;
+      in_lague += std::abs(r.distance_m) <= r.lod95_m;
+    }
+  }
+  const double cov_ep = static_cast<double>(in_ep) / static_cast<double>(total), cov_lague = static_cast<double>(in_lague) / static_cast<double>(total);
+  EXPECT_GT(cov_ep, 0.90);
+  EXPECT_LT(cov_ep, 0.99);
+  EXPECT_LT(cov_lague, 0.6);
+  std::printf("coverage over %zu core-point draws: LoD95_EP %.3f, LoD95 %.3f\n", total, cov_ep, cov_lague);
+  o.registration->covariance(0, 1) = 1.0;  // not symmetric
+  PITLAB_EXPECT_INPUT_ERROR(m3c2(ref, cmp0, core, o), "registration covariance");
 }
 
 TEST(M3C2, NotEnoughPointsIsAResultAndBadInputIsAnError) {

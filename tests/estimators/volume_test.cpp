@@ -2,6 +2,7 @@
 // smooth change integrated over a polygon, the uncertainty parts by hand, LoD thresholding on
 // pure noise, grid alignment; and the pool below its deck from a simulated photogrammetric cloud.
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -132,6 +133,44 @@ TEST(Volume, UncertaintyPartsByHand) {
 // sigma flags 5 % of the noise cells; each tail adds sigma phi(1.96) = 0.0584 sigma per cell to
 // the thresholded cut and fill, against sigma phi(0) = 0.399 sigma per cell to the unthresholded
 // ones. Tolerances are 5 standard deviations of those sums over 39,600 cells.
+// The gap term by hand (issue 26): a 1 m grid, 20 x 10 cells, ground at 0 west of a 2 m step
+// down (columns 10-19 at -2). Bridged (no points): columns 8-11 across the step, one hole bounded
+// by 0 and -2, whose cells not beside a measured cell (columns 9-10, 20 cells) get 2 / sqrt(12);
+// a 3 x 3 block around (4, 5) beside a measured +1 at (2, 5), whose centre gets 1 / sqrt(12); a
+// single cell at (15, 7) (beside measured cells: ordinary gridding, 0). Holes are one unknown
+// each: 20 m^2 x 0.57735 = 11.547 m^3 and 0.28868 m^3, in quadrature; a cell without a value is NaN.
+TEST(Volume, GapTermOfBridgedHolesByHand) {
+  Raster dem = Raster::filled(20, 10, {0, 10, 1, -1}, kEnu, 0.0), counts = Raster::filled(20, 10, {0, 10, 1, -1}, kEnu, 3.0);
+  for (int r = 0; r < 10; ++r)
+    for (int c = 10; c < 20; ++c) dem.at(c, r) = -2.0;
+  for (int r = 0; r < 10; ++r)
+    for (int c = 8; c < 12; ++c) dem.at(c, r) = -0.4 * (c - 7), counts.at(c, r) = 0.0;  // what a TIN across the step gives
+  dem.at(2, 5) = 1.0;
+  for (int r = 4; r <= 6; ++r)
+    for (int c = 3; c <= 5; ++c) counts.at(c, r) = 0.0;
+  counts.at(15, 7) = 0.0;
+  dem.at(17, 2) = std::numeric_limits<double>::quiet_NaN(), counts.at(17, 2) = 0.0;
+  const Raster s = bridged_sigma(dem, counts);
+  EXPECT_NEAR(s.at(9, 0), 2.0 / std::sqrt(12.0), 1e-12);
+  EXPECT_NEAR(s.at(10, 6), 2.0 / std::sqrt(12.0), 1e-12);
+  EXPECT_EQ(s.at(8, 3), 0.0);  // beside the measured column 7
+  EXPECT_NEAR(s.at(4, 5), 1.0 / std::sqrt(12.0), 1e-12);
+  EXPECT_EQ(s.at(3, 5), 0.0);
+  EXPECT_EQ(s.at(15, 7), 0.0);
+  EXPECT_EQ(s.at(0, 0), 0.0);
+  EXPECT_TRUE(std::isnan(s.at(17, 2)));
+  VolumeOptions o;
+  o.bridged_after = s;
+  const VolumeResult v = volume(minus_plane(dem, 0.0), o);
+  EXPECT_NEAR(v.sigma.gap_m3, std::hypot(20.0 * 2.0 / std::sqrt(12.0), 1.0 / std::sqrt(12.0)), 1e-9);
+  EXPECT_NEAR(v.sigma.total_m3, v.sigma.gap_m3, 1e-9);  // no other term given
+  EXPECT_NEAR(v.bridged_area_m2, 21.0, 1e-9);
+  // Both DEMs bridged alike (a DoD): the two epochs' holes are independent unknowns.
+  o.bridged_before = s;
+  EXPECT_NEAR(volume(minus_plane(dem, 0.0), o).sigma.gap_m3, std::sqrt(2.0) * v.sigma.gap_m3, 1e-9);
+  EXPECT_THROW(bridged_sigma(dem, Raster::filled(19, 10, {0, 10, 1, -1}, kEnu, 1.0)), InputError);
+}
+
 TEST(Volume, LevelOfDetectionRejectsNoiseAndKeepsChange) {
   std::mt19937_64 rng(5);
   const double sigma = 0.05;

@@ -37,6 +37,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -53,6 +54,21 @@ enum class NormalOrientation : std::uint8_t {
 
 enum class CentralValue : std::uint8_t { Mean, Median };
 
+// The registration's uncertainty as M3C2-EP propagates it (Winiwarter, Anders, Schroeder & Hoefle
+// 2021, ISPRS J. Photogramm. Remote Sens. 178, "M3C2-EP: Pushing the limits of 3D topographic
+// point cloud change detection by error propagation"): the covariance of a small rigid
+// correction [omega (rad), t (m)] of the compared cloud about `centre` (icp.hpp's convention; a
+// georeferencing's datum sigma is its translation block alone), the two epochs' added when each
+// has its own. At a core point p with normal n the distance moves by a . x for a correction x,
+// a = [(p - centre) x n, n], so its registration variance is a^T C a; the interval is then
+//   LoD95_EP = 1.96 sqrt(sigma1^2 / n1 + sigma2^2 / n2 + a^T C a),
+// the variances in quadrature (Lague et al.'s reg adds linearly). Not propagated here: the
+// points' own measurement covariances (M3C2-EP's other half); the spread terms stand for them.
+struct RegistrationCovariance {
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+};
+
 struct M3C2Options {
   std::vector<double> normal_scales_m = {1.0};  // D, neighbourhood diameters; several: the most planar is used
   double projection_scale_m = 1.0;              // d, the cylinder's diameter
@@ -63,6 +79,7 @@ struct M3C2Options {
   int min_normal_points = 3;                    // fewer within D/2: no normal
   int min_cylinder_points = 5;                  // fewer in a cylinder: no distance (sigma is then unreliable)
   double registration_error_m = 0.0;            // reg in the LoD
+  std::optional<RegistrationCovariance> registration;  // gives LoD95_EP beside LoD95
   std::string problem() const;                  // empty when usable
 };
 
@@ -101,6 +118,10 @@ struct M3C2Point {
   double sigma1_m = std::numeric_limits<double>::quiet_NaN(), sigma2_m = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t n1 = 0, n2 = 0;
   bool significant = false;
+  // With M3C2Options::registration (NaN / false without).
+  double sigma_reg_m = std::numeric_limits<double>::quiet_NaN();
+  double lod95_ep_m = std::numeric_limits<double>::quiet_NaN();
+  bool significant_ep = false;
   // The external test (NaN / false when it was not requested).
   double t_external = std::numeric_limits<double>::quiet_NaN();
   double sigma_cr_m = std::numeric_limits<double>::quiet_NaN();
@@ -133,8 +154,9 @@ std::vector<Eigen::Vector3d> core_points(const PointCloud& reference, CoreLayout
 
 // The results as a cloud CloudCompare opens: positions = core points, normals, and scalar fields
 // distance_m, lod95_m, sigma1_m, sigma2_m, n1, n2, significant (0/1), normal_scale_m, status, c_xy_m,
-// c_ratio and, with the external test, t_external, sigma_cr_m, significant_external.
+// c_ratio; with the external test t_external, sigma_cr_m, significant_external; with a
+// registration covariance sigma_reg_m, lod95_ep_m, significant_ep.
 PointCloud m3c2_cloud(std::span<const Eigen::Vector3d> core_points, std::span<const M3C2Point> results, const Frame& frame,
-                      bool with_external);
+                      bool with_external, bool with_registration = false);
 
 }  // namespace pitlab::estimators

@@ -22,8 +22,13 @@
 //               disc factor f above per component (Hugonnet et al. 2022; Rolstad et al. 2009).
 //   systematic  a vertical bias common to the whole area (the two epochs' vertical georeferencing
 //               difference) does not average out: sigma_V = A sigma_sys.
-// Cells without data (a hole of the DEMs, e.g. a steep face the dense matching lost) count for
-// nothing: where change lies under them, the net volume misses it and no sigma above says so. A
+//   gap         cells a DEM bridged deep inside a hole (a value but no point near: the TIN across
+//               a hole) hold an interpolation, not a measurement. Each hole (4-connected such
+//               cells) is one unknown: its cells' sigmas (bridged_sigma below) add linearly within it,
+//               sigma_hole = sum_i A_i sigma_i, and holes add in quadrature. This is the term
+//               for the walls and faces the dense matching lost and the TIN spanned (docs/
+//               sweeps.md, issue 26: the rendered quick pool's errors, -3.6 % on average, come from there).
+// Cells without data at all (a hole the DEM did not bridge) count for nothing: where change lies under them, the net volume misses it and no sigma above says so. A
 // volume whose area is covered less than min_coverage is therefore flagged `incomplete`; the
 // default 0.95 is the coverage pitlab's rendered pit study must reach (issue 25) and the share at
 // which a hole the size of the pit's cut-back benches changes its net volume by more than the
@@ -64,13 +69,15 @@ struct VolumeOptions {
   // The DoD's error measured on stable ground: replaces the random and correlated terms (the
   // sigmas above then only set the LoD).
   std::optional<VariogramModel> dod_error;
+  // Per-cell 1-sigma of the bridged cells of each DEM (bridged_sigma), on the DoD's grid.
+  std::optional<Raster> bridged_before, bridged_after;
   double min_coverage = 0.95;  // valid / mask area below this: the result is flagged incomplete
 
   std::string problem() const;
 };
 
 struct VolumeUncertainty {
-  double random_m3 = 0.0, correlated_m3 = 0.0, systematic_m3 = 0.0, total_m3 = 0.0;
+  double random_m3 = 0.0, correlated_m3 = 0.0, systematic_m3 = 0.0, gap_m3 = 0.0, total_m3 = 0.0;
 };
 
 struct VolumeResult {
@@ -79,6 +86,7 @@ struct VolumeResult {
   double mask_area_m2 = 0.0;    // of the mask (or of the grid)
   double valid_area_m2 = 0.0;   // inside the mask with data
   double nodata_area_m2 = 0.0;  // inside the mask without data: the volume there is unknown
+  double bridged_area_m2 = 0.0; // inside the mask, valid, bridged in either DEM (in the gap term)
   double coverage = 0.0;        // valid_area_m2 / mask_area_m2
   bool incomplete = false;      // coverage < VolumeOptions::min_coverage
   VolumeUncertainty sigma;      // of net_m3 over valid_area_m2
@@ -89,6 +97,19 @@ struct VolumeResult {
   double mean_lod_m = 0.0;      // mean t sigma_dz over the valid area
   VolumeUncertainty lod_sigma;  // of lod_net_m3 over lod_area_m2
 };
+
+// The height uncertainty (1 sigma, metres) of the cells a DEM bridged deep inside a hole. A cell
+// with a value and no point of its own (`counts` == 0, as grid_dem counts them) is inside a hole
+// when it lies more than twice the points' spacing (1 / sqrt(points per cell) cells, at least one
+// cell) from the nearest measured cell: points sparser than the cells leave gaps of their spacing
+// everywhere (37 % of the ray-cast pit's 1 m cells), and interpolating across those is gridding,
+// whose error the DEM's other terms hold. Such a cell at distance d (8-neighbour steps) gets
+// (max - min) / sqrt(12) of the measured heights within d + 1 cells: the interpolation lies
+// somewhere between the heights that bound the hole, and a uniform spread over that range is
+// what is known of it (a flat floor bridged: ~0; a wall's foot bridged to its top: the wall's
+// height / sqrt(12)). 0 on other cells with a value, NaN without a value or with no measured cell
+// anywhere. The grids must coincide.
+Raster bridged_sigma(const Raster& dem, const Raster& counts);
 
 // Volumes of a DoD (or of dem - plane). Throws InputError for a mask that is invalid, in another
 // frame, or that does not meet the raster's data.

@@ -194,9 +194,28 @@ VariogramModel fit_variogram(const EmpiricalVariogram& v, int ranges) {
         best.components.push_back({scale * std::exp(p[static_cast<std::size_t>(1 + 2 * k)]), std::exp(p[static_cast<std::size_t>(2 + 2 * k)])});
     }
   std::sort(best.components.begin(), best.components.end(), [](const auto& a, const auto& b) { return a.range_m < b.range_m; });
-  double ss = 0;
-  for (std::size_t b = 0; b < v.lag_m.size(); ++b) ss += static_cast<double>(v.pairs[b]) / total * std::pow(best.gamma(v.lag_m[b]) - v.gamma_m2[b], 2);
-  best.rms_misfit_m2 = std::sqrt(ss);
+  auto misfit = [&](const VariogramModel& m) {
+    double ss = 0;
+    for (std::size_t b = 0; b < v.lag_m.size(); ++b) ss += static_cast<double>(v.pairs[b]) / total * std::pow(m.gamma(v.lag_m[b]) - v.gamma_m2[b], 2);
+    return std::sqrt(ss);
+  };
+  best.rms_misfit_m2 = misfit(best);
+  // A component must show in the lags measured: its rise there (the whole sill within its range,
+  // a part of it beyond) at least twice the fit's RMS misfit. A weak range fitted to the bins'
+  // scatter at the longest lags (a 362 m range of 0.004 m^2 on a variogram flat to 0.003 from
+  // 2 to 150 m: a ray-cast pit's stable ground) would state the area's mean error many times too
+  // large. Such a component is dropped and the rest refitted: two ranges become one, one none.
+  for (const auto& k : best.components) {
+    const double rise = k.sill_m2 * spherical(std::min(hi, k.range_m), k.range_m);
+    if (rise >= 2 * best.rms_misfit_m2) continue;
+    if (ranges == 2) return fit_variogram(v, 1);
+    VariogramModel flat;
+    double g = 0;
+    for (std::size_t b = 0; b < v.lag_m.size(); ++b) g += static_cast<double>(v.pairs[b]) / total * v.gamma_m2[b];
+    flat.nugget_m2 = g;
+    flat.rms_misfit_m2 = misfit(flat);
+    return flat;
+  }
   return best;
 }
 

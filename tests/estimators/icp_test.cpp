@@ -100,7 +100,7 @@ TEST(Icp, CorrelatedErrorsAreCoveredByTheCorrelatedCovariance) {
       sum_z2_independent(a) += std::pow(d(a) / sigma0(a), 2);
     }
   }
-  // Measured: 218 of 240 within 1.96 sigma (91 %), RMS(error / sigma) 0.99-1.17 per parameter;
+  // Measured: 217 of 240 within 1.96 sigma (90 %), RMS(error / sigma) 0.99-1.18 per parameter;
   // independent sigmas: 32 of 240, RMS 15-18. Bounds: 85 % (the 240 are 40 runs of 6 correlated
   // parameters, so the rate is known to about +-4 points) and RMS in [0.75, 1.4] (40 runs give an
   // RMS to about +-11 %, and the variogram of residuals misses what the fit absorbed: a few

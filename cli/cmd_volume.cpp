@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -215,10 +216,27 @@ Runner add_volume(CLI::App& app) {
                  area, mean, median, std::sqrt(e.variance_m2), std::sqrt(o.dod_error->nugget_m2));
       for (const auto& k : o.dod_error->components) fmt::print(", range {:.3g} m sd {:.4f} m", k.range_m, std::sqrt(k.sill_m2));
       fmt::print("\n");
+      // The median's uncertainty as an estimate of the bias: the error of the stable ground's
+      // mean by its own variogram (its cells and area).
+      const double sigma = std::sqrt(estimators::mean_error_variance(*o.dod_error, area, static_cast<double>(z.size())));
+      {
+        // Whether the stated terms allow the stable ground's offset (issue 26: say so in words
+        // where a statement does not hold): unchanged ground should lie within the systematic
+        // term and its own mean's error of zero; if not, the surface (or the datum) carries a
+        // bias the stated sigma does not hold.
+        const double stated = std::hypot(sigma, o.systematic_sigma_m);
+        const double zs = stated > 0 ? median / stated : std::numeric_limits<double>::infinity();
+        const bool holds = std::abs(zs) <= 1.96 || a->correct_bias;
+        const std::string words =
+            a->correct_bias ? "the offset is subtracted (--correct-bias)"
+            : holds ? fmt::format("the stable ground's offset ({:+.4f} m, {:.2f} sigma of the stated terms) is within what they allow", median, zs)
+                    : fmt::format("the stable ground lies {:+.4f} m off, {:.1f} sigma of the stated terms: the surface or its datum carries a bias "
+                                  "the stated uncertainty does not hold; --correct-bias removes it",
+                                  median, zs);
+        stable_record["consistency"] = {{"median_m", median}, {"stated_sigma_m", stated}, {"sigmas", zs}, {"holds", holds}, {"statement", words}};
+        if (!holds) spdlog::warn("volume: {}", words);
+      }
       if (a->correct_bias) {
-        // The median's uncertainty as an estimate of the bias: the error of the stable ground's
-        // mean by its own variogram (its cells and area), added to the systematic term.
-        const double sigma = std::sqrt(estimators::mean_error_variance(*o.dod_error, area, static_cast<double>(z.size())));
         for (double& x : dod.values)
           if (std::isfinite(x)) x -= median;
         o.systematic_sigma_m = std::hypot(o.systematic_sigma_m, sigma);

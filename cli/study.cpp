@@ -354,6 +354,10 @@ void print_headlines(const json& report) {
                report["volume"].value("incomplete", false)
                    ? fmt::format(" (INCOMPLETE: {:.1f} % of the area without data)", 100.0 * (1.0 - report["volume"].value("coverage", 0.0)))
                    : "");
+  if (report.contains("volume") && report["volume"].contains("uncertainty")) {
+    const json sc = report["volume"]["uncertainty"].value("stable_ground_consistency", json(nullptr));
+    if (sc.is_object() && !sc.value("holds", true)) fmt::print("         the stated uncertainty does not hold: {}\n", sc.value("statement", ""));
+  }
   if (auto h = get("check", "rmse_h_m"))
     fmt::print("check:   {} points: RMSE_H {:.4f} m ({:.2f} GSD), RMSE_V {:.4f} m ({:.2f} GSD)\n", report["check"]["n"].get<int>(), *h,
                *get("check", "rmse_h_gsd"), *get("check", "rmse_v_m"), *get("check", "rmse_v_gsd"));

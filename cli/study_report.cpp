@@ -219,6 +219,8 @@ json volume_uncertainty(const json& v, double error_m3, const std::string& syste
           {"random_correlated_source", v.at("error_model").contains("measured") && !v.at("error_model").at("measured").is_null()
                                            ? "measured: the variogram of the DoD on stable ground (volume.json stable_ground)"
                                            : "none measured (no stable ground given: volume.stable)"},
+          {"stable_ground_consistency", v.contains("stable_ground") && v.at("stable_ground").contains("consistency")
+                                            ? v.at("stable_ground").at("consistency") : json(nullptr)},
           {"error_sigmas", sigma > 0 ? json(error_m3 / sigma) : json(nullptr)},
           {"truth_within_95", sigma > 0 ? json(std::abs(error_m3) <= 1.96 * sigma) : json(nullptr)}};
 }

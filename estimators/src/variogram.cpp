@@ -194,6 +194,12 @@ VariogramModel fit_variogram(const EmpiricalVariogram& v, int ranges) {
         best.components.push_back({scale * std::exp(p[static_cast<std::size_t>(1 + 2 * k)]), std::exp(p[static_cast<std::size_t>(2 + 2 * k)])});
     }
   std::sort(best.components.begin(), best.components.end(), [](const auto& a, const auto& b) { return a.range_m < b.range_m; });
+  // A range shorter than the shortest lag measured is a nugget by observation (it has risen to its
+  // sill before the first bin): it joins the nugget, as the volume's random term counts it.
+  while (!best.components.empty() && best.components.front().range_m < lo) {
+    best.nugget_m2 += best.components.front().sill_m2;
+    best.components.erase(best.components.begin());
+  }
   auto misfit = [&](const VariogramModel& m) {
     double ss = 0;
     for (std::size_t b = 0; b < v.lag_m.size(); ++b) ss += static_cast<double>(v.pairs[b]) / total * std::pow(m.gamma(v.lag_m[b]) - v.gamma_m2[b], 2);

@@ -224,6 +224,9 @@ std::string volume_section(const json& r, const HtmlAssets& a, const std::option
                      num(find(u, "random_m3"), 3), num(find(u, "correlated_m3"), 3), xml_escape(u.value("random_correlated_source", "")),
                      num(find(u, "gap_m3"), 3), num(find(u, "bridged_area_m2"), 1), num(find(u, "error_sigmas"), 2),
                      w.is_boolean() ? (w.get<bool>() ? ": the truth lies inside the stated 95 % interval" : ": the truth lies outside the stated 95 % interval") : "");
+    const json sc = u.value("stable_ground_consistency", json(nullptr));
+    if (sc.is_object() && !sc.value("holds", true))
+      t += fmt::format("<p class=\"note\"><b>Stated uncertainty does not hold:</b> {}.</p>\n", xml_escape(sc.value("statement", "")));
   }
   std::string map;
   if (!a.dod.empty() && fs::exists(a.dod)) {

@@ -568,7 +568,18 @@ TEST(Cli, VolumeUncertaintyFromStableGround) {
   write_geotiff(dir / "high.tif", after);
   r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --stable-outside {0}/cut.csv -o {0}/h", d));
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "h/volume.json"))["net_m3"].get<double>(), 100.0, 10.0);
+  const auto h = nlohmann::json::parse(test::read_file(dir / "h/volume.json"));
+  EXPECT_NEAR(h["net_m3"].get<double>(), 100.0, 10.0);
+  // Uncorrected and with no systematic sigma stated, the 5 cm is some 50 sigmas of the stable
+  // mean's 1 mm: the record and the console say the statement does not hold (issue 26 item 5);
+  // with a stated datum sigma of 5 cm it is within what the terms allow.
+  EXPECT_FALSE(h["stable_ground"]["consistency"]["holds"].get<bool>());
+  EXPECT_GT(h["stable_ground"]["consistency"]["sigmas"].get<double>(), 20.0);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("does not hold"));
+  r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --stable-outside {0}/cut.csv --systematic-sigma 0.05 -o {0}/hs", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(test::read_file(dir / "hs/volume.json"))["stable_ground"]["consistency"]["holds"].get<bool>());
+  EXPECT_TRUE(v["stable_ground"]["consistency"]["holds"].get<bool>());  // the unbiased pair
   r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --stable-outside {0}/cut.csv --correct-bias -o {0}/hc", d));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto hc = nlohmann::json::parse(test::read_file(dir / "hc/volume.json"));

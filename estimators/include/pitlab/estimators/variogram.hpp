@@ -68,7 +68,8 @@ struct VariogramModel {
 // Weighted least squares (weights: the bins' pair counts; Ceres, parameters in logs so that they
 // stay positive), from several starts, the best kept. A component whose rise within the lags
 // measured is under twice the fit's RMS misfit is noise fitted, not a range: it is dropped and
-// the rest refitted (two ranges become one; one becomes a nugget alone).
+// the rest refitted (two ranges become one; one becomes a nugget alone). A range shorter than the
+// shortest lag joins the nugget. So `components` may hold fewer than `ranges`.
 VariogramModel fit_variogram(const EmpiricalVariogram& v, int ranges = 2);
 
 // Rolstad et al. 2009's factor for one spherical component of range `range_m` over a disc of area

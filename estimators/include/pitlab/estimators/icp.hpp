@@ -142,7 +142,10 @@ struct IcpResult {
   // components of the inlier residuals' variogram (variogram.hpp; measured on their means over a
   // grid of about `correlation_cells` cells, so ranges shorter than a cell count as nugget),
   // J^T Sigma J summed over pairs of cells with each cell's rows of J added up. It reduces to
-  // the independent form when no correlation is found. Not modelled: error correlated over more
+  // the independent form when no correlation is found: a permutation test (block means' ANOVA F
+  // at 2, 4 and 8 cells and 1 - Geary's c, against 99 shuffles of the cells' means, p < 0.05)
+  // decides, since a weak long range fitted to independent scatter would inflate an offset's
+  // variance many times (docs/point_clouds.md). Not modelled: error correlated over more
   // than the overlap (the fit absorbs it: a tilt or offset of the whole cloud is the transform
   // itself) and point-to-point residuals (three per pair; there `covariance` is the independent
   // one). `correlation` says what was found.

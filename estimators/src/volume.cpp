@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <deque>
-#include <functional>
 #include <cmath>
+#include <cstdint>
 
 #include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
 
 #include "pitlab/core/error.hpp"
 
@@ -72,40 +73,19 @@ VolumeUncertainty combine(double random_var, double area, double cell_area, doub
   return u;
 }
 
-// Labels of the 4-connected groups of cells where `in` holds (-1 elsewhere); returns their count.
-int label_groups(int w, int h, const std::function<bool(std::size_t)>& in, std::vector<int>& label) {
-  label.assign(static_cast<std::size_t>(w) * h, -1);
-  int n = 0;
-  std::vector<std::size_t> stack;
-  for (std::size_t start = 0; start < label.size(); ++start) {
-    if (label[start] >= 0 || !in(start)) continue;
-    label[start] = n;
-    stack.push_back(start);
-    while (!stack.empty()) {
-      const std::size_t i = stack.back();
-      stack.pop_back();
-      const int c = static_cast<int>(i % static_cast<std::size_t>(w)), r = static_cast<int>(i / static_cast<std::size_t>(w));
-      const int dc[] = {1, -1, 0, 0}, dr[] = {0, 0, 1, -1};
-      for (int k = 0; k < 4; ++k) {
-        const int cc = c + dc[k], rr = r + dr[k];
-        if (cc < 0 || rr < 0 || cc >= w || rr >= h) continue;
-        const std::size_t j = static_cast<std::size_t>(rr) * w + cc;
-        if (label[j] < 0 && in(j)) label[j] = n, stack.push_back(j);
-      }
-    }
-    ++n;
-  }
-  return n;
-}
-
-// The gap term's variance over the cells `use` admits: per hole of `sigma` (> 0), the sum of
-// area x sigma (one unknown per hole), squared; holes add.
-double gap_variance(const Raster& sigma, const std::function<double(std::size_t)>& area_of) {
-  std::vector<int> label;
-  const int n = label_groups(sigma.width, sigma.height, [&](std::size_t i) { return sigma.values[i] > 0 && area_of(i) > 0; }, label);
-  std::vector<double> hole(static_cast<std::size_t>(n), 0.0);
-  for (std::size_t i = 0; i < label.size(); ++i)
-    if (label[i] >= 0) hole[static_cast<std::size_t>(label[i])] += area_of(i) * sigma.values[i];
+// The gap term's variance: per hole of `sigma` (4-connected cells with sigma > 0 and area > 0),
+// the sum of area x sigma (one unknown per hole), squared; holes add. `area` holds each cell's
+// area counted by the volume (0 for cells it leaves out).
+double gap_variance(const Raster& sigma, const std::vector<double>& area) {
+  cv::Mat in(sigma.height, sigma.width, CV_8U, cv::Scalar(0));
+  for (std::size_t i = 0; i < area.size(); ++i)
+    if (sigma.values[i] > 0 && area[i] > 0) in.data[i] = 1;
+  cv::Mat labels;
+  const int n = cv::connectedComponents(in, labels, 4, CV_32S);
+  std::vector<double> hole(static_cast<std::size_t>(n), 0.0);  // label 0: outside every hole
+  const auto* label = labels.ptr<std::int32_t>(0);
+  for (std::size_t i = 0; i < area.size(); ++i)
+    if (label[i] > 0) hole[static_cast<std::size_t>(label[i])] += area[i] * sigma.values[i];
   double v = 0.0;
   for (double x : hole) v += x * x;
   return v;
@@ -273,6 +253,8 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   VolumeResult v;
   v.lod_t = o.lod_t;
   double random_var = 0, lod_random_var = 0, lod_sum = 0;
+  // Each cell's area as the volume counts it, and as the LoD volume does: the gap term's weights.
+  std::vector<double> counted(dod.values.size(), 0.0), lod_counted(dod.values.size(), 0.0);
   for (std::size_t i = 0; i < dod.values.size(); ++i) {
     const double w = weights.values[i];
     if (w <= 0) continue;
@@ -284,6 +266,8 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
       continue;
     }
     v.valid_area_m2 += a;
+    counted[i] = a;
+    if ((o.bridged_before && o.bridged_before->values[i] > 0) || (o.bridged_after && o.bridged_after->values[i] > 0)) v.bridged_area_m2 += a;
     (dz > 0 ? v.fill_m3 : v.cut_m3) += std::abs(dz) * a;
     const double sb = o.sigma_before ? o.sigma_before->values[i] : o.sigma_before_m;
     const double sa = o.sigma_after ? o.sigma_after->values[i] : o.sigma_after_m;
@@ -294,6 +278,7 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
     if (lod > 0 && std::abs(dz) > lod) {
       (dz > 0 ? v.lod_fill_m3 : v.lod_cut_m3) += std::abs(dz) * a;
       v.lod_area_m2 += a;
+      lod_counted[i] = a;
       lod_random_var += (a * s) * (a * s);
     }
   }
@@ -305,21 +290,9 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   v.lod_net_m3 = v.lod_fill_m3 - v.lod_cut_m3;
   v.mean_lod_m = lod_sum / v.valid_area_m2;
   // The gap term, over the valid cells (and over the significant ones for the LoD volume).
-  auto cell_area = [&](std::size_t i) { return std::isnan(dod.values[i]) ? 0.0 : std::max(weights.values[i], 0.0) * ac; };
-  auto lod_cell_area = [&](std::size_t i) {
-    if (std::isnan(dod.values[i]) || !(weights.values[i] > 0)) return 0.0;
-    const double sb = o.sigma_before ? o.sigma_before->values[i] : o.sigma_before_m;
-    const double sa = o.sigma_after ? o.sigma_after->values[i] : o.sigma_after_m;
-    const double lod = o.lod_t * std::sqrt(sb * sb + sa * sa);
-    return lod > 0 && std::abs(dod.values[i]) > lod ? weights.values[i] * ac : 0.0;
-  };
   double gap_var = 0.0, lod_gap_var = 0.0;
   for (const auto* b : {&o.bridged_before, &o.bridged_after})
-    if (*b) gap_var += gap_variance(**b, cell_area), lod_gap_var += gap_variance(**b, lod_cell_area);
-  for (std::size_t i = 0; i < dod.values.size(); ++i) {
-    const bool bridged = (o.bridged_before && o.bridged_before->values[i] > 0) || (o.bridged_after && o.bridged_after->values[i] > 0);
-    if (bridged) v.bridged_area_m2 += cell_area(i);
-  }
+    if (*b) gap_var += gap_variance(**b, counted), lod_gap_var += gap_variance(**b, lod_counted);
   v.sigma = combine(random_var, v.valid_area_m2, ac, gap_var, o);
   v.lod_sigma = combine(lod_random_var, v.lod_area_m2, ac, lod_gap_var, o);
   return v;

@@ -199,6 +199,14 @@ struct Normal {
   double ssr = 0;     // sum of squared residuals
 };
 
+// The row of a point-to-plane residual for a small rigid correction [omega, t] about the centre:
+// [q x n, n], q the point relative to the centre (the rotation's lever arm).
+Vec6 plane_row(const Eigen::Vector3d& q, const Eigen::Vector3d& n) {
+  Vec6 a;
+  a << q.cross(n), n;
+  return a;
+}
+
 // Normal equations of the linearised point-to-plane problem for a correction x = [omega, t, (ds)]
 // about centre c: r_i(x) = n . ((1 + ds) R(omega) (q - c) + c + t - p) ~ r_i + [(q - c) x n, n, n . (q - c)] x.
 Normal plane_normal_equations(const std::vector<Eigen::Vector3d>& mov, const std::vector<Eigen::Vector3d>& normals, const Pairing& p, const std::vector<std::size_t>& kept,
@@ -209,8 +217,7 @@ Normal plane_normal_equations(const std::vector<Eigen::Vector3d>& mov, const std
   for (std::size_t i : kept) {
     const Eigen::Vector3d& n = normals[p.nearest[i]];
     const Eigen::Vector3d q = mov[i] - c;
-    a.head<3>() = q.cross(n);
-    a.segment<3>(3) = n;
+    a.head<6>() = plane_row(q, n);
     if (scale) a(6) = n.dot(q);
     const double r = p.residual[i];
     ne.a.selfadjointView<Eigen::Lower>().rankUpdate(a);
@@ -294,15 +301,11 @@ Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::v
     std::size_t n = 0;
   };
   std::vector<Sums> sums(static_cast<std::size_t>(w) * h);
-  Vec6 a;
   for (std::size_t i : kept) {
     const int col = std::min(w - 1, static_cast<int>((mov[i].x() - lo.x()) / cell));
     const int row = std::min(h - 1, static_cast<int>((hi.y() - mov[i].y()) / cell));
-    const Eigen::Vector3d& n = normals[p.nearest[i]];
-    a.head<3>() = (mov[i] - c).cross(n);
-    a.tail<3>() = n;
     Sums& s = sums[static_cast<std::size_t>(row) * w + col];
-    s.a += a, s.xy += mov[i].head<2>(), s.r += p.residual[i], ++s.n;
+    s.a += plane_row(mov[i] - c, normals[p.nearest[i]]), s.xy += mov[i].head<2>(), s.r += p.residual[i], ++s.n;
   }
   Raster means = Raster::filled(w, h, {lo.x(), hi.y(), cell, -cell}, Frame{});
   std::vector<std::size_t> filled;
@@ -333,9 +336,30 @@ Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::v
   // matter most for an offset), and a neighbour statistic below. Each is standardised by its mean and spread over 99 shuffles of
   // the values among the cells, the largest taken, and the residuals count as correlated when at
   // most 4 shuffles reach the observed one (p < 0.05).
+  // The statistics' geometry, fixed over the shuffles: each filled cell's block at each block
+  // size, and the 4-neighbour pairs of filled cells.
   const int block_sizes[] = {2, 4, 8};
+  std::array<std::vector<int>, 3> block_of;
+  std::array<int, 3> blocks{};
+  for (std::size_t b = 0; b < 3; ++b) {
+    const int bs = block_sizes[b], bw = (w + bs - 1) / bs;
+    std::vector<int> dense(static_cast<std::size_t>(bw) * ((h + bs - 1) / bs), -1);
+    for (const std::size_t cell_index : filled) {
+      const int col = static_cast<int>(cell_index % static_cast<std::size_t>(w)), row = static_cast<int>(cell_index / static_cast<std::size_t>(w));
+      int& id = dense[static_cast<std::size_t>((row / bs) * bw + col / bs)];
+      if (id < 0) id = blocks[b]++;
+      block_of[b].push_back(id);
+    }
+  }
   std::vector<int> cell_of(sums.size(), -1);
   for (std::size_t k = 0; k < filled.size(); ++k) cell_of[filled[k]] = static_cast<int>(k);
+  std::vector<std::pair<std::size_t, std::size_t>> neighbours;
+  for (std::size_t k = 0; k < filled.size(); ++k) {
+    const std::size_t i = filled[k];
+    const int col = static_cast<int>(i % static_cast<std::size_t>(w));
+    if (col + 1 < w && cell_of[i + 1] >= 0) neighbours.emplace_back(k, static_cast<std::size_t>(cell_of[i + 1]));
+    if (i + static_cast<std::size_t>(w) < sums.size() && cell_of[i + w] >= 0) neighbours.emplace_back(k, static_cast<std::size_t>(cell_of[i + w]));
+  }
   auto statistics = [&](const std::vector<double>& v) {
     std::array<double, 4> t{};
     double mean = 0.0, ss = 0.0;
@@ -343,30 +367,21 @@ Mat6 correlated_covariance(const std::vector<Eigen::Vector3d>& mov, const std::v
     mean /= static_cast<double>(v.size());
     for (double x : v) ss += (x - mean) * (x - mean);
     const double var = ss / std::max<double>(static_cast<double>(v.size()) - 1.0, 1.0);
-    for (int b = 0; b < 3; ++b) {
-      const int bs = block_sizes[b], bw = (w + bs - 1) / bs;
-      std::unordered_map<int, std::pair<double, int>> blocks;
-      for (std::size_t k = 0; k < filled.size(); ++k) {
-        const int c = static_cast<int>(filled[k] % static_cast<std::size_t>(w)), r = static_cast<int>(filled[k] / static_cast<std::size_t>(w));
-        auto& e = blocks[(r / bs) * bw + c / bs];
+    for (std::size_t b = 0; b < 3; ++b) {
+      std::vector<std::pair<double, int>> sum(static_cast<std::size_t>(blocks[b]), {0.0, 0});
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        auto& e = sum[static_cast<std::size_t>(block_of[b][k])];
         e.first += v[k], ++e.second;
       }
       double between = 0.0;
-      for (const auto& [id, e] : blocks) between += e.second * std::pow(e.first / e.second - mean, 2);
-      t[static_cast<std::size_t>(b)] = blocks.size() > 1 && var > 0 ? between / static_cast<double>(blocks.size() - 1) / var : 1.0;
+      for (const auto& e : sum) between += e.second * std::pow(e.first / e.second - mean, 2);
+      t[b] = blocks[b] > 1 && var > 0 ? between / static_cast<double>(blocks[b] - 1) / var : 1.0;
     }
     // And 1 - Geary's c over the 4-neighbour pairs of cells (Geary 1954): 0 for independent
     // cells, towards 1 where neighbours agree; the short ranges the blocks average away.
-    double d2 = 0.0, pairs = 0.0;
-    for (std::size_t k = 0; k < filled.size(); ++k) {
-      const std::size_t i = filled[k];
-      const int c = static_cast<int>(i % static_cast<std::size_t>(w));
-      for (const std::size_t j : {i + 1, i + static_cast<std::size_t>(w)}) {
-        if (j >= sums.size() || (j == i + 1 && c + 1 >= w) || cell_of[j] < 0) continue;
-        d2 += std::pow(v[k] - v[static_cast<std::size_t>(cell_of[j])], 2), pairs += 1;
-      }
-    }
-    t[3] = pairs > 0 && var > 0 ? 1.0 - d2 / (2.0 * pairs * var) : 0.0;
+    double d2 = 0.0;
+    for (const auto& [k, l] : neighbours) d2 += std::pow(v[k] - v[l], 2);
+    t[3] = !neighbours.empty() && var > 0 ? 1.0 - d2 / (2.0 * static_cast<double>(neighbours.size()) * var) : 0.0;
     return t;
   };
   std::vector<double> values;

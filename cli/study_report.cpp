@@ -670,7 +670,8 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                 {"sigma_rotation_deg", icp.at("uncertainty").at("sigma_rotation_deg")},
                 {"sigma_translation_m", icp.at("uncertainty").at("sigma_translation_m")}, {"time_s", icp.at("time_s")},
                 {"log", icp.at("log")}, {"residual_histogram", icp.at("residual_histogram")}};
-    const auto e1 = mean_error(errors), e2 = mean_error(point_errors(read_cloud(out / "icp/aligned.ply")));
+    const PointCloud aligned = read_cloud(out / "icp/aligned.ply");
+    const auto e1 = mean_error(errors), e2 = mean_error(point_errors(aligned));
     if (e1 && e2) {
       const Eigen::Vector3d d = *e2 - *e1;
       j["icp"]["registration_error_m"] = vec(d);
@@ -681,7 +682,7 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
     // The six parameters against the truth: the misregistration left, T2 T1^-1 (each epoch's
     // rigid fit onto its true points), as the small correction icp.json's covariance is of
     // (rotation vector, and the displacement of ICP's centre).
-    const auto t1 = rigid_error(cloud), t2 = rigid_error(read_cloud(out / "icp/aligned.ply"));
+    const auto t1 = rigid_error(cloud), t2 = rigid_error(aligned);
     if (t1 && t2) {
       const Eigen::Isometry3d left = *t2 * t1->inverse();
       const Eigen::AngleAxisd aa(left.rotation());

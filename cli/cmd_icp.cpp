@@ -13,6 +13,7 @@
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/polygon_io.hpp"
+#include "pitlab/core/raster_io.hpp"
 #include "pitlab/estimators/icp.hpp"
 #include "pitlab/estimators/records.hpp"
 
@@ -52,7 +53,7 @@ Runner add_icp(CLI::App& app) {
   sub->add_option("--reference-ratio", a->o.reference_ratio, "reference sample size / moving sample size")->check(CLI::Range(1.0, 1000.0));
   sub->add_option("--normal-neighbours", a->o.normal_neighbours, "neighbours of the reference normals' PCA")->check(CLI::Range(3, 256));
   sub->add_option("--voxel", a->o.voxel_m, "voxel subsample of this size (m) instead of random")->check(CLI::NonNegativeNumber);
-  sub->add_option("--stable-area", a->stable_area, "polygon (GeoJSON or CSV) of the unchanged area: only moving points inside are used");
+  sub->add_option("--stable-area", a->stable_area, "the unchanged area, a polygon (GeoJSON or CSV) or a GeoTIFF whose cells > 0 are stable: only moving points there are used");
   sub->add_flag("--scale", a->scale, "estimate a scale too (off: epochs of one survey)");
   sub->add_flag("!--independent-sigmas", a->o.correlated_covariance,
                 "sigmas of independent residuals only (default: allow for the residuals' spatial correlation, measured by their variogram)");
@@ -68,7 +69,14 @@ Runner add_icp(CLI::App& app) {
     if (const std::string p = o.problem(); !p.empty()) throw Error("icp: " + p);
     const PointCloud ref = read_cloud(a->ref, ro);
     PointCloud mov = read_cloud(a->mov, ro);
-    if (!a->stable_area.empty()) o.stable_area = read_polygon(a->stable_area, ref.frame);
+    if (!a->stable_area.empty()) {
+      if (is_geotiff_path(a->stable_area)) {
+        o.stable_mask = read_geotiff(a->stable_area);
+        if (!(o.stable_mask->frame == ref.frame)) throw InputError({a->stable_area}, "--stable-area: the raster's frame is not the clouds'");
+      } else {
+        o.stable_area = read_polygon(a->stable_area, ref.frame);
+      }
+    }
     const estimators::IcpResult r = estimators::icp(ref, mov, o);
 
     const fs::path out = a->out;
@@ -89,8 +97,8 @@ Runner add_icp(CLI::App& app) {
     estimators::transform_cloud(r.ref_from_mov, mov);
     write_cloud(out / "aligned.ply", mov);
     const estimators::RigidParameters p = estimators::rigid_parameters(r.ref_from_mov);
-    fmt::print("icp: {} after {} iterations ({}, {} of {} moving points)\n", r.status, r.iterations, to_string(o.metric), r.moving_sample,
-               mov.size());
+    fmt::print("icp: {} after {} iterations ({}, {} of {} moving points{})\n", r.status, r.iterations, to_string(o.metric), r.moving_sample,
+               mov.size(), r.stable_points < mov.size() ? fmt::format(", {} on the stable ground", r.stable_points) : std::string());
     fmt::print("  rotation    omega {:+.5f}  phi {:+.5f}  kappa {:+.5f} deg   (sigma {:.5f} {:.5f} {:.5f})\n", p.rotation_deg.x(),
                p.rotation_deg.y(), p.rotation_deg.z(), r.sigma_rotation_deg.x(), r.sigma_rotation_deg.y(), r.sigma_rotation_deg.z());
     fmt::print("  translation {:+.4f} {:+.4f} {:+.4f} m   (sigma {:.4f} {:.4f} {:.4f} m at the inliers' centre)\n", p.translation_m.x(),

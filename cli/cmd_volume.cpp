@@ -40,11 +40,6 @@ struct VolumeArgs {
   estimators::VolumeOptions o;
 };
 
-bool is_raster(const fs::path& p) {
-  const std::string e = lower_extension(p);
-  return e == ".tif" || e == ".tiff";
-}
-
 // A sigma option: a number of metres or a GeoTIFF path.
 void sigma_option(const std::string& text, double* constant, std::optional<Raster>* raster, const char* option) {
   if (text.empty()) return;
@@ -54,14 +49,21 @@ void sigma_option(const std::string& text, double* constant, std::optional<Raste
     if (used == text.size()) return;
   } catch (const std::exception&) {
   }
-  if (!is_raster(text)) throw Error(fmt::format("{}: '{}' is neither a number of metres nor a GeoTIFF", option, text));
+  if (!is_geotiff_path(text)) throw Error(fmt::format("{}: '{}' is neither a number of metres nor a GeoTIFF", option, text));
   *raster = read_geotiff(text);
 }
 
-// The vertical 1-sigma a record states for the datum of its surface: georef.json's
-// `datum_sigma_m` (the control's datum uncertainty) or icp.json's `uncertainty.sigma_translation_m`
-// (an epoch aligned onto another: the alignment's). Throws InputError naming the file otherwise.
-double vertical_sigma_of(const fs::path& path) {
+// The vertical 1-sigma a record states for the datum of its surface, averaged over an area whose
+// centroid is `at` (m, the record's frame): georef.json's `datum_sigma_m` (the control's datum
+// uncertainty), or for icp.json (an epoch aligned onto another) the alignment's mean vertical
+// displacement over the area, t_z + omega_x (y - c_y) - omega_y (x - c_x) about ICP's centre c,
+// propagated through its 6 x 6 covariance: a tilt counts by the area's lever arm to the ground ICP
+// paired on (an older icp.json without a covariance: its t_z sigma). With `minus` (the centroid
+// of stable ground whose mean offset was subtracted, --correct-bias), the sigma of the
+// difference between the two areas' displacements: a translation (georef.json's datum, ICP's t_z)
+// cancels, ICP's tilts count by the lever arm between the areas. Throws InputError naming the file
+// otherwise.
+double vertical_sigma_of(const fs::path& path, const Eigen::Vector2d& at, const std::optional<Eigen::Vector2d>& minus = std::nullopt) {
   const nlohmann::json j = read_json(path);
   const std::string schema = j.value("schema", "");
   const nlohmann::json* s = nullptr;
@@ -70,7 +72,41 @@ double vertical_sigma_of(const fs::path& path) {
     s = &j["uncertainty"]["sigma_translation_m"];
   if (!s || !s->is_array() || s->size() != 3 || !(*s)[2].is_number())
     throw InputError({path.string()}, "--systematic-from: neither a georef.json with datum_sigma_m nor an icp.json with uncertainty.sigma_translation_m");
+  if (schema == "pitlab.icp") {
+    const nlohmann::json& u = j["uncertainty"];
+    const auto cov = u.find("covariance");
+    const auto centre = u.find("centre_m");
+    if (cov != u.end() && centre != u.end() && cov->is_array() && cov->size() == 6 && centre->is_array() && centre->size() == 3) {
+      Eigen::Matrix<double, 6, 6> c;
+      for (int r = 0; r < 6; ++r) {
+        if (!(*cov)[r].is_array() || (*cov)[r].size() != 6) throw InputError({path.string()}, "uncertainty.covariance: not a 6 x 6 array");
+        for (int k = 0; k < 6; ++k) c(r, k) = (*cov)[r][k].get<double>();
+      }
+      const Eigen::Vector2d from = minus ? *minus : Eigen::Vector2d((*centre)[0].get<double>(), (*centre)[1].get<double>());
+      Eigen::Matrix<double, 6, 1> jac;
+      jac << at.y() - from.y(), -(at.x() - from.x()), 0.0, 0.0, 0.0, minus ? 0.0 : 1.0;
+      const double v = jac.dot(c * jac);
+      if (!(v >= 0.0) || !std::isfinite(v)) throw InputError({path.string()}, "uncertainty.covariance: not positive semi-definite");
+      return std::sqrt(v);
+    }
+  }
+  if (minus && schema == "pitlab.georef") return 0.0;
   return (*s)[2].get<double>();
+}
+
+// Centroid of the DoD's cells with a value (inside the mask, weighted by the share of each cell
+// inside it): where the volume's mean height difference is taken.
+Eigen::Vector2d area_centroid(const Raster& dod, const std::optional<Polygon>& mask) {
+  const std::optional<Raster> w = mask ? std::optional<Raster>(estimators::mask_fractions(dod, *mask)) : std::nullopt;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double n = 0.0;
+  for (int r = 0; r < dod.height; ++r)
+    for (int c = 0; c < dod.width; ++c) {
+      const double f = w ? w->at(c, r) : 1.0;
+      if (std::isnan(dod.at(c, r)) || !(f > 0.0)) continue;
+      sum += f * dod.transform.cell_center(c, r), n += f;
+    }
+  return n > 0.0 ? Eigen::Vector2d(sum / n) : dod.transform.cell_center(dod.width / 2.0, dod.height / 2.0);
 }
 
 }  // namespace
@@ -104,8 +140,8 @@ Runner add_volume(CLI::App& app) {
                   "instead: polygon of the change; the stable ground is the rest of --mask (or of the DoD)")
       ->excludes(st);
   sub->add_flag("--correct-bias", a->correct_bias,
-                "with --stable(-outside): subtract the stable ground's median DoD from every cell (the vertical step of co-registration on "
-                "stable terrain, Nuth & Kaab 2011); the median's own uncertainty joins the systematic term");
+                "with --stable(-outside): subtract the stable ground's mean DoD from every cell (the vertical step of co-registration on "
+                "stable terrain, Nuth & Kaab 2011); the terms then state the error left: the area's mean error minus the stable ground's");
   sub->add_option("--variogram-ranges", a->ranges, "spherical ranges fitted to the stable ground's variogram (1 or 2)")->check(CLI::Range(1, 2));
   sub->add_option("--min-coverage", a->o.min_coverage,
                   "share of the area that must have data (0-1); below it the volume is flagged incomplete (default 0.95)")
@@ -119,19 +155,14 @@ Runner add_volume(CLI::App& app) {
     estimators::VolumeOptions o = a->o;
     sigma_option(a->sigma_before, &o.sigma_before_m, &o.sigma_before, "--sigma-before");
     sigma_option(a->sigma_after, &o.sigma_after_m, &o.sigma_after, "--sigma-after");
-    if (!a->systematic_from.empty()) {
-      double ss = 0.0;
-      for (const auto& f : a->systematic_from) ss += std::pow(vertical_sigma_of(f), 2);
-      o.systematic_sigma_m = std::sqrt(ss);
-    }
     if (const std::string p = o.problem(); !p.empty()) throw Error("volume: " + p);
-    const bool clouds = !is_raster(a->after) || (!a->before.empty() && !is_raster(a->before));
+    const bool clouds = !is_geotiff_path(a->after) || (!a->before.empty() && !is_geotiff_path(a->before));
     if (clouds && !(a->res > 0)) throw Error("volume: point-cloud inputs need --res (the DEM cell size, m)");
     CloudReadOptions ro;
     if (!a->frame.empty()) ro.default_frame = frame_option(a->frame, "--frame");
     // Clouds are gridded (TIN) on one grid snapped to --res, so the epochs share cells.
     auto surface = [&](const std::string& path) {
-      if (is_raster(path)) return read_geotiff(path);
+      if (is_geotiff_path(path)) return read_geotiff(path);
       estimators::DemOptions d;
       d.resolution_m = a->res;
       return estimators::grid_dem(read_cloud(path, ro), d).heights;
@@ -157,7 +188,7 @@ Runner add_volume(CLI::App& app) {
     // Bridged cells: the DEMs' points per cell, on the DoD's grid (DEMs gridded with --like).
     auto bridged = [&](const std::string& counts, const Raster& dem, const char* option) -> std::optional<Raster> {
       if (counts.empty()) return std::nullopt;
-      if (!is_raster(counts)) throw Error(fmt::format("volume: {} {}: not a GeoTIFF (write it with pitlab dem --counts)", option, counts));
+      if (!is_geotiff_path(counts)) throw Error(fmt::format("volume: {} {}: not a GeoTIFF (write it with pitlab dem --counts)", option, counts));
       const Raster c = read_geotiff(counts);
       if (c.width != dod.width || c.height != dod.height || dem.width != dod.width || dem.height != dod.height)
         throw Error(fmt::format("volume: {} {}: its grid ({} x {}) is not the DoD's ({} x {}); grid the DEMs on one grid (pitlab dem --like)",
@@ -169,6 +200,13 @@ Runner add_volume(CLI::App& app) {
     if (before) o.bridged_before = bridged(a->counts_before, *before, "--counts-before");
     if (a->correct_bias && a->stable.empty() && a->stable_outside.empty()) throw Error("volume: --correct-bias needs --stable or --stable-outside");
     if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
+    const Eigen::Vector2d at = area_centroid(dod, o.mask);
+    auto systematic_from = [&](const std::optional<Eigen::Vector2d>& minus) {
+      double ss = 0.0;
+      for (const auto& f : a->systematic_from) ss += std::pow(vertical_sigma_of(f, at, minus), 2);
+      return std::sqrt(ss);
+    };
+    if (!a->systematic_from.empty()) o.systematic_sigma_m = systematic_from(std::nullopt);
     nlohmann::json stable_record;
     if (!a->stable.empty() || !a->stable_outside.empty()) {
       // Stable cells: wholly inside the area (the mask, or the whole DoD) and wholly inside
@@ -177,7 +215,7 @@ Runner add_volume(CLI::App& app) {
       if (!a->stable_outside.empty()) {
         stable = estimators::mask_fractions(dod, read_polygon(a->stable_outside, dod.frame));
         for (double& x : stable.values) x = 1.0 - x;
-      } else if (is_raster(a->stable)) {
+      } else if (is_geotiff_path(a->stable)) {
         // A raster of stable ground (cells > 0), sampled at the DoD's cell centres.
         const Raster s = read_geotiff(a->stable);
         if (!(s.frame == dod.frame)) throw InputError({a->stable}, "--stable: the raster's frame is not the DoD's");
@@ -198,8 +236,13 @@ Runner add_volume(CLI::App& app) {
       const auto e = estimators::empirical_variogram(dod, &w, vo);
       o.dod_error = estimators::fit_variogram(e, a->ranges);
       std::vector<double> z;
+      Eigen::Vector2d stable_centroid = Eigen::Vector2d::Zero();
       for (std::size_t i = 0; i < dod.values.size(); ++i)
-        if (w.values[i] > 0 && std::isfinite(dod.values[i])) z.push_back(dod.values[i]);
+        if (w.values[i] > 0 && std::isfinite(dod.values[i])) {
+          z.push_back(dod.values[i]);
+          stable_centroid += dod.transform.cell_center(static_cast<double>(i % dod.width), static_cast<double>(i / dod.width));
+        }
+      if (!z.empty()) stable_centroid /= static_cast<double>(z.size());
       double mean = 0;
       for (double x : z) mean += x;
       mean /= static_cast<double>(z.size());
@@ -216,8 +259,11 @@ Runner add_volume(CLI::App& app) {
                  area, mean, median, std::sqrt(e.variance_m2), std::sqrt(o.dod_error->nugget_m2));
       for (const auto& k : o.dod_error->components) fmt::print(", range {:.3g} m sd {:.4f} m", k.range_m, std::sqrt(k.sill_m2));
       fmt::print("\n");
-      // The median's uncertainty as an estimate of the bias: the error of the stable ground's
-      // mean by its own variogram (its cells and area).
+      // The offset's uncertainty as an estimate of the bias: the error of the stable ground's
+      // mean by its own variogram (its cells and area). The mean, not the median (Nuth & Kaab's,
+      // xDEM's default): the volume sums the stable cells too, and the offset that makes them sum
+      // to zero is their mean; a median leaves (mean - median) x their area (+50 m^3 on the ray-cast
+      // pit, whose stable errors are skewed: steep faces).
       const double sigma = std::sqrt(estimators::mean_error_variance(*o.dod_error, area, static_cast<double>(z.size())));
       {
         // Whether the stated terms allow the stable ground's offset (issue 26: say so in words
@@ -225,25 +271,39 @@ Runner add_volume(CLI::App& app) {
         // term and its own mean's error of zero; if not, the surface (or the datum) carries a
         // bias the stated sigma does not hold.
         const double stated = std::hypot(sigma, o.systematic_sigma_m);
-        const double zs = stated > 0 ? median / stated : std::numeric_limits<double>::infinity();
+        const double zs = stated > 0 ? mean / stated : std::numeric_limits<double>::infinity();
         const bool holds = std::abs(zs) <= 1.96 || a->correct_bias;
         const std::string words =
             a->correct_bias ? "the offset is subtracted (--correct-bias)"
-            : holds ? fmt::format("the stable ground's offset ({:+.4f} m, {:.2f} sigma of the stated terms) is within what they allow", median, zs)
+            : holds ? fmt::format("the stable ground's offset ({:+.4f} m, {:.2f} sigma of the stated terms) is within what they allow", mean, zs)
                     : fmt::format("the stable ground lies {:+.4f} m off, {:.1f} sigma of the stated terms: the surface or its datum carries a bias "
                                   "the stated uncertainty does not hold; --correct-bias removes it",
-                                  median, zs);
-        stable_record["consistency"] = {{"median_m", median}, {"stated_sigma_m", stated}, {"sigmas", zs}, {"holds", holds}, {"statement", words}};
+                                  mean, zs);
+        stable_record["consistency"] = {{"mean_m", mean}, {"stated_sigma_m", stated}, {"sigmas", zs}, {"holds", holds}, {"statement", words}};
         if (!holds) spdlog::warn("volume: {}", words);
       }
       if (a->correct_bias) {
         for (double& x : dod.values)
-          if (std::isfinite(x)) x -= median;
-        o.systematic_sigma_m = std::hypot(o.systematic_sigma_m, sigma);
-        stable_record["bias_correction_m"] = -median;
+          if (std::isfinite(x)) x -= mean;
+        // The offset measured on the stable ground replaces the datum's and the alignment's
+        // translation sigmas (it is what they describe); what it cannot see is a tilt's difference
+        // between the stable ground and the area, and its own error.
+        const double remaining = a->systematic_from.empty() ? o.systematic_sigma_m : systematic_from(stable_centroid);
+        stable_record["systematic_before_correction_m"] = o.systematic_sigma_m;
+        stable_record["systematic_remaining_m"] = remaining;
+        stable_record["centroid_m"] = {stable_centroid.x(), stable_centroid.y()};
+        // The offset's own error and the area's are one difference of means (they share the
+        // long-range error), stated as the random and correlated terms.
+        o.systematic_sigma_m = remaining;
+        o.bias_reference = w;
+        for (std::size_t i = 0; i < w.values.size(); ++i)
+          if (!std::isfinite(dod.values[i])) o.bias_reference->values[i] = 0.0;
+        stable_record["bias_correction_m"] = -mean;
         stable_record["bias_sigma_m"] = sigma;
-        fmt::print("bias:    {:+.4f} m subtracted from every cell (the stable ground's median), its 1 sigma {:.4f} m joins the systematic term\n",
-                   median, sigma);
+        fmt::print("bias:    {:+.4f} m subtracted from every cell (the stable ground's mean, 1 sigma {:.4f} m alone); the random and "
+                   "correlated terms are of the area's mean error minus the stable ground's, the systematic term {:.4f} m the stated "
+                   "alignment's tilt between them (was {:.4f} m)\n",
+                   mean, sigma, remaining, stable_record["systematic_before_correction_m"].get<double>());
       }
     }
     const estimators::VolumeResult v = estimators::volume(dod, o);

@@ -567,6 +567,18 @@ Study load_study(const fs::path& file) {
     later["seed"] = later["seed"] ? later["seed"].as<std::uint64_t>() + 1000 : 1001;
     s.flight_epoch_yaml = YAML::Dump(later) + "\n";
   }
+  if (auto i = root.child("icp")) {
+    if (s.epoch.empty()) throw root.error_at("icp", "ICP aligns a later epoch: give it as epoch");
+    // stable: the ground ICP pairs on (pitlab icp --stable-area): all (the default), unchanged
+    // (the scene's map of the works) or a polygon / GeoTIFF file.
+    const std::string stable = i->get<std::string>("stable", "all");
+    if (stable == "unchanged") s.icp_stable = "scene/epochs/" + s.epoch + "/stable.tif";
+    else if (stable != "all") {
+      s.icp_stable = (base / stable).lexically_normal().string();
+      if (!fs::is_regular_file(s.icp_stable)) throw i->error_at("stable", "no such file: " + s.icp_stable);
+    }
+    i->finish();
+  }
   if (auto m = root.child("m3c2")) {
     if (s.epoch.empty()) throw root.error_at("m3c2", "M3C2 compares two epochs: give the later one as epoch");
     M3C2Spec ms;
@@ -737,6 +749,8 @@ std::vector<Stage> plan_stages(const Study& s) {
     st.push_back(clean_stage("cloud_epoch", render ? photogrammetry("_epoch", "flight_epoch", "config/flight_epoch.yaml") : fs::path("flight_epoch/raycast.ply")));
     st.push_back({"icp", {"icp", "cloud/cloud.ply", "cloud_epoch/cloud.ply", "-o", "icp"}, {"cloud/cloud.ply", "cloud_epoch/cloud.ply"},
                   {"icp/icp.json", "icp/aligned.ply"}});
+    if (!s.icp_stable.empty())
+      st.back().args.insert(st.back().args.end() - 2, {"--stable-area", s.icp_stable}), st.back().inputs.push_back(s.icp_stable);
     // On the first epoch's cells, so that the DoD compares the same cells.
     Stage d2{"dsm_epoch",
              {"dem", "icp/aligned.ply", "--method", s.dsm.method, "--counts", "dsm_epoch/counts.tif", "-o", "dsm_epoch/dsm.tif", "--like", "dsm/dsm.tif"},

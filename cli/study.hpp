@@ -148,6 +148,9 @@ struct Study {
   // draw), aligned onto the first by trimmed ICP and differenced (ray-cast studies).
   std::string epoch;
   std::string flight_epoch_yaml;
+  // The ground ICP aligns the epochs on (icp: {stable: ...}): empty for all of it, else the
+  // stable ground as a path relative to the study folder or absolute (pitlab icp --stable-area).
+  std::string icp_stable;
   std::optional<M3C2Spec> m3c2;
   std::filesystem::path gates;  // empty: none
   nlohmann::json config;        // the study file as read, for the report

@@ -13,6 +13,7 @@
 
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
@@ -100,6 +101,11 @@ std::string crs_wkt(const Frame& frame) {
   std::string out = wkt ? wkt : "";
   CPLFree(wkt);
   return out;
+}
+
+bool is_geotiff_path(const fs::path& path) {
+  const std::string e = lower_extension(path);
+  return e == ".tif" || e == ".tiff";
 }
 
 Raster read_geotiff(const fs::path& path, const RasterReadOptions& options) {

@@ -477,6 +477,9 @@ std::string IcpOptions::problem() const {
     const std::string p = stable_area->problem();
     if (!p.empty()) return "stable_area: " + p;
   }
+  if (stable_mask && (stable_mask->width < 1 || stable_mask->height < 1 ||
+                      stable_mask->values.size() != static_cast<std::size_t>(stable_mask->width) * stable_mask->height))
+    return "stable_mask: an empty or malformed raster";
   return "";
 }
 
@@ -523,9 +526,19 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   // Moving sample: stable area first, then a random (or voxel) subset.
   std::vector<std::size_t> stable;
   const std::vector<std::size_t>* candidates = nullptr;
-  if (o.stable_area) {
+  if (o.stable_mask && !(o.stable_mask->frame == moving.frame))
+    throw InputError({}, fmt::format("the stable mask's frame ({}) is not the clouds' ({})", o.stable_mask->frame.to_string(), moving.frame.to_string()));
+  const auto is_stable = [&o](const Eigen::Vector2d& xy) {
+    if (o.stable_area && !o.stable_area->contains(xy)) return false;
+    if (!o.stable_mask) return true;
+    const Eigen::Vector2d cr = o.stable_mask->transform.col_row(xy);
+    const double c = std::floor(cr.x()), r = std::floor(cr.y());
+    return c >= 0 && r >= 0 && c < o.stable_mask->width && r < o.stable_mask->height &&
+           o.stable_mask->at(static_cast<int>(c), static_cast<int>(r)) > 0;  // NaN compares false
+  };
+  if (o.stable_area || o.stable_mask) {
     for (std::size_t i = 0; i < moving.size(); ++i)
-      if (o.stable_area->contains((o.initial * moving.positions[i]).head<2>())) stable.push_back(i);
+      if (is_stable((o.initial * moving.positions[i]).head<2>())) stable.push_back(i);
     if (stable.size() < kMinPoints)
       throw InputError({}, fmt::format("only {} moving points lie inside the stable area; ICP needs at least {}", stable.size(), kMinPoints));
     candidates = &stable;
@@ -552,8 +565,9 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   spatial_sort(ref);
   res.moving_sample = mov.size();
   res.reference_sample = ref.size();
-  spdlog::info("ICP: {} of {} moving and {} of {} reference points, {}", mov.size(), moving.size(), ref.size(), reference.size(),
-               to_string(o.metric));
+  res.stable_points = n_mov;
+  spdlog::info("ICP: {} of {} moving{} and {} of {} reference points, {}", mov.size(), moving.size(),
+               candidates ? fmt::format(" ({} on the stable ground)", n_mov) : std::string(), ref.size(), reference.size(), to_string(o.metric));
 
   // No horizontal overlap of the extents at the start: nothing to align.
   Eigen::Vector2d rlo = Eigen::Vector2d::Constant(kInf), rhi = -rlo, mlo = rlo, mhi = -rlo;

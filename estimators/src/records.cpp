@@ -65,6 +65,8 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
   j["iterations"] = r.iterations;
   j["time_s"] = r.seconds;
   j["moving_sample"] = r.moving_sample;
+  j["stable_points"] = r.stable_points;
+  j["stable_ground"] = o.stable_area || o.stable_mask ? (o.stable_mask ? "a raster's cells > 0" : "a polygon") : "all";
   j["reference_sample"] = r.reference_sample;
   j["inlier_rmse_m"] = r.inlier_rmse_m;
   j["inlier_fraction"] = r.inlier_fraction;

@@ -240,4 +240,58 @@ double mean_error_variance(const VariogramModel& m, double area_m2, double cells
   return var;
 }
 
+MeanDifferenceVariance difference_of_means_variance(const VariogramModel& m, const Raster& grid, const std::vector<double>& a,
+                                                    const std::vector<double>& b) {
+  const std::size_t n = grid.values.size();
+  if (a.size() != n || b.size() != n) throw InputError({}, "difference_of_means_variance: the weights are not on the grid");
+  double sa = 0, sb = 0;
+  for (std::size_t i = 0; i < n; ++i) sa += std::max(a[i], 0.0), sb += std::max(b[i], 0.0);
+  if (!(sa > 0) || !(sb > 0)) throw InputError({}, "difference_of_means_variance: an area without cells");
+  std::vector<double> d(n);
+  double d2 = 0;
+  int c0 = grid.width, c1 = -1, r0 = grid.height, r1 = -1;
+  for (std::size_t i = 0; i < n; ++i) {
+    d[i] = std::max(a[i], 0.0) / sa - std::max(b[i], 0.0) / sb;
+    if (d[i] == 0) continue;
+    d2 += d[i] * d[i];
+    const int c = static_cast<int>(i % static_cast<std::size_t>(grid.width)), r = static_cast<int>(i / static_cast<std::size_t>(grid.width));
+    c0 = std::min(c0, c), c1 = std::max(c1, c), r0 = std::min(r0, r), r1 = std::max(r1, r);
+  }
+  MeanDifferenceVariance v;
+  v.nugget_m2 = m.nugget_m2 * d2;
+  if (c1 < 0) return v;  // A = B: nothing is left
+  const double cw = std::abs(grid.transform.cell_width), ch = std::abs(grid.transform.cell_height);
+  // Blocks of k x k cells, at most ~2,500 over the cells' bounding box.
+  const int k = std::max(1, static_cast<int>(std::ceil(std::sqrt((c1 - c0 + 1.0) * (r1 - r0 + 1.0) / 2500.0))));
+  const int bw = (c1 - c0) / k + 1, bh = (r1 - r0) / k + 1;
+  std::vector<double> block(static_cast<std::size_t>(bw) * bh, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (d[i] == 0) continue;
+    const int c = static_cast<int>(i % static_cast<std::size_t>(grid.width)), r = static_cast<int>(i / static_cast<std::size_t>(grid.width));
+    block[static_cast<std::size_t>((r - r0) / k) * bw + (c - c0) / k] += d[i];
+  }
+  std::vector<std::size_t> used;
+  for (std::size_t i = 0; i < block.size(); ++i)
+    if (block[i] != 0) used.push_back(i);
+  const double block_m = k * std::max(cw, ch);
+  for (const SphericalComponent& comp : m.components) {
+    if (comp.range_m < 4 * block_m) {
+      v.correlated_m2 += comp.sill_m2 * d2 * std::max(1.0, std::numbers::pi * comp.range_m * comp.range_m / (5 * cw * ch));
+      continue;
+    }
+    double sum = 0;
+    for (std::size_t p = 0; p < used.size(); ++p) {
+      const double xp = static_cast<double>(used[p] % bw) * k * cw, yp = static_cast<double>(used[p] / bw) * k * ch;
+      sum += block[used[p]] * block[used[p]];
+      for (std::size_t q = p + 1; q < used.size(); ++q) {
+        const double dx = static_cast<double>(used[q] % bw) * k * cw - xp, dy = static_cast<double>(used[q] / bw) * k * ch - yp;
+        const double h = std::sqrt(dx * dx + dy * dy);
+        if (h < comp.range_m) sum += 2 * block[used[p]] * block[used[q]] * (1 - spherical(h, comp.range_m));
+      }
+    }
+    v.correlated_m2 += comp.sill_m2 * std::max(sum, 0.0);
+  }
+  return v;
+}
+
 }  // namespace pitlab::estimators

@@ -55,10 +55,15 @@ double area_in_box(const Polygon& poly, double x0, double x1, double y0, double 
   return std::max(a, 0.0);
 }
 
-VolumeUncertainty combine(double random_var, double area, double cell_area, double gap_var, const VolumeOptions& o) {
+VolumeUncertainty combine(double random_var, double area, double cell_area, double gap_var, const std::vector<double>& counted, const Raster& dod,
+                          const VolumeOptions& o) {
   VolumeUncertainty u;
   u.gap_m3 = std::sqrt(gap_var);
-  if (o.dod_error) {
+  if (o.dod_error && o.bias_reference) {
+    const MeanDifferenceVariance d = difference_of_means_variance(*o.dod_error, dod, counted, o.bias_reference->values);
+    u.random_m3 = area * std::sqrt(d.nugget_m2);
+    u.correlated_m3 = area * std::sqrt(d.correlated_m2);
+  } else if (o.dod_error) {
     // mean_error_variance over N = area / A_c cells: nugget / N + sum_k s_k f; times area^2.
     u.random_m3 = std::sqrt(area * cell_area * o.dod_error->nugget_m2);
     double correlated = 0;
@@ -248,6 +253,7 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   if (o.sigma_after) check_same_grid(dod, *o.sigma_after, "after-sigma");
   if (o.bridged_before) check_same_grid(dod, *o.bridged_before, "before-bridged");
   if (o.bridged_after) check_same_grid(dod, *o.bridged_after, "after-bridged");
+  if (o.bias_reference) check_same_grid(dod, *o.bias_reference, "bias-reference");
   const Raster weights = o.mask ? mask_fractions(dod, *o.mask) : Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 1.0);
   const double ac = dod.transform.cell_area();
   VolumeResult v;
@@ -293,8 +299,8 @@ VolumeResult volume(const Raster& dod, const VolumeOptions& o) {
   double gap_var = 0.0, lod_gap_var = 0.0;
   for (const auto* b : {&o.bridged_before, &o.bridged_after})
     if (*b) gap_var += gap_variance(**b, counted), lod_gap_var += gap_variance(**b, lod_counted);
-  v.sigma = combine(random_var, v.valid_area_m2, ac, gap_var, o);
-  v.lod_sigma = combine(lod_random_var, v.lod_area_m2, ac, lod_gap_var, o);
+  v.sigma = combine(random_var, v.valid_area_m2, ac, gap_var, counted, dod, o);
+  v.lod_sigma = v.lod_area_m2 > 0 ? combine(lod_random_var, v.lod_area_m2, ac, lod_gap_var, lod_counted, dod, o) : VolumeUncertainty{};
   return v;
 }
 

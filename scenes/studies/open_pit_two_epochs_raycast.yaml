@@ -3,7 +3,10 @@
 # holds all the scene's edits since the first survey: a 5 m cut and a 5 m spoil heap on the floor
 # (epoch_1), a landslide block sliding 3.5 m and benches 4-5 cut back 2.5 m (epoch_2). Each flight
 # carries its own noise and georeferencing draw. ICP aligns the later epoch for the DEM of
-# difference; M3C2 compares the two georeferenced clouds as seed 002 does (no fine registration),
+# difference on the ground the epoch left unchanged (the scene's map of the works, as a surveyor
+# knows where the pit was worked: change ICP pairs with biases the alignment by more than its
+# sigma); the DoD's error is measured on that ground and its mean offset taken off (Nuth & Kaab
+# 2011); M3C2 compares the two georeferenced clouds as seed 002 does (no fine registration),
 # with the external test from each epoch's check points and the horizontal-change ratio.
 name: open_pit_two_epochs_raycast
 scene: ../open_pit.yaml
@@ -13,7 +16,8 @@ simulation: raycast
 epoch: epoch_2
 cloud: {clip: extent, outliers: none}
 dsm: {method: tin}
-volume: {area: mask}
+icp: {stable: unchanged}
+volume: {area: mask, stable: unchanged, correct_bias: true}
 m3c2:
   normal_scale_m: 3.0
   projection_scale_m: 2.0

@@ -562,8 +562,11 @@ TEST(Cli, VolumeUncertaintyFromStableGround) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(test::read_file(dir / "w/volume.json"))["sigma_net"]["total_m3"].get<double>(), 0.0);
   // A later epoch 5 cm high everywhere (a datum offset): the net is 500 m^3 off, and the stable
-  // ground's median, subtracted (--correct-bias), takes it back to -400 m^3 within 4 sigmas; the
-  // correction's sigma, the stable mean's (about 0.1 / sqrt(9,600) = 1 mm), is in the systematic term.
+  // ground's mean, subtracted (--correct-bias), takes it back to -400 m^3 within 4 sigmas. What is
+  // left is 400 (mean error of the cut's cells - the stable cells' mean), of closed form
+  // 0.1 x 400 x sqrt(1 / 400 + 1 / 9,600) = 2.04 m^3, the random term (+-15 %: the nugget fitted);
+  // no systematic term is left (none was stated), where adding the stable mean's own 1 mm (10 m^3)
+  // to the area's 10 m^3 would state 14 m^3.
   for (double& z : after.values) z += 0.05;
   write_geotiff(dir / "high.tif", after);
   r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --stable-outside {0}/cut.csv -o {0}/h", d));
@@ -586,7 +589,9 @@ TEST(Cli, VolumeUncertaintyFromStableGround) {
   EXPECT_NEAR(hc["stable_ground"]["bias_correction_m"].get<double>(), -0.05, 0.005);
   EXPECT_NEAR(hc["stable_ground"]["bias_sigma_m"].get<double>(), 0.001, 0.0005);
   EXPECT_NEAR(hc["net_m3"].get<double>(), -400.0, 4 * hc["sigma_net"]["total_m3"].get<double>());
-  EXPECT_GT(hc["sigma_net"]["systematic_m3"].get<double>(), 5.0);
+  EXPECT_NEAR(hc["sigma_net"]["random_m3"].get<double>(), 0.1 * 400 * std::sqrt(1.0 / 400 + 1.0 / 9600), 0.3);
+  EXPECT_LT(hc["sigma_net"]["correlated_m3"].get<double>(), 1.0);
+  EXPECT_EQ(hc["sigma_net"]["systematic_m3"].get<double>(), 0.0);
   expect_one_line_error(pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --correct-bias -o {0}/hx", d)),
                         {"--correct-bias needs --stable"});
   r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif --stable {0}/cut.csv --stable-outside {0}/cut.csv -o {0}/x", d));
@@ -619,6 +624,32 @@ TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
   EXPECT_LT((e.topRightCorner<3, 1>()).norm(), 0.01);
   EXPECT_TRUE(std::filesystem::exists(dir / "icp/aligned.ply"));
   EXPECT_TRUE(std::filesystem::exists(dir / "icp/icp_log.csv"));
+  // The stable ground as a GeoTIFF (cells > 0; a map of the works as scenes write stable.tif): the
+  // cut's box (x 0..20, y -13..3) and 3 m round it are 0; the alignment is as good; a raster in
+  // another frame is a one-line error naming the option.
+  {
+    Raster st = Raster::filled(50, 50, {-50, 50, 2, -2}, Frame::enu({47.5, 19.04, 110}), 1.0);
+    for (int row = 0; row < 50; ++row)
+      for (int col = 0; col < 50; ++col) {
+        const Eigen::Vector2d xy = st.transform.cell_center(col, row);
+        if (xy.x() > -3 && xy.x() < 23 && xy.y() > -16 && xy.y() < 6) st.at(col, row) = 0.0;
+      }
+    write_geotiff(dir / "stable.tif", st);
+    r = pitlab(dir, fmt::format("icp {0}/ref.ply {0}/mov.ply -o {0}/icps --sample-fraction 0.5 --stable-area {0}/stable.tif", d));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto js = nlohmann::json::parse(test::read_file(dir / "icps/icp.json"));
+    for (int i = 0; i < 4; ++i)
+      for (int k = 0; k < 4; ++k) m(i, k) = js["transform"]["matrix"][i][k].get<double>();
+    const Eigen::Matrix4d es = m * cli_misregistration().matrix();
+    EXPECT_LT(Eigen::AngleAxisd(Eigen::Matrix3d(es.topLeftCorner<3, 3>())).angle() * 180 / std::numbers::pi,
+              4 * js["uncertainty"]["sigma_rotation_deg"][2].get<double>());
+    EXPECT_LT((es.topRightCorner<3, 1>()).norm(), 0.01);
+    st.frame = Frame::enu({40, 10, 0});
+    write_geotiff(dir / "elsewhere.tif", st);
+    expect_one_line_error(pitlab(dir, fmt::format("icp {0}/ref.ply {0}/mov.ply -o {0}/icpx --stable-area {0}/elsewhere.tif", d)),
+                          {"elsewhere.tif", "--stable-area", "not the clouds'"});
+    EXPECT_FALSE(std::filesystem::exists(dir / "icpx"));
+  }
 
   r = pitlab(dir, fmt::format("dem {0}/ref.ply --res 0.25 -o {0}/ref.tif", d));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -641,12 +672,20 @@ TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "vol3/volume.json"))["fill_m3"].get<double>() / 36000.0, 1.0, 1e-4);
   // The systematic part from the records that state a datum sigma: a georef.json's datum_sigma_m
-  // and the ICP's vertical translation sigma, in quadrature, times the mask's 3600 m^2.
+  // and the ICP's vertical displacement at the mask's centre (0, 0), t_z + omega_x (0 - c_y) -
+  // omega_y (0 - c_x) about ICP's centre c, through its covariance, in quadrature, times the
+  // mask's 3600 m^2 (the mask's cells are symmetric about the origin: their centroid is it).
   test::write_file(dir / "georef.json", R"({"schema": "pitlab.georef", "datum_sigma_m": [0.01, 0.01, 0.03]})");
   r = pitlab(dir, fmt::format("volume --after {0}/ref.tif --plane -10 --mask {0}/mask.csv --systematic-from {0}/georef.json {0}/icp/icp.json -o {0}/vol4", d));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto v4 = nlohmann::json::parse(test::read_file(dir / "vol4/volume.json"));
-  const double icp_z = j["uncertainty"]["sigma_translation_m"][2].get<double>();
+  Eigen::Matrix<double, 6, 6> cov;
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 6; ++k) cov(i, k) = j["uncertainty"]["covariance"][i][k].get<double>();
+  Eigen::Matrix<double, 6, 1> jac;
+  jac << -j["uncertainty"]["centre_m"][1].get<double>(), j["uncertainty"]["centre_m"][0].get<double>(), 0, 0, 0, 1;
+  const double icp_z = std::sqrt(jac.dot(cov * jac));
+  EXPECT_NEAR(icp_z, j["uncertainty"]["sigma_translation_m"][2].get<double>(), 0.5 * icp_z);  // a small lever arm
   EXPECT_NEAR(v4["error_model"]["systematic_sigma_m"].get<double>(), std::hypot(0.03, icp_z), 1e-12);
   EXPECT_NEAR(v4["sigma_net"]["systematic_m3"].get<double>(), 3600.0 * std::hypot(0.03, icp_z), 1e-6);
 

@@ -203,11 +203,26 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
   Polygon crest;
   for (const auto& v : mask["geometry"]["coordinates"][0]) crest.outer.emplace_back(v[0].get<double>(), v[1].get<double>());
   crest.outer.pop_back();  // GeoJSON repeats the first vertex
-  double net = 0.0;
+  // The study takes the mean DoD of the unchanged ground inside the crest (the scene's map of the
+  // works, stable.tif) off every cell (volume: {stable: unchanged, correct_bias: true}).
+  const Raster works = read_geotiff(out / "scene/epochs/epoch_2/stable.tif");
+  double net = 0.0, area = 0.0, stable_sum = 0.0, stable_n = 0.0;
   for (int row = 0; row < a.height; ++row)
-    for (int col = 0; col < a.width; ++col)
-      if (crest.contains(a.transform.cell_center(col, row)) && !std::isnan(a.at(col, row)) && !std::isnan(b.at(col, row)))
-        net += (b.at(col, row) - a.at(col, row)) * a.transform.cell_area();
+    for (int col = 0; col < a.width; ++col) {
+      const Eigen::Vector2d xy = a.transform.cell_center(col, row);
+      if (!crest.contains(xy) || std::isnan(a.at(col, row)) || std::isnan(b.at(col, row))) continue;
+      const double dz = b.at(col, row) - a.at(col, row);
+      net += dz * a.transform.cell_area(), area += a.transform.cell_area();
+      const Eigen::Vector2d cr = works.transform.col_row(xy);
+      if (works.at(static_cast<int>(cr.x()), static_cast<int>(cr.y())) > 0) stable_sum += dz, stable_n += 1;
+    }
+  ASSERT_GT(stable_n, 0.5 * area / a.transform.cell_area());
+  // The study counts only stable cells wholly inside the crest (cell centres here: the crest's
+  // edge cells differ): the offsets agree within 0.5 mm (3 % of a typical 1 cm offset), and the
+  // net checked with the study's own offset.
+  const double offset = -read_json_file(out / "volume/volume.json")["stable_ground"]["bias_correction_m"].get<double>();
+  EXPECT_NEAR(offset, stable_sum / stable_n, 5e-4);
+  net -= offset * area;
   EXPECT_NEAR(rep["volume"]["estimate_m3"].get<double>(), net, 0.002 * std::abs(net));
   // A net of -7,400 m^3 over 61,000 m^2: 5 % is 6 mm of height over the pit, at 1 m cells.
   EXPECT_NEAR(net / truth_net, 1.0, 0.05);
@@ -221,11 +236,24 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
     EXPECT_NEAR(it["translation_m"][k].get<double>(), rep["icp"]["registration_error_m"][k].get<double>(), 0.002) << k;
   for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(it["rotation_deg"][k].get<double>()), 0.01) << k;
   EXPECT_EQ(it["within_95"].size(), 6u);
-  // The stated uncertainty of the aligned DoD: ICP's vertical translation sigma over the valid
-  // area (the epochs share the first's datum after ICP).
+  // The stated uncertainty of the aligned, bias-corrected DoD: the unchanged ground's offset
+  // replaces ICP's vertical translation (the volume's systematic term holds only ICP's tilt
+  // between that ground and the crest, far less than its t_z sigma); the random and correlated
+  // terms come from that ground's variogram; the truth within 4 stated sigmas (measured on six
+  // runs: 0.0-1.4 sigma).
   const double icp_sigma_z = read_json_file(out / "icp/icp.json")["uncertainty"]["sigma_translation_m"][2].get<double>();
-  EXPECT_NEAR(rep["volume"]["uncertainty"]["systematic_sigma_m"].get<double>(), icp_sigma_z, 1e-12);
-  EXPECT_NEAR(rep["volume"]["sigma_m3"].get<double>(), rep["volume"]["valid_area_m2"].get<double>() * icp_sigma_z, 1e-6);
+  const json vj = read_json_file(out / "volume/volume.json");
+  EXPECT_NEAR(rep["volume"]["uncertainty"]["systematic_sigma_m"].get<double>(), vj["stable_ground"]["systematic_remaining_m"].get<double>(), 1e-12);
+  EXPECT_LT(rep["volume"]["uncertainty"]["systematic_sigma_m"].get<double>(), 0.5 * icp_sigma_z);
+  EXPECT_GT(rep["volume"]["uncertainty"]["correlated_m3"].get<double>(), 0.0);
+  EXPECT_LT(std::abs(rep["volume"]["error_m3"].get<double>()), 4 * rep["volume"]["sigma_m3"].get<double>());
+  // ICP paired on the unchanged ground only.
+  EXPECT_THAT(r.out, HasSubstr("--stable-area scene/epochs/epoch_2/stable.tif"));
+  const json ij = read_json_file(out / "icp/icp.json");
+  // The works cover 11 % of the crest, 4 % of the flown extent.
+  const double moving = static_cast<double>(read_cloud(out / "cloud_epoch/cloud.ply").size());
+  EXPECT_LT(ij["stable_points"].get<double>(), 0.99 * moving);
+  EXPECT_GT(ij["stable_points"].get<double>(), 0.8 * moving);
 
   // M3C2 on the cut's floor (scenes/open_pit.yaml: centre (-47, -17.1), 30 m x 20 m, 5 m deep,
   // walls at 60 degrees, so the floor reaches 7 m from the centre across): -5 m along vertical normals.
@@ -444,6 +472,10 @@ TEST(Study, BadStudiesAndFailedStagesNameTheProblem) {
   one_line(run(write_study(dir, "c", "set: {camera.scale: 1}\n")), {"c.yaml:5", "'scene.' or 'flight.'"});
   one_line(run(write_study(dir, "d", "reconstruction: {method: pitlab}\n")), {"d.yaml:5", "no reconstruction stage"});
   one_line(run(write_study(dir, "m", "m3c2: {normal_scale_m: 3}\n")), {"m.yaml:5", "M3C2 compares two epochs"});
+  one_line(run(write_study(dir, "i", "icp: {stable: unchanged}\n")), {"i.yaml:5", "ICP aligns a later epoch"});
+  test::write_file(dir / "j.yaml", "name: j\nscene: " + (kSource / "scenes/pit_floor_cut.yaml").string() + "\nflight: " +
+                                       (kSource / "flights/pit_raycast.yaml").string() + "\nsimulation: raycast\nepoch: floor_cut\nicp: {stable: works.tif}\n");
+  one_line(run(dir / "j.yaml"), {"j.yaml:6", "stable", "no such file", "works.tif"});
   test::write_file(dir / "e.yaml", "name: e\nscene: " + (kSource / "scenes/pool.yaml").string() + "\nflight: " +
                                        (kSource / "flights/pool_quick.yaml").string() + "\nsimulation: lidar\n");
   one_line(run(dir / "e.yaml"), {"e.yaml:4", "simulation", "lidar"});

@@ -129,6 +129,24 @@ TEST_F(PitEpochs, StableAreaOutsideTheCrestIsEnough) {
   EXPECT_LT(e.centre_m, 2 * kTranslationTol_m);
 }
 
+// The same stable ground as a raster (cells > 0 stable: a map of the works as scenes write
+// stable.tif), 2 m cells outside the crest: the same result within the tolerances above; a raster
+// in another frame is refused.
+TEST_F(PitEpochs, StableGroundAsARasterMask) {
+  IcpOptions o = seed_sample();
+  Raster mask = Raster::filled(200, 160, {-200, 160, 2, -2}, scene_->frame, 0.0);
+  const Raster inside = mask_fractions(mask, scene_->mask);
+  for (std::size_t i = 0; i < mask.values.size(); ++i) mask.values[i] = inside.values[i] > 0 ? 0.0 : 1.0;
+  o.stable_mask = mask;
+  const IcpResult r = icp(*ref_, *mov_, o);
+  ASSERT_TRUE(r.converged) << r.status;
+  const Residual e = residual(r.ref_from_mov, test::epoch_misregistration());
+  EXPECT_LT(e.rotation_deg, 5 * kRotationTol_deg);
+  EXPECT_LT(e.centre_m, 2 * kTranslationTol_m);
+  o.stable_mask->frame = Frame::enu({10, 10, 0});
+  EXPECT_THROW(icp(*ref_, *mov_, o), InputError);
+}
+
 // Seed 000's whole method: the aligned epochs gridded at 0.25 m and differenced inside the crest
 // give the excavated volume (about 72,000 m^3) within the 0.5 %. Error budget at these
 // densities: ICP's 1-2 mm vertical error over the 68,000 m^2 crest area is ~0.1 %; the TIN

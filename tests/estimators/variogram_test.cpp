@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -86,6 +87,58 @@ TEST(Variogram, MeanErrorVarianceOverADisc) {
   EXPECT_DOUBLE_EQ(m.gamma(0.0), 0.0);
   EXPECT_DOUBLE_EQ(m.gamma(100.0), 1.04);
   EXPECT_NEAR(m.gamma(50.0), 0.04 + 0.6875, 1e-12);
+}
+
+// The variance of mean_A - mean_B (a volume's area A after the mean of its stable part B was
+// subtracted) against its closed form for independent cells, nugget (1 / n_B - 1 / n_A) for
+// nested sets, and against the spread of that difference over 400 Gaussian random fields of an
+// exactly spherical covariance (sill 1, range 2 rho), both for a range summed over blocks and for
+// one under four blocks (the local form). Tolerance 20 %: 400 draws know a variance to 7 % (1 sigma).
+TEST(Variogram, DifferenceOfMeansMatchesClosedFormAndRandomFields) {
+  {
+    Raster grid = Raster::filled(50, 40, {0, 40, 1, -1}, kEnu, 0.0);
+    std::vector<double> a(grid.values.size(), 1.0), b(grid.values.size(), 0.0);
+    for (int r = 0; r < 40; ++r)
+      for (int c = 0; c < 10; ++c) b[static_cast<std::size_t>(r) * 50 + c] = 1.0;
+    VariogramModel m;
+    m.nugget_m2 = 0.09;
+    const MeanDifferenceVariance v = difference_of_means_variance(m, grid, a, b);
+    EXPECT_NEAR(v.nugget_m2, 0.09 * (1.0 / 400 - 1.0 / 2000), 1e-15);
+    EXPECT_EQ(v.correlated_m2, 0.0);
+    EXPECT_EQ(difference_of_means_variance(m, grid, a, a).nugget_m2, 0.0);  // A = B: nothing left
+    EXPECT_THROW(difference_of_means_variance(m, grid, a, std::vector<double>(grid.values.size(), 0.0)), InputError);
+    EXPECT_THROW(difference_of_means_variance(m, grid, a, std::vector<double>(3, 1.0)), InputError);
+  }
+  struct Case {
+    int w, h, rho;
+  };
+  for (const Case& k : {Case{60, 60, 5}, Case{160, 160, 2}}) {
+    // A: the whole grid; B: the cells outside a central square holding a quarter of it (the
+    // works), as a pit's stable ground surrounds its change.
+    std::vector<double> a(static_cast<std::size_t>(k.w) * k.h, 1.0), b(a.size(), 1.0);
+    for (int r = k.h / 4; r < 3 * k.h / 4; ++r)
+      for (int c = k.w / 4; c < 3 * k.w / 4; ++c) b[static_cast<std::size_t>(r) * k.w + c] = 0.0;
+    double sum = 0, sum2 = 0;
+    const int draws = 400;
+    Raster grid;
+    for (int i = 0; i < draws; ++i) {
+      grid = test::spherical_field(k.w, k.h, k.rho, 1000 + i, kEnu);
+      double ma = 0, mb = 0, nb = 0;
+      for (std::size_t j = 0; j < a.size(); ++j) ma += grid.values[j], mb += b[j] * grid.values[j], nb += b[j];
+      const double d = ma / static_cast<double>(a.size()) - mb / nb;
+      sum += d, sum2 += d * d;
+    }
+    const double mc = sum2 / draws - (sum / draws) * (sum / draws);
+    VariogramModel m;
+    m.components = {{1.0, 2.0 * k.rho}};
+    const MeanDifferenceVariance v = difference_of_means_variance(m, grid, a, b);
+    EXPECT_NEAR(v.correlated_m2 / mc, 1.0, 0.2) << "rho " << k.rho << ": stated " << v.correlated_m2 << ", random fields " << mc;
+    // Treated as independent areas (the two disc variances added) it would be several times larger.
+    const double disc = mean_error_variance(m, static_cast<double>(a.size()), 1e9) +
+                        mean_error_variance(m, 0.75 * static_cast<double>(a.size()), 1e9);
+    EXPECT_GT(disc, 1.5 * mc) << "rho " << k.rho;
+    std::printf("rho %d: stated %.3g, random fields %.3g, as two independent discs %.3g\n", k.rho, v.correlated_m2, mc, disc);
+  }
 }
 
 TEST(VariogramBadInput, TooFewCellsOrBadOptions) {

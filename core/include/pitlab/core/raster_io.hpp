@@ -24,6 +24,8 @@ struct RasterReadOptions {
 };
 
 Raster read_geotiff(const std::filesystem::path& path, const RasterReadOptions& options = {});
+// True for a .tif / .tiff name (any case): where an option takes a polygon or a raster.
+bool is_geotiff_path(const std::filesystem::path& path);
 // Throws pitlab::Error for a raster whose frame is ECEF (not a map projection) or whose size does
 // not match its values.
 void write_geotiff(const std::filesystem::path& path, const Raster& raster);

@@ -41,6 +41,7 @@
 
 #include "pitlab/core/point_cloud.hpp"
 #include "pitlab/core/polygon.hpp"
+#include "pitlab/core/raster.hpp"
 #include "pitlab/core/transform.hpp"
 #include "pitlab/estimators/variogram.hpp"
 
@@ -67,8 +68,12 @@ struct IcpOptions {
   double tolerance_translation_m = 1e-4;
   double tolerance_rotation_deg = 1e-4;
   bool estimate_scale = false;  // a 7th parameter; off for epochs of one survey (a scale would absorb change)
-  // Moving points used only inside this polygon (the stable area outside a mine's contour, say).
+  // Moving points used only inside this polygon (the stable area outside a mine's contour, say)
+  // and, with stable_mask, only on its cells > 0 (a map of the ground left unchanged, in the clouds'
+  // frame; a point off the raster is not stable). Change the ICP pairs with pulls the alignment
+  // by a bias that no residual-based sigma states, so epochs of a worked site align on stable ground.
   std::optional<Polygon> stable_area;
+  std::optional<Raster> stable_mask;
   // Subsampling. Random unless voxel_m > 0 (then one point per voxel, the first in input order).
   double sample_fraction = 0.01;
   std::size_t min_sample = 100000;  // moving sample at least this (or the whole cloud)
@@ -127,6 +132,7 @@ struct IcpResult {
   Similarity3 ref_from_mov;
   int iterations = 0;
   std::size_t moving_sample = 0, reference_sample = 0;
+  std::size_t stable_points = 0;    // moving points on the stable ground (all of them without one)
   double inlier_rmse_m = 0.0;       // point-to-plane or Euclidean residuals of the final inliers
   double inlier_fraction = 0.0;     // final inliers / moving sample
   double overlap = 0.0;             // moving sample points with a reference point within the support distance

@@ -81,4 +81,22 @@ double disc_variance_factor(double area_m2, double range_m);
 // nugget cells, by the disc approximation above.
 double mean_error_variance(const VariogramModel& m, double area_m2, double cells);
 
+// Variance (m^2) of mean_A(e) - mean_B(e) for an error field e of variogram m on the cells of
+// `grid` (its geotransform), A and B given as per-cell weights (area fractions; 0 = not in it; the
+// same size as grid.values): the error left in a volume after the mean error of stable ground B
+// was subtracted from its area A (a DoD's bias correction, Nuth & Kaab 2011), where the two means
+// share their long-range error. With d_i = a_i / sum a - b_i / sum b it is
+//   n sum_i d_i^2 + sum_k s_k sum_i sum_j d_i d_j rho_k(|x_i - x_j|),  rho_k = 1 - Sph(h / a_k),
+// the nugget part exact (shared cells cancel), each spherical part summed over blocks of cells
+// (at most ~2,500 blocks, each a quarter of the range or finer) or, for a range under four blocks,
+// as sum_i d_i^2 max(1, pi a_k^2 / (5 A_c)) (the covariance's integral, pi a^2 / 5, over each
+// cell's neighbours, d nearly constant within a range). Throws InputError for an empty A or B or a
+// size that is not the grid's.
+struct MeanDifferenceVariance {
+  double nugget_m2 = 0.0;      // the independent per-cell part
+  double correlated_m2 = 0.0;  // the spherical components' part
+};
+MeanDifferenceVariance difference_of_means_variance(const VariogramModel& m, const Raster& grid, const std::vector<double>& a,
+                                                    const std::vector<double>& b);
+
 }  // namespace pitlab::estimators

@@ -20,6 +20,9 @@
 //               fitted to the DoD's values where nothing changed): random = sqrt(A A_c n) for the
 //               nugget n over the area's cells, correlated = A sqrt(sum_k s_k f(L, a_k)) with the
 //               disc factor f above per component (Hugonnet et al. 2022; Rolstad et al. 2009).
+//               After a bias correction on stable ground inside the area (bias_reference), the
+//               variance of the area's mean error minus the stable cells' mean, on the cells
+//               themselves (variogram.hpp, difference_of_means_variance) instead of the disc.
 //   systematic  a vertical bias common to the whole area (the two epochs' vertical georeferencing
 //               difference) does not average out: sigma_V = A sigma_sys.
 //   gap         cells a DEM bridged deep inside a hole (a value but no point near: the TIN across
@@ -69,6 +72,11 @@ struct VolumeOptions {
   // The DoD's error measured on stable ground: replaces the random and correlated terms (the
   // sigmas above then only set the LoD).
   std::optional<VariogramModel> dod_error;
+  // The stable cells (weights > 0, on the DoD's grid) whose median was subtracted from the DoD
+  // (a bias correction): with dod_error, the random and correlated terms are then of the area's
+  // mean error minus those cells' (difference_of_means_variance, variogram.hpp), which share its
+  // long-range error; the systematic term holds only what that offset cannot see.
+  std::optional<Raster> bias_reference;
   // Per-cell 1-sigma of the bridged cells of each DEM (bridged_sigma), on the DoD's grid.
   std::optional<Raster> bridged_before, bridged_after;
   double min_coverage = 0.95;  // valid / mask area below this: the result is flagged incomplete

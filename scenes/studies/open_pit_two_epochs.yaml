@@ -8,9 +8,10 @@
 # the ground the epoch left unchanged (the scene's map of the works, as a surveyor knows where the
 # pit was worked) for the DEM of difference inside the crest, gridded with the TIN's default
 # longest edge. The volume's error is measured on that unchanged ground, whose mean difference is
-# taken off as the co-registration's vertical step (Nuth & Kaab 2011). M3C2 compares the two georeferenced clouds
-# as seed 002 does, with the external test from each epoch's check points. The fast variant is
-# open_pit_two_epochs_raycast.yaml. 39 minutes on 2 cores (docs/studies.md: +0.45 %).
+# taken off as the co-registration's vertical step (Nuth & Kaab 2011). M3C2 compares the two
+# georeferenced clouds as seed 002 does, with the external test from each epoch's check points.
+# The fast variant is open_pit_two_epochs_raycast.yaml. 39 minutes on 2 cores (docs/studies.md:
+# -0.34 %).
 name: open_pit_two_epochs
 scene: ../open_pit.yaml
 flight: ../../flights/pit_rtk.yaml

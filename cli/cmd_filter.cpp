@@ -35,7 +35,13 @@ Runner add_filter(CLI::App& app) {
     PointCloud cloud = read_cloud(a->cloud, ro);
     const std::size_t n0 = cloud.size();
     if (!a->clip.empty()) {
-      const auto kept = estimators::inside(cloud, read_polygon(a->clip, cloud.frame));
+      const Polygon area = read_polygon(a->clip, cloud.frame);
+      std::vector<std::size_t> kept;
+      try {
+        kept = estimators::inside(cloud, area);
+      } catch (const InputError& e) {
+        throw InputError({a->clip}, e.message());
+      }
       cloud = cloud.select(kept);
       fmt::print("clip:    {} of {} points inside {}\n", cloud.size(), n0, a->clip);
     }

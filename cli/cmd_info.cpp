@@ -96,7 +96,10 @@ Runner add_info(CLI::App& app) {
       return 0;
     }
     if (is_gcp_csv(*path)) {
-      print_gcps(*path, read_gcp_csv(*path));
+      const GcpSet g = read_gcp_csv(*path);
+      // As for a cloud: a header without rows is no survey (issue 28).
+      if (g.points.empty()) throw InputError({*path}, "the GCP file holds a header and no points");
+      print_gcps(*path, g);
       return 0;
     }
     CloudReadOptions options;

@@ -32,6 +32,7 @@ add_library(pitlab_core STATIC
   src/ray_caster.cpp
   src/rng.cpp
   src/text.cpp
+  src/utc.cpp
 )
 add_library(pitlab::core ALIAS pitlab_core)
 target_include_directories(pitlab_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)

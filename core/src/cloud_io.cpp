@@ -109,6 +109,13 @@ PointCloud read_csv_cloud(const fs::path& path, const CloudReadOptions& options)
     Eigen::Vector3f n = Eigen::Vector3f::Zero();
     Rgb8 rgb8;
     const std::size_t index = cloud.positions.size();
+    // 8-bit colours: a value outside 0-255 is another convention (16-bit, or 0-1 floats scaled
+    // otherwise) that clamping would turn into wrong colours without a word.
+    auto colour = [&](double v, std::size_t i) {
+      if (!(v >= 0.0 && v <= 255.0))
+        throw InputError(csv.where(i, "column '" + names[i] + "'"), fmt::format("colour {} is outside 0-255 (8-bit colours)", v));
+      return static_cast<std::uint8_t>(std::lround(v));
+    };
     for (std::size_t i = 0; i < f.size(); ++i) {
       const double v = csv.number(i, names[i]);
       switch (cols[i]) {
@@ -118,9 +125,9 @@ PointCloud read_csv_cloud(const fs::path& path, const CloudReadOptions& options)
         case Col::NX: n.x() = static_cast<float>(v); break;
         case Col::NY: n.y() = static_cast<float>(v); break;
         case Col::NZ: n.z() = static_cast<float>(v); break;
-        case Col::R: rgb8.r = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); break;
-        case Col::G: rgb8.g = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); break;
-        case Col::B: rgb8.b = static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); break;
+        case Col::R: rgb8.r = colour(v, i); break;
+        case Col::G: rgb8.g = colour(v, i); break;
+        case Col::B: rgb8.b = colour(v, i); break;
         case Col::Field: cloud.fields[field_of[i]].values.push_back(v); break;
       }
     }

@@ -21,6 +21,13 @@ ImageList read_image_list(const std::filesystem::path& path) {
   };
   const int name = column("name");
   if (name < 0) throw InputError(csv.where(0), "the header has no 'name' column");
+  // Columns are read by name: one pitlab does not know (x for x_m, a typo) would be dropped without
+  // a word, and the positions with it.
+  static const std::set<std::string> kKnown{"name", "time_s", "x_m", "y_m", "z_m", "lat_deg", "lon_deg", "h_m", "yaw_deg", "pitch_deg", "roll_deg"};
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (!kKnown.count(header[i]))
+      throw InputError(csv.where(i, "column '" + header[i] + "'"),
+                       "unknown column (known: name, time_s, x_m, y_m, z_m with a '# frame' comment, lat_deg, lon_deg, h_m, yaw_deg, pitch_deg, roll_deg)");
   const int x = column("x_m"), y = column("y_m"), z = column("z_m");
   const int lat = column("lat_deg"), lon = column("lon_deg"), h = column("h_m");
   const std::string frame_text = comment_value(csv.comments(), "frame");

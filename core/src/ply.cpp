@@ -121,6 +121,7 @@ PlyHeader parse_header(std::FILE* f, const std::string& file) {
       else if (tok[1] == "binary_little_endian") h.format = PlyFormat::BinaryLittleEndian;
       else if (tok[1] == "binary_big_endian") h.format = PlyFormat::BinaryBigEndian;
       else throw fail(fmt::format("unknown PLY format '{}'", tok[1]));
+      if (tok.size() != 3 || tok[2] != "1.0") throw fail(fmt::format("PLY version '{}' (only 1.0 is defined)", tok.size() > 2 ? tok[2] : ""));
       have_format = true;
       continue;
     }

@@ -11,24 +11,6 @@ constexpr double kDeg = std::numbers::pi / 180;
 double wrap360(double a) { return std::fmod(std::fmod(a, 360.0) + 360.0, 360.0); }
 }  // namespace
 
-UtcTime parse_utc(const std::string& s) {
-  UtcTime t;
-  char tee = 0;
-  int n = 0;
-  const int got = std::sscanf(s.c_str(), "%4d-%2d-%2d%c%2d:%2d%n", &t.year, &t.month, &t.day, &tee, &t.hour, &t.minute, &n);
-  if (got < 6 || (tee != 'T' && tee != ' ')) throw std::invalid_argument("'" + s + "' is not a UTC time like 2024-06-21T10:30:00Z");
-  std::string rest = s.substr(static_cast<std::size_t>(n));
-  if (!rest.empty() && rest[0] == ':') {
-    char* end = nullptr;
-    t.second = std::strtod(rest.c_str() + 1, &end);
-    rest = end;
-  }
-  if (!(rest.empty() || rest == "Z")) throw std::invalid_argument("'" + s + "': only UTC times (ending in Z) are accepted");
-  if (t.month < 1 || t.month > 12 || t.day < 1 || t.day > 31 || t.hour > 23 || t.minute > 59 || t.second >= 61)
-    throw std::invalid_argument("'" + s + "' has a field out of range");
-  return t;
-}
-
 double julian_day(const UtcTime& t) {
   int y = t.year, m = t.month;
   if (m <= 2) y -= 1, m += 12;

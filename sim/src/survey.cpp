@@ -9,6 +9,7 @@
 #include <random>
 #include <thread>
 
+#include "pitlab/core/utc.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/version.hpp"
 
@@ -42,6 +43,11 @@ FlightSpec load_flight(const fs::path& path) {
   }
   if (auto e = root.child("effects")) f.effects = parse_effects(*e);
   f.start_utc = root.get<std::string>("start_utc", f.start_utc);
+  try {
+    (void)parse_utc(f.start_utc);  // EXIF times and the sun's path: a time that is not one is refused here, not rendered
+  } catch (const std::invalid_argument& e) {
+    throw root.error_at("start_utc", e.what());
+  }
   if (auto r = root.child("raycast")) {
     f.raycast.spacing_px = r->get("spacing_px", f.raycast.spacing_px, Range::closed(0.25, 1000));
     f.raycast.matching_sigma_px = r->get("matching_sigma_px", f.raycast.matching_sigma_px, Range::closed(0, 100));

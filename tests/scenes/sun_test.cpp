@@ -44,6 +44,13 @@ TEST(Sun, ParsesUtcTimes) {
   EXPECT_THROW(parse_utc("21/06/2024"), std::invalid_argument);
   EXPECT_THROW(parse_utc("2024-06-21T09:30:00+02:00"), std::invalid_argument);
   EXPECT_THROW(parse_utc("2024-13-21T09:30Z"), std::invalid_argument);
+  // Days past their month's end (the Gregorian leap rule: 2024 and 2000 leap, 1900 and 2023 not).
+  EXPECT_NO_THROW(parse_utc("2024-02-29T00:00Z"));
+  EXPECT_NO_THROW(parse_utc("2000-02-29T00:00Z"));
+  EXPECT_THROW(parse_utc("2023-02-29T00:00Z"), std::invalid_argument);
+  EXPECT_THROW(parse_utc("1900-02-29T00:00Z"), std::invalid_argument);
+  EXPECT_THROW(parse_utc("2024-04-31T00:00Z"), std::invalid_argument);
+  EXPECT_THROW(parse_utc("2024-06-21T-1:30Z"), std::invalid_argument);
 }
 
 }  // namespace

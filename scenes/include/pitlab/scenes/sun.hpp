@@ -6,14 +6,12 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "pitlab/core/utc.hpp"
+
 namespace pitlab::scenes {
 
-struct UtcTime {
-  int year = 2000, month = 1, day = 1, hour = 12, minute = 0;
-  double second = 0.0;
-};
-// Parses "YYYY-MM-DDTHH:MM[:SS[.s]][Z]"; throws std::invalid_argument with the reason.
-UtcTime parse_utc(const std::string& iso8601);
+using pitlab::parse_utc;  // core/utc.hpp
+using pitlab::UtcTime;
 double julian_day(const UtcTime& t);  // Meeus eq. 7.1, Gregorian calendar
 
 struct SunEquatorial {

@@ -8,44 +8,11 @@
 #include <memory>
 
 #include "command.hpp"
-#include "pitlab/core/csv.hpp"
+#include "pitlab/core/error.hpp"
 #include "pitlab/estimators/helmert.hpp"
+#include "pitlab/estimators/helmert_io.hpp"
 
 namespace pitlab::cli {
-namespace {
-
-std::vector<estimators::PointPair> read_pairs(const std::string& path) {
-  CsvReader csv(path);
-  if (!csv.next()) throw InputError({path}, "empty file: expected a header line");
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < csv.fields().size(); ++i) col[std::string(csv.fields()[i])] = i;
-  for (const char* need : {"id", "src_x", "src_y", "src_z", "dst_x", "dst_y", "dst_z"})
-    if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("missing column '{}'", need));
-  std::vector<estimators::PointPair> out;
-  std::map<std::string, std::size_t> line_of;  // a point paired twice would count twice in the fit
-  while (csv.next()) {
-    if (csv.fields().size() < col.size()) throw InputError(csv.where(csv.fields().size()), "too few fields");
-    estimators::PointPair p;
-    p.id = std::string(csv.fields()[col["id"]]);
-    if (p.id.empty()) throw InputError(csv.where(col["id"], "id"), "empty id");
-    if (const auto [it, added] = line_of.emplace(p.id, csv.line()); !added)
-      throw InputError(csv.where(col["id"], "id"), fmt::format("duplicate id '{}' (first on line {})", p.id, it->second));
-    const char* axes[] = {"x", "y", "z"};
-    for (int a = 0; a < 3; ++a) {
-      const std::string sx = fmt::format("src_{}", axes[a]), dx = fmt::format("dst_{}", axes[a]);
-      p.src(a) = csv.number(col[sx], sx);
-      p.dst(a) = csv.number(col[dx], dx);
-      const std::string ss = fmt::format("src_s{}", axes[a]), ds = fmt::format("dst_s{}", axes[a]);
-      if (col.count(ss)) p.src_sigma(a) = csv.number(col[ss], ss);
-      if (col.count(ds)) p.dst_sigma(a) = csv.number(col[ds], ds);
-    }
-    if (!p.src.allFinite() || !p.dst.allFinite()) throw InputError(csv.where(0, "point " + p.id), "non-finite coordinate");
-    out.push_back(p);
-  }
-  return out;
-}
-
-}  // namespace
 
 Runner add_helmert(CLI::App& app) {
   auto* sub = app.add_subcommand("helmert", "Helmert (similarity) transformations between point sets");
@@ -70,7 +37,7 @@ Runner add_helmert(CLI::App& app) {
                              : estimators::HelmertModel::Shift3;
     o.convention = *convention == "position-vector" ? estimators::RotationConvention::PositionVector
                                                     : estimators::RotationConvention::CoordinateFrame;
-    const auto pairs = read_pairs(*path);
+    const auto pairs = estimators::read_point_pairs(*path);
     estimators::SnoopingResult s;
     try {
       s = *snoop ? estimators::snoop_blunders(pairs, o) : estimators::SnoopingResult{estimators::estimate_helmert(pairs, o), {}, {}};

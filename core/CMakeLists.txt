@@ -19,6 +19,7 @@ add_library(pitlab_core STATIC
   src/gcp_io.cpp
   src/image_list.cpp
   src/log.cpp
+  src/odm_io.cpp
   src/orientation.cpp
   src/mesh_io.cpp
   src/ply.cpp

@@ -8,6 +8,7 @@ add_library(pitlab_estimators STATIC
   src/filter.cpp
   src/georef.cpp
   src/helmert.cpp
+  src/helmert_io.cpp
   src/icp.cpp
   src/m3c2.cpp
   src/model_io.cpp

@@ -19,9 +19,13 @@
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/image_list.hpp"
 #include "pitlab/core/log.hpp"
+#include "pitlab/core/odm_io.hpp"
 #include "pitlab/core/ply.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/validation/gates.hpp"
+#if defined(PITLAB_FUZZ_helmert_pairs)
+#include "pitlab/estimators/helmert_io.hpp"  // compiled into this target alone (tests/fuzz/CMakeLists.txt)
+#endif
 
 namespace fs = std::filesystem;
 
@@ -97,6 +101,10 @@ void run(std::string_view in) {
     start = std::min(end + 1, in.size());
   }
   pitlab::read_colmap_text(dir);
+#elif defined(PITLAB_FUZZ_helmert_pairs)
+  pitlab::estimators::read_point_pairs(write("pairs.csv", in));
+#elif defined(PITLAB_FUZZ_odm_coords)
+  pitlab::read_odm_coords(write("coords.txt", in));
 #elif defined(PITLAB_FUZZ_yaml)
   walk(pitlab::ConfigNode::parse(std::string(in), "input.yaml"), 0);
 #elif defined(PITLAB_FUZZ_gates)

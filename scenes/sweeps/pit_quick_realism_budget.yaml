@@ -27,6 +27,7 @@ set:
   dense.matcher: sgm
   dsm.max_edge_m: 20
   volume.correct_bias: false
+  icp.stable: all
 axes:
   flight.plan.altitude_agl_m: [100]
 repetitions: 1

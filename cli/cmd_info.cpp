@@ -108,6 +108,7 @@ Runner add_info(CLI::App& app) {
     const PointCloud c = read_cloud(*path, options);
     std::string format = "CSV";
     if (cloud_format_of(*path) == CloudFormat::Ply) format = std::string("PLY ") + to_string(read_ply_header(*path).format);
+    if (cloud_format_of(*path) == CloudFormat::Las) format = "LAS";
     print_cloud(*path, c, format);
     return 0;
   };

@@ -18,6 +18,7 @@ add_library(pitlab_core STATIC
   src/colmap_io.cpp
   src/gcp_io.cpp
   src/image_list.cpp
+  src/las.cpp
   src/log.cpp
   src/odm_io.cpp
   src/orientation.cpp

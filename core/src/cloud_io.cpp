@@ -12,6 +12,7 @@
 #include "pitlab/core/atomic_file.hpp"
 #include "pitlab/core/csv.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/las.hpp"
 #include "pitlab/core/text.hpp"
 
 namespace pitlab {
@@ -44,13 +45,19 @@ CloudFormat cloud_format_of(const fs::path& path) {
   if (ext == ".ply") return CloudFormat::Ply;
   if (ext == ".csv") return CloudFormat::Csv;
   if (ext == ".xyz" || ext == ".txt" || ext == ".asc") return CloudFormat::Xyz;
-  throw InputError({path.string()}, fmt::format("unknown point-cloud extension '{}' (expected .ply, .csv, .xyz, .txt)",
+  if (ext == ".las") return CloudFormat::Las;
+  if (ext == ".laz")
+    throw InputError({path.string()}, "LAZ is LASzip-compressed, which pitlab cannot read (LASzip is not in Debian 12): export LAS");
+  throw InputError({path.string()}, fmt::format("unknown point-cloud extension '{}' (expected .ply, .las, .csv, .xyz, .txt)",
                                                 path.extension().string()));
 }
 
 PointCloud read_cloud(const fs::path& path, const CloudReadOptions& options) {
-  if (cloud_format_of(path) == CloudFormat::Ply) return read_ply(path, options);
-  return read_csv_cloud(path, options);
+  switch (cloud_format_of(path)) {
+    case CloudFormat::Ply: return read_ply(path, options);
+    case CloudFormat::Las: return read_las(path, options);
+    default: return read_csv_cloud(path, options);
+  }
 }
 
 PointCloud read_csv_cloud(const fs::path& path, const CloudReadOptions& options) {
@@ -198,6 +205,7 @@ void write_cloud(const fs::path& path, const PointCloud& cloud, const CloudWrite
       o.positions_as_float = options.positions_as_float;
       return write_ply(path, cloud, o);
     }
+    case CloudFormat::Las: return write_las(path, cloud);
     case CloudFormat::Csv: return write_csv_cloud(path, cloud, true);
     case CloudFormat::Xyz: return write_csv_cloud(path, cloud, false);
   }

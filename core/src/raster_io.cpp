@@ -94,6 +94,21 @@ Dataset create_geotiff(const std::string& file, const fs::path& temp, int width,
 
 }  // namespace
 
+Frame frame_of_wkt(const std::string& wkt) {
+  init_gdal();
+  OGRSpatialReference srs;
+  if (srs.importFromWkt(wkt.c_str()) != OGRERR_NONE) throw std::invalid_argument("not a WKT coordinate reference system GDAL can read");
+  srs.AutoIdentifyEPSG();
+  return frame_of(srs);
+}
+
+Frame frame_of_epsg(int code) {
+  init_gdal();
+  OGRSpatialReference srs;
+  if (srs.importFromEPSG(code) != OGRERR_NONE) throw std::invalid_argument("EPSG:" + std::to_string(code) + " is not a CRS GDAL knows");
+  return frame_of(srs);
+}
+
 std::string crs_wkt(const Frame& frame) {
   if (!frame.is_georeferenced()) return {};
   char* wkt = nullptr;

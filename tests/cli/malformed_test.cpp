@@ -102,6 +102,15 @@ std::vector<Case> cases() {
                  s.append(reinterpret_cast<const char*>(v), sizeof v);
                  return s;
                }(), conv});
+  // LAS (core/las.hpp: its own tests build files byte by byte; here, through the commands).
+  c.push_back({"las_text", "c.las", "x,y,z\n1,2,3\n", info, {"LASF"}});
+  c.push_back({"las_header_cut", "c.las", "LASF" + std::string(60, '\0'), info});
+  c.push_back({"laz", "c.laz", "LASF" + std::string(300, '\0'), info, {"LAZ"}});
+  c.push_back({"las_version_9", "c.las", [] {
+                 std::string s = "LASF" + std::string(223, '\0');
+                 s[24] = 1, s[25] = 9;
+                 return s;
+               }(), conv, {"version 1.9"}});
   // Ground control points (`info` recognises a GCP file by its header).
   const std::string gh = "id,role,x,y,z,sx,sy,sz\n";
   c.push_back({"gcp_id_twice", "g.csv", enu(gh + "A,control,1,2,3,0.02,0.02,0.04\nA,check,4,5,6,0.02,0.02,0.04\n"), info, {"g.csv:4"}});

@@ -18,6 +18,7 @@
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/gcp_io.hpp"
 #include "pitlab/core/image_list.hpp"
+#include "pitlab/core/las.hpp"
 #include "pitlab/core/log.hpp"
 #include "pitlab/core/odm_io.hpp"
 #include "pitlab/core/ply.hpp"
@@ -77,6 +78,8 @@ void walk(const pitlab::ConfigNode& n, int depth) {
 void run(std::string_view in) {
 #if defined(PITLAB_FUZZ_ply)
   pitlab::read_ply(write("input.ply", in));
+#elif defined(PITLAB_FUZZ_las)
+  pitlab::read_las(write("input.las", in));
 #elif defined(PITLAB_FUZZ_cloud_csv)
   pitlab::read_cloud(write("input.csv", in));
 #elif defined(PITLAB_FUZZ_cloud_xyz)

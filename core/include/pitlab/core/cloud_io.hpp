@@ -1,4 +1,5 @@
-// Point-cloud files by extension: .ply (see ply.hpp), .csv (header line naming the columns),
+// Point-cloud files by extension: .ply (see ply.hpp), .las (ASPRS LAS 1.0-1.4, las.hpp; .laz is
+// refused: compressed), .csv (header line naming the columns),
 // .xyz / .txt / .asc (whitespace or comma separated, optional header). Text formats record the frame
 // in a "# frame: F" comment line.
 //
@@ -14,7 +15,7 @@
 
 namespace pitlab {
 
-enum class CloudFormat { Ply, Csv, Xyz };
+enum class CloudFormat { Ply, Las, Csv, Xyz };
 // Format from the file extension; throws InputError for an unknown extension.
 CloudFormat cloud_format_of(const std::filesystem::path& path);
 

@@ -48,6 +48,8 @@ constexpr pitlab::cli::Command kCommands[] = {
 int main(int argc, char** argv) {
   CLI::App app{"pitlab: how accurate is a UAV photogrammetry survey? Simulates flights over ground-truth\n"
                "scenes, runs the survey's estimators and compares the results with the truth."};
+  // Every option's default in its --help line (issue 27: "--help shows no defaults").
+  app.option_defaults()->always_capture_default();
   app.set_version_flag("--version", std::string("pitlab ") + pitlab::kVersion + " (" + pitlab::kGitRevision + ")");
   std::string log_level = "info";
   int threads = 0;

@@ -1,7 +1,8 @@
-// pitlab filter CLOUD -o OUT [--clip POLYGON] [--sor-k K --sor-sigma N | --no-sor]: a point
-// cloud cleaned for gridding (estimators/filter.hpp): clipped to an area, then statistical
-// outliers removed. Writes OUT (PLY/CSV by extension) and prints what it removed.
+// pitlab filter CLOUD -o OUT [--clip POLYGON] [--keep COND...] [--sor-k K --sor-sigma N | --no-sor]:
+// a point cloud cleaned for gridding (estimators/filter.hpp): clipped to an area, thresholded on
+// its own fields, then statistical outliers removed. Writes OUT (PLY/CSV by extension) and prints what it removed.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <memory>
 #include <numeric>
@@ -18,6 +19,7 @@ Runner add_filter(CLI::App& app) {
   auto* sub = app.add_subcommand("filter", "clean a point cloud for gridding: clip to an area, remove statistical outliers");
   struct Args {
     std::string cloud, out, clip, frame;
+    std::vector<std::string> keep;
     estimators::OutlierOptions sor;
     bool no_sor = false;
   };
@@ -25,6 +27,10 @@ Runner add_filter(CLI::App& app) {
   sub->add_option("CLOUD", a->cloud, "point cloud (.ply .csv .xyz)")->required();
   sub->add_option("-o,--out", a->out, "output cloud (.ply or .csv)")->required();
   sub->add_option("--clip", a->clip, "keep the points inside this polygon (GeoJSON or CSV, the cloud's frame)");
+  sub->add_option("--keep", a->keep,
+                  "keep the points satisfying FIELD OP NUMBER (repeatable; a field of the cloud or x, y, z; OP < <= > >= == !=), "
+                  "e.g. 'track_length>=3' 'reprojection_error_px<2' 'z>-50'")
+      ->allow_extra_args(false);
   sub->add_option("--sor-k", a->sor.neighbours, "statistical outlier filter: neighbours per point")->check(CLI::PositiveNumber);
   sub->add_option("--sor-sigma", a->sor.n_sigma, "statistical outlier filter: threshold in standard deviations")->check(CLI::PositiveNumber);
   sub->add_flag("--no-sor", a->no_sor, "no statistical outlier filter");
@@ -44,6 +50,25 @@ Runner add_filter(CLI::App& app) {
       }
       cloud = cloud.select(kept);
       fmt::print("clip:    {} of {} points inside {}\n", cloud.size(), n0, a->clip);
+    }
+    if (!a->keep.empty()) {
+      std::vector<estimators::FieldCondition> conditions;
+      for (const std::string& k : a->keep) {
+        try {
+          conditions.push_back(estimators::parse_field_condition(k));
+        } catch (const InputError& e) {
+          throw Error("--keep: " + e.message());
+        }
+      }
+      std::vector<std::size_t> kept;
+      try {
+        kept = estimators::satisfying(cloud, conditions);
+      } catch (const InputError& e) {
+        throw InputError({a->cloud}, e.message());
+      }
+      const std::size_t before = cloud.size();
+      cloud = cloud.select(kept);
+      fmt::print("keep:    {} of {} points satisfy {}\n", cloud.size(), before, fmt::join(a->keep, " and "));
     }
     if (!a->no_sor) {
       const auto r = estimators::statistical_outliers(cloud, a->sor);

@@ -3,10 +3,12 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <cstring>
 #include <fmt/format.h>
 
 #include "pitlab/core/kdtree.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab::estimators {
 
@@ -59,6 +61,62 @@ std::vector<std::size_t> inside(const PointCloud& cloud, const Polygon& area) {
   std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (area.contains(cloud.positions[i].head<2>())) kept.push_back(i);
+  return kept;
+}
+
+FieldCondition parse_field_condition(const std::string& text) {
+  static const std::pair<const char*, FieldCondition::Op> kOps[] = {{"<=", FieldCondition::Op::LessEqual}, {">=", FieldCondition::Op::GreaterEqual},
+                                                                    {"==", FieldCondition::Op::Equal},     {"!=", FieldCondition::Op::NotEqual},
+                                                                    {"<", FieldCondition::Op::Less},       {">", FieldCondition::Op::Greater}};
+  for (const auto& [symbol, op] : kOps) {
+    const auto at = text.find(symbol);
+    if (at == std::string::npos) continue;
+    auto trim = [](std::string s) {
+      const auto a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+      return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+    };
+    FieldCondition c;
+    c.field = trim(text.substr(0, at));
+    c.op = op;
+    const std::string number = trim(text.substr(at + std::strlen(symbol)));
+    const auto v = parse_double(number);
+    if (c.field.empty() || !v || !std::isfinite(*v))
+      throw InputError({}, fmt::format("'{}' is not FIELD OP NUMBER (e.g. track_length>=3, z>-50)", text));
+    c.value = *v;
+    return c;
+  }
+  throw InputError({}, fmt::format("'{}' has no comparison (< <= > >= == !=)", text));
+}
+
+std::vector<std::size_t> satisfying(const PointCloud& cloud, const std::vector<FieldCondition>& conditions) {
+  std::vector<const ScalarField*> fields;
+  std::vector<int> axis;
+  for (const FieldCondition& c : conditions) {
+    const int k = c.field == "x" ? 0 : c.field == "y" ? 1 : c.field == "z" ? 2 : -1;
+    axis.push_back(k);
+    fields.push_back(k >= 0 ? nullptr : cloud.field(c.field));
+    if (k < 0 && !fields.back()) {
+      std::string have = "x, y, z";
+      for (const auto& f : cloud.fields) have += ", " + f.name;
+      throw InputError({}, fmt::format("the cloud has no field '{}' (it has {})", c.field, have));
+    }
+  }
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    bool ok = true;
+    for (std::size_t k = 0; ok && k < conditions.size(); ++k) {
+      const double v = axis[k] >= 0 ? cloud.positions[i](axis[k]) : fields[k]->values[i], t = conditions[k].value;
+      switch (conditions[k].op) {
+        case FieldCondition::Op::Less: ok = v < t; break;
+        case FieldCondition::Op::LessEqual: ok = v <= t; break;
+        case FieldCondition::Op::Greater: ok = v > t; break;
+        case FieldCondition::Op::GreaterEqual: ok = v >= t; break;
+        case FieldCondition::Op::Equal: ok = v == t; break;
+        case FieldCondition::Op::NotEqual: ok = v != t; break;
+      }
+    }
+    if (ok) kept.push_back(i);
+  }
   return kept;
 }
 

@@ -102,6 +102,10 @@ std::vector<Case> cases() {
                  s.append(reinterpret_cast<const char*>(v), sizeof v);
                  return s;
                }(), conv});
+  // Thresholds on a cloud's own fields (filter --keep).
+  c.push_back({"keep_unknown_field", "c.csv", enu("x,y,z\n0,0,0\n1,1,1\n"), "filter {f} --keep 'views>2' -o {o}.ply", {"no field 'views'"}});
+  c.push_back({"keep_no_number", "c.csv", enu("x,y,z\n0,0,0\n1,1,1\n"), "filter {f} --keep 'z<<3' -o {o}.ply", {"--keep", "z<<3"}, false});
+  c.push_back({"keep_no_operator", "c.csv", enu("x,y,z\n0,0,0\n1,1,1\n"), "filter {f} --keep z -o {o}.ply", {"--keep", "no comparison"}, false});
   // LAS (core/las.hpp: its own tests build files byte by byte; here, through the commands).
   c.push_back({"las_text", "c.las", "x,y,z\n1,2,3\n", info, {"LASF"}});
   c.push_back({"las_header_cut", "c.las", "LASF" + std::string(60, '\0'), info});

@@ -54,3 +54,34 @@ TEST(Clip, KeepsThePointsInsideThePolygon) {
 
 }  // namespace
 }  // namespace pitlab::estimators
+
+namespace pitlab::estimators {
+namespace {
+
+// Thresholds on a cloud's own values (pitlab filter --keep): five sparse points with their track
+// lengths and reprojection errors, one a blunder 100 m below; the survivors counted by hand.
+TEST(FieldConditions, KeepThePointsThatSatisfyEveryCondition) {
+  PointCloud c;
+  for (int i = 0; i < 5; ++i) c.positions.emplace_back(i, 0, i == 3 ? -100.0 : 1.0);
+  c.add_field("track_length").values = {2, 3, 5, 7, 3};
+  c.add_field("reprojection_error_px").values = {0.5, 2.5, 0.9, 0.4, std::nan("")};
+  const auto keep = [&](std::vector<std::string> texts) {
+    std::vector<FieldCondition> conditions;
+    for (const auto& t : texts) conditions.push_back(parse_field_condition(t));
+    return satisfying(c, conditions);
+  };
+  EXPECT_EQ(keep({"track_length>=3"}), (std::vector<std::size_t>{1, 2, 3, 4}));
+  EXPECT_EQ(keep({"track_length >= 3", "reprojection_error_px < 2"}), (std::vector<std::size_t>{2, 3}));  // NaN fails "<"
+  EXPECT_EQ(keep({"z>-50", "track_length>=3", "reprojection_error_px<2"}), (std::vector<std::size_t>{2}));
+  EXPECT_EQ(keep({"track_length==3"}), (std::vector<std::size_t>{1, 4}));
+  EXPECT_EQ(keep({"reprojection_error_px!=0.5"}), (std::vector<std::size_t>{1, 2, 3, 4}));
+  EXPECT_EQ(keep({"x<=1"}), (std::vector<std::size_t>{0, 1}));
+  EXPECT_THROW(keep({"views>2"}), InputError);
+  EXPECT_THROW(parse_field_condition("track_length"), InputError);
+  EXPECT_THROW(parse_field_condition("track_length>three"), InputError);
+  EXPECT_THROW(parse_field_condition(">3"), InputError);
+  EXPECT_THROW(parse_field_condition("z<1e999"), InputError);
+}
+
+}  // namespace
+}  // namespace pitlab::estimators

@@ -37,4 +37,20 @@ OutlierResult statistical_outliers(const PointCloud& cloud, const OutlierOptions
 // InputError otherwise).
 std::vector<std::size_t> inside(const PointCloud& cloud, const Polygon& area);
 
+// A threshold on a point's own value: one of the cloud's fields (the sparse cloud's track_length
+// and reprojection_error_px, a dense cloud's views or sigma_m, a LAS file's classification) or a
+// coordinate (x, y, z), compared with a number. NaN satisfies no comparison but "!=".
+struct FieldCondition {
+  enum class Op { Less, LessEqual, Greater, GreaterEqual, Equal, NotEqual };
+  std::string field;
+  Op op = Op::Less;
+  double value = 0.0;
+};
+// Parses "FIELD OP NUMBER" (OP one of < <= > >= == !=, spaces optional, e.g. "track_length>=3");
+// throws InputError naming the text otherwise.
+FieldCondition parse_field_condition(const std::string& text);
+// Indices (ascending) of the points satisfying every condition; InputError naming a field the
+// cloud lacks (and the fields it has).
+std::vector<std::size_t> satisfying(const PointCloud& cloud, const std::vector<FieldCondition>& conditions);
+
 }  // namespace pitlab::estimators

@@ -620,12 +620,19 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
   const Raster truth_dsm = read_geotiff(out / "scene/dsm.tif");
   const Raster err = dsm_error(est, truth_dsm);
   write_geotiff(dir / "dsm_error.tif", err);
-  std::vector<double> dz;
-  for (double v : err.values)
-    if (!std::isnan(v)) dz.push_back(v);
-  // The truth's cells the estimate could cover: those of the estimate's grid the truth has data at.
+  // The truth's cells the estimate could cover: those of the estimate's grid inside the scene's
+  // extent (the area flown and clipped to; a turned pool's grid also holds its bounding box's
+  // corners) where the truth has data.
+  const Polygon extent = read_polygon(out / "scene/extent.geojson", est.frame);
   const Raster truth_on_grid = dsm_error(Raster::filled(est.width, est.height, est.transform, est.frame, 0.0), truth_dsm);
-  const std::size_t truth_cells = truth_on_grid.valid_count();
+  std::vector<double> dz;
+  std::size_t truth_cells = 0;
+  for (int r = 0; r < err.height; ++r)
+    for (int c = 0; c < err.width; ++c) {
+      if (!extent.contains(err.transform.cell_center(c, r))) continue;
+      truth_cells += !std::isnan(truth_on_grid.at(c, r));
+      if (!std::isnan(err.at(c, r))) dz.push_back(err.at(c, r));
+    }
   json dsm{{"resolution_m", est.transform.cell_width}, {"method", s.dsm.method}, {"truth", "scene/dsm.tif"},
            {"coverage_fraction", truth_cells ? static_cast<double>(dz.size()) / static_cast<double>(truth_cells) : 0.0}};
   if (!dz.empty()) {

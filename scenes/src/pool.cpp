@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "mesh_builder.hpp"
 
 namespace pitlab::scenes {
@@ -15,6 +18,7 @@ PoolOptions parse_pool(const ConfigNode& n) {
   o.deck_width_m = n.get("deck_width_m", o.deck_width_m, Range::positive());
   o.coping_width_m = n.get("coping_width_m", o.coping_width_m, Range::non_negative());
   o.surround_m = n.get("surround_m", o.surround_m, Range::non_negative());
+  o.rotation_deg = n.get("rotation_deg", o.rotation_deg, Range::closed(-180, 180));
   if (o.deep_depth_m < o.shallow_depth_m)
     throw n.error_at("deep_depth_m", fmt::format("depth profile inverted: deep_depth_m {} is less than shallow_depth_m {}",
                                                  o.deep_depth_m, o.shallow_depth_m));
@@ -27,6 +31,12 @@ PoolOptions parse_pool(const ConfigNode& n) {
 
 double pool_volume_closed_form(const PoolOptions& o) {
   return o.length_m * o.width_m * 0.5 * (o.shallow_depth_m + o.deep_depth_m);
+}
+
+Eigen::Vector2d pool_to_enu(const PoolOptions& o, const Eigen::Vector2d& layout) {
+  if (o.rotation_deg == 0.0) return layout;  // exactly: the unrotated scene's files stay as they were
+  const double a = o.rotation_deg * std::numbers::pi / 180, c = std::cos(a), s = std::sin(a);
+  return {c * layout.x() - s * layout.y(), s * layout.x() + c * layout.y()};
 }
 
 Mesh make_pool_solid(const PoolOptions& o, double base_depth_m) {
@@ -80,24 +90,32 @@ Mesh make_pool_solid(const PoolOptions& o, double base_depth_m) {
   b.polygon(w_side, west, Material::Hidden);
   b.polygon(e_side, east, Material::Hidden);
   b.polygon({base[0][0], base[1][0], base[1][1], base[0][1]}, down, Material::Hidden);
-  return b.take();
+  Mesh solid = b.take();
+  if (o.rotation_deg != 0.0)
+    for (const auto v : solid.vertices()) {
+      const MeshPoint q = solid.point(v);
+      const Eigen::Vector2d r = pool_to_enu(o, {q.x(), q.y()});
+      solid.point(v) = MeshPoint(r.x(), r.y(), q.z());
+    }
+  return solid;
 }
 
 namespace {
-Polygon rectangle(double hx, double hy, const Frame& frame) {
+Polygon rectangle(const PoolOptions& o, double hx, double hy, const Frame& frame) {
   Polygon p;
   p.frame = frame;
-  p.outer = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
+  for (const Eigen::Vector2d& c : {Eigen::Vector2d(-hx, -hy), Eigen::Vector2d(hx, -hy), Eigen::Vector2d(hx, hy), Eigen::Vector2d(-hx, hy)})
+    p.outer.push_back(pool_to_enu(o, c));
   return p;
 }
 }  // namespace
 
 Polygon pool_deck_outline(const PoolOptions& o, const Frame& frame) {
-  return rectangle(o.length_m / 2 + o.deck_width_m, o.width_m / 2 + o.deck_width_m, frame);
+  return rectangle(o, o.length_m / 2 + o.deck_width_m, o.width_m / 2 + o.deck_width_m, frame);
 }
 
 Polygon pool_basin_outline(const PoolOptions& o, const Frame& frame) {
-  return rectangle(o.length_m / 2, o.width_m / 2, frame);
+  return rectangle(o, o.length_m / 2, o.width_m / 2, frame);
 }
 
 }  // namespace pitlab::scenes

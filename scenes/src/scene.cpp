@@ -221,8 +221,9 @@ void build_pool(BuiltScene& b, TargetSite& site) {
 
   // The solid spans the deck extent from the deck plane z = 0 down to its base; the basin is
   // what the box lacks.
+  // The footprint from the layout (a turned pool's bounding box is larger than it).
   const auto bbox = CGAL::Polygon_mesh_processing::bbox(b.ground.mesh);
-  const double box = (bbox.xmax() - bbox.xmin()) * (bbox.ymax() - bbox.ymin()) * (0.0 - bbox.zmin());
+  const double box = (p.length_m + 2 * (p.deck_width_m + p.surround_m)) * (p.width_m + 2 * (p.deck_width_m + p.surround_m)) * (0.0 - bbox.zmin());
   b.volumes.push_back({"pool_below_deck", box - enclosed_volume(b.ground.mesh), pool_volume_closed_form(p),
                        "water volume of the empty basin up to the deck plane (z = 0), inside the basin outline (mask)"});
 
@@ -231,7 +232,7 @@ void build_pool(BuiltScene& b, TargetSite& site) {
   // Perimeter layouts run along the middle of the deck; a centre target would sit on the basin
   // floor, which place_targets rejects as off the allowed area.
   const double ex = p.length_m / 2 + p.deck_width_m / 2, ey = p.width_m / 2 + p.deck_width_m / 2;
-  site.perimeter = {{-ex, -ey}, {ex, -ey}, {ex, ey}, {-ex, ey}};
+  site.perimeter = {pool_to_enu(p, {-ex, -ey}), pool_to_enu(p, {ex, -ey}), pool_to_enu(p, {ex, ey}), pool_to_enu(p, {-ex, ey})};
   site.centre = {0.0, 0.0};
 }
 

@@ -1,5 +1,6 @@
 // The pool scene against closed-form geometry: volumes, solid validity, DSM heights, targets.
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "../core/test_util.hpp"
@@ -50,22 +51,50 @@ TEST_P(PoolShapes, DsmEqualsAnalyticSurfaceAwayFromWalls) {
     const bool in_basin = dx < 0 && dy < 0;
     const double truth = in_basin ? -(o.shallow_depth_m + (o.deep_depth_m - o.shallow_depth_m) * (x + o.length_m / 2) / o.length_m) : 0.0;
     basin += in_basin;
-    const auto z = s.height(x, y);
+    // (x, y) along the pool's length and width; the scene's ENU turned by rotation_deg (closed form).
+    const double a = o.rotation_deg * std::numbers::pi / 180;
+    const auto z = s.height(std::cos(a) * x - std::sin(a) * y, std::sin(a) * x + std::cos(a) * y);
     ASSERT_TRUE(z.has_value());
     EXPECT_NEAR(*z, truth, kHeightTol_m) << "at " << x << ", " << y;
   }
   EXPECT_GT(basin, 200);  // the sample covers the floor, not just the deck
   // The surround is flat at deck level out to its edge, and nothing lies beyond it.
-  EXPECT_NEAR(*s.height(hx + o.surround_m - 0.5, 0), 0.0, kHeightTol_m);
-  EXPECT_FALSE(s.height(hx + o.surround_m + 1, 0).has_value());
+  const double a = o.rotation_deg * std::numbers::pi / 180;
+  EXPECT_NEAR(*s.height(std::cos(a) * (hx + o.surround_m - 0.5), std::sin(a) * (hx + o.surround_m - 0.5)), 0.0, kHeightTol_m);
+  EXPECT_FALSE(s.height(std::cos(a) * (hx + o.surround_m + 1), std::sin(a) * (hx + o.surround_m + 1)).has_value());
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, PoolShapes,
                          ::testing::Values(PoolOptions{}, PoolOptions{50.0, 21.0, 1.8, 1.8, 3.0, 0.3},
-                                           PoolOptions{10.3, 4.7, 0.9, 3.4, 2.2, 0.2}));
+                                           PoolOptions{10.3, 4.7, 0.9, 3.4, 2.2, 0.2},
+                                           PoolOptions{25.0, 12.5, 1.2, 2.0, 5.0, 0.3, 20.0, 33.0},     // turned (issue 27)
+                                           PoolOptions{10.3, 4.7, 0.9, 3.4, 2.2, 0.2, 20.0, -121.5}));
 
 std::string scene_yaml(const std::string& pool, const std::string& targets = "") {
   return "name: t\nseed: 5\nanchor: {lat_deg: 47.5, lon_deg: 19.0, h_m: 110}\npool:\n" + pool + targets;
+}
+
+// A turned pool's scene: its truth volume (the solid's, by the divergence theorem over the turned
+// mesh) equals the closed form, its mask and extent are the turned rectangles (same areas), and its
+// targets lie on the turned deck, clear of the basin.
+TEST(PoolScene, TurnedPoolKeepsItsVolumeAndTargetsOnTheDeck) {
+  TempDir dir;
+  test::write_file(dir / "s.yaml", scene_yaml("  length_m: 25\n  rotation_deg: 40\n", "targets: {layout: perimeter, count: 8, check_count: 3, size_m: 1}\n"));
+  const BuiltScene b = build_scene(load_scene(dir / "s.yaml"));
+  EXPECT_NEAR(b.volumes[0].mesh_m3 / (25.0 * 12.5 * (1.2 + 2.0) / 2), 1.0, kVolumeRelTol);
+  EXPECT_NEAR(b.mask.area(), 25.0 * 12.5, 1e-9);
+  EXPECT_NEAR(b.extent.area(), 35.0 * 22.5, 1e-9);
+  const double a = 40 * std::numbers::pi / 180;
+  EXPECT_TRUE(b.mask.contains({std::cos(a) * 12.0, std::sin(a) * 12.0}));   // near the deep end, along the turned axis
+  EXPECT_FALSE(b.mask.contains({12.0, 0.0 - 9.0}));
+  ASSERT_EQ(b.targets.points.size(), 8u);
+  for (const auto& g : b.targets.points) {
+    // Back into the pool's own axes: on the deck, outside the basin by the disc's radius.
+    const double x = std::cos(a) * g.position.x() + std::sin(a) * g.position.y(), y = -std::sin(a) * g.position.x() + std::cos(a) * g.position.y();
+    EXPECT_TRUE(std::abs(x) > 12.5 + 0.5 || std::abs(y) > 6.25 + 0.5) << g.id;
+    EXPECT_LE(std::abs(x), 17.5 - 0.5) << g.id;
+    EXPECT_LE(std::abs(y), 11.25 - 0.5) << g.id;
+  }
 }
 
 TEST(PoolScene, BuildsTruthAndTargets) {

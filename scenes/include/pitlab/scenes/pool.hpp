@@ -5,9 +5,13 @@
 // plane, the anchor's ellipsoidal height). The basin spans x in [-L/2, L/2] (east, shallow end at
 // -L/2) and y in [-W/2, W/2] (north), with vertical walls and a floor sloping linearly from the
 // shallow depth to the deep depth (equal depths give a flat floor). A flat deck (the coping and
-// surround) of width `deck_width_m` frames it. The pool is empty (dry).
+// surround) of width `deck_width_m` frames it. The pool is empty (dry). With `rotation_deg` the
+// whole site (basin, deck, surround, outlines, the targets' perimeter) is turned about the
+// origin by that angle, counter-clockwise from east seen from above: real basins are rarely
+// aligned with east, and a flight's lines then cross the walls obliquely.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 
 #include "pitlab/core/config.hpp"
@@ -25,7 +29,11 @@ struct PoolOptions {
   double coping_width_m = 0.3;  // appearance only: a stone band around the basin edge
   double surround_m = 20.0;      // flat lawn around the deck at deck level, scenery
                                  // outside the scene's extent, so that images near its edge see ground, not void
+  double rotation_deg = 0.0;     // the long axis's azimuth, counter-clockwise from east, in [-180, 180]
 };
+
+// A point of the unrotated layout (x along the length, y along the width) in the scene's ENU.
+Eigen::Vector2d pool_to_enu(const PoolOptions& o, const Eigen::Vector2d& layout);
 
 PoolOptions parse_pool(const ConfigNode& node);  // throws InputError naming the field
 
@@ -35,7 +43,8 @@ double pool_volume_closed_form(const PoolOptions& o);
 
 // The ground as a closed solid: deck, walls and floor on top, vertical skirts and a flat base
 // `base_depth_m` below the deepest floor point, so that the volume below the deck plane inside the
-// deck extent is box_volume - enclosed_volume(mesh).
+// deck extent is footprint area x depth - enclosed_volume(mesh) (the footprint: the surround's
+// outer rectangle, (L + 2 (deck + surround)) x (W + 2 (deck + surround)), turned with the pool).
 Mesh make_pool_solid(const PoolOptions& o, double base_depth_m = 1.0);
 
 // The deck extent (outer edge) and the basin outline (the volume mask), in ENU metres.

@@ -31,6 +31,15 @@ Camera camera_for(const std::string& spec, int width, int height) {
   std::optional<double> scale;  // a flight file states its render scale
   if (fs::exists(spec)) {
     const ConfigNode root = ConfigNode::load(spec);
+    if (root.has("fx_px")) {
+      // Calibrated in pixels (core/camera.hpp): scaled to the images, nothing else assumed.
+      const Camera calibrated = parse_calibrated_camera(root);
+      try {
+        return scaled_to(calibrated, width, height);
+      } catch (const InputError& e) {
+        throw InputError({spec}, "--camera: " + e.message());
+      }
+    }
     if (root.has("plan")) {
       const sim::CameraChoice c = sim::load_flight(spec).camera;
       sensor = c.sensor, scale = c.scale;

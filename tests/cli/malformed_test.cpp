@@ -248,6 +248,12 @@ std::vector<Case> cases() {
   c.push_back({"images_column_x", "i.csv", enu("name,x,y,z\na.png,1,2,30\n"), recon, {"i.csv:2", "column 'x'"}});
   c.push_back({"images_xyz_without_frame", "i.csv", "name,x_m,y_m,z_m\na.png,1,2,30\n", recon, {"frame"}});
   c.push_back({"images_latitude_95", "i.csv", "name,lat_deg,lon_deg,h_m\na.png,95,8,500\n", recon, {"i.csv:2"}});
+  // Cameras calibrated in pixels (core/camera.hpp), against the 547 x 365 px image.
+  const std::string cam = "reconstruct {d}/images --camera {f} -o {o}";
+  c.push_back({"camera_other_aspect", "cam.yaml", "width_px: 4000\nheight_px: 3000\nfx_px: 3000\n", cam, {"--camera", "aspect"}});
+  c.push_back({"camera_bad_origin", "cam.yaml", "width_px: 547\nheight_px: 365\nfx_px: 400\npixel_origin: top_left\n", cam, {"cam.yaml:4", "pixel_origin"}});
+  c.push_back({"camera_no_focal", "cam.yaml", "width_px: 547\nheight_px: 365\nfx_px: -400\n", cam, {"cam.yaml:3", "fx_px"}});
+  c.push_back({"camera_point_outside", "cam.yaml", "width_px: 547\nheight_px: 365\nfx_px: 400\ncx_px: 900\n", cam, {"cam.yaml:4", "cx_px"}});
   return c;
 }
 

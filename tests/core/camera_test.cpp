@@ -3,6 +3,8 @@
 #include <opencv2/calib3d.hpp>
 
 #include "pitlab/core/camera.hpp"
+#include "pitlab/core/config.hpp"
+#include "pitlab/core/error.hpp"
 #include "pitlab/core/pose.hpp"
 #include "pitlab/core/transform.hpp"
 #include "test_util.hpp"
@@ -90,6 +92,43 @@ TEST(Similarity3, InverseAndComposition) {
   EXPECT_NEAR(((a * b) * x - a * (b * x)).norm(), 0.0, 1e-12);
   EXPECT_NEAR((a.inverse() * (a * x) - x).norm(), 0.0, 1e-12);
   EXPECT_TRUE((a.matrix() * x.homogeneous()).head<3>().isApprox(a * x, 1e-14));
+}
+
+// A camera calibrated in pixels in each tool's convention, converted to pitlab's (OpenCV's: the
+// first pixel's centre at (0, 0)). COLMAP puts (0, 0) at the first pixel's corner, so its cx is
+// 0.5 larger for the same point (COLMAP's documentation, "Camera models"); Metashape states cx, cy
+// as offsets from the image centre w / 2 in corner coordinates (Agisoft Metashape User Manual,
+// appendix "Camera models": u = w / 2 + cx + x f), so pitlab's cx is (w - 1) / 2 + cx.
+TEST(Camera, CalibratedInPixelsInEachConvention) {
+  auto parse = [](const std::string& yaml) { return parse_calibrated_camera(ConfigNode::parse(yaml, "cam.yaml")); };
+  const std::string size = "width_px: 4000\nheight_px: 3000\nfx_px: 3000\n";
+  const Camera centred = parse(size);
+  EXPECT_DOUBLE_EQ(centred.cx_px, 1999.5);
+  EXPECT_DOUBLE_EQ(centred.cy_px, 1499.5);
+  EXPECT_DOUBLE_EQ(centred.fy_px, 3000);
+  const Camera opencv = parse(size + "fy_px: 3001\ncx_px: 2010.25\ncy_px: 1490\ndistortion: {k1: -0.1, p2: 0.001}\n");
+  EXPECT_DOUBLE_EQ(opencv.cx_px, 2010.25);
+  EXPECT_DOUBLE_EQ(opencv.fy_px, 3001);
+  EXPECT_DOUBLE_EQ(opencv.distortion.k1, -0.1);
+  EXPECT_DOUBLE_EQ(opencv.distortion.p2, 0.001);
+  const Camera colmap = parse(size + "cx_px: 2010.75\ncy_px: 1490.5\npixel_origin: pixel_corner\n");
+  EXPECT_DOUBLE_EQ(colmap.cx_px, 2010.25);
+  EXPECT_DOUBLE_EQ(colmap.cy_px, 1490.0);
+  EXPECT_DOUBLE_EQ(parse(size + "pixel_origin: pixel_corner\n").cx_px, 1999.5);  // W / 2 there is the centre
+  const Camera metashape = parse(size + "cx_px: 10.75\ncy_px: -9.5\npixel_origin: image_centre\n");
+  EXPECT_DOUBLE_EQ(metashape.cx_px, 2010.25);
+  EXPECT_DOUBLE_EQ(metashape.cy_px, 1490.0);
+  // Scaled to images of half the size: a centred point stays centred, the focal length halves.
+  const Camera half = scaled_to(centred, 2000, 1500);
+  EXPECT_DOUBLE_EQ(half.cx_px, 999.5);
+  EXPECT_DOUBLE_EQ(half.fx_px, 1500);
+  EXPECT_DOUBLE_EQ(scaled_to(opencv, 2000, 1500).cx_px, (2010.25 + 0.5) / 2 - 0.5);
+  EXPECT_THROW(scaled_to(centred, 2000, 2000), InputError);  // another aspect ratio
+  EXPECT_THROW(parse("width_px: 4000\nheight_px: 3000\n"), InputError);                        // no focal length
+  EXPECT_THROW(parse(size + "pixel_origin: top_left\n"), InputError);
+  EXPECT_THROW(parse(size + "cx_px: 5000\n"), InputError);                                      // outside the image
+  EXPECT_THROW(parse(size + "skew: 0\n"), InputError);                                          // unknown key
+  EXPECT_THROW(parse(size + "distortion: {k4: 0.1}\n"), InputError);
 }
 
 }  // namespace

@@ -45,4 +45,27 @@ struct Camera {
   std::string problem() const;
 };
 
+// A camera calibrated in pixels, as Metashape, OpenCV or COLMAP report it (a camera YAML of its
+// own, `pitlab reconstruct --camera FILE`):
+//   model: "FC6310S calibrated"        # optional
+//   width_px: 5472
+//   height_px: 3648
+//   fx_px: 3666.7
+//   fy_px: 3666.7                      # optional: fx_px
+//   cx_px: 2735.9                      # optional: the image centre
+//   cy_px: 1822.4
+//   pixel_origin: pixel_centre         # or pixel_corner: (0, 0) is the first pixel's top-left
+//                                      # corner (COLMAP, Pix4D; the centre then is W / 2), not its centre
+//                                      # (OpenCV, pitlab: (W - 1) / 2); image_centre: cx, cy are offsets
+//                                      # from the image's centre (Metashape's cx, cy)
+//   distortion: {k1: 0, k2: 0, k3: 0, p1: 0, p2: 0}   # OpenCV's Brown-Conrady, normalised coordinates
+// Converted to pitlab's convention (pixel centres at whole coordinates). Throws InputError naming
+// file:line:column and key.
+class ConfigNode;
+Camera parse_calibrated_camera(const ConfigNode& node);
+// The same camera for images `width` x `height` px (the calibration's resolution scaled: the
+// focal length and the principal point scale with the image, pixel centres kept aligned); the
+// aspect ratio must agree within half a pixel, else InputError.
+Camera scaled_to(const Camera& c, int width, int height);
+
 }  // namespace pitlab

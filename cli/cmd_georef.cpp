@@ -66,11 +66,15 @@ Runner add_georef(CLI::App& app) {
       ->check(CLI::IsMember({"position-vector", "coordinate-frame"}));
   sub->add_flag("--no-snoop", a->no_snoop, "keep every control point (no Baarda data snooping)");
   sub->add_flag("--no-gnss", a->no_gnss, "gcp-ba: leave the images' GNSS positions out of the adjustment");
-  sub->add_option("--gnss-sigma-h", a->gnss_h, "gcp-ba: horizontal sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
-  sub->add_option("--gnss-sigma-v", a->gnss_v, "gcp-ba: vertical sigma of the GNSS positions, m")->check(CLI::PositiveNumber);
+  auto* gh = sub->add_option("--gnss-sigma-h", a->gnss_h,
+                             "gcp-ba: horizontal sigma of the GNSS positions, m (default: the prior reconstruct used, recorded in "
+                             "reconstruction.json; else 0.05)")
+                 ->check(CLI::PositiveNumber);
+  auto* gv = sub->add_option("--gnss-sigma-v", a->gnss_v, "gcp-ba: vertical sigma of the GNSS positions, m (default: reconstruct's prior; else 0.10)")
+                 ->check(CLI::PositiveNumber);
   sub->add_option("--gsd-m", a->gsd_m, "ground sample distance, to state the accuracy in GSD")->check(CLI::PositiveNumber);
   sub->add_option("-o,--output", a->out, "output directory")->required();
-  return [a]() {
+  return [a, gh, gv]() {
     const fs::path recon(a->recon), out(a->out);
     std::vector<std::string> names;
     estimators::BundleProblem model = estimators::bundle_problem_of(recon / "colmap", names);
@@ -105,6 +109,11 @@ Runner add_georef(CLI::App& app) {
     // GCP-BA: the GNSS positions join as camera-centre priors when they are in the work frame (the
     // reconstruction's `positions_frame`), as Metashape combines camera and marker accuracy.
     const std::string positions_frame = rj.is_object() ? rj.value("positions_frame", "") : "";
+    // The positions weighed as reconstruct weighed them, unless told otherwise.
+    if (rj.is_object() && rj.contains("prior_sigma_m") && rj["prior_sigma_m"].is_array() && rj["prior_sigma_m"].size() == 3) {
+      if (gh->count() == 0) a->gnss_h = rj["prior_sigma_m"][0].get<double>();
+      if (gv->count() == 0) a->gnss_v = rj["prior_sigma_m"][2].get<double>();
+    }
     std::size_t gnss_priors = 0;
     if (o.method == estimators::GeorefMethod::GcpBundle && !a->no_gnss && positions_frame == work.to_string())
       for (std::size_t i = 0; i < names.size(); ++i)
@@ -141,6 +150,7 @@ Runner add_georef(CLI::App& app) {
     j["schema_version"] = 1;
     j["method"] = estimators::to_string(r.method);
     j["gnss_priors"] = gnss_priors;
+    if (gnss_priors) j["gnss_sigma_m"] = {a->gnss_h, a->gnss_h, a->gnss_v};
     j["frame"] = work.to_string();
     const auto& p = r.helmert.parameters;
     const Eigen::Matrix3d& R = r.helmert.dst_from_src.rotation;  // exact; the EPSG angles are its small-angle part
@@ -178,7 +188,7 @@ Runner add_georef(CLI::App& app) {
     fmt::print("method:  {} ({} control points used, {} rejected{}{})\n", estimators::to_string(r.method),
                std::count_if(r.targets.begin(), r.targets.end(), [](const auto& t) { return t.used; }), r.rejected.size(),
                r.rejected.empty() ? "" : ": " + fmt::format("{}", fmt::join(r.rejected, ", ")),
-               gnss_priors ? fmt::format("; {} GNSS camera positions as priors", gnss_priors) : "");
+               gnss_priors ? fmt::format("; {} GNSS camera positions as priors, sigma {} / {} m", gnss_priors, a->gnss_h, a->gnss_v) : "");
     if (!r.unobserved.empty())
       fmt::print("warning: {} surveyed target(s) seen in fewer than {} images, not used: {}\n", r.unobserved.size(), o.min_views,
                  fmt::join(r.unobserved, ", "));

@@ -214,6 +214,7 @@ std::vector<fs::path> write_reconstruction(const fs::path& dir, const Reconstruc
   j["frame"] = main && main->model.georeferenced ? rec.positions_frame.to_string() : "unknown (arbitrary model frame and scale)";
   j["georeferenced"] = main && main->model.georeferenced;
   j["positions_frame"] = rec.positions_frame.to_string();
+  if (rec.prior_sigma_m) j["prior_sigma_m"] = {rec.prior_sigma_m->x(), rec.prior_sigma_m->y(), rec.prior_sigma_m->z()};
   j["camera_input"] = camera_json(rec.camera);
   j["pose_convention"] = "world_from_cam rotation (rows) and centre_m: X_world = R X_cam + centre; camera axes x right, y down, z forward";
   j["pairs"] = {{"candidate", rec.candidate_pairs}, {"verified", rec.verified_pairs}};

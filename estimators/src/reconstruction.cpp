@@ -56,6 +56,7 @@ void sfm_components(Reconstruction& rec, const std::vector<Features>& feats, con
   const std::vector<int> counts(rec.features.begin(), rec.features.end());
   const bool priors = o.position_priors && rec.positions_frame.is_georeferenced() &&
                       std::all_of(images.begin(), images.end(), [](const ImageInput& i) { return i.position.has_value(); });
+  if (priors) rec.prior_sigma_m = o.prior_sigma_m;
   std::vector<bool> free(n, true);
   for (;;) {
     std::vector<PairMatches> pairs;

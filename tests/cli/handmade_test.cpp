@@ -108,8 +108,12 @@ TEST(HandmadeScene, PoolSurveyedWithShippedDefaultsIsWithinOnePercent) {
                                      "--target-diameter-m 0.8 --prior-sigma-h 0.02 --prior-sigma-v 0.04 -o {}/rec",
                                      images.string(), d, d, d, d));
   ASSERT_EQ(r.code, 0) << r.err;
-  r = pitlab(dir, fmt::format("--log-level warn georef {0}/rec --gcps {0}/gcps.csv --method gcp-ba --gnss-sigma-h 0.02 --gnss-sigma-v 0.04 -o {0}/geo", d));
+  // The GNSS positions weighed in GCP-BA as reconstruct weighed them (reconstruction.json's
+  // prior_sigma_m), with no option repeating them (issue 27).
+  r = pitlab(dir, fmt::format("--log-level warn georef {0}/rec --gcps {0}/gcps.csv --method gcp-ba -o {0}/geo", d));
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_json_file(dir / "rec/reconstruction.json")["prior_sigma_m"], nlohmann::json::parse("[0.02, 0.02, 0.04]"));
+  EXPECT_EQ(read_json_file(dir / "geo/georef.json")["gnss_sigma_m"], nlohmann::json::parse("[0.02, 0.02, 0.04]"));
   // The check points against their survey: within 2 GSD (8 cm) in 3D, a survey's own tolerance.
   const auto geo = read_json_file(dir / "geo/georef.json");
   ASSERT_TRUE(geo.contains("check_accuracy")) << geo.dump();

@@ -65,6 +65,10 @@ struct Reconstruction {
   std::vector<Component> components; // largest first; components[0] is "the" model
   std::vector<int> unregistered;     // images in no component
   StageTimes times;
+  // The sigmas the positions entered the adjustment with (ReconstructionOptions::prior_sigma_m);
+  // none when they did not (no positions, or position_priors off). Recorded so that a later
+  // GCP-BA (pitlab georef) weighs the same positions the same way by default.
+  std::optional<Eigen::Vector3d> prior_sigma_m;
 };
 
 // Throws InputError: fewer than 2 images, an unreadable image or one with no features (naming the

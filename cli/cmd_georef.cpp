@@ -1,9 +1,10 @@
-// pitlab georef RECON_DIR --gcps GCPS.csv [--targets T.csv] [--method helmert|gcp-ba] -o DIR:
+// pitlab georef RECON_DIR --gcps GCPS.csv [--targets T.csv | --marks gcp_list.txt] [--method helmert|gcp-ba] -o DIR:
 // georeferencing of a sparse reconstruction with surveyed targets (estimators/georef.hpp), the
 // control points' fit and the check points' accuracy (validation/accuracy.hpp).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <map>
+#include <set>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -15,6 +16,7 @@
 #include "pitlab/core/csv.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/gcp_io.hpp"
+#include "pitlab/core/text.hpp"
 #include "pitlab/estimators/georef.hpp"
 #include "pitlab/estimators/model_io.hpp"
 #include "pitlab/validation/accuracy.hpp"
@@ -24,22 +26,71 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 namespace {
 
-// targets.csv of `pitlab reconstruct --targets`: id, image (name), x_px, y_px, ...
-std::vector<estimators::TargetObservation> read_target_observations(const fs::path& path, const std::vector<std::string>& names) {
-  std::map<std::string, int> index;
-  for (std::size_t i = 0; i < names.size(); ++i) index[names[i]] = static_cast<int>(i);
+// Image observations of the targets ("marks"), with the reconstruction's images: `all` (every
+// input image, reconstruction.json) tells a typo from an image SfM left out.
+struct MarkImages {
+  std::map<std::string, int> registered;  // model image name -> index
+  std::set<std::string> all;              // empty: not recorded (every unknown name is refused)
+};
+int image_index(const MarkImages& images, const std::string& name, const Location& where, std::size_t& unregistered) {
+  if (const auto it = images.registered.find(name); it != images.registered.end()) return it->second;
+  if (images.all.count(name)) return ++unregistered, -1;  // an input image SfM did not register: its marks cannot count
+  throw InputError(where, fmt::format("image '{}' is not one of the reconstruction's images", name));
+}
+
+// targets.csv of `pitlab reconstruct --targets` (or a user's marks in that form): columns by name,
+// id, image, x_px, y_px (others ignored), pixels with the first pixel's centre at (0, 0) (OpenCV),
+// or its corner with a "# pixels: corner" comment.
+std::vector<estimators::TargetObservation> read_target_observations(const fs::path& path, const MarkImages& images, std::size_t& unregistered) {
   CsvReader csv(path, ',');
-  if (!csv.next()) throw InputError({path.string()}, "empty target observation file");
+  if (!csv.next()) throw InputError({path.string()}, "empty target observation file (expected a header id,image,x_px,y_px)");
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < csv.fields().size(); ++i) col[std::string(csv.fields()[i])] = i;
+  for (const char* need : {"id", "image", "x_px", "y_px"})
+    if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("no column '{}' (expected id,image,x_px,y_px)", need));
+  const std::string pixels = comment_value(csv.comments(), "pixels");
+  if (!pixels.empty() && pixels != "centre" && pixels != "corner")
+    throw InputError({path.string(), 0, 0, "comment 'pixels'"}, fmt::format("'{}': expected centre (OpenCV's) or corner (the first pixel's corner at 0, 0)", pixels));
+  const double shift = pixels == "corner" ? -0.5 : 0.0;
   std::vector<estimators::TargetObservation> out;
   while (csv.next()) {
     const auto& f = csv.fields();
-    if (f.size() < 4) throw InputError(csv.where(0), "expected id,image,x_px,y_px");
-    const auto it = index.find(std::string(f[1]));
-    if (it == index.end()) continue;  // an image the model does not hold
+    if (f.size() < col.size()) throw InputError(csv.where(0), fmt::format("expected {} fields, found {}", col.size(), f.size()));
+    const int index = image_index(images, std::string(f[col["image"]]), csv.where(col["image"], "column 'image'"), unregistered);
     estimators::TargetObservation o;
-    o.id = std::string(f[0]), o.image = it->second;
-    o.pixel = {csv.number(2, "x_px"), csv.number(3, "y_px")};
-    if (!o.pixel.allFinite()) throw InputError(csv.where(2), "non-finite pixel");
+    o.id = std::string(f[col["id"]]);
+    if (o.id.empty()) throw InputError(csv.where(col["id"], "column 'id'"), "empty target id");
+    o.pixel = Eigen::Vector2d(csv.number(col["x_px"], "x_px"), csv.number(col["y_px"], "y_px")) + Eigen::Vector2d::Constant(shift);
+    if (!o.pixel.allFinite()) throw InputError(csv.where(col["x_px"]), "non-finite pixel");
+    if (index < 0) continue;
+    o.image = index;
+    out.push_back(o);
+  }
+  return out;
+}
+
+// OpenDroneMap's gcp_list.txt: a CRS line, then per mark "geo_x geo_y geo_z im_x im_y image gcp_name"
+// (whitespace separated), pixels with the image's top-left corner at (0, 0) (ODM's and OpenSfM's
+// convention: pitlab's + 0.5). The geo coordinates are not used: the GCPs' come from --gcps, matched
+// by name.
+std::vector<estimators::TargetObservation> read_odm_marks(const fs::path& path, const MarkImages& images, std::size_t& unregistered) {
+  CsvReader csv(path, 0);
+  if (!csv.next()) throw InputError({path.string()}, "empty gcp_list.txt (expected a CRS line, then one mark per line)");
+  std::vector<estimators::TargetObservation> out;
+  while (csv.next()) {
+    const auto& f = csv.fields();
+    if (f.size() < 7)
+      throw InputError(csv.where(0), fmt::format("expected 'geo_x geo_y geo_z im_x im_y image gcp_name', found {} fields (pitlab matches marks to "
+                                                 "--gcps by the GCP's name, the 7th)",
+                                                 f.size()));
+    for (std::size_t k = 0; k < 3; ++k) (void)csv.number(k, "geo");
+    estimators::TargetObservation o;
+    o.pixel = Eigen::Vector2d(csv.number(3, "im_x"), csv.number(4, "im_y")) - Eigen::Vector2d::Constant(0.5);
+    if (!o.pixel.allFinite()) throw InputError(csv.where(3), "non-finite pixel");
+    o.id = std::string(f[6]);
+    const int index = image_index(images, std::string(f[5]), csv.where(5, "image"), unregistered);
+    if (index < 0) continue;
+    o.image = index;
     out.push_back(o);
   }
   return out;
@@ -52,14 +103,18 @@ json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Runner add_georef(CLI::App& app) {
   auto* sub = app.add_subcommand("georef", "georeference a sparse reconstruction with GCPs (Helmert after SfM, or GCP-constrained BA)");
   struct Args {
-    std::string recon, gcps, targets, out, method = "helmert", convention = "position-vector";
+    std::string recon, gcps, targets, marks, out, method = "helmert", convention = "position-vector";
     double gsd_m = 0.0, gnss_h = 0.05, gnss_v = 0.10;
     bool no_snoop = false, no_gnss = false;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("RECON_DIR", a->recon, "output folder of pitlab reconstruct (colmap/, targets.csv)")->required();
   sub->add_option("--gcps", a->gcps, "surveyed GCP and check-point CSV (any frame: ENU, UTM, WGS84, ECEF)")->required();
-  sub->add_option("--targets", a->targets, "target observations (default RECON_DIR/targets.csv)");
+  auto* targets = sub->add_option("--targets", a->targets,
+                                  "target observations, CSV id,image,x_px,y_px (default RECON_DIR/targets.csv; pixels: the first pixel's centre at 0, 0, "
+                                  "or a '# pixels: corner' comment)");
+  sub->add_option("--marks", a->marks, "instead: OpenDroneMap's gcp_list.txt of marks (pixels from the image's corner), matched to --gcps by name")
+      ->excludes(targets);
   sub->add_option("--method", a->method, "helmert: 7-parameter fit after SfM (seed 001); gcp-ba: GCPs inside the bundle adjustment")
       ->check(CLI::IsMember({"helmert", "gcp-ba"}));
   sub->add_option("--convention", a->convention, "rotation sign convention of the reported angles")
@@ -78,8 +133,20 @@ Runner add_georef(CLI::App& app) {
     const fs::path recon(a->recon), out(a->out);
     std::vector<std::string> names;
     estimators::BundleProblem model = estimators::bundle_problem_of(recon / "colmap", names);
-    const auto obs = read_target_observations(a->targets.empty() ? recon / "targets.csv" : fs::path(a->targets), names);
+    // The reconstruction's record: image paths (for colours) and GNSS positions with their frame.
+    const json rj = fs::exists(recon / "reconstruction.json") ? read_json(recon / "reconstruction.json") : json();
+    MarkImages images;
+    for (std::size_t i = 0; i < names.size(); ++i) images.registered[names[i]] = static_cast<int>(i);
+    if (rj.is_object() && rj.contains("images"))
+      for (const auto& e : rj["images"])
+        if (e.contains("name")) images.all.insert(e["name"].get<std::string>());
+    std::size_t unregistered = 0;
+    const fs::path marks_file = !a->marks.empty() ? fs::path(a->marks) : a->targets.empty() ? recon / "targets.csv" : fs::path(a->targets);
+    const auto obs = !a->marks.empty() ? read_odm_marks(marks_file, images, unregistered) : read_target_observations(marks_file, images, unregistered);
+    if (unregistered > 0) spdlog::warn("{}: {} marks in images the reconstruction did not register, not used", marks_file.string(), unregistered);
     GcpSet gcps = read_gcp_csv(a->gcps);
+    for (const auto& ob : obs)
+      if (!gcps.find(ob.id)) throw InputError({marks_file.string()}, fmt::format("a mark names target '{}', which {} does not hold", ob.id, a->gcps));
     // Work in a local ENU frame with float64 (large UTM or ECEF numbers lose precision in a
     // model's float32 tools and make the similarity ill-conditioned): the GCPs' own ENU frame,
     // or one at the first GCP.
@@ -92,8 +159,6 @@ Runner add_georef(CLI::App& app) {
     for (auto& g : gcps.points) g.position = to_work(g.position);
     gcps.frame = work;
 
-    // The reconstruction's record: image paths (for colours) and GNSS positions with their frame.
-    const json rj = fs::exists(recon / "reconstruction.json") ? read_json(recon / "reconstruction.json") : json();
     std::map<std::string, fs::path> path_of;
     std::map<std::string, Eigen::Vector3d> position_of;
     if (rj.is_object() && rj.contains("images"))

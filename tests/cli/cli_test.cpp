@@ -17,6 +17,7 @@
 #include "run_pitlab.hpp"
 #include "pitlab/core/camera.hpp"
 #include "pitlab/core/cloud_io.hpp"
+#include "pitlab/core/csv.hpp"
 #include "pitlab/core/frame.hpp"
 #include "pitlab/core/orientation.hpp"
 #include "pitlab/core/gcp_io.hpp"
@@ -440,6 +441,38 @@ TEST(Cli, GeorefWithUtmGcps) {
     EXPECT_EQ(est.frame, utm);
     EXPECT_LT((est.find("C1")->position - in.find("C1")->position).norm(), 1e-3) << method;
   }
+  // The same marks as OpenDroneMap writes them (gcp_list.txt: a CRS line, then geo x y z, pixel x y
+  // from the image's corner, image, name), and as a CSV in the corner convention: the same check point.
+  std::string odm = "EPSG:" + std::to_string(utm.epsg()) + "\n", corner = "# pixels: corner\nimage,id,y_px,x_px\n";
+  {
+    CsvReader csv(dir / "rec/targets.csv", ',');
+    csv.next();
+    while (csv.next()) {
+      const auto& f = csv.fields();
+      const double x = csv.number(2, "x"), y = csv.number(3, "y");
+      odm += fmt::format("0 0 0 {:.4f} {:.4f} {} {}\n", x + 0.5, y + 0.5, f[1], f[0]);
+      corner += fmt::format("{},{},{:.4f},{:.4f}\n", f[1], f[0], y + 0.5, x + 0.5);  // columns by name, in another order
+    }
+  }
+  test::write_file(dir / "gcp_list.txt", odm);
+  test::write_file(dir / "corner.csv", corner);
+  for (const std::string& marks : {"--marks " + (dir / "gcp_list.txt").string(), "--targets " + (dir / "corner.csv").string()}) {
+    const Result r = pitlab(dir, "--log-level warn georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " " + marks +
+                                     " -o " + (dir / "m").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const GcpSet est = read_gcp_csv(dir / "m/targets_estimated_utm.csv"), in = read_gcp_csv(dir / "gcps.csv");
+    EXPECT_LT((est.find("C1")->position - in.find("C1")->position).norm(), 1e-3) << marks;
+  }
+  // A mark in an image the reconstruction does not have (a typo) names the line; one naming a
+  // target the GCP file lacks names it.
+  test::write_file(dir / "typo.txt", odm + "0 0 0 10 10 img09.jpg G1\n");
+  expect_one_line_error(pitlab(dir, "georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " --marks " +
+                                        (dir / "typo.txt").string() + " -o " + (dir / "x").string()),
+                        {"typo.txt:", "img09.jpg"});
+  test::write_file(dir / "short.txt", odm + "0 0 0 10 10 img0.jpg\n");
+  expect_one_line_error(pitlab(dir, "georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " --marks " +
+                                        (dir / "short.txt").string() + " -o " + (dir / "x").string()),
+                        {"short.txt:", "gcp_name"});
   test::write_file(dir / "rec/targets.csv", obs + "G9,img0.jpg,1,1\n");
   expect_one_line_error(pitlab(dir, "georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " -o " + (dir / "x").string()),
                         {"G9"});

@@ -247,6 +247,7 @@ std::vector<Case> cases() {
   c.push_back({"images_header_only", "i.csv", enu("name,x_m,y_m,z_m\n"), recon});
   c.push_back({"images_column_x", "i.csv", enu("name,x,y,z\na.png,1,2,30\n"), recon, {"i.csv:2", "column 'x'"}});
   c.push_back({"images_xyz_without_frame", "i.csv", "name,x_m,y_m,z_m\na.png,1,2,30\n", recon, {"frame"}});
+  c.push_back({"images_local_frame", "i.csv", "# frame: local\nname,x_m,y_m,z_m\na.png,1,2,30\n", recon, {"frame", "local"}});
   c.push_back({"images_latitude_95", "i.csv", "name,lat_deg,lon_deg,h_m\na.png,95,8,500\n", recon, {"i.csv:2"}});
   // Cameras calibrated in pixels (core/camera.hpp), against the 547 x 365 px image.
   const std::string cam = "reconstruct {d}/images --camera {f} -o {o}";

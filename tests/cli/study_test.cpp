@@ -333,7 +333,7 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
         "] dense_epoch: would run: pitlab densify georef_epoch/model --step 2 --matcher patchmatch --cache cache/dense --area "
         "scene/mask.geojson -o dense_epoch\n",
         "] cloud_epoch: would run: pitlab filter dense_epoch/dense.ply -o cloud_epoch/cloud.ply",
-        "] icp: would run: pitlab icp cloud/cloud.ply cloud_epoch/cloud.ply -o icp\n",
+        "] icp: would run: pitlab icp cloud/cloud.ply cloud_epoch/cloud.ply --stable-area scene/epochs/epoch_2/stable.tif -o icp\n",
         "--mask scene/mask.geojson --systematic-from icp/icp.json --stable",
         "--external georef/georef.json georef_epoch/georef.json", "] report: would run\n"})
     EXPECT_THAT(r.out, HasSubstr(line));

@@ -65,7 +65,8 @@ TEST(CsvCloud, WrongFieldCountAndMissingColumns) {
   PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "c.csv"), "c.csv:3", "expected 3 fields, found 2");
   test::write_file(dir / "d.csv", "x,y,h\n1,2,3\n");
   PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "d.csv"), "d.csv:1", "x, y and z");
-  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "d.las"), "d.las", "unknown point-cloud extension");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "d.e57"), "d.e57", "unknown point-cloud extension");
+  PITLAB_EXPECT_INPUT_ERROR(read_cloud(dir / "d.laz"), "d.laz", "LASzip");
 }
 
 TEST(GcpCsv, RoundTrip) {

@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct M3C2Args {
-  std::string ref, comp, out, frame, core = "all", core_file, central = "mean", orient = "up";
+  std::string ref, comp, out, frame, core = "all", core_file, central = "mean", orient = "up", quantile = "welch";
   std::vector<std::string> external;  // two georef.json files
   std::vector<std::string> registration;  // icp.json / georef.json files whose covariances add
   std::vector<double> check_ref, check_comp;  // rmse_x, rmse_y, rmse_z, count
@@ -139,6 +139,10 @@ Runner add_m3c2(CLI::App& app) {
   sub->add_option("--central", a->central, "mean (with standard deviation) or median (with IQR / 1.349)")->check(CLI::IsMember({"mean", "median"}));
   sub->add_option("--orient", a->orient, "normal orientation: up, sensor (fields sensor_x/y/z) or towards:X,Y,Z");
   sub->add_option("--registration-error", a->o.registration_error_m, "registration error added to the LoD, m")->check(CLI::NonNegativeNumber);
+  sub->add_option("--lod-quantile", a->quantile,
+                  "the LoD95's multiplier: welch (Student's t at Welch-Satterthwaite's degrees of freedom: few points per cylinder) or "
+                  "normal (1.96, as CloudCompare and py4dgeo)")
+      ->check(CLI::IsMember({"welch", "normal"}));
   sub->add_option("--registration-covariance", a->registration,
                   "icp.json (its covariance) and/or georef.json files (their datum sigmas), added: the registration uncertainty propagated into "
                   "each distance as M3C2-EP does (writes lod95_ep_m, significant_ep)");
@@ -155,6 +159,7 @@ Runner add_m3c2(CLI::App& app) {
     CloudReadOptions ro;
     if (!a->frame.empty()) ro.default_frame = frame_option(a->frame, "--frame");
     a->o.central = a->central == "median" ? estimators::CentralValue::Median : estimators::CentralValue::Mean;
+    a->o.lod_quantile = a->quantile == "normal" ? estimators::LodQuantile::Normal : estimators::LodQuantile::Welch;
     parse_orientation(a->orient, a->o);
     if (!a->registration.empty()) a->o.registration = registration_from(a->registration);
     if (const std::string p = a->o.problem(); !p.empty()) throw InputError({}, p);
@@ -190,7 +195,7 @@ Runner add_m3c2(CLI::App& app) {
     j["compared"] = a->comp;
     j["frame"] = ref.frame.to_string();
     j["options"] = {{"normal_scales_m", a->o.normal_scales_m}, {"projection_scale_m", a->o.projection_scale_m},
-                    {"max_depth_m", a->o.max_depth_m}, {"central", a->central}, {"orientation", a->orient},
+                    {"max_depth_m", a->o.max_depth_m}, {"central", a->central}, {"lod_quantile", a->quantile}, {"orientation", a->orient},
                     {"registration_error_m", a->o.registration_error_m}, {"min_cylinder_points", a->o.min_cylinder_points},
                     {"core", a->core_file.empty() ? a->core : a->core_file}};
     j["summary"] = {{"core_points", s.core_points}, {"computed", s.computed}, {"no_normal", s.no_normal},

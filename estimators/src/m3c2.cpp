@@ -1,5 +1,7 @@
 #include "pitlab/estimators/m3c2.hpp"
 
+#include <boost/math/distributions/students_t.hpp>
+
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
@@ -18,6 +20,18 @@
 namespace pitlab::estimators {
 
 namespace {
+
+// The 97.5 % quantile of Student's t with Welch-Satterthwaite's degrees of freedom for a sum of
+// variances v1 (from n1 points), v2 (from n2) and a known vk (Welch 1947, Biometrika 34;
+// Satterthwaite 1946): nu = (v1 + v2 + vk)^2 / (v1^2 / (n1 - 1) + v2^2 / (n2 - 1)); 1.96 in the
+// limit of many points (or when the known part dominates).
+double welch_t975(double v1, std::size_t n1, double v2, std::size_t n2, double vk) {
+  const double denom = (n1 > 1 ? v1 * v1 / static_cast<double>(n1 - 1) : 0.0) + (n2 > 1 ? v2 * v2 / static_cast<double>(n2 - 1) : 0.0);
+  const double total = v1 + v2 + vk;
+  if (!(denom > 0.0) || !(total > 0.0)) return 1.959963984540054;
+  const double nu = std::min(total * total / denom, 1e6);
+  return boost::math::quantile(boost::math::students_t(std::max(nu, 1.0)), 0.975);
+}
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -231,7 +245,7 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
   const KdTree3 &ref_tree = *ref_tree_ptr, &cmp_tree = *cmp_tree_ptr;
   const double radius = 0.5 * o.projection_scale_m;
   const double f_critical = external ? external->critical_value() : kNaN;
-  const double t95 = 1.96;
+  const double t95 = 1.96;  // Lague et al.'s (LodQuantile::Normal)
 
   std::vector<M3C2Point> out(core.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, core.size(), 256), [&](const auto& range) {
@@ -286,14 +300,20 @@ std::vector<M3C2Point> m3c2(const PointCloud& reference, const PointCloud& compa
       r.sigma1_m = s1.sigma;
       r.sigma2_m = s2.sigma;
       r.distance_m = s2.central - s1.central;
-      r.lod95_m = t95 * (std::sqrt(s1.sigma * s1.sigma / r.n1 + s2.sigma * s2.sigma / r.n2) + o.registration_error_m);
+      const double v1 = s1.sigma * s1.sigma / r.n1, v2 = s2.sigma * s2.sigma / r.n2;
+      const bool welch = o.lod_quantile == LodQuantile::Welch;
+      r.lod95_m = (welch ? welch_t975(v1, r.n1, v2, r.n2, 0.0) : t95) * (std::sqrt(v1 + v2) + o.registration_error_m);
       r.significant = std::abs(r.distance_m) > r.lod95_m;
       if (o.registration) {
         Eigen::Matrix<double, 6, 1> a;
         a.head<3>() = (core[i] - o.registration->centre).cross(n);  // both in the clouds' frame, not the local one
         a.tail<3>() = n;
         r.sigma_reg_m = std::sqrt(std::max(a.dot(o.registration->covariance * a), 0.0));
-        r.lod95_ep_m = t95 * std::sqrt(s1.sigma * s1.sigma / r.n1 + s2.sigma * s2.sigma / r.n2 + r.sigma_reg_m * r.sigma_reg_m);
+        // Student's t at Welch-Satterthwaite's degrees of freedom: the two spreads are estimated
+        // from n1, n2 points (few at survey densities: 5-10 in a 3 m cylinder at 1 m spacing), the
+        // registration variance is stated (infinite degrees of freedom).
+        const double vr = r.sigma_reg_m * r.sigma_reg_m;
+        r.lod95_ep_m = (welch ? welch_t975(v1, r.n1, v2, r.n2, vr) : t95) * std::sqrt(v1 + v2 + vr);
         r.significant_ep = std::abs(r.distance_m) > r.lod95_ep_m;
       }
       r.c_xy_m = std::abs(r.distance_m) * n.head<2>().norm();

@@ -3,6 +3,7 @@
 // 2013's definition (no k-d tree, no cylinder slicing: every point tested against every core
 // point), and the external test of seed 002 (Eq. 5-6) against a published F table value.
 #include <Eigen/Eigenvalues>
+#include <boost/math/distributions/students_t.hpp>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -98,7 +99,11 @@ M3C2Point brute_force(const PointCloud& ref, const PointCloud& cmp, const Eigen:
   stats(t2, c2, r.sigma2_m);
   r.status = M3C2Status::Ok;
   r.distance_m = c2 - c1;
-  r.lod95_m = 1.96 * (std::sqrt(r.sigma1_m * r.sigma1_m / r.n1 + r.sigma2_m * r.sigma2_m / r.n2) + o.registration_error_m);
+  // Student's t at Welch-Satterthwaite's degrees of freedom (the default LoD quantile), or 1.96.
+  const double v1 = r.sigma1_m * r.sigma1_m / r.n1, v2 = r.sigma2_m * r.sigma2_m / r.n2;
+  const double nu = (v1 + v2) * (v1 + v2) / (v1 * v1 / (r.n1 - 1) + v2 * v2 / (r.n2 - 1));
+  const double q = o.lod_quantile == LodQuantile::Normal ? 1.96 : boost::math::quantile(boost::math::students_t(nu), 0.975);
+  r.lod95_m = q * (std::sqrt(v1 + v2) + o.registration_error_m);
   return r;
 }
 
@@ -202,6 +207,44 @@ TEST(M3C2, ParallelPlanesGiveTheOffsetAndTheAnalyticLevelOfDetection) {
   // LoD95 is a 95 % interval for the distance: coverage 95 % +- 3 binomial sd (0.9 % each).
   EXPECT_NEAR(static_cast<double>(covered) / n, 0.95, 0.027);
   std::cout << "mean distance " << sum / n << " m, LoD / analytic " << lod_ratio_sum / n << ", coverage " << covered / n << "\n";
+}
+
+// Few points per cylinder (about 7 at 8 points / m^2 in a 1 m cylinder, 1 cm noise, two planes
+// 5 cm apart): a spread estimated from 7 points makes 1.96 too small (the sample sigma's own
+// scatter), so Lague et al.'s LoD95 (LodQuantile::Normal) holds the known offset less often than
+// 95 %, and the default, Student's t at Welch-Satterthwaite's degrees of freedom, about 95 % of
+// the time (LoD95 and LoD95_EP alike: no registration error here). Tolerances: about 1,400 disjoint cylinders with 5 points or more, binomial sd
+// 0.6 %; 2.3 sd.
+TEST(M3C2, FewPointsPerCylinderNeedStudentsT) {
+  const double sigma = 0.01, offset = 0.05;
+  const auto flat = [](double, double) { return 0.0; };
+  const PointCloud ref = noisy_surface(flat, 60.0, 8.0, sigma, 13), cmp = noisy_surface(flat, 60.0, 8.0, sigma, 14, offset);
+  M3C2Options o;
+  o.normal_scales_m = {3.0};
+  o.projection_scale_m = 1.0;
+  o.max_depth_m = 0.5;
+  o.registration = RegistrationCovariance{};  // zero: LoD95_EP is LoD95
+  const auto core = grid_cores(1.0, 59.0, 1.2);
+  M3C2Options normal = o;
+  normal.lod_quantile = LodQuantile::Normal;
+  const auto rl = m3c2(ref, cmp, core, normal), rw = m3c2(ref, cmp, core, o);
+  std::size_t n = 0, in_lague = 0, in_ep = 0, points = 0;
+  for (std::size_t i = 0; i < rw.size(); ++i) {
+    const M3C2Point &p = rw[i], &l = rl[i];
+    if (p.status != M3C2Status::Ok) continue;
+    ++n, points += p.n1 + p.n2;
+    in_lague += std::abs(l.distance_m - offset) <= l.lod95_m;
+    in_ep += std::abs(p.distance_m - offset) <= p.lod95_ep_m;
+    EXPECT_NEAR(p.lod95_ep_m, p.lod95_m, 1e-12);
+    EXPECT_GT(p.lod95_m, l.lod95_m);
+    EXPECT_NEAR(l.lod95_ep_m, l.lod95_m, 1e-12);
+  }
+  ASSERT_GT(n, 1200u);  // cylinders with fewer than 5 points are skipped (min_cylinder_points)
+  const double lague = static_cast<double>(in_lague) / static_cast<double>(n), ep = static_cast<double>(in_ep) / static_cast<double>(n);
+  EXPECT_LT(lague, 0.935);
+  EXPECT_NEAR(ep, 0.95, 0.014);
+  std::printf("%.1f points per cylinder and epoch: LoD95 with 1.96 covers %.3f, with Welch's t %.3f of %zu\n",
+              static_cast<double>(points) / (2.0 * static_cast<double>(n)), lague, ep, n);
 }
 
 // No change: the internal test should flag about alpha = 5 % of independent core points; the

@@ -16,9 +16,13 @@
 //      and a count n.
 //   3. distance = central(compare) - central(reference): positive where the compared surface lies on
 //      the normal's side (with +Z normals: above, i.e. deposition). The change vector is distance * n.
-//   4. LoD95 = 1.96 (sqrt(sigma1^2 / n1 + sigma2^2 / n2) + reg), reg the registration error (Lague et
-//      al. 2013 Eq. 1, as CloudCompare and py4dgeo compute it); significant when |distance| > LoD95
-//      (the internal test, seed 002 Eq. 1).
+//   4. LoD95 = t (sqrt(sigma1^2 / n1 + sigma2^2 / n2) + reg), reg the registration error (Lague et
+//      al. 2013 Eq. 1); significant when |distance| > LoD95 (the internal test, seed 002 Eq. 1).
+//      t: by default the 97.5 % quantile of Student's t at Welch-Satterthwaite's degrees of freedom
+//      (the spreads are estimated from n1 and n2 points; a 3 m cylinder at 1 m spacing holds 5-10,
+//      where Lague et al.'s 1.96 held the truth at 92.7 % of 2.6 million core points of the ray-cast
+//      pit and Welch's t at 95.0 %, docs/change_detection.md); `lod_quantile = Normal` gives 1.96,
+//      as Lague et al., CloudCompare and py4dgeo compute it (for comparisons with them).
 //   5. external test (seed 002 Eq. 5-6): sigma_c^2 = nx^2 (sx1^2 + sx2^2) + ny^2 (sy1^2 + sy2^2) +
 //      nz^2 (sz1^2 + sz2^2) from the check-point RMSE per axis of each epoch, sigma_cr^2 = sigma_c^2 +
 //      sigma_xy^2 + sigma_z^2 with the RTK sigmas of the check points, T = c^2 / (3 sigma_cr^2),
@@ -53,6 +57,7 @@ enum class NormalOrientation : std::uint8_t {
 };
 
 enum class CentralValue : std::uint8_t { Mean, Median };
+enum class LodQuantile : std::uint8_t { Welch, Normal };
 
 // The registration's uncertainty as M3C2-EP propagates it (Winiwarter, Anders, Schroeder & Hoefle
 // 2021, ISPRS J. Photogramm. Remote Sens. 178, "M3C2-EP: Pushing the limits of 3D topographic
@@ -61,8 +66,11 @@ enum class CentralValue : std::uint8_t { Mean, Median };
 // georeferencing's datum sigma is its translation block alone), the two epochs' added when each
 // has its own. At a core point p with normal n the distance moves by a . x for a correction x,
 // a = [(p - centre) x n, n], so its registration variance is a^T C a; the interval is then
-//   LoD95_EP = 1.96 sqrt(sigma1^2 / n1 + sigma2^2 / n2 + a^T C a),
-// the variances in quadrature (Lague et al.'s reg adds linearly). Not propagated here: the
+//   LoD95_EP = t sqrt(sigma1^2 / n1 + sigma2^2 / n2 + a^T C a),
+// the variances in quadrature (Lague et al.'s reg adds linearly), t the 97.5 % quantile of
+// Student's t at Welch-Satterthwaite's degrees of freedom (the spreads are estimated from n1, n2
+// points, a^T C a is stated): 1.96 for many points, 2.2-2.6 for the 5-10 points a cylinder holds
+// at 1 m spacing, where 1.96 covered 93 % (docs/sweeps.md); with lod_quantile Normal, 1.96. Not propagated here: the
 // points' own measurement covariances (M3C2-EP's other half); the spread terms stand for them.
 struct RegistrationCovariance {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
@@ -79,6 +87,7 @@ struct M3C2Options {
   int min_normal_points = 3;                    // fewer within D/2: no normal
   int min_cylinder_points = 5;                  // fewer in a cylinder: no distance (sigma is then unreliable)
   double registration_error_m = 0.0;            // reg in the LoD
+  LodQuantile lod_quantile = LodQuantile::Welch;  // the LoD's multiplier: Student's t (Welch) or 1.96
   std::optional<RegistrationCovariance> registration;  // gives LoD95_EP beside LoD95
   std::string problem() const;                  // empty when usable
 };

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <fmt/format.h>
 #include <fstream>
 #include <sstream>
@@ -63,6 +64,14 @@ Camera camera_of(const std::string& model, int w, int h, const std::vector<doubl
   return c;
 }
 
+// An id read as a number: whole and within int64's range (a double cast to an integer outside it
+// is undefined behaviour; a fuzzed 1.1e31 reached it).
+long id_of(double v, const fs::path& file, std::size_t line, const char* what) {
+  if (!(std::isfinite(v) && v == std::floor(v) && std::abs(v) < 9.0e15))
+    throw InputError({file.string(), line}, fmt::format("{} {} is not a whole number of at most 15 digits", what, v));
+  return static_cast<long>(v);
+}
+
 }  // namespace
 
 ColmapModel read_colmap_text(const fs::path& dir) {
@@ -117,7 +126,7 @@ ColmapModel read_colmap_text(const fs::path& dir) {
         im.points2d = static_cast<int>(p.size() / 3);
         for (std::size_t j = 0; j + 2 < p.size(); j += 3) {
           im.xy.emplace_back(p[j] - 0.5, p[j + 1] - 0.5);
-          im.point3d_ids.push_back(static_cast<long>(p[j + 2]));
+          im.point3d_ids.push_back(id_of(p[j + 2], imgs, lines[k + 1].first, "POINT3D_ID"));
           im.triangulated += p[j + 2] >= 0;
         }
         points_line.back() = lines[k + 1].first;
@@ -133,11 +142,13 @@ ColmapModel read_colmap_text(const fs::path& dir) {
   for (const auto& [n, text] : data_lines(pts)) {
     const std::vector<double> v = numbers(text, pts, n);
     if (v.size() < 8 || (v.size() - 8) % 2 != 0) throw InputError({pts.string(), n}, "expected POINT3D_ID X Y Z R G B ERROR TRACK[]");
-    const long id = static_cast<long>(v[0]);
+    const long id = id_of(v[0], pts, n, "POINT3D_ID");
     if (const auto [it, added] = point_line.emplace(id, n); !added)
       throw InputError({pts.string(), n}, fmt::format("duplicate point id {} (first on line {})", id, it->second));
     for (std::size_t j = 8; j + 1 < v.size(); j += 2) {
-      const auto im = image_of.find(static_cast<int>(v[j]));
+      const long image_id = id_of(v[j], pts, n, "track IMAGE_ID");
+      const auto im = image_id >= std::numeric_limits<int>::min() && image_id <= std::numeric_limits<int>::max() ? image_of.find(static_cast<int>(image_id))
+                                                                                                                 : image_of.end();
       if (im == image_of.end())
         throw InputError({pts.string(), n}, fmt::format("point {}'s track names image {}, which images.txt lacks", id, v[j]));
       if (!(v[j + 1] >= 0 && v[j + 1] < im->second->points2d))

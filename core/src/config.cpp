@@ -194,6 +194,9 @@ nlohmann::json read_json(const std::filesystem::path& path) {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError({path.string(), 0, 0, fmt::format("byte {}", e.byte)}, "malformed JSON");
+  } catch (const nlohmann::json::exception& e) {
+    // A number beyond a double (out_of_range 406: fuzzed '...e529') and the like.
+    throw InputError({path.string()}, fmt::format("malformed JSON: {}", e.what()));
   }
 }
 

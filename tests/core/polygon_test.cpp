@@ -3,6 +3,7 @@
 #include "pitlab/core/polygon.hpp"
 #include "pitlab/core/image_list.hpp"
 #include "pitlab/core/ply.hpp"
+#include "pitlab/core/colmap_io.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "test_util.hpp"
 
@@ -85,6 +86,20 @@ TEST(FuzzFindings, EachIsAnInputError) {
   EXPECT_EQ(c.colors[0].r, 255);
   EXPECT_EQ(c.colors[0].g, 0);
   EXPECT_EQ(c.colors[0].b, 0);
+  // The 5-minute runs of 2026-12-22: a JSON number beyond a double (nlohmann's out_of_range
+  // escaped) and a COLMAP id of 1.1e31 cast to an integer (undefined behaviour).
+  test::write_file(dir / "big.geojson", R"({"type": "Polygon", "coordinates": [[[0, 0], [8888888888888888088888881800715437e529, 0], [1, 1]]]})");
+  PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "big.geojson"), "big.geojson", "malformed JSON");
+  std::filesystem::create_directories(dir / "model");
+  test::write_file(dir / "model/cameras.txt", "1 PINHOLE 640 480 800 800 320 240\n");
+  test::write_file(dir / "model/images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n10 20 7\n");
+  test::write_file(dir / "model/points3D.txt", "11111111111111111111111111111111 1 2 3 255 0 0 0.5 1 0\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_colmap_text(dir / "model"), "points3D.txt:1", "POINT3D_ID");
+  test::write_file(dir / "model/points3D.txt", "7 1 2 3 255 0 0 0.5 1e31 0\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_colmap_text(dir / "model"), "points3D.txt:1", "IMAGE_ID");
+  test::write_file(dir / "model/points3D.txt", "7 1 2 3 255 0 0 0.5 1 0\n");
+  test::write_file(dir / "model/images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n10 20 1e31\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_colmap_text(dir / "model"), "images.txt:2", "POINT3D_ID");
 }
 
 }  // namespace

@@ -45,7 +45,10 @@ std::vector<estimators::TargetObservation> read_target_observations(const fs::pa
   CsvReader csv(path, ',');
   if (!csv.next()) throw InputError({path.string()}, "empty target observation file (expected a header id,image,x_px,y_px)");
   std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < csv.fields().size(); ++i) col[std::string(csv.fields()[i])] = i;
+  const std::size_t columns = csv.fields().size();
+  for (std::size_t i = 0; i < columns; ++i)
+    if (!col.emplace(std::string(csv.fields()[i]), i).second)
+      throw InputError(csv.where(i, "header"), fmt::format("column '{}' appears twice", csv.fields()[i]));
   for (const char* need : {"id", "image", "x_px", "y_px"})
     if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("no column '{}' (expected id,image,x_px,y_px)", need));
   const std::string pixels = comment_value(csv.comments(), "pixels");
@@ -55,7 +58,7 @@ std::vector<estimators::TargetObservation> read_target_observations(const fs::pa
   std::vector<estimators::TargetObservation> out;
   while (csv.next()) {
     const auto& f = csv.fields();
-    if (f.size() < col.size()) throw InputError(csv.where(0), fmt::format("expected {} fields, found {}", col.size(), f.size()));
+    if (f.size() != columns) throw InputError(csv.where(0), fmt::format("expected {} fields, found {}", columns, f.size()));
     const int index = image_index(images, std::string(f[col["image"]]), csv.where(col["image"], "column 'image'"), unregistered);
     estimators::TargetObservation o;
     o.id = std::string(f[col["id"]]);

@@ -14,13 +14,18 @@ std::vector<PointPair> read_point_pairs(const std::filesystem::path& path) {
   CsvReader csv(path);
   if (!csv.next()) throw InputError({path.string()}, "empty file: expected a header line");
   std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < csv.fields().size(); ++i) col[std::string(csv.fields()[i])] = i;
+  const std::size_t columns = csv.fields().size();
+  for (std::size_t i = 0; i < columns; ++i)
+    if (!col.emplace(std::string(csv.fields()[i]), i).second)
+      throw InputError(csv.where(i, "header"), fmt::format("column '{}' appears twice", csv.fields()[i]));
   for (const char* need : {"id", "src_x", "src_y", "src_z", "dst_x", "dst_y", "dst_z"})
     if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("missing column '{}'", need));
   std::vector<PointPair> out;
   std::map<std::string, std::size_t> line_of;  // a point paired twice would count twice in the fit
   while (csv.next()) {
-    if (csv.fields().size() < col.size()) throw InputError(csv.where(csv.fields().size()), "too few fields");
+    // Every row as wide as the header (a named column's index may lie anywhere in it: fuzzing found a
+    // row shorter than the header read past its end).
+    if (csv.fields().size() != columns) throw InputError(csv.where(0), fmt::format("expected {} fields, found {}", columns, csv.fields().size()));
     PointPair p;
     p.id = std::string(csv.fields()[col["id"]]);
     if (p.id.empty()) throw InputError(csv.where(col["id"], "id"), "empty id");

@@ -140,6 +140,10 @@ std::vector<Case> cases() {
   c.push_back({"helmert_negative_sigma", "p.csv", "id,src_x,src_y,src_z,dst_x,dst_y,dst_z,dst_sx\n" "a,0,0,0,10,0,0,-1\nb,1,0,0,11,0,0,1\nc,0,1,0,10,1,0,1\nd,0,0,1,10,0,1,1\n", helmert, {"point a", "sigma"}});
   c.push_back({"helmert_overflow", "p.csv", hh + hp + "e,1e999,0,0,10,0,0\n", helmert, {"p.csv:6"}});
   c.push_back({"helmert_empty_id", "p.csv", hh + hp + ",2,2,2,12,2,2\n", helmert, {"p.csv:6"}});
+  // Fuzzing (2026-12-22): a header with repeated empty names put 'id' past a short row's end.
+  c.push_back({"helmert_empty_names", "p.csv", ",,,,,,,," + hh + "a,0,0\n", helmert, {"p.csv:1", "twice"}});
+  c.push_back({"helmert_short_row", "p.csv", "src_x,src_y,src_z,dst_x,dst_y,dst_z,id\n" + std::string("1,2,3,4,5,6,a\n") + "1,2\n", helmert, {"p.csv:3", "expected 7"}});
+  c.push_back({"helmert_column_twice", "p.csv", "id,src_x,src_x,src_y,src_z,dst_x,dst_y,dst_z\n", helmert, {"p.csv:1", "twice"}});
   c.push_back({"helmert_coincident", "p.csv", hh + "a,1,1,1,2,2,2\nb,1,1,1,2,2,2\nc,1,1,1,2,2,2\n", helmert});
   // Polygons (`filter --clip`), CSV and GeoJSON.
   const std::string clip = "filter {d}/cloud.csv --clip {f} -o {o}.ply";

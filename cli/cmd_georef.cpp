@@ -44,13 +44,8 @@ int image_index(const MarkImages& images, const std::string& name, const Locatio
 std::vector<estimators::TargetObservation> read_target_observations(const fs::path& path, const MarkImages& images, std::size_t& unregistered) {
   CsvReader csv(path, ',');
   if (!csv.next()) throw InputError({path.string()}, "empty target observation file (expected a header id,image,x_px,y_px)");
-  std::map<std::string, std::size_t> col;
+  auto col = header_columns(csv, {"id", "image", "x_px", "y_px"});
   const std::size_t columns = csv.fields().size();
-  for (std::size_t i = 0; i < columns; ++i)
-    if (!col.emplace(std::string(csv.fields()[i]), i).second)
-      throw InputError(csv.where(i, "header"), fmt::format("column '{}' appears twice", csv.fields()[i]));
-  for (const char* need : {"id", "image", "x_px", "y_px"})
-    if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("no column '{}' (expected id,image,x_px,y_px)", need));
   const std::string pixels = comment_value(csv.comments(), "pixels");
   if (!pixels.empty() && pixels != "centre" && pixels != "corner")
     throw InputError({path.string(), 0, 0, "comment 'pixels'"}, fmt::format("'{}': expected centre (OpenCV's) or corner (the first pixel's corner at 0, 0)", pixels));
@@ -59,12 +54,12 @@ std::vector<estimators::TargetObservation> read_target_observations(const fs::pa
   while (csv.next()) {
     const auto& f = csv.fields();
     if (f.size() != columns) throw InputError(csv.where(0), fmt::format("expected {} fields, found {}", columns, f.size()));
-    const int index = image_index(images, std::string(f[col["image"]]), csv.where(col["image"], "column 'image'"), unregistered);
+    const int index = image_index(images, std::string(f[col.at("image")]), csv.where(col.at("image"), "column 'image'"), unregistered);
     estimators::TargetObservation o;
-    o.id = std::string(f[col["id"]]);
-    if (o.id.empty()) throw InputError(csv.where(col["id"], "column 'id'"), "empty target id");
-    o.pixel = Eigen::Vector2d(csv.number(col["x_px"], "x_px"), csv.number(col["y_px"], "y_px")) + Eigen::Vector2d::Constant(shift);
-    if (!o.pixel.allFinite()) throw InputError(csv.where(col["x_px"]), "non-finite pixel");
+    o.id = std::string(f[col.at("id")]);
+    if (o.id.empty()) throw InputError(csv.where(col.at("id"), "column 'id'"), "empty target id");
+    o.pixel = Eigen::Vector2d(csv.number(col.at("x_px"), "x_px"), csv.number(col.at("y_px"), "y_px")) + Eigen::Vector2d::Constant(shift);
+    if (!o.pixel.allFinite()) throw InputError(csv.where(col.at("x_px")), "non-finite pixel");
     if (index < 0) continue;
     o.image = index;
     out.push_back(o);

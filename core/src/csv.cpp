@@ -83,6 +83,16 @@ double CsvReader::number(std::size_t k, std::string_view name) const {
   return *v;
 }
 
+std::map<std::string, std::size_t, std::less<>> header_columns(const CsvReader& csv, std::initializer_list<std::string_view> required) {
+  std::map<std::string, std::size_t, std::less<>> col;
+  for (std::size_t i = 0; i < csv.fields().size(); ++i)
+    if (!col.emplace(std::string(csv.fields()[i]), i).second)
+      throw InputError(csv.where(i, "header"), fmt::format("column '{}' appears twice", csv.fields()[i]));
+  for (const std::string_view need : required)
+    if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("missing column '{}'", need));
+  return col;
+}
+
 std::string comment_value(const std::vector<std::string>& comments, std::string_view key) {
   for (const auto& c : comments) {
     const auto colon = c.find(':');

@@ -13,13 +13,8 @@ namespace pitlab::estimators {
 std::vector<PointPair> read_point_pairs(const std::filesystem::path& path) {
   CsvReader csv(path);
   if (!csv.next()) throw InputError({path.string()}, "empty file: expected a header line");
-  std::map<std::string, std::size_t> col;
+  const auto col = header_columns(csv, {"id", "src_x", "src_y", "src_z", "dst_x", "dst_y", "dst_z"});
   const std::size_t columns = csv.fields().size();
-  for (std::size_t i = 0; i < columns; ++i)
-    if (!col.emplace(std::string(csv.fields()[i]), i).second)
-      throw InputError(csv.where(i, "header"), fmt::format("column '{}' appears twice", csv.fields()[i]));
-  for (const char* need : {"id", "src_x", "src_y", "src_z", "dst_x", "dst_y", "dst_z"})
-    if (!col.count(need)) throw InputError(csv.where(0, "header"), fmt::format("missing column '{}'", need));
   std::vector<PointPair> out;
   std::map<std::string, std::size_t> line_of;  // a point paired twice would count twice in the fit
   while (csv.next()) {
@@ -27,18 +22,18 @@ std::vector<PointPair> read_point_pairs(const std::filesystem::path& path) {
     // row shorter than the header read past its end).
     if (csv.fields().size() != columns) throw InputError(csv.where(0), fmt::format("expected {} fields, found {}", columns, csv.fields().size()));
     PointPair p;
-    p.id = std::string(csv.fields()[col["id"]]);
-    if (p.id.empty()) throw InputError(csv.where(col["id"], "id"), "empty id");
+    p.id = std::string(csv.fields()[col.at("id")]);
+    if (p.id.empty()) throw InputError(csv.where(col.at("id"), "id"), "empty id");
     if (const auto [it, added] = line_of.emplace(p.id, csv.line()); !added)
-      throw InputError(csv.where(col["id"], "id"), fmt::format("duplicate id '{}' (first on line {})", p.id, it->second));
+      throw InputError(csv.where(col.at("id"), "id"), fmt::format("duplicate id '{}' (first on line {})", p.id, it->second));
     const char* axes[] = {"x", "y", "z"};
     for (int a = 0; a < 3; ++a) {
       const std::string sx = fmt::format("src_{}", axes[a]), dx = fmt::format("dst_{}", axes[a]);
-      p.src(a) = csv.number(col[sx], sx);
-      p.dst(a) = csv.number(col[dx], dx);
+      p.src(a) = csv.number(col.at(sx), sx);
+      p.dst(a) = csv.number(col.at(dx), dx);
       const std::string ss = fmt::format("src_s{}", axes[a]), ds = fmt::format("dst_s{}", axes[a]);
-      if (col.count(ss)) p.src_sigma(a) = csv.number(col[ss], ss);
-      if (col.count(ds)) p.dst_sigma(a) = csv.number(col[ds], ds);
+      if (col.count(ss)) p.src_sigma(a) = csv.number(col.at(ss), ss);
+      if (col.count(ds)) p.dst_sigma(a) = csv.number(col.at(ds), ds);
     }
     if (!p.src.allFinite() || !p.dst.allFinite()) throw InputError(csv.where(0, "point " + p.id), "non-finite coordinate");
     out.push_back(p);

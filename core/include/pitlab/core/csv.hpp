@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <initializer_list>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,5 +51,10 @@ class CsvReader {
 
 // Value of a "key: value" comment among `comments` ("frame: UTM35N" -> "UTM35N"); empty if absent.
 std::string comment_value(const std::vector<std::string>& comments, std::string_view key);
+
+// The current line read as a header: each column's index by name. Throws InputError naming the
+// file, line and column for a name given twice or a `required` name missing (files whose columns
+// are read by name, in any order: a repeated name would hide the header's width).
+std::map<std::string, std::size_t, std::less<>> header_columns(const CsvReader& csv, std::initializer_list<std::string_view> required);
 
 }  // namespace pitlab

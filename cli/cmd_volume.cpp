@@ -33,6 +33,7 @@ namespace fs = std::filesystem;
 struct VolumeArgs {
   std::string before, after, mask, out, frame, sigma_before, sigma_after, plane_outside, stable, stable_outside, counts_before, counts_after;
   int ranges = 2;
+  std::optional<double> stable_buffer;  // metres; default two DoD cells
   bool correct_bias = false;
   std::vector<std::string> systematic_from;
   std::optional<double> plane;
@@ -142,6 +143,10 @@ Runner add_volume(CLI::App& app) {
   sub->add_flag("--correct-bias", a->correct_bias,
                 "with --stable(-outside): subtract the stable ground's mean DoD from every cell (the vertical step of co-registration on "
                 "stable terrain, Nuth & Kaab 2011); the terms then state the error left: the area's mean error minus the stable ground's");
+  sub->add_option("--stable-buffer", a->stable_buffer,
+                  "leave out stable cells within this distance (m) of the change or of the stable polygon's edge, where ramps of the "
+                  "gridding across walls and faces lie (default: two DoD cells)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--variogram-ranges", a->ranges, "spherical ranges fitted to the stable ground's variogram (1 or 2)")->check(CLI::Range(1, 2));
   sub->add_option("--min-coverage", a->o.min_coverage,
                   "share of the area that must have data (0-1); below it the volume is flagged incomplete (default 0.95)")
@@ -221,14 +226,14 @@ Runner add_volume(CLI::App& app) {
         if (!(s.frame == dod.frame)) throw InputError({a->stable}, "--stable: the raster's frame is not the DoD's");
         stable = Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 0.0);
         for (int r = 0; r < dod.height; ++r)
-          for (int c = 0; c < dod.width; ++c) {
-            const Eigen::Vector2d cr = s.transform.col_row(dod.transform.cell_center(c, r));
-            const int sc = static_cast<int>(std::floor(cr.x())), sr = static_cast<int>(std::floor(cr.y()));
-            if (sc >= 0 && sr >= 0 && sc < s.width && sr < s.height && s.at(sc, sr) > 0) stable.at(c, r) = 1.0;
-          }
+          for (int c = 0; c < dod.width; ++c)
+            if (s.value_at(dod.transform.cell_center(c, r)) > 0) stable.at(c, r) = 1.0;
       } else {
         stable = estimators::mask_fractions(dod, read_polygon(a->stable, dod.frame));
       }
+      for (double& x : stable.values) x = x >= 1.0 - 1e-9 ? 1.0 : 0.0;  // wholly stable cells
+      const double buffer = a->stable_buffer.value_or(2.0 * std::sqrt(dod.transform.cell_area()));
+      stable = estimators::eroded(stable, buffer);
       Raster w = o.mask ? estimators::mask_fractions(dod, *o.mask) : Raster::filled(dod.width, dod.height, dod.transform, dod.frame, 1.0);
       for (std::size_t i = 0; i < w.values.size(); ++i) w.values[i] = std::min(w.values[i], stable.values[i]) >= 1.0 - 1e-9 ? 1.0 : 0.0;
       estimators::VariogramOptions vo;
@@ -250,6 +255,7 @@ Runner add_volume(CLI::App& app) {
       const double area = static_cast<double>(z.size()) * dod.transform.cell_area();
       stable_record = {{"polygon", a->stable.empty() ? a->stable_outside : a->stable},
                        {"polygon_is", a->stable.empty() ? "the change: stable = the rest of the area" : "the stable ground"},
+                       {"buffer_m", buffer},
                        {"cells", z.size()},
                        {"area_m2", area},
                        {"mean_m", mean},

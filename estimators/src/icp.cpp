@@ -530,11 +530,7 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
     throw InputError({}, fmt::format("the stable mask's frame ({}) is not the clouds' ({})", o.stable_mask->frame.to_string(), moving.frame.to_string()));
   const auto is_stable = [&o](const Eigen::Vector2d& xy) {
     if (o.stable_area && !o.stable_area->contains(xy)) return false;
-    if (!o.stable_mask) return true;
-    const Eigen::Vector2d cr = o.stable_mask->transform.col_row(xy);
-    const double c = std::floor(cr.x()), r = std::floor(cr.y());
-    return c >= 0 && r >= 0 && c < o.stable_mask->width && r < o.stable_mask->height &&
-           o.stable_mask->at(static_cast<int>(c), static_cast<int>(r)) > 0;  // NaN compares false
+    return !o.stable_mask || o.stable_mask->value_at(xy) > 0;  // NaN (off the grid, nodata) compares false
   };
   if (o.stable_area || o.stable_mask) {
     for (std::size_t i = 0; i < moving.size(); ++i)

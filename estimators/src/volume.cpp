@@ -136,6 +136,23 @@ Raster minus_plane(const Raster& dem, double plane_z) {
   return d;
 }
 
+Raster eroded(const Raster& cells, double distance_m) {
+  if (!(distance_m >= 0)) throw InputError({}, fmt::format("erosion: distance must be >= 0 m (got {})", distance_m));
+  Raster out = Raster::filled(cells.width, cells.height, cells.transform, cells.frame, 0.0);
+  if (cells.width == 0 || cells.height == 0) return out;
+  // Padded by one cell of "inside" so that the grid's edge is not read as a boundary.
+  cv::Mat in(cells.height + 2, cells.width + 2, CV_8U, cv::Scalar(255));
+  for (int r = 0; r < cells.height; ++r)
+    for (int c = 0; c < cells.width; ++c) in.at<std::uint8_t>(r + 1, c + 1) = cells.at(c, r) > 0 ? 255 : 0;
+  cv::Mat dist;
+  cv::distanceTransform(in, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const double cell = std::sqrt(cells.transform.cell_area());
+  for (int r = 0; r < cells.height; ++r)
+    for (int c = 0; c < cells.width; ++c)
+      if (cells.at(c, r) > 0 && dist.at<float>(r + 1, c + 1) * cell > distance_m) out.at(c, r) = 1.0;
+  return out;
+}
+
 Raster mask_fractions(const Raster& grid, const Polygon& mask) {
   if (const std::string p = mask.problem(); !p.empty()) throw InputError({}, "mask polygon: " + p);
   if (!(mask.frame == grid.frame) && mask.frame.is_georeferenced())

@@ -564,8 +564,10 @@ TEST(Cli, VolumeAgainstAPlaneSurveyedOutsideAPolygon) {
 }
 
 // The DoD's error measured on stable ground (--stable-outside the change): a 100 x 100 m DoD of
-// 1 m cells with independent errors of sd 0.1 m and a 20 x 20 m cut of 1 m. The variogram of
-// the 9,600 stable cells is flat at 0.01 m^2 (a nugget), so the random term is
+// 1 m cells with independent errors of sd 0.1 m and a 20 x 20 m cut of 1 m. Stable are the 9,600
+// cells outside the cut less the 164 within the default buffer of two cells (the 24 x 24 box
+// around the cut less three cells at each corner, less the cut): 9,436. Their variogram is flat
+// at 0.01 m^2 (a nugget), so the random term is
 // sqrt(A A_c n) = sqrt(10,000 x 1 x 0.01) = 10 m^3 (+-10 %: the nugget of 9,600 cells is known to
 // 1.5 %, the fit's split between nugget and a short range is not), and the net is -400 m^3
 // within 4 of those sigmas. Without the option no such term is stated.
@@ -584,20 +586,22 @@ TEST(Cli, VolumeUncertaintyFromStableGround) {
   Result r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif --stable-outside {0}/cut.csv -o {0}/v", d));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto v = nlohmann::json::parse(test::read_file(dir / "v/volume.json"));
-  EXPECT_EQ(v["stable_ground"]["cells"].get<int>(), 9600);
+  EXPECT_EQ(v["stable_ground"]["cells"].get<int>(), 9436);
+  EXPECT_EQ(v["stable_ground"]["buffer_m"].get<double>(), 2.0);
   EXPECT_NEAR(v["stable_ground"]["empirical_variogram"]["variance_m2"].get<double>(), 0.01, 0.001);
   EXPECT_NEAR(v["error_model"]["measured"]["sill_m2"].get<double>(), 0.01, 0.001);
   const double random = v["sigma_net"]["random_m3"].get<double>(), total = v["sigma_net"]["total_m3"].get<double>();
   EXPECT_NEAR(random, 10.0, 1.0) << v["error_model"]["measured"];
   EXPECT_NEAR(v["net_m3"].get<double>(), -400.0, 4 * total);
-  EXPECT_NE(r.out.find("stable:  9600 cells"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stable:  9436 cells"), std::string::npos) << r.out;
   r = pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/after.tif -o {0}/w", d));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(test::read_file(dir / "w/volume.json"))["sigma_net"]["total_m3"].get<double>(), 0.0);
   // A later epoch 5 cm high everywhere (a datum offset): the net is 500 m^3 off, and the stable
   // ground's mean, subtracted (--correct-bias), takes it back to -400 m^3 within 4 sigmas. What is
-  // left is 400 (mean error of the cut's cells - the stable cells' mean), of closed form
-  // 0.1 x 400 x sqrt(1 / 400 + 1 / 9,600) = 2.04 m^3, the random term (+-15 %: the nugget fitted);
+  // left is the sum of the errors of the 564 cells that are not stable (the cut and the buffer)
+  // less 564 x the stable cells' mean, of closed form 0.1 sqrt(564 + 564^2 / 9,436) = 2.44 m^3,
+  // the random term (+-15 %: the nugget fitted);
   // no systematic term is left (none was stated), where adding the stable mean's own 1 mm (10 m^3)
   // to the area's 10 m^3 would state 14 m^3.
   for (double& z : after.values) z += 0.05;
@@ -622,7 +626,7 @@ TEST(Cli, VolumeUncertaintyFromStableGround) {
   EXPECT_NEAR(hc["stable_ground"]["bias_correction_m"].get<double>(), -0.05, 0.005);
   EXPECT_NEAR(hc["stable_ground"]["bias_sigma_m"].get<double>(), 0.001, 0.0005);
   EXPECT_NEAR(hc["net_m3"].get<double>(), -400.0, 4 * hc["sigma_net"]["total_m3"].get<double>());
-  EXPECT_NEAR(hc["sigma_net"]["random_m3"].get<double>(), 0.1 * 400 * std::sqrt(1.0 / 400 + 1.0 / 9600), 0.3);
+  EXPECT_NEAR(hc["sigma_net"]["random_m3"].get<double>(), 0.1 * std::sqrt(564.0 + 564.0 * 564.0 / 9436.0), 0.35);
   EXPECT_LT(hc["sigma_net"]["correlated_m3"].get<double>(), 1.0);
   EXPECT_EQ(hc["sigma_net"]["systematic_m3"].get<double>(), 0.0);
   expect_one_line_error(pitlab(dir, fmt::format("volume --before {0}/before.tif --after {0}/high.tif --correct-bias -o {0}/hx", d)),

@@ -205,7 +205,14 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
   crest.outer.pop_back();  // GeoJSON repeats the first vertex
   // The study takes the mean DoD of the unchanged ground inside the crest (the scene's map of the
   // works, stable.tif) off every cell (volume: {stable: unchanged, correct_bias: true}).
+  // Unchanged ground farther than the default buffer of two cells from the works (volume
+  // --stable-buffer): a cell is left out where any cell within two cells' distance is worked.
   const Raster works = read_geotiff(out / "scene/epochs/epoch_2/stable.tif");
+  auto unchanged = [&](int col, int row) {
+    const Eigen::Vector2d cr = works.transform.col_row(a.transform.cell_center(col, row));
+    const int c = static_cast<int>(cr.x()), r = static_cast<int>(cr.y());
+    return c >= 0 && r >= 0 && c < works.width && r < works.height && works.at(c, r) > 0;
+  };
   double net = 0.0, area = 0.0, stable_sum = 0.0, stable_n = 0.0;
   for (int row = 0; row < a.height; ++row)
     for (int col = 0; col < a.width; ++col) {
@@ -213,8 +220,12 @@ TEST(Study, TwoEpochOpenPitStudyAlignsDifferencesAndComparesClouds) {
       if (!crest.contains(xy) || std::isnan(a.at(col, row)) || std::isnan(b.at(col, row))) continue;
       const double dz = b.at(col, row) - a.at(col, row);
       net += dz * a.transform.cell_area(), area += a.transform.cell_area();
-      const Eigen::Vector2d cr = works.transform.col_row(xy);
-      if (works.at(static_cast<int>(cr.x()), static_cast<int>(cr.y())) > 0) stable_sum += dz, stable_n += 1;
+      bool stable = unchanged(col, row);
+      for (int dr = -2; dr <= 2 && stable; ++dr)
+        for (int dc = -2; dc <= 2 && stable; ++dc)
+          if (dc * dc + dr * dr <= 4 && col + dc >= 0 && row + dr >= 0 && col + dc < a.width && row + dr < a.height && !unchanged(col + dc, row + dr))
+            stable = false;
+      if (stable) stable_sum += dz, stable_n += 1;
     }
   ASSERT_GT(stable_n, 0.5 * area / a.transform.cell_area());
   // The study counts only stable cells wholly inside the crest (cell centres here: the crest's

@@ -110,3 +110,22 @@ TEST(GeoTiff, EcefRasterRefused) {
 
 }  // namespace
 }  // namespace pitlab
+
+namespace pitlab {
+namespace {
+// A north-up raster of 2 m cells whose top-left corner is (100, 50): the point (103.9, 47.9) lies
+// in column 1, row 1 (x 102-104, y 46-48); the grid's edges belong to the cells right and below
+// of them, as GDAL's pixel-is-area convention has it; outside the grid is NaN.
+TEST(Raster, ValueAtIsTheCellHoldingThePoint) {
+  Raster r = Raster::filled(3, 2, GeoTransform{100, 50, 2, -2}, Frame{}, 0.0);
+  for (int row = 0; row < 2; ++row)
+    for (int col = 0; col < 3; ++col) r.at(col, row) = 10 * row + col;
+  EXPECT_EQ(r.value_at({103.9, 47.9}), 11);
+  EXPECT_EQ(r.value_at({100.0, 50.0}), 0);
+  EXPECT_EQ(r.value_at({102.0, 48.0}), 11);
+  EXPECT_EQ(r.value_at({105.99, 46.01}), 12);
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(99.99, 49), Eigen::Vector2d(106, 49), Eigen::Vector2d(101, 50.01), Eigen::Vector2d(101, 46)})
+    EXPECT_TRUE(std::isnan(r.value_at(p))) << p.transpose();
+}
+}  // namespace
+}  // namespace pitlab

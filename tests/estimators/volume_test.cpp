@@ -49,6 +49,33 @@ TEST(MaskFractions, SumToThePolygonArea) {
   }
 }
 
+// A 12 x 10 grid of 0.5 m cells, stable but for a change of 2 x 3 cells: cells whose centres lie
+// farther than 1.0 m (two cells) from every changed cell's centre stay, counted by hand (the
+// Euclidean distance to the nearest changed cell centre, the block at columns 5-6, rows 4-6).
+// The grid's edge is no boundary, and a distance of 0 keeps every stable cell.
+TEST(Eroded, StableCellsFartherThanTheBufferFromTheChangeStay) {
+  Raster r = Raster::filled(12, 10, GeoTransform{0, 5, 0.5, -0.5}, Frame{}, 1.0);
+  for (int row = 4; row <= 6; ++row)
+    for (int col = 5; col <= 6; ++col) r.at(col, row) = 0.0;
+  const Raster e = eroded(r, 1.0);
+  std::size_t kept = 0, expected = 0;
+  for (int row = 0; row < 10; ++row)
+    for (int col = 0; col < 12; ++col) {
+      double d2 = 1e9;
+      for (int rr = 4; rr <= 6; ++rr)
+        for (int cc = 5; cc <= 6; ++cc) d2 = std::min(d2, 0.25 * ((col - cc) * (col - cc) + (row - rr) * (row - rr)));
+      const bool keep = std::sqrt(d2) > 1.0 + 1e-9;
+      expected += keep, kept += e.at(col, row) > 0;
+      EXPECT_EQ(e.at(col, row) > 0, keep) << col << " " << row;
+    }
+  EXPECT_EQ(kept, expected);
+  // The block (6) and the cells within two cells of it: its 6 x 7 box less three cells at each corner (24).
+  EXPECT_EQ(kept, 120u - 6u - 24u);
+  const Raster all = eroded(r, 0.0);
+  EXPECT_EQ(std::count(all.values.begin(), all.values.end(), 1.0), 114);
+  EXPECT_THROW(eroded(r, -1.0), InputError);
+}
+
 TEST(Volume, ConstantAndSmoothChangesOverAPolygon) {
   const Polygon p = l_shape();
   Raster dod = grid(0.5, 200, 200, -2.0);

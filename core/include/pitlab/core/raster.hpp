@@ -45,6 +45,13 @@ struct Raster {
   }
   double& at(int col, int row) { return values[static_cast<std::size_t>(row) * width + col]; }
   double at(int col, int row) const { return values[static_cast<std::size_t>(row) * width + col]; }
+  // The value of the cell holding the point (x, y) of the raster's frame; NaN off the grid.
+  double value_at(const Eigen::Vector2d& xy) const {
+    const Eigen::Vector2d cr = transform.col_row(xy);
+    const double c = std::floor(cr.x()), r = std::floor(cr.y());
+    if (!(c >= 0 && r >= 0 && c < width && r < height)) return std::numeric_limits<double>::quiet_NaN();
+    return at(static_cast<int>(c), static_cast<int>(r));
+  }
   std::size_t valid_count() const {
     std::size_t n = 0;
     for (double v : values) n += std::isnan(v) ? 0 : 1;

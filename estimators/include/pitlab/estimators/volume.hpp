@@ -61,6 +61,13 @@ Raster minus_plane(const Raster& dem, double plane_z);
 // on the boundary). The polygon must be valid (Polygon::problem) and in the raster's frame.
 Raster mask_fractions(const Raster& grid, const Polygon& mask);
 
+// The cells of `cells` (> 0) whose centres lie farther than `distance_m` from the centre of every
+// cell of the grid that is not (<= 0 or NaN), as 1, the rest 0: stable ground kept away from the
+// change it borders, where a TIN's ramp across a wall or a face (the pool's first 10 cm outside
+// its basin: -26 cm on average) belongs to the change, not to the ground's offset (xDEM and
+// Hugonnet et al. 2022 exclude such a buffer too). The grid's own edge is no boundary.
+Raster eroded(const Raster& cells, double distance_m);
+
 struct VolumeOptions {
   std::optional<Polygon> mask;  // default: every valid cell
   // Per-cell 1-sigma of each DEM (metres), as constants or as rasters on the DoD's grid.

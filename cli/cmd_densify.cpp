@@ -70,6 +70,11 @@ Runner add_densify(CLI::App& app) {
   sub->add_option("--pm-sources", a->o.pm_sources, "PatchMatch: source views per image (1-8)")->check(CLI::Range(1, 8));
   sub->add_option("--pm-iterations", a->o.pm_iterations, "PatchMatch: red-black sweeps (1-20)")->check(CLI::Range(1, 20));
   sub->add_option("--pm-max-cost", a->o.pm_max_cost, "PatchMatch: largest 1 - NCC kept")->check(CLI::Range(0.01, 2.0));
+  sub->add_option("--pm-stride", a->o.pm_stride,
+                  "PatchMatch: a plane every STRIDE pixels in x and y (1 or 2); points between them (--step 1) on the plane of the pixel above-left")
+      ->check(CLI::Range(1, 2));
+  sub->add_option("--pm-smoothing", a->o.pm_smoothing_px, "PatchMatch: Gaussian sigma (pixels) applied to the images before matching (0: none)")
+      ->check(CLI::Range(0.0, 5.0));
   sub->add_option("--step", a->o.step_px, "one point per STEP x STEP reference pixels")->check(CLI::PositiveNumber);
   sub->add_option("--block", a->o.block_size, "SGBM block size (odd)")->check(CLI::PositiveNumber);
   sub->add_flag("--all-points", [a](std::int64_t) { a->o.nearest_only = false; }, "keep every pair's points, not only those of the nearest image");
@@ -124,6 +129,8 @@ Runner add_densify(CLI::App& app) {
                               {"min_consistent_views", a->o.min_consistent_views}, {"consistency_sigmas", a->o.consistency_sigmas},
                               {"max_normal_angle_deg", a->o.max_normal_angle_deg}}},
                  {"pairs", pairs}};
+    if (a->o.matcher == estimators::DenseMatcher::PatchMatch)
+      j["options"]["pm_stride"] = a->o.pm_stride, j["options"]["pm_smoothing_px"] = a->o.pm_smoothing_px;
     if (!a->area.empty()) {
       double cell = a->cell_m;
       if (!(cell > 0)) {

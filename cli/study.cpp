@@ -333,6 +333,8 @@ std::vector<std::string> dense_args(const fs::path& model, const DenseSpec& d, c
   // PatchMatch's depth maps are kept by content hash in the study's cache: a change of the fusion
   // options alone re-runs the fusion, not the matching.
   if (d.matcher != "sgm") args.insert(args.end(), {"--matcher", d.matcher, "--cache", "cache/dense"});
+  if (d.pm_stride != 2) args.insert(args.end(), {"--pm-stride", std::to_string(d.pm_stride)});
+  if (d.pm_smoothing_px != 0.0) args.insert(args.end(), {"--pm-smoothing", fmt::format("{}", d.pm_smoothing_px)});
   args.insert(args.end(), {"--area", area, "-o", out});
   return args;
 }
@@ -524,6 +526,11 @@ Study load_study(const fs::path& file) {
       s.dense.matcher = d.get<std::string>("matcher", s.dense.matcher);
       if (s.dense.matcher != "sgm" && s.dense.matcher != "patchmatch")
         throw d.error_at("matcher", "expected sgm or patchmatch (got '" + s.dense.matcher + "')");
+      s.dense.pm_stride = d.get("pm_stride", s.dense.pm_stride, Range::closed(1, 2));
+      if (s.dense.pm_stride != 2 && s.dense.matcher != "patchmatch") throw d.error_at("pm_stride", "applies to matcher: patchmatch only");
+      s.dense.pm_smoothing_px = d.get("pm_smoothing_px", s.dense.pm_smoothing_px, Range::closed(0.0, 5.0));
+      if (s.dense.pm_smoothing_px != 0.0 && s.dense.matcher != "patchmatch")
+        throw d.error_at("pm_smoothing_px", "applies to matcher: patchmatch only");
       d.finish();
     }
   }

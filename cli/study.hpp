@@ -16,7 +16,9 @@
 //                   or {method: cloud, cloud: FILE, frame: F}  # any tool's georeferenced cloud of the flight
 //   dense: imported                  # with fused: that cloud instead of pitlab's dense matching
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
-//   dense: {step_px: 2, partners: 1, matcher: sgm}   # render only; or dense: none (DSM from the sparse points)
+//   dense: {step_px: 2, partners: 1, matcher: sgm}   # render only; or dense: none (DSM from the sparse points);
+//                                    # matcher: patchmatch takes pm_stride: 2 (or 1: a plane at every pixel)
+//                                    # and pm_smoothing_px: 0 (0.8 for POV-Ray's images)
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
 //   dsm: {resolution_m: 0.1, method: tin}
 //   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
@@ -74,6 +76,8 @@ struct DenseSpec {
   int step_px = 2;
   int partners = 1;  // depth maps per image (estimators/dense.hpp)
   std::string matcher = "sgm";  // sgm or patchmatch (estimators/dense.hpp DenseMatcher)
+  int pm_stride = 2;            // PatchMatch: a plane every pm_stride pixels (DenseOptions::pm_stride)
+  double pm_smoothing_px = 0.0; // PatchMatch: images smoothed first (DenseOptions::pm_smoothing_px; rendered scenes)
 };
 
 // The cloud the DSM is made from, cleaned: clipped to the scene's extent, statistical outliers

@@ -59,9 +59,9 @@ struct DepthMap {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double f = 0, cx = 0, cy = 0, base_m = 0;
   double px_scale = 1.0;  // image pixels per map pixel (PatchMatch's stride)
-  int step = 1;           // map pixels between fusion candidates
+  int step = 1;           // image pixels between fusion candidates
   cv::Mat depth;   // CV_32F, z in metres (model units), NaN where unmatched
-  cv::Mat colour;  // rectified BGR image
+  cv::Mat colour;  // rectified BGR image, full resolution
   cv::Mat normals; // CV_32FC3 unit normals in the rectified frame (PatchMatch's planes); empty: from the depths
 
   // Where a world point falls in this map: its nearest pixel (possibly outside the image) and its
@@ -94,12 +94,30 @@ struct DepthMap {
   double z_along(const Seen& s) const {
     const double z = z_at(s.u, s.v);
     if (normals.empty() || !std::isfinite(z)) return z;
-    const Eigen::Vector3d n = plane_normal(s.u, s.v);
-    const Eigen::Vector3d x0((s.u - cx) * z / f, (s.v - cy) * z / f, z);
-    const double denom = n.dot(s.ray);
-    if (!(std::abs(denom) > 1e-3)) return z;
-    const double zp = n.dot(x0) / denom;
-    return zp > 0 ? zp : z;
+    const double zp = plane_depth(s.u, s.v, s.ray);
+    return std::isfinite(zp) ? zp : z;
+  }
+  // The depth along `ray` (rectified frame, z = 1) where it meets the plane of map pixel (u, v);
+  // NaN where that pixel has none, the ray grazes the plane, or meets it behind the camera.
+  double plane_depth(int u, int v, const Eigen::Vector3d& ray) const {
+    const double z = z_at(u, v);
+    if (!std::isfinite(z)) return z;
+    const Eigen::Vector3d n = plane_normal(u, v);
+    const Eigen::Vector3d x0((u - cx) * z / f, (v - cy) * z / f, z);
+    const double denom = n.dot(ray);
+    const double zp = std::abs(denom) > 1e-3 ? n.dot(x0) / denom : std::numeric_limits<double>::quiet_NaN();
+    return zp > 0 ? zp : std::numeric_limits<double>::quiet_NaN();
+  }
+  // The fusion candidate at image pixel (x, y): the point of the map pixel that holds it and its
+  // depth; between a PatchMatch map's pixels (stride > 1) on that pixel's plane. NaN where unmatched.
+  Eigen::Vector3d candidate(int x, int y, double* z) const {
+    const int stride = static_cast<int>(px_scale), u = x / stride, v = y / stride;
+    *z = z_at(u, v);
+    if (x == u * stride && y == v * stride) return point(u, v);
+    const Eigen::Vector3d ray((static_cast<double>(x) / stride - cx) / f, (static_cast<double>(y) / stride - cy) / f, 1.0);
+    *z = plane_depth(u, v, ray);
+    if (!std::isfinite(*z)) return Eigen::Vector3d::Constant(*z);
+    return rect_from_world.transpose() * (*z * ray) + centre;
   }
   double z_at(int u, int v) const {
     if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) return std::numeric_limits<double>::quiet_NaN();
@@ -133,6 +151,8 @@ struct DepthMap {
 
 std::string DenseOptions::problem() const {
   if (step_px < 1) return fmt::format("dense: step_px must be >= 1 (got {})", step_px);
+  if (pm_stride < 1 || pm_stride > 2) return fmt::format("dense: pm_stride must be 1 or 2 (got {})", pm_stride);
+  if (!(pm_smoothing_px >= 0 && pm_smoothing_px <= 5)) return fmt::format("dense: pm_smoothing_px must be 0 to 5 (got {})", pm_smoothing_px);
   if (block_size < 1 || block_size % 2 == 0) return fmt::format("dense: block_size must be odd and >= 1 (got {})", block_size);
   if (!(min_base_to_depth > 0) || !(max_base_to_depth > min_base_to_depth))
     return fmt::format("dense: need 0 < min_base_to_depth < max_base_to_depth (got {}, {})", min_base_to_depth, max_base_to_depth);
@@ -247,6 +267,10 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     cv::remap(c, u, pm_mx, pm_my, cv::INTER_LINEAR);
     cv::cvtColor(u, g, cv::COLOR_BGR2GRAY);
     g.convertTo(g, CV_32F);
+    // Detail finer than a pixel that differs from view to view (POV-Ray point-samples a
+    // low-contrast surface) is noise to the windows' NCC: smoothed away first where asked
+    // (DenseOptions::pm_smoothing_px, off for real images, whose optics band-limit them).
+    if (o.pm_smoothing_px > 0) cv::GaussianBlur(g, g, cv::Size(0, 0), o.pm_smoothing_px);
     if (colour) *colour = u;
     return g;
   };
@@ -284,12 +308,13 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     std::string key;
     if (!o.cache_dir.empty()) {
       std::string key_text = fmt::format("pm1 {} {} {} {} {} {}\n", f_pm, cam.cx_px, cam.cy_px, o.pm_iterations, o.pm_max_cost, o.min_texture_sd);
+      if (o.pm_smoothing_px > 0) key_text += fmt::format("smoothing {}\n", o.pm_smoothing_px);
       key_text += fmt::format("{:016x}\n", hashes[i]);
       for (int j : p.sources) key_text += fmt::format("{:016x}\n", hashes[static_cast<std::size_t>(j)]);
       for (std::size_t k = 0; k <= p.sources.size(); ++k) {
         const Pose& x = k == 0 ? a : images[static_cast<std::size_t>(p.sources[k - 1])].pose;
         for (int e = 0; e < 9; ++e) key_text += fmt::format("{:.17g} ", x.world_from_cam(e / 3, e % 3));
-        key_text += fmt::format("{:.17g} {:.17g} {:.17g} {} {}\n", x.centre.x(), x.centre.y(), x.centre.z(), o.step_px, zs.size());
+        key_text += fmt::format("{:.17g} {:.17g} {:.17g} {} {}\n", x.centre.x(), x.centre.y(), x.centre.z(), o.pm_stride, zs.size());
       }
       key = fmt::format("{:016x}", fnv1a64(key_text));
     }
@@ -297,7 +322,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     po.min_depth = 0.8 * zs[zs.size() / 100], po.max_depth = 1.25 * zs[zs.size() - 1 - zs.size() / 100];
     po.iterations = o.pm_iterations, po.max_cost = o.pm_max_cost, po.min_texture_sd = o.min_texture_sd;
     po.seed = 0x9d2c5680u + static_cast<std::uint64_t>(i);
-    po.stride = o.step_px >= 2 ? 2 : 1;  // a depth where the fusion takes a point, at a quarter of the work
+    po.stride = o.pm_stride;
     detail::PmResult pr;
     const fs::path cached_depth = o.cache_dir / (key + "_depth.tif"), cached_normal = o.cache_dir / (key + "_normals.tif");
     if (!o.cache_dir.empty() && fs::exists(cached_depth) && fs::exists(cached_normal)) {
@@ -335,18 +360,12 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     // Map pixel (i, j) is image pixel (stride i, stride j): the same pinhole with f, cx, cy / stride.
     m.px_scale = po.stride;
     m.f = f_pm / po.stride, m.cx = cam.cx_px / po.stride, m.cy = cam.cy_px / po.stride;
-    m.step = std::max(1, o.step_px / po.stride);
+    m.step = o.step_px;
     if (bases.empty())  // read from the cache: the sources' bases from their poses
       for (int j : p.sources) bases.push_back((images[static_cast<std::size_t>(j)].pose.centre - a.centre).norm());
     m.base_m = upper_median(bases);
     m.depth = pr.depth;
     m.normals = pr.normal;
-    if (po.stride > 1) {  // the colour of image pixel (stride i, stride j) at map pixel (i, j)
-      cv::Mat sub(pr.depth.size(), CV_8UC3);
-      for (int j = 0; j < sub.rows; ++j)
-        for (int k = 0; k < sub.cols; ++k) sub.at<cv::Vec3b>(j, k) = colour.at<cv::Vec3b>(j * po.stride, k * po.stride);
-      colour = sub;
-    }
     m.colour = colour;
     p.matched = static_cast<std::size_t>(cv::countNonZero(pr.depth == pr.depth));  // NaN != NaN
   };
@@ -509,11 +528,14 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     // Without either test the other views are not looked at (each matched pixel of the nearest image).
     const bool checked = o.min_consistent_views > 0 || o.max_free_space_violations >= 0;
     const std::vector<int> no_views;
-    for (int v = 0; v < m.depth.rows; v += m.step)
-      for (int u = 0; u < m.depth.cols; u += m.step) {
-        const Eigen::Vector3d X = m.point(u, v);
+    const int stride = static_cast<int>(m.px_scale);
+    for (int y = 0; y < m.depth.rows * stride; y += m.step)
+      for (int x = 0; x < m.depth.cols * stride; x += m.step) {
+        double z = 0.0;
+        const Eigen::Vector3d X = m.candidate(x, y, &z);
         if (!X.allFinite()) continue;
-        const double s_i = m.sigma_m(m.z_at(u, v), o.matching_sigma_px);
+        const int u = x / stride, v = y / stride;  // the map pixel
+        const double s_i = m.sigma_m(z, o.matching_sigma_px);
         const Eigen::Vector3d n_i = m.normal(u, v, o.normal_window_px);
         if (o.min_consistent_views > 0 && !n_i.allFinite()) continue;
         votes.assign(1, {X, 1.0 / (s_i * s_i)});
@@ -563,7 +585,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
         mean /= w;
         double ss = 0.0;
         for (const auto& vt : votes) ss += (vt.x - mean).squaredNorm();
-        const cv::Vec3b c = m.colour.at<cv::Vec3b>(v, u);
+        const cv::Vec3b c = m.colour.at<cv::Vec3b>(y, x);
         part.xyz.push_back(mean);
         part.normal.push_back(n_sum.norm() > 0 ? n_sum.normalized().cast<float>() : Eigen::Vector3f(0, 0, 0));
         part.rgb.push_back(Rgb8{c[2], c[1], c[0]});

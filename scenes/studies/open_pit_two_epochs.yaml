@@ -10,8 +10,8 @@
 # longest edge. The volume's error is measured on that unchanged ground, whose mean difference is
 # taken off as the co-registration's vertical step (Nuth & Kaab 2011). M3C2 compares the two
 # georeferenced clouds as seed 002 does, with the external test from each epoch's check points.
-# The fast variant is open_pit_two_epochs_raycast.yaml. 39 minutes on 2 cores (docs/studies.md:
-# -0.34 %).
+# The fast variant is open_pit_two_epochs_raycast.yaml. About 39 minutes on 2 cores (docs/studies.md:
+# -0.11 %).
 name: open_pit_two_epochs
 scene: ../open_pit.yaml
 flight: ../../flights/pit_rtk.yaml
@@ -20,7 +20,7 @@ simulation: render
 epoch: epoch_2
 reconstruction: {method: pitlab, features: sift, max_features: 4000, prior_sigma_h_m: 0.025, prior_sigma_v_m: 0.05}
 georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}
-dense: {step_px: 2, matcher: patchmatch}
+dense: {step_px: 2, matcher: patchmatch, pm_smoothing_px: 0.8}   # renders smoothed first: POV-Ray's sub-pixel texture is aliased
 cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}
 dsm: {method: tin}
 icp: {stable: unchanged}

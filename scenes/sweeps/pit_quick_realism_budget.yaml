@@ -25,6 +25,7 @@ set:
   flight.plan.forward_overlap: 0.7
   flight.plan.side_overlap: 0.6
   dense.matcher: sgm
+  dense.pm_smoothing_px: 0   # the study smooths the renders for its PatchMatch; SGM takes none
   dsm.max_edge_m: 20
   volume.correct_bias: false
   icp.stable: all

@@ -341,7 +341,7 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
         "] reconstruct_epoch: would run: pitlab reconstruct flight_epoch/images --images-csv flight_epoch/images.csv --camera config/flight_epoch.yaml "
         "--targets flight_epoch/gcps.csv",
         "] georef_epoch: would run: pitlab georef reconstruct_epoch --gcps flight_epoch/gcps.csv --method gcp-ba",
-        "] dense_epoch: would run: pitlab densify georef_epoch/model --step 2 --matcher patchmatch --cache cache/dense --area "
+        "] dense_epoch: would run: pitlab densify georef_epoch/model --step 2 --matcher patchmatch --cache cache/dense --pm-smoothing 0.8 --area "
         "scene/mask.geojson -o dense_epoch\n",
         "] cloud_epoch: would run: pitlab filter dense_epoch/dense.ply -o cloud_epoch/cloud.ply",
         "] icp: would run: pitlab icp cloud/cloud.ply cloud_epoch/cloud.ply --stable-area scene/epochs/epoch_2/stable.tif -o icp\n",
@@ -353,7 +353,7 @@ TEST(Study, RenderedTwoEpochStudyPlansBothSurveys) {
   // The shipped study densifies with PatchMatch, which keeps its depth maps in the study's cache,
   // and measures the volume's error on the ground the epoch left unchanged; a matcher pitlab does
   // not have is an error at its line.
-  EXPECT_THAT(r.out, HasSubstr("] dense: would run: pitlab densify georef/model --step 2 --matcher patchmatch --cache cache/dense --area"));
+  EXPECT_THAT(r.out, HasSubstr("] dense: would run: pitlab densify georef/model --step 2 --matcher patchmatch --cache cache/dense --pm-smoothing 0.8 --area"));
   EXPECT_THAT(r.out, HasSubstr("--stable scene/epochs/epoch_2/stable.tif --correct-bias -o volume\n"));
   std::string text = test::read_file(kSource / "scenes/studies/open_pit_two_epochs.yaml");
   text.replace(text.find("scene: ../open_pit.yaml"), 23, "scene: " + (kSource / "scenes/open_pit.yaml").string());

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <random>
+#include <tuple>
 
 #include "../core/test_util.hpp"
 #include "pitlab/core/polygon.hpp"
@@ -50,9 +51,9 @@ Camera test_camera() {
 }
 
 // Nadir views 10 m above the ground on a 3 x 2 grid, 1.5 m apart (B / Z 0.15).
-std::vector<DenseImage> render(const TempDir& dir, const Mesh& mesh, const Camera& cam, std::vector<Eigen::Vector3d>* sparse) {
+std::vector<DenseImage> render(const TempDir& dir, const Mesh& mesh, const Camera& cam, std::vector<Eigen::Vector3d>* sparse,
+                               const std::vector<Wave>& waves = texture_waves()) {
   const RayCaster rc(mesh);
-  const auto waves = texture_waves();
   std::vector<DenseImage> images;
   for (int gy = 0; gy < 2; ++gy)
     for (int gx = 0; gx < 3; ++gx) {
@@ -155,23 +156,41 @@ TEST(DenseSynthetic, SlantedPlaneHasNoSubPixelBias) {
 
 // A pit's bench in small: flat ground, a 65-degree face 3 m high, flat ground 3 m higher. The
 // face is scored as the benchmarks score a cloud (validation/dense_score.hpp), by slope class.
-TEST(DenseSynthetic, SteepBenchFaceIsReconstructed) {
-  TempDir dir;
-  const Camera cam = test_camera();
+Mesh bench_mesh() {
   const double run = 3.0 / std::tan(65.0 * 3.14159265358979 / 180.0);  // 1.40 m
-  const Mesh mesh = quad({{-6, -6, 0}, {6, -6, 0}, {-6, -run / 2, 0}, {6, -run / 2, 0}, {-6, run / 2, 3}, {6, run / 2, 3}, {-6, 6, 3}, {6, 6, 3}});
-  const RayCaster rc(mesh);
-  std::vector<Eigen::Vector3d> sparse;
-  const auto images = render(dir, mesh, cam, &sparse);
-  std::vector<Pose> poses;
-  for (const auto& im : images) poses.push_back(im.pose);
+  return quad({{-6, -6, 0}, {6, -6, 0}, {-6, -run / 2, 0}, {6, -run / 2, 0}, {-6, run / 2, 3}, {6, run / 2, 3}, {-6, 6, 3}, {6, 6, 3}});
+}
+
+// Scores within tau = the listed multiples of the lower ground's GSD (3.3 cm), inside 5 x 4 m around the face.
+validation::DenseScoreOptions bench_scoring(const Camera& cam, std::vector<double> gsds) {
   validation::DenseScoreOptions so;
-  const double gsd = 10.0 / cam.fx_px;  // 3.3 cm on the lower ground
-  so.tau_m = {gsd, 2 * gsd};
+  for (double g : gsds) so.tau_m.push_back(g * 10.0 / cam.fx_px);
   so.sample_spacing_m = 0.02;
   Polygon area;
   area.outer = {{-2.5, -2}, {2.5, -2}, {2.5, 2}, {-2.5, 2}};
   so.area = area;
+  return so;
+}
+
+// A scene rendered by render(): its mesh, the caster the scores use, the images, their true
+// poses and the sparse points.
+struct RenderedScene {
+  explicit RenderedScene(Mesh m) : mesh(std::move(m)), rc(mesh), images(render(dir, mesh, cam, &sparse)) {
+    for (const auto& im : images) poses.push_back(im.pose);
+  }
+  TempDir dir;
+  const Camera cam = test_camera();
+  const Mesh mesh;
+  const RayCaster rc;
+  std::vector<Eigen::Vector3d> sparse;
+  const std::vector<DenseImage> images;
+  std::vector<Pose> poses;
+};
+
+TEST(DenseSynthetic, SteepBenchFaceIsReconstructed) {
+  const RenderedScene scene(bench_mesh());
+  const auto& [cam, mesh, rc, sparse, images, poses] = std::tie(scene.cam, scene.mesh, scene.rc, scene.sparse, scene.images, scene.poses);
+  const validation::DenseScoreOptions so = bench_scoring(cam, {1, 2});
   DenseOptions o;
   o.progress = ProgressStyle::Silent;
   std::printf("steep face (65 deg): completeness / accuracy at 1 and 2 GSD; flat ground beside it\n");
@@ -196,6 +215,102 @@ TEST(DenseSynthetic, SteepBenchFaceIsReconstructed) {
   EXPECT_GT(steep.at[0].accuracy, 0.9);
   EXPECT_GT(steep.at[1].completeness, 0.85);
   EXPECT_GT(score[0].classes[0].at[0].completeness, 0.8);
+}
+
+
+// PatchMatch's planes between their pixels (issue 25: a point per pixel at a quarter of the
+// matching): at step 1 on planes every second pixel (pm_stride 2) the points between the planes'
+// pixels lie on the plane of the pixel above-left of them. Against matching every pixel
+// (pm_stride 1) on the bench: as accurate within 1 GSD (the planes are the surface the windows
+// matched, not a smoothing), as complete at 1 GSD on the flat ground and the face, with about four
+// times the points of step 2.
+TEST(DenseSynthetic, PlanesBetweenTheirPixelsAreAsGoodAsMatchingEveryPixel) {
+  const RenderedScene scene(bench_mesh());
+  const auto& [cam, mesh, rc, sparse, images, poses] = std::tie(scene.cam, scene.mesh, scene.rc, scene.sparse, scene.images, scene.poses);
+  const validation::DenseScoreOptions so = bench_scoring(cam, {1});
+  DenseOptions o;
+  o.progress = ProgressStyle::Silent;
+  o.matcher = DenseMatcher::PatchMatch;
+  std::size_t points[3];
+  validation::DenseScore score[3];
+  const char* label[3] = {"step 2, planes every 2 px", "step 1, planes every 2 px", "step 1, planes every pixel"};
+  for (int k = 0; k < 3; ++k) {
+    o.step_px = k == 0 ? 2 : 1;
+    o.pm_stride = k == 2 ? 1 : 2;
+    const DenseResult r = densify(cam, images, sparse, o);
+    points[k] = r.cloud.size();
+    score[k] = validation::score_dense(r.cloud.positions, mesh, rc, cam, poses, so);
+    std::printf("  %-27s %6zu points; within 1 GSD: accuracy %.3f, completeness flat %.3f, steep %.3f\n", label[k], points[k],
+                score[k].at[0].accuracy, score[k].classes[0].at[0].completeness, score[k].classes[2].at[0].completeness);
+  }
+  EXPECT_GT(points[1], 3 * points[0]);
+  EXPECT_GT(score[1].at[0].accuracy, score[2].at[0].accuracy - 0.03);
+  EXPECT_GT(score[1].classes[0].at[0].completeness, score[2].classes[0].at[0].completeness - 0.03);
+  EXPECT_GT(score[1].classes[2].at[0].completeness, score[2].classes[2].at[0].completeness - 0.05);
+  EXPECT_GT(score[1].classes[0].at[0].completeness, score[0].classes[0].at[0].completeness + 0.05);
+}
+
+
+// Smoothing before PatchMatch (pm_smoothing_px) on flat ground with a weak texture, the flight's
+// sensor noise (1.5 grey levels) and JPEG at quality 95 (flights/pool_rtk.yaml's effects), for two
+// textures (each rendered with 2 x 2 point samples a pixel, as POV-Ray's adaptive anti-aliasing
+// leaves a low-contrast surface): (a) detail finer than the pixel (0.3-0.6 px wavelengths, like
+// the granite of pitlab's concrete deck at 4 cm GSD) over a coarse pattern: its samples differ from
+// view to view (aliasing), noise to the matcher, and smoothing by 0.8 px must cut the heights'
+// NMAD by at least a fifth; (b) a grain of 1.1-1.6 px that every view samples alike (a camera's
+// optics band-limit real images so): signal, which smoothing removes, so the NMAD must be lower
+// without it. Hence smoothing is off by default and on in the studies of rendered scenes.
+// Measured NMAD (GSD), off / 0.8 px: (a) 0.42 / 0.31, (b) 0.53 / 0.91.
+TEST(DenseSynthetic, SmoothingHelpsAliasedTextureAndHurtsABandLimitedGrain) {
+  TempDir dir;
+  const Camera cam = test_camera();
+  const Mesh mesh = quad({{-6, -6, 0}, {6, -6, 0}, {-6, 6, 0}, {6, 6, 0}});
+  const double gsd = 10.0 / cam.fx_px, two_pi = 2 * 3.14159265358979;
+  double nmad[2][2];
+  for (int t = 0; t < 2; ++t) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<Wave> waves;
+    for (int i = 0; i < 24; ++i) {
+      const bool fine = i < 16;
+      const double lambda = fine ? gsd * (t == 0 ? 0.3 + 0.3 * u(rng) : 1.1 + 0.5 * u(rng)) : (t == 0 ? gsd * (3 + 7 * u(rng)) : 0.3 + 0.5 * u(rng));
+      const double a = two_pi * u(rng);
+      waves.push_back({Eigen::Vector3d(std::cos(a), std::sin(a), 0) * (two_pi / lambda), two_pi * u(rng), fine ? 1.0 : (t == 0 ? 0.6 : 0.25)});
+    }
+    std::vector<Eigen::Vector3d> sparse;
+    const TempDir sub;
+    auto images = render(sub, mesh, cam, &sparse, waves);
+    std::mt19937_64 noise_rng(5);
+    std::normal_distribution<double> noise(0.0, 1.5);
+    for (auto& im : images) {
+      cv::Mat img = cv::imread(im.path.string(), cv::IMREAD_COLOR);
+      for (int v = 0; v < img.rows; ++v)
+        for (int x = 0; x < img.cols; ++x) {
+          const double g = 128 + (img.at<cv::Vec3b>(v, x)[0] - 128.0) / 6.0 + noise(noise_rng);
+          const auto b = static_cast<unsigned char>(std::clamp(std::lround(g), 0L, 255L));
+          img.at<cv::Vec3b>(v, x) = {b, b, b};
+        }
+      im.path.replace_extension(".jpg");
+      cv::imwrite(im.path.string(), img, {cv::IMWRITE_JPEG_QUALITY, 95});
+    }
+    DenseOptions o;
+    o.matcher = DenseMatcher::PatchMatch;
+    o.progress = ProgressStyle::Silent;
+    for (int k = 0; k < 2; ++k) {
+      o.pm_smoothing_px = k == 0 ? 0.0 : 0.8;
+      const DenseResult r = densify(cam, images, sparse, o);
+      std::vector<double> dev;
+      for (const auto& p : r.cloud.positions)
+        if (std::abs(p.x()) < 2.5 && std::abs(p.y()) < 2) dev.push_back(std::abs(p.z()));  // the truth is z = 0
+      ASSERT_GT(dev.size(), 2000u);
+      std::nth_element(dev.begin(), dev.begin() + static_cast<std::ptrdiff_t>(dev.size() / 2), dev.end());
+      nmad[t][k] = 1.4826 * dev[dev.size() / 2];
+      std::printf("  %s, smoothing %.1f px: %zu points, NMAD about the true plane %.4f m (%.2f GSD)\n", t == 0 ? "aliased detail" : "band-limited grain",
+                  o.pm_smoothing_px, dev.size(), nmad[t][k], nmad[t][k] / gsd);
+    }
+  }
+  EXPECT_LT(nmad[0][1], 0.8 * nmad[0][0]);
+  EXPECT_LT(nmad[1][0], nmad[1][1]);
 }
 
 }  // namespace

@@ -56,6 +56,19 @@ struct DenseOptions {
   int pm_iterations = 6;           // PatchMatch: red-black sweeps
   double pm_max_cost = 0.5;        // PatchMatch: 1 - NCC above this gives no depth
   std::filesystem::path cache_dir; // PatchMatch: depth and normal maps kept here by content hash (empty: none)
+  // PatchMatch: a plane every pm_stride image pixels in x and y (1 or 2; 2 is a quarter of the
+  // matching). Fusion candidates lie every step_px image pixels; one between two planes' pixels
+  // (step_px < pm_stride) takes its depth where its own ray meets the plane of the map pixel
+  // above and left of it: the plane is the surface the 9 x 9 window matched, not an interpolation.
+  int pm_stride = 2;
+  // PatchMatch: the grey images smoothed by a Gaussian of this sigma (pixels) before matching;
+  // 0: none. For rendered images: POV-Ray's adaptive anti-aliasing leaves a low-contrast surface
+  // point-sampled, so its detail finer than a pixel (the pool deck's granite at 4 cm GSD) differs
+  // from view to view, noise to the matcher; 0.8 px took the pool's floor NMAD from 8.8 to 3.7 mm
+  // and the deck's 9 mm bias against the floor to 2.5 mm. A camera's optics band-limit real
+  // images, whose finest grain is signal that smoothing removes (tests/estimators
+  // dense_synthetic_test.cpp: NMAD 0.53 to 0.91 GSD), hence off by default.
+  double pm_smoothing_px = 0.0;
   int step_px = 2;                 // one point per step x step reference pixels (density control)
   int block_size = 7;              // SGBM matching block, odd (in upsampled pixels)
   bool nearest_only = true;        // keep a point only in the image nearest to it

@@ -15,7 +15,10 @@ add_library(pitlab_core STATIC
   src/error.cpp
   src/frame.cpp
   src/gcp.cpp
+  src/bundler_io.cpp
   src/colmap_io.cpp
+  src/metashape_io.cpp
+  src/opensfm_io.cpp
   src/gcp_io.cpp
   src/image_list.cpp
   src/las.cpp

@@ -26,6 +26,7 @@ pitlab_add_test_exe(core unit
   core/frame_test.cpp
   core/helpers_test.cpp
   core/las_test.cpp
+  core/metashape_io_test.cpp
   core/ply_test.cpp
   core/polygon_test.cpp
   core/quote_test.cpp

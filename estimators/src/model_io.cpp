@@ -3,13 +3,18 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "pitlab/core/atomic_file.hpp"
+#include "pitlab/core/bundler_io.hpp"
 #include "pitlab/core/colmap_io.hpp"
+#include "pitlab/core/metashape_io.hpp"
+#include "pitlab/core/opensfm_io.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/ply.hpp"
 #include "pitlab/core/version.hpp"
@@ -150,16 +155,12 @@ BundleProblem bundle_problem_of(const fs::path& dir, std::vector<std::string>& n
   return b;
 }
 
-Reconstruction reconstruction_from_colmap(const fs::path& dir, const std::vector<ImageInput>& images, const Frame& positions_frame) {
-  if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder (expected a COLMAP text model: cameras.txt, images.txt, points3D.txt)");
-  if (!fs::exists(dir / "cameras.txt") && fs::exists(dir / "cameras.bin"))
-    throw InputError({dir.string()}, fmt::format("a binary COLMAP model; convert it to text first: colmap model_converter --input_path {} "
-                                                 "--output_path OUT --output_type TXT",
-                                                 dir.string()));
-  for (const char* f : {"cameras.txt", "images.txt"})
-    if (!fs::exists(dir / f)) throw InputError({(dir / f).string()}, "missing: not a COLMAP text model");
-  std::vector<std::string> names;
-  const BundleProblem b = bundle_problem_of(dir, names);
+namespace {
+
+// Another tool's model (poses in its images' order, their names) as a Reconstruction of one
+// component over the survey's images; `source` is the file named by errors about the model's images.
+Reconstruction reconstruction_of(const BundleProblem& b, const std::vector<std::string>& names, const std::vector<ImageInput>& images,
+                                 const Frame& positions_frame, const fs::path& source) {
   std::map<std::string, int> index;
   for (std::size_t i = 0; i < images.size(); ++i) index[images[i].name] = static_cast<int>(i);
   Reconstruction rec;
@@ -174,14 +175,14 @@ Reconstruction reconstruction_from_colmap(const fs::path& dir, const std::vector
   std::vector<int> image_of(names.size());
   for (std::size_t k = 0; k < names.size(); ++k) {
     const auto it = index.find(names[k]);
-    if (it == index.end()) throw InputError({(dir / "images.txt").string()}, fmt::format("image '{}' of the model is not among the survey's images", names[k]));
+    if (it == index.end()) throw InputError({source.string()}, fmt::format("image '{}' of the model is not among the survey's images", names[k]));
     if (!fs::exists(images[static_cast<std::size_t>(it->second)].path))
       throw InputError({images[static_cast<std::size_t>(it->second)].path.string()}, fmt::format("image '{}' of the model: file not found", names[k]));
     image_of[k] = it->second;
     c.model.poses[static_cast<std::size_t>(it->second)] = b.poses[k];
     c.model.order.push_back(it->second);
   }
-  if (names.size() < 2) throw InputError({(dir / "images.txt").string()}, fmt::format("{} registered image(s); a model needs at least 2", names.size()));
+  if (names.size() < 2) throw InputError({source.string()}, fmt::format("{} registered image(s); a model needs at least 2", names.size()));
   c.model.points = b.points;
   for (std::size_t k = 0; k < b.points.size(); ++k) c.model.point_track.push_back(static_cast<int>(k));
   double ss = 0.0;
@@ -202,6 +203,124 @@ Reconstruction reconstruction_from_colmap(const fs::path& dir, const std::vector
     if (!c.model.poses[i]) rec.unregistered.push_back(static_cast<int>(i));
   rec.tracks = static_cast<int>(b.points.size());
   rec.components.push_back(std::move(c));
+  return rec;
+}
+
+}  // namespace
+
+Reconstruction reconstruction_from_colmap(const fs::path& dir, const std::vector<ImageInput>& images, const Frame& positions_frame) {
+  if (!fs::is_directory(dir)) throw InputError({dir.string()}, "not a folder (expected a COLMAP text model: cameras.txt, images.txt, points3D.txt)");
+  if (!fs::exists(dir / "cameras.txt") && fs::exists(dir / "cameras.bin"))
+    throw InputError({dir.string()}, fmt::format("a binary COLMAP model; convert it to text first: colmap model_converter --input_path {} "
+                                                 "--output_path OUT --output_type TXT",
+                                                 dir.string()));
+  for (const char* f : {"cameras.txt", "images.txt"})
+    if (!fs::exists(dir / f)) throw InputError({(dir / f).string()}, "missing: not a COLMAP text model");
+  std::vector<std::string> names;
+  const BundleProblem b = bundle_problem_of(dir, names);
+  return reconstruction_of(b, names, images, positions_frame, dir / "images.txt");
+}
+
+static BundleProblem bundle_problem_of_bundler(const BundlerModel& m, int width_px, int height_px, std::vector<std::string>& names,
+                                        const fs::path& source) {
+  BundleProblem b;
+  const BundlerCamera* first = nullptr;
+  std::vector<int> index(m.cameras.size(), -1);
+  names.clear();
+  for (std::size_t k = 0; k < m.cameras.size(); ++k) {
+    const BundlerCamera& c = m.cameras[k];
+    if (!c.registered()) continue;
+    // One camera for the survey: Bundler files from SfM tools repeat its calibration per image.
+    if (!first) first = &c, b.camera = camera_of(c, width_px, height_px);
+    const double tol = 1e-6 * first->f;
+    if (std::abs(c.f - first->f) > tol || std::abs(c.k1 - first->k1) > 1e-9 || std::abs(c.k2 - first->k2) > 1e-9)
+      throw InputError({source.string()}, fmt::format("camera {} ({}) has f, k1, k2 = {}, {}, {} where camera {} has {}, {}, {}: pitlab models one "
+                                                      "camera per survey",
+                                                      k, m.names[k], c.f, c.k1, c.k2, first - m.cameras.data(), first->f, first->k1, first->k2));
+    index[k] = static_cast<int>(b.poses.size());
+    b.poses.push_back(pose_of(c));
+    names.push_back(m.names[k]);
+  }
+  for (const auto& p : m.points) {
+    const int j = static_cast<int>(b.points.size());
+    b.points.push_back(p.position);
+    for (const auto& v : p.views) b.observations.push_back({index[static_cast<std::size_t>(v.camera)], j, pixel_of(v.xy, width_px, height_px)});
+  }
+  return b;
+}
+
+Reconstruction reconstruction_from_bundler(const fs::path& bundle_out, const fs::path& list_txt, const std::vector<ImageInput>& images,
+                                           const Frame& positions_frame) {
+  const BundlerModel m = read_bundler(bundle_out, list_txt);
+  // Bundler's image positions are from the centre: the images' size is needed to place them.
+  const ImageInput* sized = nullptr;
+  for (std::size_t k = 0; k < m.cameras.size() && !sized; ++k)
+    if (m.cameras[k].registered())
+      for (const auto& im : images)
+        if (im.name == m.names[k]) sized = &im;
+  if (!sized) throw InputError({list_txt.string()}, "no reconstructed camera of the model is among the survey's images");
+  const cv::Mat im = cv::imread(sized->path.string(), cv::IMREAD_GRAYSCALE);
+  if (im.empty()) throw InputError({sized->path.string()}, "not an image OpenCV can read (Bundler's positions need the images' size)");
+  std::vector<std::string> names;
+  const BundleProblem b = bundle_problem_of_bundler(m, im.cols, im.rows, names, bundle_out);
+  return reconstruction_of(b, names, images, positions_frame, list_txt);
+}
+
+Reconstruction reconstruction_from_opensfm(const fs::path& reconstruction_json, const fs::path& tracks_csv, const std::vector<ImageInput>& images,
+                                           const Frame& positions_frame, OpenSfmModel* model_out) {
+  OpenSfmModel m = read_opensfm(reconstruction_json, tracks_csv);
+  std::set<std::string> used;
+  for (const auto& s : m.shots) used.insert(s.camera);
+  if (used.size() != 1)
+    throw InputError({reconstruction_json.string()}, fmt::format("the shots use {} cameras; pitlab models one camera per survey", used.size()));
+  const OpenSfmCamera& cam = *std::find_if(m.cameras.begin(), m.cameras.end(), [&](const OpenSfmCamera& c) { return c.id == *used.begin(); });
+  BundleProblem b;
+  b.camera = camera_of(cam);
+  std::vector<std::string> names;
+  std::map<std::string, int> shot_index, point_index;
+  for (const auto& s : m.shots) shot_index[s.name] = static_cast<int>(b.poses.size()), b.poses.push_back(pose_of(s)), names.push_back(s.name);
+  for (const auto& p : m.points) point_index[p.id] = static_cast<int>(b.points.size()), b.points.push_back(p.position);
+  for (const auto& o : m.observations) b.observations.push_back({shot_index.at(o.image), point_index.at(o.track), pixel_of(cam, o.normalised)});
+  Reconstruction rec = reconstruction_of(b, names, images, positions_frame, reconstruction_json);
+  if (model_out) *model_out = std::move(m);
+  return rec;
+}
+
+Reconstruction reconstruction_from_metashape(const fs::path& xml, const std::vector<ImageInput>& images, const Frame& positions_frame,
+                                             MetashapeModel* model_out, std::vector<MetashapeMark>* marks) {
+  MetashapeModel m = read_metashape_xml(xml);
+  // Metashape labels a camera by its image's file name, usually without the extension.
+  std::map<std::string, std::string> image_of_label;
+  for (const auto& im : images) image_of_label.emplace(im.name, im.name), image_of_label.emplace(fs::path(im.name).stem().string(), im.name);
+  std::set<int> used;
+  for (const auto& c : m.cameras)
+    if (c.transform) used.insert(c.sensor_id);
+  if (used.size() != 1)
+    throw InputError({xml.string()}, fmt::format("the aligned cameras use {} sensors; pitlab models one camera per survey", used.size()));
+  const MetashapeSensor& sensor = *std::find_if(m.sensors.begin(), m.sensors.end(), [&](const MetashapeSensor& s) { return s.id == *used.begin(); });
+  BundleProblem b;
+  b.camera = camera_of(sensor);
+  std::vector<std::string> names;
+  std::map<int, std::string> name_of_camera;
+  for (const auto& c : m.cameras) {
+    const auto it = image_of_label.find(c.label);
+    if (it == image_of_label.end())
+      throw InputError({xml.string(), 0, 0, fmt::format("camera {}", c.id)}, fmt::format("camera '{}' is not among the survey's images", c.label));
+    name_of_camera[c.id] = it->second;
+    if (!c.transform) continue;  // not aligned: unregistered
+    b.poses.push_back(pose_of(c));
+    names.push_back(it->second);
+  }
+  Reconstruction rec = reconstruction_of(b, names, images, positions_frame, xml);
+  if (marks)
+    for (const auto& mk : m.markers)
+      for (const auto& [camera, xy] : mk.projections) {
+        const auto it = name_of_camera.find(camera);
+        if (it == name_of_camera.end())
+          throw InputError({xml.string(), 0, 0, fmt::format("marker {}", mk.id)}, fmt::format("a projection names camera {}, which the chunk lacks", camera));
+        marks->push_back({mk.label, it->second, pixel_of_metashape(xy)});
+      }
+  if (model_out) *model_out = std::move(m);
   return rec;
 }
 

@@ -885,6 +885,63 @@ TEST(Cli, OrientFindsTheRockFacesJointSets) {
   EXPECT_FALSE(std::filesystem::exists(dir / "y.ply"));
 }
 
+// A Metashape camera export written here (frame camera, no distortion: f 50 px, cx = cy = 0 from
+// the centre) for three cameras of known pose, one not aligned, and a marker projected by
+// Metashape's model (the image's corner at 0, 0): pitlab import metashape takes the poses as they
+// are (chunk coordinates), leaves the unaligned camera unregistered, matches labels without the
+// extension to the images, and writes the marker's projections as targets.csv in OpenCV's pixels.
+TEST(Cli, ImportMetashapeCamerasAndMarkers) {
+  TempDir dir;
+  const fs::path images = dir / "images";
+  fs::create_directories(images);
+  std::vector<Pose> poses;
+  for (int k = 0; k < 3; ++k) poses.push_back(Pose::look_at({2.0 * k, 0.0, 10.0}, {2.0 * k, 0.0, 0.0}, {0, 1, 0}));
+  const Eigen::Vector3d mark(1.5, 0.5, 0.2);
+  std::string xml = "<?xml version=\"1.0\"?>\n<document version=\"1.5.0\"><chunk label=\"c\">\n"
+                    "<sensors><sensor id=\"0\" label=\"s\" type=\"frame\"><resolution width=\"64\" height=\"48\"/>"
+                    "<calibration type=\"frame\" class=\"adjusted\"><resolution width=\"64\" height=\"48\"/><f>50</f></calibration></sensor></sensors>\n<cameras>\n";
+  std::string locations;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Matrix3d R = poses[k].world_from_cam;
+    const Eigen::Vector3d c = poses[k].centre;
+    std::string t;
+    for (int e = 0; e < 16; ++e) {
+      const int row = e / 4, col = e % 4;
+      const double v = row == 3 ? (col == 3 ? 1.0 : 0.0) : col == 3 ? c[row] : R(row, col);
+      t += fmt::format("{}{:.17g}", e ? " " : "", v);
+    }
+    xml += k == 2 ? "<camera id=\"2\" sensor_id=\"0\" label=\"img2\"/>\n"
+                  : fmt::format("<camera id=\"{0}\" sensor_id=\"0\" label=\"img{0}\"><transform>{1}</transform></camera>\n", k, t);
+    const Eigen::Vector3d xc = poses[k].cam_from_world_point(mark);
+    if (k < 2) locations += fmt::format("<location camera_id=\"{}\" pinned=\"true\" x=\"{:.12g}\" y=\"{:.12g}\"/>", k, 32 + 50 * xc.x() / xc.z(), 24 + 50 * xc.y() / xc.z());
+    cv::imwrite((images / fmt::format("img{}.png", k)).string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 120, 60)));
+  }
+  xml += "</cameras>\n<markers><marker id=\"0\" label=\"G1\"><reference x=\"1\" y=\"2\" z=\"3\"/></marker></markers>\n"
+         "<frames><frame id=\"0\"><markers><marker marker_id=\"0\">" + locations + "</marker></markers></frame></frames>\n</chunk></document>\n";
+  test::write_file(dir / "cameras.xml", xml);
+  Result r = pitlab(dir, "import metashape " + (dir / "cameras.xml").string() + " --images " + images.string() + " -o " + (dir / "rec").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("2 of 3 images registered"));
+  EXPECT_THAT(r.out, HasSubstr("2 marker projections"));
+  const json rec = json::parse(test::read_file(dir / "rec/reconstruction.json"));
+  EXPECT_EQ(rec["imported_from"]["tool"], "Agisoft Metashape");
+  for (const auto& im : rec["images"]) {
+    const int k = im["name"].get<std::string>()[3] - '0';
+    if (k == 2) {
+      EXPECT_FALSE(im.contains("centre_m"));
+      continue;
+    }
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(im["centre_m"][a].get<double>(), poses[k].centre[a], 1e-9);
+  }
+  // The marker's projections in OpenCV's convention: Metashape's less half a pixel.
+  const std::string targets = test::read_file(dir / "rec/targets.csv");
+  const Eigen::Vector3d xc = poses[1].cam_from_world_point(mark);
+  EXPECT_THAT(targets, HasSubstr(fmt::format("G1,img1.png,{:.4f},{:.4f}", 31.5 + 50 * xc.x() / xc.z(), 23.5 + 50 * xc.y() / xc.z())));
+  expect_one_line_error(pitlab(dir, "--log-level warn import metashape " + (dir / "nothing.xml").string() + " --images " + images.string() + " -o " +
+                                        (dir / "x").string()),
+                        {"nothing.xml"});
+}
+
 // A COLMAP text model written here with known poses and observations: pitlab import colmap reads
 // it into a reconstruction folder with the same camera centres, recomputes the reprojection RMSE
 // (every observation 0.3 px off its projection: 0.3 px), and refuses what it cannot use.

@@ -259,6 +259,31 @@ std::vector<Case> cases() {
   c.push_back({"camera_bad_origin", "cam.yaml", "width_px: 547\nheight_px: 365\nfx_px: 400\npixel_origin: top_left\n", cam, {"cam.yaml:4", "pixel_origin"}});
   c.push_back({"camera_no_focal", "cam.yaml", "width_px: 547\nheight_px: 365\nfx_px: -400\n", cam, {"cam.yaml:3", "fx_px"}});
   c.push_back({"camera_point_outside", "cam.yaml", "width_px: 547\nheight_px: 365\nfx_px: 400\ncx_px: 900\n", cam, {"cam.yaml:4", "cx_px"}});
+  // Bundler camera solutions (`import bundler`, core/bundler_io.hpp): the bundle.out, then its list.
+  const std::string cam2 = "800 0 0\n1 0 0\n0 -1 0\n0 0 -1\n0 0 30\n";
+  const std::string bundler = "import bundler {f} --list {d}/list.txt --images {d}/bundler_images -o {o}";
+  c.push_back({"bundler_header", "b.out", "# Bundle file v0.2\n2 0\n" + cam2 + cam2, bundler, {"b.out:1", "v0.3"}});
+  c.push_back({"bundler_truncated", "b.out", "# Bundle file v0.3\n2 0\n" + cam2, bundler, {"ends"}});
+  c.push_back({"bundler_nan_focal", "b.out", "# Bundle file v0.3\n1 0\nnan 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 0\n", bundler, {"b.out:3", "focal"}});
+  c.push_back({"bundler_not_a_rotation", "b.out", "# Bundle file v0.3\n1 0\n800 0 0\n1 0 0\n0 1 0\n0 0 3\n0 0 0\n", bundler, {"b.out:3", "rotation"}});
+  c.push_back({"bundler_view_of_no_camera", "b.out", "# Bundle file v0.3\n2 1\n" + cam2 + cam2 + "0 0 0\n9 9 9\n1 5 0 1 2\n", bundler,
+               {"b.out:15", "view camera 5"}});
+  c.push_back({"bundler_colour_300", "b.out", "# Bundle file v0.3\n2 1\n" + cam2 + cam2 + "0 0 0\n300 9 9\n0\n", bundler, {"b.out:14", "colour"}});
+  c.push_back({"bundler_points_beyond_count", "b.out", "# Bundle file v0.3\n2 0\n" + cam2 + cam2 + "0 0 0\n9 9 9\n0\n", bundler, {"more numbers"}});
+  const std::string bundler_list = "import bundler {d}/bundle.out --list {f} --images {d}/bundler_images -o {o}";
+  c.push_back({"bundler_list_short", "l.txt", "a.png\n", bundler_list, {"1 images listed, 2 cameras"}});
+  c.push_back({"bundler_list_twice", "l.txt", "a.png\nx/a.png\n", bundler_list, {"l.txt:2", "twice"}});
+  c.push_back({"bundler_list_unknown_image", "l.txt", "a.png\nz.png\n", bundler_list, {"'z.png'", "not among the survey's images"}});
+  // OpenSfM's reconstruction.json (`import opensfm`, core/opensfm_io.hpp).
+  const std::string osfm = "import opensfm {f} --images {d}/bundler_images -o {o}";
+  const std::string ocam = R"("cameras": {"c": {"projection_type": "perspective", "width": 547, "height": 365, "focal": 0.9}})";
+  c.push_back({"opensfm_empty_list", "r.json", "[]", osfm, {"list of reconstructions"}});
+  c.push_back({"opensfm_fisheye", "r.json", R"([{"cameras": {"c": {"projection_type": "fisheye", "width": 547, "height": 365, "focal": 0.9}}, "shots": {}}])",
+               osfm, {"[0].cameras.c.projection_type", "fisheye"}});
+  c.push_back({"opensfm_rotation_of_two", "r.json", "[{" + ocam + R"(, "shots": {"a.png": {"camera": "c", "rotation": [0, 1], "translation": [0, 0, 30]}}}])",
+               osfm, {"[0].shots.a.png.rotation"}});
+  c.push_back({"opensfm_unknown_shot", "r.json", "[{" + ocam + R"(, "shots": {"a.png": {"camera": "c", "rotation": [3.14, 0, 0], "translation": [0, 0, 30]},
+                "z.png": {"camera": "c", "rotation": [3.14, 0, 0], "translation": [5, 0, 30]}}}])", osfm, {"'z.png'", "not among the survey's images"}});
   return c;
 }
 
@@ -270,6 +295,12 @@ void write_valid_inputs(const fs::path& d) {
   test::write_file(d / "gates.yaml", "gates:\n  - {metric: volume.error_pct, min: -1, max: 1}\n");
   // A grey image of the camera's size (flights/pool_quick.yaml: 547 x 365 px), enough for the image list to name an existing file.
   cv::imwrite((d / "images/a.png").string(), cv::Mat(365, 547, CV_8UC1, cv::Scalar(128)));
+  // A Bundler solution of two cameras 30 m above the origin, 5 m apart, looking down, and its images.
+  fs::create_directories(d / "bundler_images");
+  for (const char* name : {"a.png", "b.png"}) cv::imwrite((d / "bundler_images" / name).string(), cv::Mat(365, 547, CV_8UC1, cv::Scalar(128)));
+  test::write_file(d / "bundle.out", "# Bundle file v0.3\n2 1\n800 0 0\n1 0 0\n0 -1 0\n0 0 -1\n0 0 30\n800 0 0\n1 0 0\n0 -1 0\n0 0 -1\n-5 0 30\n"
+                                     "2 0 0\n9 9 9\n2 0 0 -53.3 0 1 0 80 0\n");
+  test::write_file(d / "list.txt", "a.png\nb.png\n");
 }
 
 std::string fill(std::string s, const fs::path& f, const fs::path& o, const fs::path& d) {

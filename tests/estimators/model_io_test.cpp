@@ -6,7 +6,14 @@
 #include <random>
 
 #include "../core/test_util.hpp"
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "pitlab/core/bundler_io.hpp"
 #include "pitlab/core/colmap_io.hpp"
+#include "pitlab/core/opensfm_io.hpp"
 #include "pitlab/estimators/model_io.hpp"
 
 namespace pitlab::estimators {
@@ -131,6 +138,206 @@ TEST(ColmapImport, InconsistentModelsAreRefused) {
   refused(img1 + img1, pts, {"images.txt:3", "duplicate image id 1 (first on line 1)"});
   test::write_file(dir / "cameras.txt", "1 PINHOLE 640 480 800 800 320 240\n1 PINHOLE 640 480 800 800 320 240\n");
   refused(img1 + img2, pts, {"cameras.txt:2", "duplicate camera id 1"});
+}
+
+
+// Bundler's bundle.out written here from the format's own definitions (the Bundler manual: a
+// camera is P = R X + t looking down -z with y up; a point's image position is f (1 + k1 |p|^2 +
+// k2 |p|^4) p with p = -P / P_z, from the image's centre, y up), not by pitlab's code, for three
+// cameras whose pitlab poses are known, and a fourth not reconstructed (all zeros). Imported,
+// the poses must be the known ones and pitlab's camera model must reproduce every image position
+// (to 1e-6 px: the file is printed to 12 digits).
+TEST(BundlerImport, PosesAndImagePositionsFollowBundlersConventions) {
+  test::TempDir dir;
+  const int w = 640, h = 480;
+  const double f = 812.5, k1 = -0.08, k2 = 0.012;
+  std::vector<Pose> truth;
+  for (int i = 0; i < 3; ++i) {
+    Pose p;  // cameras 40 m up looking down, turned a little
+    p.world_from_cam = Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                       Eigen::AngleAxisd(3.1, Eigen::Vector3d(1, 0.05 * i, 0).normalized()).toRotationMatrix();
+    p.centre = {i * 6.0, 1.0 - i, 40.0};
+    truth.push_back(p);
+  }
+  std::vector<Eigen::Vector3d> points;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-8, 8);
+  for (int k = 0; k < 25; ++k) points.emplace_back(u(rng) + 6, u(rng), 0.3 * u(rng));
+  std::string bundle = fmt::format("# Bundle file v0.3\n{} {}\n", 4, points.size());
+  std::vector<Eigen::Matrix3d> Rb;
+  std::vector<Eigen::Vector3d> tb;
+  for (const Pose& p : truth) {
+    // Bundler's axes: x right, y up, z backwards (pitlab's y and z negated).
+    const Eigen::Matrix3d R = Eigen::Vector3d(1, -1, -1).asDiagonal() * p.world_from_cam.transpose();
+    const Eigen::Vector3d t = -R * p.centre;
+    Rb.push_back(R), tb.push_back(t);
+    bundle += fmt::format("{:.12g} {:.12g} {:.12g}\n", f, k1, k2);
+    for (int r = 0; r < 3; ++r) bundle += fmt::format("{:.12g} {:.12g} {:.12g}\n", R(r, 0), R(r, 1), R(r, 2));
+    bundle += fmt::format("{:.12g} {:.12g} {:.12g}\n", t.x(), t.y(), t.z());
+  }
+  bundle += "0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n";  // camera 3: not reconstructed
+  std::size_t views = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    std::string list;
+    int n = 0;
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d P = Rb[static_cast<std::size_t>(i)] * points[k] + tb[static_cast<std::size_t>(i)];
+      const Eigen::Vector2d q = -P.head<2>() / P.z();
+      const double r2 = q.squaredNorm();
+      const Eigen::Vector2d xy = f * (1 + k1 * r2 + k2 * r2 * r2) * q;
+      if (std::abs(xy.x()) > 0.5 * w - 1 || std::abs(xy.y()) > 0.5 * h - 1) continue;
+      list += fmt::format(" {} {} {:.12g} {:.12g}", i, 100 + k, xy.x(), xy.y());
+      ++n;
+    }
+    views += static_cast<std::size_t>(n);
+    bundle += fmt::format("{:.12g} {:.12g} {:.12g}\n10 20 30\n{}{}\n", points[k].x(), points[k].y(), points[k].z(), n, list);
+  }
+  ASSERT_GT(views, 40u);
+  test::write_file(dir / "bundle.out", bundle);
+  test::write_file(dir / "list.txt", "images/a.jpg 0 812.5\n./images/b.jpg\nc.jpg\nd.jpg\n");
+  std::vector<ImageInput> images;
+  for (const char* name : {"a.jpg", "b.jpg", "c.jpg", "d.jpg"}) {
+    cv::imwrite((dir / name).string(), cv::Mat(h, w, CV_8UC1, cv::Scalar(128)));
+    images.push_back({dir / name, name, std::nullopt});
+  }
+  const Reconstruction rec = reconstruction_from_bundler(dir / "bundle.out", dir / "list.txt", images, Frame{});
+  const SfmResult& m = rec.components.front().model;
+  ASSERT_EQ(m.registered(), 3u);
+  ASSERT_EQ(rec.unregistered, std::vector<int>{3});
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LT((m.poses[i]->centre - truth[i].centre).norm(), 1e-9);
+    EXPECT_LT((m.poses[i]->world_from_cam - truth[i].world_from_cam).norm(), 1e-9);
+  }
+  EXPECT_EQ(m.observations.size(), views);
+  EXPECT_LT(m.reprojection_rmse_px, 1e-6);
+  EXPECT_DOUBLE_EQ(m.camera.cx_px, 319.5);  // the geometric centre of 640 pixels 0..639
+  EXPECT_DOUBLE_EQ(m.camera.distortion.k1, k1);
+
+  // What is refused, named by file and line.
+  auto refused = [&](const std::string& text, const std::string& list, std::vector<std::string> parts) {
+    test::write_file(dir / "x.out", text);
+    test::write_file(dir / "x.txt", list);
+    try {
+      read_bundler(dir / "x.out", dir / "x.txt");
+      ADD_FAILURE() << "accepted: " << parts.front();
+    } catch (const InputError& e) {
+      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
+    }
+  };
+  const std::string cam = "800 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 0\n";
+  refused("# Bundle file v0.2\n1 0\n" + cam, "a.jpg\n", {"x.out:1", "v0.3"});
+  refused("# Bundle file v0.3\n1 1\n" + cam, "a.jpg\n", {"x.out", "says 1 points, the file holds 0"});
+  refused("# Bundle file v0.3\n1 0\n800 0 0\n1 0 0\n0 1 0\n0 0 2\n0 0 0\n", "a.jpg\n", {"x.out:3", "rotation is not one"});
+  refused("# Bundle file v0.3\n1 1\n" + cam + "1 2 3\n1 2 3\n1 1 0 5 6\n", "a.jpg\n", {"x.out:10", "view camera 1"});
+  refused("# Bundle file v0.3\n1 1\n" + cam + "1 2 nan\n", "a.jpg\n", {"x.out:8", "'nan' is not a finite number"});
+  refused("# Bundle file v0.3\n1 0\n" + cam, "a.jpg\nb.jpg\n", {"x.txt", "2 images listed, 1 cameras"});
+  refused("# Bundle file v0.3\n2 0\n" + cam + cam, "a.jpg\nsub/a.jpg\n", {"x.txt:2", "'a.jpg' is listed twice"});
+  refused("# Bundle file v0.3\n2 1\n" + cam + "0 0 0\n0 0 0\n0 0 0\n0 0 0\n0 0 0\n1 2 3\n1 2 3\n1 1 0 5 6\n", "a.jpg\nb.jpg\n",
+          {"x.out:15", "camera 1, which was not reconstructed"});
+  refused("# Bundle file v0.3\n1 0\n" + cam + "7\n", "a.jpg\n", {"x.out:8", "more numbers"});
+  // Two focal lengths: pitlab models one camera.
+  std::string two = bundle;
+  two.replace(two.find(fmt::format("{:.12g} {:.12g}", f, k1), 40), 5, "820.5");
+  test::write_file(dir / "two.out", two);
+  EXPECT_THROW(reconstruction_from_bundler(dir / "two.out", dir / "list.txt", images, Frame{}), InputError);
+}
+
+
+// OpenSfM's reconstruction.json and tracks.csv written here from OpenSfM's documented definitions
+// (opensfm.org "Geometric models": x_cam = R X + t with R from the axis-angle `rotation`; the
+// brown camera's normalised projection focal_x (x_d) + c_x with OpenCV's radial and tangential
+// terms; normalised image coordinates n = (u + 0.5 - w / 2) / max(w, h)), for three shots whose
+// pitlab poses are known: imported, the poses are the known ones and pitlab's camera reproduces
+// every tracked position (1e-6 px). A track of a point or shot the reconstruction lacks is dropped.
+TEST(OpenSfmImport, PosesCameraAndTracksFollowOpenSfmsConventions) {
+  test::TempDir dir;
+  const int w = 640, h = 480;
+  const double size = 640, fx = 0.9, fy = 0.901, c_x = 0.004, c_y = -0.003, k1 = -0.06, k2 = 0.01, k3 = 0.001, p1 = 2e-4, p2 = -1e-4;
+  std::vector<Pose> truth;
+  nlohmann::json shots = nlohmann::json::object();
+  for (int i = 0; i < 3; ++i) {
+    Pose p;
+    p.world_from_cam = Eigen::AngleAxisd(0.2 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                       Eigen::AngleAxisd(3.0, Eigen::Vector3d(1, 0.1 * i, 0).normalized()).toRotationMatrix();
+    p.centre = {i * 7.0, 2.0 - i, 50.0};
+    truth.push_back(p);
+    const Eigen::Matrix3d R = p.world_from_cam.transpose();
+    const Eigen::AngleAxisd aa(R);
+    const Eigen::Vector3d r = aa.angle() * aa.axis(), t = -R * p.centre;
+    shots[fmt::format("s{}.jpg", i)] = {{"camera", "v2 dji fc6310s"}, {"rotation", {r.x(), r.y(), r.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
+  }
+  nlohmann::json points = nlohmann::json::object();
+  std::string tracks = "OPENSFM_TRACKS_VERSION_v2\n";
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-10, 10);
+  std::size_t kept = 0;
+  for (int k = 0; k < 30; ++k) {
+    const Eigen::Vector3d X(u(rng) + 7, u(rng), 0.2 * u(rng));
+    points[std::to_string(100 + k)] = {{"coordinates", {X.x(), X.y(), X.z()}}, {"color", {200, 100, 50}}};
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d xc = truth[static_cast<std::size_t>(i)].world_from_cam.transpose() * (X - truth[static_cast<std::size_t>(i)].centre);
+      const double x = xc.x() / xc.z(), y = xc.y() / xc.z(), r2 = x * x + y * y, radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+      const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x), yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+      const double nx = fx * xd + c_x, ny = fy * yd + c_y;
+      if (std::abs(nx) > 0.45 || std::abs(ny) > 0.33) continue;
+      tracks += fmt::format("s{}.jpg\t{}\t{}\t{:.15g}\t{:.15g}\t0.004\t200\t100\t50\t-1\t-1\n", i, 100 + k, k, nx, ny);
+      ++kept;
+    }
+  }
+  tracks += "s9.jpg\t100\t0\t0.1\t0.1\t0.004\t1\t2\t3\t-1\t-1\n";  // a shot the reconstruction lacks
+  tracks += "s0.jpg\t999\t0\t0.1\t0.1\t0.004\t1\t2\t3\t-1\t-1\n";  // a point it lacks
+  ASSERT_GT(kept, 40u);
+  const nlohmann::json doc = nlohmann::json::array(
+      {{{"cameras", {{"v2 dji fc6310s", {{"projection_type", "brown"}, {"width", w}, {"height", h}, {"focal_x", fx}, {"focal_y", fy}, {"c_x", c_x},
+                                          {"c_y", c_y}, {"k1", k1}, {"k2", k2}, {"k3", k3}, {"p1", p1}, {"p2", p2}}}}},
+        {"shots", shots}, {"points", points}, {"reference_lla", {{"latitude", 47.5}, {"longitude", 19.04}, {"altitude", 110.0}}}},
+       {{"cameras", nlohmann::json::object()}, {"shots", nlohmann::json::object()}}});
+  test::write_file(dir / "reconstruction.json", doc.dump());
+  test::write_file(dir / "tracks.csv", tracks);
+  std::vector<ImageInput> images;
+  for (const char* name : {"s0.jpg", "s1.jpg", "s2.jpg"}) {
+    cv::imwrite((dir / name).string(), cv::Mat(h, w, CV_8UC1, cv::Scalar(128)));
+    images.push_back({dir / name, name, std::nullopt});
+  }
+  OpenSfmModel m;
+  const Reconstruction rec = reconstruction_from_opensfm(dir / "reconstruction.json", dir / "tracks.csv", images, Frame{}, &m);
+  EXPECT_EQ(m.reconstructions, 2u);
+  ASSERT_TRUE(m.reference.has_value());
+  EXPECT_DOUBLE_EQ(m.reference->lat_deg, 47.5);
+  const SfmResult& model = rec.components.front().model;
+  ASSERT_EQ(model.registered(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LT((model.poses[i]->centre - truth[i].centre).norm(), 1e-9);
+    EXPECT_LT((model.poses[i]->world_from_cam - truth[i].world_from_cam).norm(), 1e-9);
+  }
+  EXPECT_EQ(model.observations.size(), kept);
+  EXPECT_LT(model.reprojection_rmse_px, 1e-6);
+  EXPECT_NEAR(model.camera.cx_px, c_x * size + 319.5, 1e-12);
+  EXPECT_NEAR(model.camera.fy_px, fy * size, 1e-12);
+
+  auto refused = [&](const nlohmann::json& j, std::vector<std::string> parts) {
+    test::write_file(dir / "x.json", j.dump());
+    try {
+      read_opensfm(dir / "x.json");
+      ADD_FAILURE() << "accepted: " << parts.front();
+    } catch (const InputError& e) {
+      for (const auto& p : parts) EXPECT_THAT(e.what(), ::testing::HasSubstr(p));
+    }
+  };
+  const nlohmann::json cam = {{"c", {{"projection_type", "perspective"}, {"width", 640}, {"height", 480}, {"focal", 0.9}}}};
+  const nlohmann::json shot = {{"camera", "c"}, {"rotation", {0, 0, 0}}, {"translation", {0, 0, 0}}};
+  refused(nlohmann::json::object(), {"x.json", "list of reconstructions"});
+  refused(nlohmann::json::array({{{"cameras", {{"c", {{"projection_type", "fisheye"}, {"width", 640}, {"height", 480}, {"focal", 0.9}}}}}, {"shots", nlohmann::json::object()}}}),
+          {"[0].cameras.c.projection_type", "fisheye"});
+  refused(nlohmann::json::array({{{"cameras", cam}, {"shots", {{"a.jpg", {{"camera", "d"}, {"rotation", {0, 0, 0}}, {"translation", {0, 0, 0}}}}}}}}),
+          {"[0].shots.a.jpg.camera", "'d' is not among the cameras"});
+  refused(nlohmann::json::array({{{"cameras", cam}, {"shots", {{"a.jpg", {{"camera", "c"}, {"rotation", {0, 0}}, {"translation", {0, 0, 0}}}}}}}}),
+          {"[0].shots.a.jpg.rotation", "3 numbers"});
+  refused(nlohmann::json::array({{{"cameras", {{"c", {{"width", 640}, {"height", 480}}}}}, {"shots", nlohmann::json::object()}}}), {"[0].cameras.c.focal", "missing"});
+  refused(nlohmann::json::array({{{"cameras", cam}, {"shots", {{"a.jpg", shot}}}, {"points", {{"1", {{"coordinates", {1, 2, "x"}}}}}}}}),
+          {"[0].points.1.coordinates", "finite"});
+  test::write_file(dir / "bad_tracks.csv", "s0.jpg 100 0 0.1 0.1\n");
+  EXPECT_THROW(read_opensfm(dir / "reconstruction.json", dir / "bad_tracks.csv"), InputError);
 }
 
 }  // namespace

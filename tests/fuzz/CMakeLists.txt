@@ -1,7 +1,7 @@
 # libFuzzer targets (issue 28), built only with -DPITLAB_FUZZ=ON by clang (scripts/fuzz), each
 # linked with -fsanitize=fuzzer on libraries compiled with -fsanitize=address,undefined and
 # fuzzer-no-link (the build's CMAKE_CXX_FLAGS, set by scripts/fuzz).
-set(PITLAB_FUZZ_TARGETS ply las cloud_csv cloud_xyz gcp_csv polygon_csv polygon_geojson image_list colmap yaml gates helmert_pairs odm_coords)
+set(PITLAB_FUZZ_TARGETS ply las cloud_csv cloud_xyz gcp_csv polygon_csv polygon_geojson image_list colmap bundler opensfm metashape yaml gates helmert_pairs odm_coords)
 add_custom_target(pitlab_fuzz_all)
 foreach(t IN LISTS PITLAB_FUZZ_TARGETS)
   add_executable(fuzz_${t} fuzz_target.cpp)
@@ -24,7 +24,7 @@ enable_testing()
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 set(tests ${PROJECT_SOURCE_DIR}/tests)
 add_executable(sanitized_core_tests ${tests}/core/camera_test.cpp ${tests}/core/config_test.cpp ${tests}/core/csv_io_test.cpp
-               ${tests}/core/frame_test.cpp ${tests}/core/helpers_test.cpp ${tests}/core/las_test.cpp ${tests}/core/ply_test.cpp ${tests}/core/polygon_test.cpp
+               ${tests}/core/frame_test.cpp ${tests}/core/helpers_test.cpp ${tests}/core/las_test.cpp ${tests}/core/metashape_io_test.cpp ${tests}/core/ply_test.cpp ${tests}/core/polygon_test.cpp
                ${tests}/core/quote_test.cpp ${tests}/core/raster_io_test.cpp ${tests}/core/test_util.cpp)
 target_link_libraries(sanitized_core_tests PRIVATE pitlab::core GTest::gtest_main GTest::gmock opencv_core opencv_calib3d GDAL::GDAL
                       ${GeographicLib_LIBRARIES})

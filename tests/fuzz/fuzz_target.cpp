@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "pitlab/core/bundler_io.hpp"
 #include "pitlab/core/cloud_io.hpp"
 #include "pitlab/core/colmap_io.hpp"
 #include "pitlab/core/config.hpp"
@@ -20,7 +21,9 @@
 #include "pitlab/core/image_list.hpp"
 #include "pitlab/core/las.hpp"
 #include "pitlab/core/log.hpp"
+#include "pitlab/core/metashape_io.hpp"
 #include "pitlab/core/odm_io.hpp"
+#include "pitlab/core/opensfm_io.hpp"
 #include "pitlab/core/ply.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "pitlab/validation/gates.hpp"
@@ -104,6 +107,16 @@ void run(std::string_view in) {
     start = std::min(end + 1, in.size());
   }
   pitlab::read_colmap_text(dir);
+#elif defined(PITLAB_FUZZ_bundler)
+  // bundle.out and its list.txt, separated by a form feed.
+  const std::size_t cut = std::min(in.find('\f'), in.size());
+  pitlab::read_bundler(write("bundle.out", in.substr(0, cut)), write("list.txt", cut < in.size() ? in.substr(cut + 1) : std::string_view()));
+#elif defined(PITLAB_FUZZ_opensfm)
+  // reconstruction.json and its tracks.csv, separated by a form feed.
+  const std::size_t cut = std::min(in.find('\f'), in.size());
+  pitlab::read_opensfm(write("reconstruction.json", in.substr(0, cut)), write("tracks.csv", cut < in.size() ? in.substr(cut + 1) : std::string_view()));
+#elif defined(PITLAB_FUZZ_metashape)
+  pitlab::read_metashape_xml(write("cameras.xml", in));
 #elif defined(PITLAB_FUZZ_helmert_pairs)
   pitlab::estimators::read_point_pairs(write("pairs.csv", in));
 #elif defined(PITLAB_FUZZ_odm_coords)

@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "pitlab/core/metashape_io.hpp"
+#include "pitlab/core/opensfm_io.hpp"
 #include "pitlab/core/point_cloud.hpp"
 #include "pitlab/estimators/reconstruction.hpp"
 
@@ -44,6 +46,44 @@ BundleProblem bundle_problem_of(const std::filesystem::path& colmap_dir, std::ve
 // with fewer than 2 registered images.
 Reconstruction reconstruction_from_colmap(const std::filesystem::path& model_dir, const std::vector<ImageInput>& images,
                                           const Frame& positions_frame);
+
+// A Bundler camera solution (core/bundler_io.hpp: bundle.out and its list.txt, as Metashape, Pix4D,
+// RealityCapture, OpenMVG and COLMAP export it) as a pitlab Reconstruction, like
+// reconstruction_from_colmap: one component in the model's frame (which is whatever the exporting
+// tool wrote: Metashape's local or projected coordinates, COLMAP's arbitrary ones), cameras that
+// were not reconstructed left unregistered. The images' size (read from the first registered image)
+// places Bundler's centred image positions. Throws InputError as read_bundler does, and where the
+// cameras' f, k1, k2 differ (pitlab models one camera), an image of the list is not among
+// `images` or its file is missing, fewer than 2 cameras are reconstructed.
+Reconstruction reconstruction_from_bundler(const std::filesystem::path& bundle_out, const std::filesystem::path& list_txt,
+                                           const std::vector<ImageInput>& images, const Frame& positions_frame);
+
+// OpenSfM's camera solution (core/opensfm_io.hpp: reconstruction.json, the first reconstruction
+// of its list, and optionally tracks.csv for the observations; OpenDroneMap's `opensfm/` folder) as
+// a pitlab Reconstruction, like reconstruction_from_colmap, in the model's own frame (OpenSfM's
+// topocentric frame at its reference_lla, which `model_out` reports; pitlab georeferences it again
+// with the GCPs). Without tracks.csv the model has no observations (its reprojection RMSE is 0
+// and not measured): Helmert georeferencing and dense matching need none, a bundle adjustment
+// does. Throws InputError as read_opensfm does, and where the shots use more than one camera, a
+// shot is not among `images` or its file is missing, fewer than 2 shots.
+Reconstruction reconstruction_from_opensfm(const std::filesystem::path& reconstruction_json, const std::filesystem::path& tracks_csv,
+                                           const std::vector<ImageInput>& images, const Frame& positions_frame,
+                                           OpenSfmModel* model_out = nullptr);
+
+// Agisoft Metashape's camera export (core/metashape_io.hpp) as a pitlab Reconstruction: the aligned
+// cameras' poses in the chunk's coordinates (arbitrary frame and scale; the chunk's transform is
+// in `model_out`), the camera from the one sensor they use. A camera's label names its image, with
+// or without the extension. The export holds no tie points: the model has no points and no
+// observations (Helmert georeferencing works, dense matching needs points). `marks` gets the
+// markers' projections (marker label, image name, pitlab pixel), Metashape's own measurements of
+// the targets. Throws InputError as read_metashape_xml does, and where the aligned cameras use more
+// than one sensor, a camera's label is not among `images`, fewer than 2 are aligned.
+struct MetashapeMark {
+  std::string marker, image;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+};
+Reconstruction reconstruction_from_metashape(const std::filesystem::path& xml, const std::vector<ImageInput>& images, const Frame& positions_frame,
+                                             MetashapeModel* model_out = nullptr, std::vector<MetashapeMark>* marks = nullptr);
 
 // Writes reconstruction.json, sparse.ply and colmap/ into `dir`; returns the files written.
 std::vector<std::filesystem::path> write_reconstruction(const std::filesystem::path& dir, const Reconstruction& rec);

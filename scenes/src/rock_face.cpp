@@ -85,7 +85,8 @@ RockFace make_rock_face(const RockFaceOptions& o, std::uint64_t seed) {
   std::vector<Eigen::Vector2d> seeds;
   for (int j = 0; j < ncv; ++j)
     for (int i = 0; i < ncu; ++i) {
-      const Eigen::Vector2d s(-o.length_m / 2 + (i + 0.5 + jitter(rng)) * cu, (j + 0.5 + jitter(rng)) * cv);
+      const double jv = jitter(rng), ju = jitter(rng);  // in this order: core/rng.hpp
+      const Eigen::Vector2d s(-o.length_m / 2 + (i + 0.5 + ju) * cu, (j + 0.5 + jv) * cv);
       const int set = usable[pick(rng)];
       Eigen::Vector3d n = upward_normal(o.joint_sets[static_cast<std::size_t>(set)]);
       if (n.dot(out) < 0) n = -n;

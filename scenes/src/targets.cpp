@@ -150,7 +150,8 @@ GcpSet place_targets(const TargetOptions& o, const TargetSite& site, const Surfa
       bounding_box(site.allowed, lo, hi);
       std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
       for (int attempt = 0; attempt < 100000 && static_cast<int>(centres.size()) < o.count; ++attempt) {
-        const Eigen::Vector2d c(ux(rng), uy(rng));
+        const double y = uy(rng), x = ux(rng);  // in this order: core/rng.hpp
+        const Eigen::Vector2d c(x, y);
         if (!disc_fits(site, c, radius)) continue;
         bool spaced = true;
         for (const auto& q : centres) spaced = spaced && (q - c).norm() >= std::max(o.min_spacing_m, o.size_m);

@@ -40,7 +40,8 @@ CloudShadows::CloudShadows(const CloudShadowSettings& s, const Eigen::AlignedBox
   std::uniform_real_distribution<double> ux(box.min().x(), box.max().x()), uy(box.min().y(), box.max().y()), ur(0.5, 1.5);
   const int n = count(rng);
   for (int i = 0; i < n; ++i) {
-    centres_.emplace_back(ux(rng), uy(rng));
+    const double y = uy(rng), x = ux(rng);  // in this order: core/rng.hpp
+    centres_.emplace_back(x, y);
     radii_.push_back(ur(rng) * s.size_m);
   }
 }

@@ -61,11 +61,12 @@ std::vector<Telemetry> simulate_telemetry(const FlightPlan& plan, const GnssNois
     t_prev = s.time_s;
     if (g.bias_walk_m_per_sqrt_s > 0) {
       const double q = g.bias_walk_m_per_sqrt_s * std::sqrt(std::max(dt, 0.0));
-      bias += Eigen::Vector3d(q * unit(rng), q * unit(rng), 2 * q * unit(rng));
+      const double bz = unit(rng), by = unit(rng), bx = unit(rng);  // in this order: core/rng.hpp
+      bias += Eigen::Vector3d(q * bx, q * by, 2 * q * bz);
     }
     Telemetry t;
-    t.position = s.pose.centre + bias +
-                 Eigen::Vector3d(g.sigma_h_m * unit(rng), g.sigma_h_m * unit(rng), g.sigma_v_m * unit(rng));
+    const double ez = unit(rng), ey = unit(rng), ex = unit(rng);
+    t.position = s.pose.centre + bias + Eigen::Vector3d(g.sigma_h_m * ex, g.sigma_h_m * ey, g.sigma_v_m * ez);
     t.yaw_deg = s.yaw_deg + attitude_sigma_deg * unit(imu);
     t.pitch_deg = s.pitch_deg + attitude_sigma_deg * unit(imu);
     t.roll_deg = s.roll_deg + attitude_sigma_deg * unit(imu);
@@ -79,7 +80,8 @@ GcpSet survey_targets(const GcpSet& truth, const SurveyNoise& noise, std::uint64
   std::normal_distribution<double> unit(0.0, 1.0);
   GcpSet out = truth;
   for (Gcp& g : out.points) {
-    g.position += Eigen::Vector3d(noise.sigma_h_m * unit(rng), noise.sigma_h_m * unit(rng), noise.sigma_v_m * unit(rng));
+    const double ez = unit(rng), ey = unit(rng), ex = unit(rng);  // in this order: core/rng.hpp
+    g.position += Eigen::Vector3d(noise.sigma_h_m * ex, noise.sigma_h_m * ey, noise.sigma_v_m * ez);
     g.sigma_m = {noise.sigma_h_m, noise.sigma_h_m, noise.sigma_v_m};
   }
   for (const Blunder& b : noise.blunders) {

@@ -96,7 +96,8 @@ PointCloud raycast_cloud(const FlightPlan& plan, const RayCaster& ground, const 
         const double sigma_cross = dist / f * o.matching_sigma_px;
         const Eigen::Vector3d along = d.normalized();
         const auto [u, v] = perpendiculars(along);
-        s.measured = p + s.sigma_depth * unit(rng) * along + sigma_cross * (unit(rng) * u + unit(rng) * v);
+        const double nv = unit(rng), nu = unit(rng), nd = unit(rng);  // in this order: core/rng.hpp
+        s.measured = p + s.sigma_depth * nd * along + sigma_cross * (nu * u + nv * v);
         per_image[i].push_back(s);
       }
   });

@@ -73,7 +73,8 @@ std::vector<Observation> observe_targets(const FlightPlan& plan, const GcpSet& t
       // The rolling shutter's row: y = y0 + s (y / H - 1/2), solved for y (images.hpp).
       if (px) px->y() = (px->y() - rolling_shutter_px / 2) / (1.0 - rolling_shutter_px / cam.height_px);
       if (!px || !cam.in_image(*px) || !ground.visible(s.pose.centre, g.position, 0.05)) continue;
-      out.push_back({g.id, s.name, *px + sigma_px * Eigen::Vector2d(unit(rng), unit(rng))});
+      const double ny = unit(rng), nx = unit(rng);  // in this order: core/rng.hpp
+      out.push_back({g.id, s.name, *px + sigma_px * Eigen::Vector2d(nx, ny)});
     }
   return out;
 }

@@ -1,6 +1,12 @@
 // Seeded randomness. There is no global generator: every stage gets its own generator from the
 // study seed and a stream name, so adding a random draw in one stage never changes another's
 // numbers, and a report's seed reproduces every run exactly.
+//
+// Draws are made in separate statements (or braced lists, which C++ sequences left to right),
+// never as several arguments of one call or operands of one expression: their order there is
+// unspecified (gcc evaluates right to left, clang left to right), and the same seed gave a clang
+// build other scenes and other noise. Where draws had been arguments, the statements keep the
+// order gcc's builds used (the last argument first), so that the numbers published stand.
 #pragma once
 
 #include <cstdint>

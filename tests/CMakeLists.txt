@@ -19,42 +19,17 @@ function(pitlab_add_test_exe name label)
   gtest_discover_tests(${name}_tests TEST_PREFIX "${name}/" PROPERTIES ${props} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-pitlab_add_test_exe(core unit
-  core/camera_test.cpp
-  core/config_test.cpp
-  core/csv_io_test.cpp
-  core/frame_test.cpp
-  core/helpers_test.cpp
-  core/las_test.cpp
-  core/metashape_io_test.cpp
-  core/ply_test.cpp
-  core/polygon_test.cpp
-  core/quote_test.cpp
-  core/raster_io_test.cpp
-  core/test_util.cpp
-)
-find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
-target_link_libraries(core_tests PRIVATE pitlab::core opencv_core opencv_calib3d GDAL::GDAL ${GeographicLib_LIBRARIES})
-target_include_directories(core_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
-
-pitlab_add_test_exe(scenes unit scenes/haul_ramp_test.cpp scenes/dump_test.cpp scenes/open_pit_test.cpp scenes/pool_test.cpp scenes/rock_face_test.cpp scenes/sun_test.cpp scenes/targets_test.cpp core/test_util.cpp)
-target_link_libraries(scenes_tests PRIVATE pitlab::scenes)
+# The unit tests (tests/unit_tests.cmake, shared with their sanitized build in tests/fuzz).
+include(unit_tests.cmake)
+foreach(t IN LISTS PITLAB_UNIT_TESTS)
+  pitlab_add_test_exe(${t} unit ${PITLAB_UNIT_${t}_SOURCES})
+  pitlab_unit_test_settings(${t} ${t}_tests)
+endforeach()
 
 # Scene renders through the real povray binary (a few seconds): integration label.
 pitlab_add_test_exe(scenes_render integration scenes/render_test.cpp core/test_util.cpp)
 target_link_libraries(scenes_render_tests PRIVATE pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(scenes_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-
-pitlab_add_test_exe(estimators unit estimators/features_test.cpp estimators/helmert_test.cpp estimators/two_view_test.cpp estimators/bundle_test.cpp estimators/sfm_test.cpp estimators/model_io_test.cpp estimators/self_calibration_test.cpp estimators/georef_test.cpp estimators/doming_test.cpp core/test_util.cpp)
-target_link_libraries(estimators_tests PRIVATE pitlab::estimators pitlab::validation opencv_imgproc opencv_imgcodecs)
-
-# Point-cloud estimators (ICP, DEMs, volumes) on clouds sampled from scenes/ truth surfaces.
-pitlab_add_test_exe(estimators_clouds unit estimators/dense_test.cpp estimators/dense_synthetic_test.cpp estimators/filter_test.cpp estimators/icp_test.cpp estimators/m3c2_test.cpp estimators/m3c2_scene_test.cpp estimators/planes_test.cpp estimators/pit_epochs_test.cpp estimators/dem_test.cpp estimators/volume_test.cpp estimators/variogram_test.cpp core/test_util.cpp)
-target_link_libraries(estimators_clouds_tests PRIVATE pitlab::estimators pitlab::scenes pitlab::sim pitlab::validation opencv_imgcodecs)
-target_compile_definitions(estimators_clouds_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-pitlab_add_test_exe(validation unit validation/accuracy_test.cpp validation/gates_test.cpp validation/poses_test.cpp validation/doming_test.cpp validation/surface_test.cpp validation/dense_score_test.cpp core/test_util.cpp)
-target_link_libraries(validation_tests PRIVATE pitlab::validation)
 
 # Matching on POV-Ray renders of a scene (integration: runs povray).
 # and the sparse reconstruction of a rendered flight (flights/pool_quick.yaml, about a minute).
@@ -63,9 +38,7 @@ pitlab_add_test_exe(estimators_render integration estimators/matching_render_tes
 target_link_libraries(estimators_render_tests PRIVATE pitlab::estimators pitlab::sim pitlab::scenes pitlab::validation opencv_imgcodecs)
 target_compile_definitions(estimators_render_tests PRIVATE PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Simulated flights: unit tests, and renders through the real povray binary (integration).
-pitlab_add_test_exe(sim unit sim/dataset_test.cpp sim/flight_test.cpp sim/noise_test.cpp sim/raycast_test.cpp core/test_util.cpp)
-target_link_libraries(sim_tests PRIVATE pitlab::sim opencv_imgproc GDAL::GDAL)
+# Simulated flights rendered through the real povray binary (integration).
 pitlab_add_test_exe(sim_render integration sim/projection_test.cpp core/test_util.cpp)
 target_link_libraries(sim_render_tests PRIVATE pitlab::sim pitlab::scenes opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(sim_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -100,9 +73,6 @@ add_test(NAME reports/HtmlReportRendersInChromium
          COMMAND sh -c "rm -rf '${CMAKE_BINARY_DIR}/test_study_html' && '$<TARGET_FILE:pitlab>' --log-level warn study '${PROJECT_SOURCE_DIR}/scenes/studies/pool_raycast.yaml' -o '${CMAKE_BINARY_DIR}/test_study_html' > /dev/null && '${Python3_EXECUTABLE}' '${CMAKE_CURRENT_SOURCE_DIR}/reports/html_check.py' '${CMAKE_BINARY_DIR}/test_study_html/report/report.html' --sections summary,flight,cloud,dsm,volume,stages,config")
 set_tests_properties(reports/HtmlReportRendersInChromium PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
-pitlab_add_test_exe(reports unit reports/figures_test.cpp core/test_util.cpp)
-target_link_libraries(reports_tests PRIVATE pitlab::reports)
-target_include_directories(reports_tests PRIVATE ${PROJECT_SOURCE_DIR}/reports/src)
 # A survey of images pitlab did not make: a pool written by hand for POV-Ray, rendered by povray,
 # surveyed with the shipped defaults (about a minute; renders cached in the build tree).
 pitlab_add_test_exe(handmade integration cli/handmade_test.cpp core/test_util.cpp)

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 
@@ -43,5 +44,18 @@ std::filesystem::path data_path(const std::string& name);  // tests/data/<name>
       EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "not one line: " << e.what(); \
     }                                                                                          \
   } while (0)
+
+// A vector of one draw per axis, drawn z, y, x (core/rng.hpp: draws as arguments of one call were
+// in the compiler's order; this is the order gcc gave the suite's data, so its realizations stand).
+template <class Dx, class Dy, class Dz, class G>
+Eigen::Vector3d draws(Dx& dx, Dy& dy, Dz& dz, G& g) {
+  const double z = dz(g), y = dy(g), x = dx(g);
+  return {x, y, z};
+}
+template <class Dx, class Dy, class G>
+Eigen::Vector2d draws(Dx& dx, Dy& dy, G& g) {
+  const double y = dy(g), x = dx(g);
+  return {x, y};
+}
 
 }  // namespace pitlab::test

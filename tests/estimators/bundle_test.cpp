@@ -27,22 +27,22 @@ Scene make_scene(double outlier_share, std::uint64_t seed) {
   Camera& c = s.truth.camera;
   c = test::pinhole(640, 480, 800);
   s.truth.poses = test::nadir_lines(2, 5, 8.0, 12.0, 50.0);
-  for (int i = 0; i < 400; ++i) s.truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (int i = 0; i < 400; ++i) s.truth.points.push_back(test::draws(ux, uy, uz, rng));
   for (int pt = 0; pt < 400; ++pt)
     for (int im = 0; im < 10; ++im) {
       const auto px = c.project(s.truth.poses[static_cast<std::size_t>(im)].cam_from_world_point(s.truth.points[static_cast<std::size_t>(pt)]));
       if (!px || !c.in_image(*px)) continue;
-      Eigen::Vector2d m = *px + Eigen::Vector2d(noise(rng), noise(rng));
+      Eigen::Vector2d m = *px + test::draws(noise, noise, rng);
       if (u01(rng) < outlier_share) m = {upx(rng), upx(rng) * 0.75};
       s.truth.observations.push_back({im, pt, m});
     }
   s.start = s.truth;
   for (std::size_t i = 2; i < s.start.poses.size(); ++i) {
-    s.start.poses[i].centre += 0.5 * Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)).normalized();
+    s.start.poses[i].centre += 0.5 * test::draws(jitter, jitter, jitter, rng).normalized();
     s.start.poses[i].world_from_cam =
-        s.start.poses[i].world_from_cam * Eigen::AngleAxisd(0.5 * 3.14159265 / 180, Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)).normalized()).toRotationMatrix();
+        s.start.poses[i].world_from_cam * Eigen::AngleAxisd(0.5 * 3.14159265 / 180, test::draws(jitter, jitter, jitter, rng).normalized()).toRotationMatrix();
   }
-  for (auto& p : s.start.points) p += Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)).normalized();
+  for (auto& p : s.start.points) p += test::draws(jitter, jitter, jitter, rng).normalized();
   return s;
 }
 
@@ -130,7 +130,7 @@ TEST(Bundle, CentrePriorsFixTheFrameAndSurviveABlunder) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> gnss(0.0, 0.03);
   for (int i = 0; i < 10; ++i)
-    p.centre_priors.push_back({i, s.truth.poses[static_cast<std::size_t>(i)].centre + Eigen::Vector3d(gnss(rng), gnss(rng), gnss(rng)),
+    p.centre_priors.push_back({i, s.truth.poses[static_cast<std::size_t>(i)].centre + test::draws(gnss, gnss, gnss, rng),
                                Eigen::Vector3d::Constant(0.03)});
   p.centre_priors[6].centre.x() += 5.0;
   for (auto& pose : p.poses) pose.centre += Eigen::Vector3d(0.3, -0.2, 0.4);  // no pose starts at its truth

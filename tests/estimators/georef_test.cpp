@@ -33,7 +33,7 @@ Block make_block(std::uint64_t seed) {
   Camera& c = b.truth.camera;
   c = test::pinhole(1000, 750, 900);
   b.truth.poses = test::nadir_lines(3, 6, 10.0, 16.0, 50.0);
-  for (int i = 0; i < 300; ++i) b.truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (int i = 0; i < 300; ++i) b.truth.points.push_back(test::draws(ux, uy, uz, rng));
   for (std::size_t pt = 0; pt < b.truth.points.size(); ++pt)
     for (std::size_t im = 0; im < b.truth.poses.size(); ++im)
       if (const auto q = c.project(b.truth.poses[im].cam_from_world_point(b.truth.points[pt])); q && c.in_image(*q))
@@ -44,10 +44,10 @@ Block make_block(std::uint64_t seed) {
     const GcpRole role = t % 3 == 2 ? GcpRole::Check : GcpRole::Control;
     std::string id(1, role == GcpRole::Check ? 'C' : 'G');
     id += std::to_string(t);
-    b.gcps.points.push_back({id, role, x + Eigen::Vector3d(h(rng), h(rng), v(rng)), Eigen::Vector3d(0.02, 0.02, 0.04)});
+    b.gcps.points.push_back({id, role, x + test::draws(h, h, v, rng), Eigen::Vector3d(0.02, 0.02, 0.04)});
     for (std::size_t im = 0; im < b.truth.poses.size(); ++im)
       if (const auto q = c.project(b.truth.poses[im].cam_from_world_point(x)); q && c.in_image(*q))
-        b.observations.push_back({b.gcps.points.back().id, static_cast<int>(im), *q + Eigen::Vector2d(px(rng), px(rng)), *q, 1.0});
+        b.observations.push_back({b.gcps.points.back().id, static_cast<int>(im), *q + test::draws(px, px, rng), *q, 1.0});
   }
   b.free_from_truth = {0.2, Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.1, -0.2, 1).normalized()).toRotationMatrix(), {1000, -400, 30}};
   b.free = b.truth;

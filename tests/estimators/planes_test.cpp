@@ -44,18 +44,24 @@ TEST(PlaneFits, TiltedPlaneGivesItsDipAndDipDirection) {
     for (const auto& f : fits) {
       if (f.centroid.norm() > 2.6) continue;  // discs that overhang the sampled edge are still planes, but fewer
       ASSERT_TRUE(f.ok());
-      // 1 mm noise over a 0.3 m disc of ~400 points: the normal to ~0.01 degrees.
-      EXPECT_LT(angle_between_planes_deg(f.normal, upward_normal(truth)), 0.1);
-      EXPECT_NEAR(f.orientation.dip_deg, truth.dip_deg, 0.1);
+      // A PCA normal of N points with noise sigma along it, spread over a disc of radius R (in-plane
+      // variance R^2 / 4 per axis), tilts by sigma / (sqrt(N) R / 2) per axis: 0.019 degrees for
+      // 1 mm over 400 points in 0.3 m. Six of those bound each of the 600 fits (the angle is
+      // Rayleigh: P(> 6 s) = 1.5e-8); the dip direction is the normal's azimuth, 1 / sin(dip) wider.
+      const double s_deg = 0.001 / (std::sqrt(static_cast<double>(f.count)) * 0.3 / 2) / kDeg;
+      EXPECT_LT(angle_between_planes_deg(f.normal, upward_normal(truth)), 6 * s_deg);
+      EXPECT_NEAR(f.orientation.dip_deg, truth.dip_deg, 6 * s_deg);
       if (truth.dip_deg > 10) {  // the dip direction of a near-flat plane is ill-defined by 1 / sin(dip)
-        EXPECT_NEAR(std::remainder(f.orientation.dip_direction_deg - truth.dip_direction_deg, 360.0), 0.0, 0.1);
+        EXPECT_NEAR(std::remainder(f.orientation.dip_direction_deg - truth.dip_direction_deg, 360.0), 0.0,
+                    6 * s_deg / std::sin(truth.dip_deg * kDeg));
       }
       EXPECT_NEAR(f.rms_m, 0.001, 2e-4);  // the noise along the normal
       EXPECT_GT(f.planarity, 0.8);  // s2 / s1 of a random disc sample scatters by ~5 %
       EXPECT_LT(f.linearity, 0.2);
     }
   }
-  // M3C2 normals through the same PCA: within 0.1 degrees too.
+  // M3C2 normals through the same PCA, on discs of the same 0.3 m radius (about 400 points: 1,415
+  // per m^2 over 0.283 m^2): within 6 sigmas too, taken at 350 points (6 x 0.020 degrees).
   const PlaneOrientation truth{200, 50};
   const PointCloud c = tilted_plane(truth, 0.001, 2);
   M3C2Options o;
@@ -63,7 +69,7 @@ TEST(PlaneFits, TiltedPlaneGivesItsDipAndDipDirection) {
   const std::vector<Eigen::Vector3d> core(c.positions.begin(), c.positions.begin() + 100);
   for (const auto& r : m3c2(c, c, core, o))
     if (r.status == M3C2Status::Ok) {
-      EXPECT_LT(angle_between_planes_deg(r.normal, upward_normal(truth)), 0.1);
+      EXPECT_LT(angle_between_planes_deg(r.normal, upward_normal(truth)), 0.12);
     }
 }
 

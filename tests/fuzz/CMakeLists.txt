@@ -15,27 +15,24 @@ endforeach()
 target_sources(fuzz_helmert_pairs PRIVATE ${PROJECT_SOURCE_DIR}/estimators/src/helmert_io.cpp)
 target_include_directories(fuzz_helmert_pairs PRIVATE ${PROJECT_SOURCE_DIR}/estimators/include)
 
-# The unit tests of the parsers' libraries (core, validation) under the same sanitizers (issue 28:
-# a sanitizer stage in CI): scripts/fuzz runs them before the fuzzers. The other libraries'
-# unit tests are not built here: estimators, scenes and sim would double the CI build.
+# The unit tests (tests/unit_tests.cmake: those of every library, none that runs povray or the
+# pitlab executable; less the few too slow under ASan, PITLAB_UNIT_<library>_HEAVY) under the same sanitizers (issue 28: a sanitizer stage in CI); scripts/fuzz
+# runs them before the fuzzers.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 enable_testing()
-find_package(OpenCV REQUIRED COMPONENTS core calib3d)
-set(tests ${PROJECT_SOURCE_DIR}/tests)
-add_executable(sanitized_core_tests ${tests}/core/camera_test.cpp ${tests}/core/config_test.cpp ${tests}/core/csv_io_test.cpp
-               ${tests}/core/frame_test.cpp ${tests}/core/helpers_test.cpp ${tests}/core/las_test.cpp ${tests}/core/metashape_io_test.cpp ${tests}/core/ply_test.cpp ${tests}/core/polygon_test.cpp
-               ${tests}/core/quote_test.cpp ${tests}/core/raster_io_test.cpp ${tests}/core/test_util.cpp)
-target_link_libraries(sanitized_core_tests PRIVATE pitlab::core GTest::gtest_main GTest::gmock opencv_core opencv_calib3d GDAL::GDAL
-                      ${GeographicLib_LIBRARIES})
-target_include_directories(sanitized_core_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
-add_executable(sanitized_validation_tests ${tests}/validation/accuracy_test.cpp ${tests}/validation/gates_test.cpp
-               ${tests}/validation/poses_test.cpp ${tests}/validation/doming_test.cpp ${tests}/validation/surface_test.cpp
-               ${tests}/validation/dense_score_test.cpp ${tests}/core/test_util.cpp)
-target_link_libraries(sanitized_validation_tests PRIVATE pitlab::validation GTest::gtest_main GTest::gmock)
-foreach(t sanitized_core_tests sanitized_validation_tests)
-  target_compile_definitions(${t} PRIVATE PITLAB_TEST_DATA="${tests}/data" PITLAB_TEST_CACHE="${CMAKE_BINARY_DIR}/test_cache")
-  add_dependencies(pitlab_fuzz_all ${t})
+include(${PROJECT_SOURCE_DIR}/tests/unit_tests.cmake)
+foreach(t IN LISTS PITLAB_UNIT_TESTS)
+  add_executable(sanitized_${t}_tests ${PITLAB_UNIT_${t}_SOURCES})
+  pitlab_unit_test_settings(${t} sanitized_${t}_tests)
+  target_link_libraries(sanitized_${t}_tests PRIVATE GTest::gtest_main GTest::gmock)
+  target_compile_definitions(sanitized_${t}_tests PRIVATE PITLAB_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+                             PITLAB_TEST_CACHE="${CMAKE_BINARY_DIR}/test_cache")
+  add_dependencies(pitlab_fuzz_all sanitized_${t}_tests)
+  set(filter "*")
+  if(PITLAB_UNIT_${t}_HEAVY)
+    list(JOIN PITLAB_UNIT_${t}_HEAVY ":" heavy)
+    set(filter "*-${heavy}")
+  endif()
+  gtest_discover_tests(sanitized_${t}_tests TEST_PREFIX "sanitized/${t}/" TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 120)
 endforeach()
-gtest_discover_tests(sanitized_core_tests TEST_PREFIX "sanitized/core/" DISCOVERY_TIMEOUT 120)
-gtest_discover_tests(sanitized_validation_tests TEST_PREFIX "sanitized/validation/" DISCOVERY_TIMEOUT 120)

@@ -41,6 +41,12 @@ struct Reader {
     }
     return v;
   }
+  std::string string_or(const json& j, const std::string& key, const std::string& fallback, const std::string& where) const {
+    const auto it = j.find(key);
+    if (it == j.end()) return fallback;
+    if (!it->is_string()) fail(where + "." + key, "not a string");
+    return it->get<std::string>();
+  }
   const json& object(const json& j, const std::string& key, const std::string& where) const {
     const auto it = j.find(key);
     if (it == j.end()) fail(where + "." + key, "missing");
@@ -65,7 +71,7 @@ OpenSfmModel read_opensfm(const fs::path& path, const fs::path& tracks_csv) {
     if (!c.is_object()) r.fail(where, "not an object");
     OpenSfmCamera cam;
     cam.id = id;
-    cam.projection = c.value("projection_type", std::string("perspective"));
+    cam.projection = r.string_or(c, "projection_type", "perspective", where);
     const double w = r.number(c, "width", where), h = r.number(c, "height", where);
     if (!(w >= 1 && h >= 1 && w == std::floor(w) && h == std::floor(h) && w <= 1e6 && h <= 1e6))
       r.fail(where + ".width", fmt::format("image size {} x {} is not two whole positive numbers", w, h));

@@ -4,6 +4,7 @@
 #include "pitlab/core/image_list.hpp"
 #include "pitlab/core/ply.hpp"
 #include "pitlab/core/colmap_io.hpp"
+#include "pitlab/core/opensfm_io.hpp"
 #include "pitlab/core/polygon_io.hpp"
 #include "test_util.hpp"
 
@@ -100,6 +101,11 @@ TEST(FuzzFindings, EachIsAnInputError) {
   test::write_file(dir / "model/points3D.txt", "7 1 2 3 255 0 0 0.5 1 0\n");
   test::write_file(dir / "model/images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n10 20 1e31\n");
   PITLAB_EXPECT_INPUT_ERROR(read_colmap_text(dir / "model"), "images.txt:2", "POINT3D_ID");
+  // The 10-minute runs of 2026-12-25: an OpenSfM camera whose projection_type is a number
+  // (nlohmann's type_error escaped from a defaulted read).
+  test::write_file(dir / "reconstruction.json",
+                   R"([{"cameras": {"c": {"projection_type": 0.01, "width": 640, "height": 480, "focal": 0.8}}, "shots": {}, "points": {}}])");
+  PITLAB_EXPECT_INPUT_ERROR(read_opensfm(dir / "reconstruction.json", {}), "reconstruction.json", "not a string");
 }
 
 }  // namespace

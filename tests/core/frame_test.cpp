@@ -6,6 +6,7 @@
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/frame.hpp"
+#include "test_util.hpp"
 
 namespace pitlab {
 namespace {
@@ -81,7 +82,7 @@ TEST(Frame, EnuRoundTripsBelowOneNanometre) {
   std::uniform_real_distribution<double> d(-1000.0, 1000.0), h(-300.0, 300.0);
   double worst_ecef = 0.0, worst_geodetic = 0.0;
   for (int i = 0; i < 2000; ++i) {
-    const Eigen::Vector3d p(d(rng), d(rng), h(rng));
+    const Eigen::Vector3d p = test::draws(d, d, h, rng);
     worst_ecef = std::max(worst_ecef, (enu.enu_from_ecef(enu.ecef_from_enu(p)) - p).norm());
     worst_geodetic = std::max(worst_geodetic, (enu.enu_from_geodetic(enu.geodetic_from_enu(p)) - p).norm());
   }

@@ -48,12 +48,12 @@ Outcome fly(Geometry g, std::uint64_t seed) {
       const double pitch = ((i / 12) % 2 ? 20.0 : -20.0) * M_PI / 180;
       truth.poses[i].world_from_cam = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix() * truth.poses[i].world_from_cam;
     }
-  for (int i = 0; i < 3000; ++i) truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (int i = 0; i < 3000; ++i) truth.points.push_back(test::draws(ux, uy, uz, rng));
   for (std::size_t pt = 0; pt < truth.points.size(); ++pt)
     for (std::size_t im = 0; im < truth.poses.size(); ++im) {
       const auto px = c.project(truth.poses[im].cam_from_world_point(truth.points[pt]));
       if (px && c.in_image(*px))
-        truth.observations.push_back({static_cast<int>(im), static_cast<int>(pt), *px + Eigen::Vector2d(px_noise(rng), px_noise(rng))});
+        truth.observations.push_back({static_cast<int>(im), static_cast<int>(pt), *px + test::draws(px_noise, px_noise, rng)});
     }
   // Three GCPs near three corners, surveyed to 1 cm.
   for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0), Eigen::Vector2d(88, 0), Eigen::Vector2d(44, 80)}) {

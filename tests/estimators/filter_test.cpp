@@ -15,7 +15,7 @@ TEST(OutlierFilter, RemovesThePlantedBlundersAndAlmostNoSurface) {
   std::normal_distribution<double> noise(0.0, 0.01);
   PointCloud c;
   const std::size_t surface = 20000;
-  for (std::size_t i = 0; i < surface; ++i) c.positions.emplace_back(u(rng), u(rng), noise(rng));
+  for (std::size_t i = 0; i < surface; ++i) c.positions.push_back(test::draws(u, u, noise, rng));
   const std::vector<Eigen::Vector3d> blunders{{5, 5, -57}, {5.02, 5.01, -57.01}, {12, 3, 9}, {30, 30, 0}, {-8, 10, 2}};
   for (const auto& b : blunders) c.positions.push_back(b);
   const OutlierResult r = statistical_outliers(c, {8, 3.0});

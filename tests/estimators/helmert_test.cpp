@@ -58,7 +58,7 @@ std::vector<PointPair> noisy_pairs(std::mt19937_64& rng, const Similarity3& t, c
     p.id = fmt::format("G{}", i + 1);
     p.src_sigma = Eigen::Vector3d::Constant(0.01);
     p.dst_sigma = Eigen::Vector3d(0.025, 0.025, 0.05);
-    p.src = inv * enu[i] + 0.01 * Eigen::Vector3d(g(rng), g(rng), g(rng)) / t.scale;
+    p.src = inv * enu[i] + 0.01 * test::draws(g, g, g, rng) / t.scale;
     p.dst = enu[i] + Eigen::Vector3d(0.025 * g(rng), 0.025 * g(rng), 0.05 * g(rng));
     out.push_back(p);
   }
@@ -153,7 +153,7 @@ std::vector<PointPair> line_pairs(double d, std::mt19937_64& rng) {
   std::vector<PointPair> out;
   for (int i = 0; i < 5; ++i) {
     const Eigen::Vector3d x(-50.0 + 25.0 * i, d * py[i], d * pz[i]);
-    out.push_back({fmt::format("L{}", i), x, x + Eigen::Vector3d(g(rng), g(rng), g(rng)), Eigen::Vector3d::Zero(),
+    out.push_back({fmt::format("L{}", i), x, x + test::draws(g, g, g, rng), Eigen::Vector3d::Zero(),
                    Eigen::Vector3d::Constant(0.01)});
   }
   return out;

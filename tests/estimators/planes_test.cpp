@@ -31,7 +31,7 @@ PointCloud tilted_plane(const PlaneOrientation& o, double sigma, std::uint64_t s
   while (c.size() < 40000) {
     const double s = a(rng), t = a(rng);
     if (s * s + t * t > 9) continue;
-    c.positions.push_back(s * u + t * v + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    c.positions.push_back(s * u + t * v + test::draws(noise, noise, noise, rng));
   }
   return c;
 }

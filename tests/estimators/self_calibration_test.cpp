@@ -34,15 +34,15 @@ BundleProblem block(bool obliques, const Distortion& distortion, std::uint64_t s
       const double pitch = (line % 2 ? 25.0 : -25.0) * 3.14159265358979 / 180;
       p.world_from_cam = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix() * p.world_from_cam;
     }
-  for (int i = 0; i < 1500; ++i) truth.points.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (int i = 0; i < 1500; ++i) truth.points.push_back(test::draws(ux, uy, uz, rng));
   for (std::size_t pt = 0; pt < truth.points.size(); ++pt)
     for (std::size_t im = 0; im < truth.poses.size(); ++im) {
       const auto px = c.project(truth.poses[im].cam_from_world_point(truth.points[pt]));
       if (px && c.in_image(*px))
-        truth.observations.push_back({static_cast<int>(im), static_cast<int>(pt), *px + Eigen::Vector2d(px_noise(rng), px_noise(rng))});
+        truth.observations.push_back({static_cast<int>(im), static_cast<int>(pt), *px + test::draws(px_noise, px_noise, rng)});
     }
   for (std::size_t im = 0; im < truth.poses.size(); ++im)
-    truth.centre_priors.push_back({static_cast<int>(im), truth.poses[im].centre + Eigen::Vector3d(gnss(rng), gnss(rng), gnss(rng)),
+    truth.centre_priors.push_back({static_cast<int>(im), truth.poses[im].centre + test::draws(gnss, gnss, gnss, rng),
                                    Eigen::Vector3d::Constant(0.03)});
   return truth;
 }

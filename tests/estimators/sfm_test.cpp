@@ -32,7 +32,7 @@ SyntheticBlock synthetic_block(const Camera& seen_by, const Camera& assumed, con
   feats.resize(truth.size());
   std::vector<std::vector<int>> feature_of(points, std::vector<int>(truth.size(), -1));
   for (int pt = 0; pt < points; ++pt) {
-    const Eigen::Vector3d x(ux(rng), uy(rng), uz(rng));
+    const Eigen::Vector3d x = test::draws(ux, uy, uz, rng);
     for (std::size_t im = 0; im < truth.size(); ++im) {
       const auto px = seen_by.project(truth[im].cam_from_world_point(x));
       if (!px || !seen_by.in_image(*px)) continue;
@@ -130,7 +130,7 @@ TEST(SfmComponents, TwoDisjointBlocksGiveTwoComponents) {
   for (int g = 0; g < 3; ++g) {
     std::uniform_real_distribution<double> ux(g == 2 ? -3030 : g * 1000.0 - 25, g == 2 ? -2970 : g * 1000.0 + 45), uy(-25, 35), uz(-12, 12);
     for (int pt = 0; pt < 500; ++pt) {
-      const Eigen::Vector3d x(ux(rng), uy(rng), uz(rng));
+      const Eigen::Vector3d x = test::draws(ux, uy, uz, rng);
       std::vector<int> ids(poses.size(), -1);
       for (std::size_t im = 0; im < poses.size(); ++im) {
         const auto px = cam.project(poses[im].cam_from_world_point(x));

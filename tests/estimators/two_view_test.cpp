@@ -34,7 +34,7 @@ TEST(TwoView, RecoversRelativePoseAndStructure) {
   PairMatches pair;
   std::vector<Eigen::Vector3d> truth;
   for (int k = 0; k < 400; ++k) {
-    const Eigen::Vector3d p(ux(rng), uy(rng), uz(rng));
+    const Eigen::Vector3d p = test::draws(ux, uy, uz, rng);
     const auto xa = cam.project(a.cam_from_world_point(p)), xb = cam.project(b.cam_from_world_point(p));
     if (!cam.in_image(*xa) || !cam.in_image(*xb)) continue;
     fa.xy.emplace_back(float(xa->x() + noise(rng)), float(xa->y() + noise(rng)));

@@ -52,7 +52,7 @@ TEST(DumpScene, SquareDumpVolumeIsTheSumOfItsFrustaAndItsSurfaceRisesAsDesigned)
   std::uniform_real_distribution<double> u(-60, 60);
   int inside = 0;
   for (int i = 0; i < 2000; ++i) {
-    const Eigen::Vector2d p(u(rng), u(rng));
+    const Eigen::Vector2d p = test::draws(u, u, rng);
     const double truth = square_dump_height(p);
     const auto z = s.height(p.x(), p.y());
     ASSERT_TRUE(z.has_value());

@@ -99,7 +99,7 @@ TEST(OpenPit, SolidIsValidAndDsmMatchesThePitSurface) {
   std::uniform_real_distribution<double> u(-200, 200);
   int inside = 0;
   for (int i = 0; i < 3000; ++i) {
-    const Eigen::Vector2d p(u(rng), u(rng));
+    const Eigen::Vector2d p = test::draws(u, u, rng);
     const double truth = pit_height(o, p);
     const auto z = s.height(p.x(), p.y());
     ASSERT_TRUE(z.has_value());

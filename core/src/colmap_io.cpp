@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
@@ -28,16 +29,7 @@ std::vector<std::pair<std::size_t, std::string>> data_lines(const fs::path& path
 }
 
 std::vector<double> numbers(const std::string& text, const fs::path& file, std::size_t line) {
-  std::istringstream s(text);
-  std::vector<double> v;
-  std::string tok;
-  while (s >> tok) {
-    char* end = nullptr;
-    const double x = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) throw InputError({file.string(), line}, "'" + tok + "' is not a finite number");
-    v.push_back(x);
-  }
-  return v;
+  return finite_numbers(text, {file.string(), line});
 }
 
 Camera camera_of(const std::string& model, int w, int h, const std::vector<double>& p, const fs::path& file, std::size_t line) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
@@ -19,15 +20,7 @@ struct Reader {
   fs::path file;
   [[noreturn]] void fail(const std::string& where, const std::string& what) const { throw InputError({file.string(), 0, 0, where}, what); }
   std::vector<double> numbers(const std::string& text, const std::string& where) const {
-    std::istringstream s(text);
-    std::vector<double> v;
-    for (std::string tok; s >> tok;) {
-      char* end = nullptr;
-      const double x = std::strtod(tok.c_str(), &end);
-      if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) fail(where, "'" + tok + "' is not a finite number");
-      v.push_back(x);
-    }
-    return v;
+    return finite_numbers(text, {file.string(), 0, 0, where});
   }
   double number(const pt::ptree& node, const std::string& path, const std::string& where, std::optional<double> fallback = std::nullopt) const {
     const auto v = node.get_optional<std::string>(path);

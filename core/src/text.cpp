@@ -68,4 +68,16 @@ std::string xml_escape(std::string_view text) {
   return out;
 }
 
+std::vector<double> finite_numbers(const std::string& text, const Location& where) {
+  std::istringstream s(text);
+  std::vector<double> v;
+  for (std::string tok; s >> tok;) {
+    char* end = nullptr;
+    const double x = std::strtod(tok.c_str(), &end);
+    if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) throw InputError(where, "'" + tok + "' is not a finite number");
+    v.push_back(x);
+  }
+  return v;
+}
+
 }  // namespace pitlab

@@ -5,8 +5,11 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace pitlab {
+
+struct Location;  // error.hpp
 
 // ASCII lower case (file extensions, keywords); other bytes unchanged.
 std::string to_lower(std::string_view s);
@@ -21,6 +24,10 @@ std::string read_file(const std::filesystem::path& path);
 // value beyond a double's range ("1e999") is nullopt with *out_of_range set, never 0 or infinity;
 // one too small to represent ("1e-999") is the nearest double, 0 or subnormal, as strtod rounds it.
 std::optional<double> parse_double(std::string_view s, bool* out_of_range = nullptr);
+// The whitespace-separated tokens of `text` as finite numbers (strtod's syntax, the whole token);
+// InputError at `where` naming the first token that is not one (COLMAP's text lines, Metashape's
+// XML values).
+std::vector<double> finite_numbers(const std::string& text, const Location& where);
 // The current time in UTC as ISO 8601 with seconds ("2026-12-15T20:31:15Z"), for records.
 std::string utc_now_iso8601();
 

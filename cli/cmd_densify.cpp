@@ -75,6 +75,9 @@ Runner add_densify(CLI::App& app) {
       ->check(CLI::Range(1, 2));
   sub->add_option("--pm-smoothing", a->o.pm_smoothing_px, "PatchMatch: Gaussian sigma (pixels) applied to the images before matching (0: none)")
       ->check(CLI::Range(0.0, 5.0));
+  sub->add_option("--pm-bilateral", a->o.pm_bilateral_sigma,
+                  "PatchMatch: weigh the NCC window by grey-level similarity to its centre, Gaussian sigma in grey levels 0-255 (0: plain NCC)")
+      ->check(CLI::Range(0.0, 255.0));
   sub->add_option("--step", a->o.step_px, "one point per STEP x STEP reference pixels")->check(CLI::PositiveNumber);
   sub->add_option("--block", a->o.block_size, "SGBM block size (odd)")->check(CLI::PositiveNumber);
   sub->add_flag("--all-points", [a](std::int64_t) { a->o.nearest_only = false; }, "keep every pair's points, not only those of the nearest image");
@@ -129,8 +132,10 @@ Runner add_densify(CLI::App& app) {
                               {"min_consistent_views", a->o.min_consistent_views}, {"consistency_sigmas", a->o.consistency_sigmas},
                               {"max_normal_angle_deg", a->o.max_normal_angle_deg}}},
                  {"pairs", pairs}};
-    if (a->o.matcher == estimators::DenseMatcher::PatchMatch)
+    if (a->o.matcher == estimators::DenseMatcher::PatchMatch) {
       j["options"]["pm_stride"] = a->o.pm_stride, j["options"]["pm_smoothing_px"] = a->o.pm_smoothing_px;
+      j["options"]["pm_bilateral_sigma"] = a->o.pm_bilateral_sigma;
+    }
     if (!a->area.empty()) {
       double cell = a->cell_m;
       if (!(cell > 0)) {

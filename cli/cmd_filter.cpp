@@ -28,7 +28,7 @@ Runner add_filter(CLI::App& app) {
   sub->add_option("-o,--out", a->out, "output cloud (.ply or .csv)")->required();
   sub->add_option("--clip", a->clip, "keep the points inside this polygon (GeoJSON or CSV, the cloud's frame)");
   sub->add_option("--keep", a->keep,
-                  "keep the points satisfying FIELD OP NUMBER (repeatable; a field of the cloud or x, y, z; OP < <= > >= == !=), "
+                  "keep the points satisfying FIELD OP NUMBER (repeatable; a field of the cloud, x, y, z, or nx, ny, nz of its normals; OP < <= > >= == !=), "
                   "e.g. 'track_length>=3' 'reprojection_error_px<2' 'z>-50'")
       ->allow_extra_args(false);
   sub->add_option("--sor-k", a->sor.neighbours, "statistical outlier filter: neighbours per point")->check(CLI::PositiveNumber);

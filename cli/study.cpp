@@ -335,6 +335,7 @@ std::vector<std::string> dense_args(const fs::path& model, const DenseSpec& d, c
   if (d.matcher != "sgm") args.insert(args.end(), {"--matcher", d.matcher, "--cache", "cache/dense"});
   if (d.pm_stride != 2) args.insert(args.end(), {"--pm-stride", std::to_string(d.pm_stride)});
   if (d.pm_smoothing_px != 0.0) args.insert(args.end(), {"--pm-smoothing", fmt::format("{}", d.pm_smoothing_px)});
+  if (d.pm_bilateral_sigma != 0.0) args.insert(args.end(), {"--pm-bilateral", fmt::format("{}", d.pm_bilateral_sigma)});
   args.insert(args.end(), {"--area", area, "-o", out});
   return args;
 }
@@ -531,6 +532,9 @@ Study load_study(const fs::path& file) {
       s.dense.pm_smoothing_px = d.get("pm_smoothing_px", s.dense.pm_smoothing_px, Range::closed(0.0, 5.0));
       if (s.dense.pm_smoothing_px != 0.0 && s.dense.matcher != "patchmatch")
         throw d.error_at("pm_smoothing_px", "applies to matcher: patchmatch only");
+      s.dense.pm_bilateral_sigma = d.get("pm_bilateral_sigma", s.dense.pm_bilateral_sigma, Range::closed(0.0, 255.0));
+      if (s.dense.pm_bilateral_sigma != 0.0 && s.dense.matcher != "patchmatch")
+        throw d.error_at("pm_bilateral_sigma", "applies to matcher: patchmatch only");
       d.finish();
     }
   }

@@ -18,7 +18,8 @@
 //   georeferencing: {method: gcp-ba, gnss_sigma_h_m: 0.025, gnss_sigma_v_m: 0.05}   # render only
 //   dense: {step_px: 2, partners: 1, matcher: sgm}   # render only; or dense: none (DSM from the sparse points);
 //                                    # matcher: patchmatch takes pm_stride: 2 (or 1: a plane at every pixel)
-//                                    # and pm_smoothing_px: 0 (0.8 for POV-Ray's images)
+//                                    # pm_smoothing_px: 0 (0.8 for POV-Ray's images) and
+//                                    # pm_bilateral_sigma: 0 (grey levels; 12 on the pool: walls)
 //   cloud: {clip: extent, outliers: {neighbours: 8, n_sigma: 3}}   # or clip: none, outliers: none
 //   dsm: {resolution_m: 0.1, method: tin}
 //   volume: {truth: pool_below_deck, plane_z_m: 0.0, area: extent}   # the truth volume it estimates
@@ -78,6 +79,7 @@ struct DenseSpec {
   std::string matcher = "sgm";  // sgm or patchmatch (estimators/dense.hpp DenseMatcher)
   int pm_stride = 2;            // PatchMatch: a plane every pm_stride pixels (DenseOptions::pm_stride)
   double pm_smoothing_px = 0.0; // PatchMatch: images smoothed first (DenseOptions::pm_smoothing_px; rendered scenes)
+  double pm_bilateral_sigma = 0.0; // PatchMatch: bilateral NCC's grey-level sigma (DenseOptions::pm_bilateral_sigma)
 };
 
 // The cloud the DSM is made from, cleaned: clipped to the scene's extent, statistical outliers

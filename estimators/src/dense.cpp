@@ -153,6 +153,8 @@ std::string DenseOptions::problem() const {
   if (step_px < 1) return fmt::format("dense: step_px must be >= 1 (got {})", step_px);
   if (pm_stride < 1 || pm_stride > 2) return fmt::format("dense: pm_stride must be 1 or 2 (got {})", pm_stride);
   if (!(pm_smoothing_px >= 0 && pm_smoothing_px <= 5)) return fmt::format("dense: pm_smoothing_px must be 0 to 5 (got {})", pm_smoothing_px);
+  if (!(pm_bilateral_sigma >= 0 && pm_bilateral_sigma <= 255))
+    return fmt::format("dense: pm_bilateral_sigma must be 0 to 255 grey levels (got {})", pm_bilateral_sigma);
   if (block_size < 1 || block_size % 2 == 0) return fmt::format("dense: block_size must be odd and >= 1 (got {})", block_size);
   if (!(min_base_to_depth > 0) || !(max_base_to_depth > min_base_to_depth))
     return fmt::format("dense: need 0 < min_base_to_depth < max_base_to_depth (got {}, {})", min_base_to_depth, max_base_to_depth);
@@ -309,6 +311,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     if (!o.cache_dir.empty()) {
       std::string key_text = fmt::format("pm1 {} {} {} {} {} {}\n", f_pm, cam.cx_px, cam.cy_px, o.pm_iterations, o.pm_max_cost, o.min_texture_sd);
       if (o.pm_smoothing_px > 0) key_text += fmt::format("smoothing {}\n", o.pm_smoothing_px);
+      if (o.pm_bilateral_sigma > 0) key_text += fmt::format("bilateral {}\n", o.pm_bilateral_sigma);
       key_text += fmt::format("{:016x}\n", hashes[i]);
       for (int j : p.sources) key_text += fmt::format("{:016x}\n", hashes[static_cast<std::size_t>(j)]);
       for (std::size_t k = 0; k <= p.sources.size(); ++k) {
@@ -323,6 +326,7 @@ DenseResult densify(const Camera& cam, const std::vector<DenseImage>& images, co
     po.iterations = o.pm_iterations, po.max_cost = o.pm_max_cost, po.min_texture_sd = o.min_texture_sd;
     po.seed = 0x9d2c5680u + static_cast<std::uint64_t>(i);
     po.stride = o.pm_stride;
+    po.bilateral_sigma = o.pm_bilateral_sigma;
     detail::PmResult pr;
     const fs::path cached_depth = o.cache_dir / (key + "_depth.tif"), cached_normal = o.cache_dir / (key + "_normals.tif");
     if (!o.cache_dir.empty() && fs::exists(cached_depth) && fs::exists(cached_normal)) {

@@ -92,11 +92,15 @@ std::vector<std::size_t> satisfying(const PointCloud& cloud, const std::vector<F
   std::vector<const ScalarField*> fields;
   std::vector<int> axis;
   for (const FieldCondition& c : conditions) {
-    const int k = c.field == "x" ? 0 : c.field == "y" ? 1 : c.field == "z" ? 2 : -1;
+    // 0-2: the coordinates, 3-5: the normal's components (nx ny nz), -1: a named field.
+    static const char* kBuiltIn[] = {"x", "y", "z", "nx", "ny", "nz"};
+    int k = -1;
+    for (int b = 0; b < 6; ++b)
+      if (c.field == kBuiltIn[b] && (b < 3 || cloud.has_normals())) k = b;
     axis.push_back(k);
     fields.push_back(k >= 0 ? nullptr : cloud.field(c.field));
     if (k < 0 && !fields.back()) {
-      std::string have = "x, y, z";
+      std::string have = cloud.has_normals() ? "x, y, z, nx, ny, nz" : "x, y, z";
       for (const auto& f : cloud.fields) have += ", " + f.name;
       throw InputError({}, fmt::format("the cloud has no field '{}' (it has {})", c.field, have));
     }
@@ -105,7 +109,9 @@ std::vector<std::size_t> satisfying(const PointCloud& cloud, const std::vector<F
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     bool ok = true;
     for (std::size_t k = 0; ok && k < conditions.size(); ++k) {
-      const double v = axis[k] >= 0 ? cloud.positions[i](axis[k]) : fields[k]->values[i], t = conditions[k].value;
+      const int a = axis[k];
+      const double v = a < 0 ? fields[k]->values[i] : a < 3 ? cloud.positions[i](a) : double(cloud.normals[i](a - 3)),
+                   t = conditions[k].value;
       switch (conditions[k].op) {
         case FieldCondition::Op::Less: ok = v < t; break;
         case FieldCondition::Op::LessEqual: ok = v <= t; break;

@@ -59,26 +59,37 @@ class Matcher {
     }
   }
 
-  // The reference window at (u, v), centred on its mean; false where it is too flat to match.
-  bool window(int u, int v, float* centred, float* var_a) const {
+  // The reference window at (u, v): each sample's weight (1, or the bilateral weight of its grey
+  // level's difference from the centre's and its distance, Schoenberger et al. 2016 eq. 2 after
+  // Yoon & Kweon 2006) and its weighted deviation from the window's weighted mean; false where
+  // the window is too flat to match.
+  bool window(int u, int v, float* weight, float* centred, float* var_a) const {
     const int r = o_.window_radius, s = o_.window_step;
-    float sum = 0;
+    const float centre = ref_.at<float>(v, u);
+    const float inv_c = o_.bilateral_sigma > 0 ? static_cast<float>(0.5 / (o_.bilateral_sigma * o_.bilateral_sigma)) : 0.f;
+    const float inv_s = o_.bilateral_sigma > 0 ? 0.5f / static_cast<float>(r * r) : 0.f;
+    float sum = 0, wsum = 0;
     int k = 0;
     for (int dv = -r; dv <= r; dv += s)
-      for (int du = -r; du <= r; du += s) sum += centred[k++] = ref_.at<float>(v + dv, u + du);
-    const float mean = sum / static_cast<float>(k);
+      for (int du = -r; du <= r; du += s, ++k) {
+        const float a = ref_.at<float>(v + dv, u + du);
+        const float w = inv_c > 0 ? std::exp(-(a - centre) * (a - centre) * inv_c - static_cast<float>(du * du + dv * dv) * inv_s) : 1.f;
+        weight[k] = w, centred[k] = a, sum += w * a, wsum += w;
+      }
+    const float mean = sum / wsum;
     float ss = 0;
     for (int i = 0; i < k; ++i) {
-      centred[i] -= mean;
-      ss += centred[i] * centred[i];
+      const float d = centred[i] - mean;
+      ss += weight[i] * d * d;
+      centred[i] = weight[i] * d;
     }
     *var_a = ss;
-    return ss / static_cast<float>(k) >= static_cast<float>(o_.min_texture_sd * o_.min_texture_sd) && ss > 0;
+    return ss / wsum >= static_cast<float>(o_.min_texture_sd * o_.min_texture_sd) && ss > 0;
   }
 
   // Aggregated 1 - NCC of the plane through depth z along pixel (u, v)'s ray with normal n
   // (reference camera frame): the mean over the best half of the sources; 2 where it cannot be had.
-  float cost(int u, int v, const Hypothesis& h, const float* centred, float var_a) const {
+  float cost(int u, int v, const Hypothesis& h, const float* weight, const float* centred, float var_a) const {
     const Eigen::Vector3f ray((static_cast<float>(u) - cx_) / f_, (static_cast<float>(v) - cy_) / f_, 1.f);
     const float nr = h.n.dot(ray);
     if (!(nr < -1e-3f) || !(h.z > 0)) return 2.f;
@@ -93,7 +104,7 @@ class Matcher {
       const Eigen::Vector3f c0 = H.col(0), c1 = H.col(1);
       const Eigen::Vector3f h0 = H * Eigen::Vector3f(static_cast<float>(u), static_cast<float>(v), 1.f);
       const cv::Mat& img = *src_[s];
-      float sb = 0, sbb = 0, sab = 0;
+      float sb = 0, sbb = 0, sab = 0, wsum = 0;
       int k = 0;
       bool inside = true;
       for (int dv = -r; dv <= r && inside; dv += step) {
@@ -110,12 +121,13 @@ class Matcher {
             break;
           }
           const float b = bilinear(img, x, y);
-          sb += b, sbb += b * b, sab += centred[k] * b;
+          const float wb = weight[k] * b;
+          sb += wb, sbb += wb * b, sab += centred[k] * b, wsum += weight[k];
         }
       }
       float c = 2.f;
       if (inside) {
-        const float var_b = sbb - sb * sb / static_cast<float>(k);
+        const float var_b = sbb - sb * sb / wsum;
         if (var_b > 1e-6f) c = 1.f - sab / std::sqrt(var_a * var_b);
       }
       costs[s] = c;
@@ -170,16 +182,16 @@ PmResult patchmatch(const cv::Mat& ref, const std::vector<PmSource>& sources, do
   // Random start: inverse depth uniform over the range, the normal within about 35 degrees of
   // facing the camera (Galliani et al.: random planes, most of them wrong; propagation spreads the good ones).
   tbb::parallel_for(lo, hi_v, [&](int j) {
-    float centred[kMaxSamples], var_a = 0;
+    float weight[kMaxSamples], centred[kMaxSamples], var_a = 0;
     for (int i = lo; i < hi_u; ++i) {
       const int u = i * st, v = j * st;
       Random rng{o.seed ^ mix(static_cast<std::uint64_t>(at(i, j)))};
       const std::size_t k = at(i, j);
-      if (!(textured[k] = matcher.window(u, v, centred, &var_a))) continue;
+      if (!(textured[k] = matcher.window(u, v, weight, centred, &var_a))) continue;
       const Eigen::Vector3f ray = matcher.ray(u, v);
       hyp[k].z = static_cast<float>(1.0 / (inv_lo + rng.uniform() * (inv_hi - inv_lo)));
       hyp[k].n = perturbed(-ray.normalized(), 0.6, rng, ray);
-      cost[k] = matcher.cost(u, v, hyp[k], centred, var_a);
+      cost[k] = matcher.cost(u, v, hyp[k], weight, centred, var_a);
     }
   });
 
@@ -190,18 +202,18 @@ PmResult patchmatch(const cv::Mat& ref, const std::vector<PmSource>& sources, do
   for (int it = 0; it < o.iterations; ++it)
     for (int colour = 0; colour < 2; ++colour)
       tbb::parallel_for(lo, hi_v, [&](int j) {
-        float centred[kMaxSamples], var_a = 0;
+        float weight[kMaxSamples], centred[kMaxSamples], var_a = 0;
         for (int i = lo + ((j + colour + lo) & 1); i < hi_u; i += 2) {
           const std::size_t k = at(i, j);
           if (!textured[k]) continue;
           const int u = i * st, v = j * st;
-          matcher.window(u, v, centred, &var_a);
+          matcher.window(u, v, weight, centred, &var_a);
           const Eigen::Vector3f ray = matcher.ray(u, v);
           Hypothesis best = hyp[k];
           float best_cost = cost[k];
           auto consider = [&](const Hypothesis& c) {
             if (!(c.z >= o.min_depth && c.z <= o.max_depth)) return;
-            const float q = matcher.cost(u, v, c, centred, var_a);
+            const float q = matcher.cost(u, v, c, weight, centred, var_a);
             if (q < best_cost) best_cost = q, best = c;
           };
           for (const auto& d : kNb) {

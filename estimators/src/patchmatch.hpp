@@ -34,6 +34,7 @@ struct PmOptions {
   int stride = 2;                             // a depth for every stride-th pixel in x and y (windows keep full resolution)
   double min_texture_sd = 1.0;                // reference windows flatter than this (grey levels) are not matched
   double max_cost = 0.5;                      // 1 - NCC above this: no depth
+  double bilateral_sigma = 0.0;               // > 0: NCC weighted by grey-level similarity (this sigma, grey levels) and distance (sigma r)
   std::uint64_t seed = 1;
 };
 

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <functional>
 #include <random>
 #include <tuple>
 
@@ -50,9 +51,10 @@ Camera test_camera() {
   return c;
 }
 
-// Nadir views 10 m above the ground on a 3 x 2 grid, 1.5 m apart (B / Z 0.15).
+// Nadir views 10 m above the ground on a 3 x 2 grid, 1.5 m apart (B / Z 0.15), the surface's grey
+// level at a point given by `shade` (default: texture() of texture_waves()).
 std::vector<DenseImage> render(const TempDir& dir, const Mesh& mesh, const Camera& cam, std::vector<Eigen::Vector3d>* sparse,
-                               const std::vector<Wave>& waves = texture_waves()) {
+                               const std::function<double(const Eigen::Vector3d&)>& shade) {
   const RayCaster rc(mesh);
   std::vector<DenseImage> images;
   for (int gy = 0; gy < 2; ++gy)
@@ -67,7 +69,7 @@ std::vector<DenseImage> render(const TempDir& dir, const Mesh& mesh, const Camer
             for (double du : {-0.25, 0.25}) {
               const Eigen::Vector3d ray = im.pose.world_from_cam * Eigen::Vector3d((u + du - cam.cx_px) / cam.fx_px, (v + dv - cam.cy_px) / cam.fy_px, 1);
               const auto hit = rc.first_hit(c, ray);
-              sum += hit ? texture(waves, hit->point) : 0.0;
+              sum += hit ? shade(hit->point) : 0.0;
             }
           const auto g = static_cast<unsigned char>(std::clamp(std::lround(sum / 4), 0L, 255L));
           img.at<cv::Vec3b>(v, u) = {g, g, g};
@@ -80,6 +82,11 @@ std::vector<DenseImage> render(const TempDir& dir, const Mesh& mesh, const Camer
     for (double y = -3; y <= 3; y += 0.5)
       if (const auto hit = rc.first_hit({x, y, 50}, {0, 0, -1})) sparse->push_back(hit->point);
   return images;
+}
+
+std::vector<DenseImage> render(const TempDir& dir, const Mesh& mesh, const Camera& cam, std::vector<Eigen::Vector3d>* sparse,
+                               const std::vector<Wave>& waves = texture_waves()) {
+  return render(dir, mesh, cam, sparse, [&waves](const Eigen::Vector3d& x) { return texture(waves, x); });
 }
 
 Mesh quad(std::vector<Eigen::Vector3d> pts) {
@@ -311,6 +318,46 @@ TEST(DenseSynthetic, SmoothingHelpsAliasedTextureAndHurtsABandLimitedGrain) {
   }
   EXPECT_LT(nmad[0][1], 0.8 * nmad[0][0]);
   EXPECT_LT(nmad[1][0], nmad[1][1]);
+}
+
+// Foreground fattening at a vertical wall (issue 25, the pool's coping): a basin's floor (z = 0,
+// y < 0) and a deck 1.5 m higher (y > 0) meet at a vertical wall along y = 0, the deck bright
+// stone and the floor darker tile (grey means 175 and 95, the same texture at half contrast on
+// both; the pool's coping and tiles differ so). A plain NCC window across the edge is dominated by
+// whichever side it holds more of, so pixels of the floor beside the wall take the deck's plane
+// and the deck spreads over the basin by up to a window radius; weighting the window by grey-level
+// similarity to its centre (pm_bilateral_sigma, Schoenberger et al. 2016) keeps each pixel on its
+// own side. Counted: points 5 to 40 cm either side of the wall off their true level (floor or deck)
+// by more than 10 cm, per metre of wall. Measured (plain / sigma 12): 29 / 8 of 870 / 813 points in
+// the bands; the test asks for less than half, with at most a tenth fewer points.
+TEST(DenseSynthetic, BilateralNccKeepsTheDeckFromSpreadingOverTheBasin) {
+  const Mesh mesh = quad({{-6, -6, 0}, {6, -6, 0}, {-6, 0, 0}, {6, 0, 0}, {-6, 0, 1.5}, {6, 0, 1.5}, {-6, 6, 1.5}, {6, 6, 1.5}});
+  const std::vector<Wave> waves = texture_waves();
+  TempDir dir;
+  const Camera cam = test_camera();
+  std::vector<Eigen::Vector3d> sparse;
+  const auto images = render(dir, mesh, cam, &sparse, [&waves](const Eigen::Vector3d& x) {
+    return (x.y() > 1e-6 && x.z() > 1.5 - 1e-6 ? 175.0 : 95.0) + 0.5 * (texture(waves, x) - 128);
+  });
+  DenseOptions o;
+  o.matcher = DenseMatcher::PatchMatch;
+  o.progress = ProgressStyle::Silent;
+  double wrong_per_m[2], band_points[2];
+  for (int k = 0; k < 2; ++k) {
+    o.pm_bilateral_sigma = k == 0 ? 0.0 : 12.0;
+    const DenseResult r = densify(cam, images, sparse, o);
+    double wrong = 0, n = 0;
+    for (const auto& p : r.cloud.positions) {
+      if (std::abs(p.x()) > 2.0 || std::abs(p.y()) < 0.05 || std::abs(p.y()) > 0.4) continue;
+      n += 1;
+      wrong += std::abs(p.z() - (p.y() < 0 ? 0.0 : 1.5)) > 0.1 ? 1 : 0;
+    }
+    wrong_per_m[k] = wrong / 4.0, band_points[k] = n;
+    std::printf("  bilateral sigma %4.1f: %5.0f points within 5-40 cm of the wall, %5.0f off their level per metre of wall\n",
+                o.pm_bilateral_sigma, n, wrong_per_m[k]);
+  }
+  EXPECT_GT(band_points[1], 0.9 * band_points[0]);
+  EXPECT_LT(wrong_per_m[1], 0.5 * wrong_per_m[0]);
 }
 
 }  // namespace

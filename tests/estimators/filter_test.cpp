@@ -81,6 +81,12 @@ TEST(FieldConditions, KeepThePointsThatSatisfyEveryCondition) {
   EXPECT_THROW(parse_field_condition("track_length>three"), InputError);
   EXPECT_THROW(parse_field_condition(">3"), InputError);
   EXPECT_THROW(parse_field_condition("z<1e999"), InputError);
+  // A normal's component is a field only where the cloud has normals: a wall's point (nz 0) and
+  // four level ones; nz > 0.26 keeps the surface sloping less than 75 degrees.
+  EXPECT_THROW(keep({"nz>0.26"}), InputError);
+  c.normals = {{0, 0, 1}, {0, 0, 1}, {1, 0, 0}, {0, 0, 1}, {0, 0.6f, 0.8f}};
+  EXPECT_EQ(keep({"nz>0.26"}), (std::vector<std::size_t>{0, 1, 3, 4}));
+  EXPECT_EQ(keep({"nx>0.5", "ny<0.1"}), (std::vector<std::size_t>{2}));
 }
 
 }  // namespace

@@ -69,6 +69,12 @@ struct DenseOptions {
   // images, whose finest grain is signal that smoothing removes (tests/estimators
   // dense_synthetic_test.cpp: NMAD 0.53 to 0.91 GSD), hence off by default.
   double pm_smoothing_px = 0.0;
+  // PatchMatch: > 0 weighs each window sample by its grey level's similarity to the centre's
+  // (a Gaussian of this sigma, grey levels 0-255) and by its distance (sigma: the window's
+  // radius), the bilateral NCC of Schoenberger et al. 2016 (COLMAP's sigma_color 0.2 of a unit
+  // range is 51): a window across a depth edge then matches the side its centre lies on, not
+  // the stronger texture ("foreground fattening"). 0: plain NCC.
+  double pm_bilateral_sigma = 0.0;
   int step_px = 2;                 // one point per step x step reference pixels (density control)
   int block_size = 7;              // SGBM matching block, odd (in upsampled pixels)
   bool nearest_only = true;        // keep a point only in the image nearest to it

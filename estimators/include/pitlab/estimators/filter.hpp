@@ -39,7 +39,8 @@ std::vector<std::size_t> inside(const PointCloud& cloud, const Polygon& area);
 
 // A threshold on a point's own value: one of the cloud's fields (the sparse cloud's track_length
 // and reprojection_error_px, a dense cloud's views or sigma_m, a LAS file's classification) or a
-// coordinate (x, y, z), compared with a number. NaN satisfies no comparison but "!=".
+// coordinate (x, y, z) or, where the cloud has normals, a normal's component (nx, ny, nz: a
+// dense cloud's nz > 0.26 keeps the surface sloping less than 75 degrees), compared with a number. NaN satisfies no comparison but "!=".
 struct FieldCondition {
   enum class Op { Less, LessEqual, Greater, GreaterEqual, Equal, NotEqual };
   std::string field;

@@ -45,6 +45,9 @@ Runner add_icp(CLI::App& app) {
   sub->add_option("--max-distance", a->max_distance, "maximum correspondence distance per stage, metres, decreasing (e.g. 5,1,0.2)")
       ->delimiter(',');
   sub->add_option("--max-iterations", a->o.max_iterations, "over all stages")->check(CLI::PositiveNumber);
+  sub->add_flag("--no-gross-phase", [a](std::int64_t) { a->o.gross_phase = false; },
+                "no gross phase (untrimmed pairs within a shrinking cap) before trimming");
+  sub->add_option("--anderson", a->o.anderson_memory, "Anderson acceleration over the last N steps (0: plain ICP)")->check(CLI::Range(0, 20));
   sub->add_option("--sample-fraction", a->o.sample_fraction, "moving points used for the estimate (seed 000: 0.01)")
       ->check(CLI::Range(1e-6, 1.0));
   sub->add_option("--min-sample", a->o.min_sample, "at least this many moving points (or all)");
@@ -82,10 +85,10 @@ Runner add_icp(CLI::App& app) {
     const fs::path out = a->out;
     fs::create_directories(out);
     write_text_atomically(out / "icp.json", estimators::icp_record(r, o, ref.frame).dump(1) + "\n");
-    std::string log = "iteration,stage,max_distance_m,points,pairs,inliers,overlap,rmse_m,step_translation_m,step_rotation_deg\n";
+    std::string log = "iteration,stage,max_distance_m,points,pairs,inliers,overlap,rmse_m,step_translation_m,step_rotation_deg,accelerated\n";
     for (const auto& it : r.log)
-      log += fmt::format("{},{},{},{},{},{},{:.6f},{:.6f},{:.3e},{:.3e}\n", it.iteration, it.stage, it.max_distance_m, it.points, it.pairs, it.inliers,
-                         it.overlap, it.rmse_m, it.step_translation_m, it.step_rotation_deg);
+      log += fmt::format("{},{},{},{},{},{},{:.6f},{:.6f},{:.3e},{:.3e},{}\n", it.iteration, it.stage, it.max_distance_m, it.points, it.pairs, it.inliers,
+                         it.overlap, it.rmse_m, it.step_translation_m, it.step_rotation_deg, it.accelerated ? 1 : 0);
     write_text_atomically(out / "icp_log.csv", log);
     std::string hist = "lower_m,upper_m,count\n";
     for (std::size_t i = 0; i < r.residuals.counts.size(); ++i)

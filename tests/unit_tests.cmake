@@ -45,7 +45,7 @@ set(PITLAB_UNIT_scenes_HEAVY OpenPitEpochs.ChangesAreExactAndVisibleInTheDsm Hau
     OpenPitEpochsBadInput.EachErrorNamesTheEdit)
 set(PITLAB_UNIT_estimators_HEAVY Doming.ParallelNadirLinesDomeCrossHatchingReducesItObliquesRemoveIt
     SelfCalibration.ObliquesRecoverTheFocalLengthThatANadirBlockCannot)
-set(PITLAB_UNIT_estimators_clouds_HEAVY DenseSynthetic.* PitEpochs.* Icp.ReportedSigmaMatchesTheScatterOfEstimates
+set(PITLAB_UNIT_estimators_clouds_HEAVY DenseSynthetic.* PitEpochs.* PitScans.* Icp.ReportedSigmaMatchesTheScatterOfEstimates
     Icp.CorrelatedErrorsAreCoveredByTheCorrelatedCovariance Icp.PointToPointRecoversAKnownTransform
     Icp.CloudsThatDoNotOverlapAreNotAligned M3C2OnSceneEdits.SlidingBlockVersusLoweredFloor
     JointSets.RockFaceScanRecoversTheSeedsJointSets PoolVolume.BelowTheDeckFromASimulatedCloudWithinHalfAPercent

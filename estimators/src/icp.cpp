@@ -5,11 +5,13 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/QR>
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <numbers>
 #include <span>
 #include <unordered_map>
@@ -148,6 +150,10 @@ struct Trimmed {
   std::size_t in_cap = 0;         // pairs within the distance cap, before trimming
   double fraction = 0.0;          // kept / moving sample points paired
   double rmse_m = 0.0;            // of the kept residuals
+  // The objective the trimming minimises, comparable between two poses under the same options:
+  // trimmed ICP's psi (overlap estimated), the kept pairs' mean square (a fixed overlap), or the
+  // mean of min(r^2, cap^2) over every moving point (untrimmed: a truncated quadratic).
+  double merit = 0.0;
 };
 
 // The pairs kept: within the cap, the best `overlap` fraction of the moving sample (or trimmed
@@ -162,11 +168,12 @@ Trimmed trim(const Pairing& p, double cap, double support, double overlap, doubl
   const std::size_t n = p.residual.size();
   auto by_residual = [&](std::size_t a, std::size_t b) { return std::abs(p.residual[a]) < std::abs(p.residual[b]); };
   std::size_t keep = idx.size();
+  double best = kInf;  // trimmed ICP's least psi
   if (overlap == 0.0) {
     std::sort(idx.begin(), idx.end(), by_residual);
     // psi(xi) = e(xi) / xi^3, e the mean squared residual of the best xi n pairs (Chetverikov et al. 2005, lambda = 2).
     const auto first = static_cast<std::size_t>(std::ceil(min_overlap * static_cast<double>(n)));
-    double sum = 0, best = kInf;
+    double sum = 0;
     for (std::size_t k = 0; k < idx.size(); ++k) {
       sum += p.residual[idx[k]] * p.residual[idx[k]];
       if (k + 1 < first) continue;
@@ -183,6 +190,12 @@ Trimmed trim(const Pairing& p, double cap, double support, double overlap, doubl
   double ssr = 0;
   for (std::size_t i : idx) ssr += p.residual[i] * p.residual[i];
   t.rmse_m = idx.empty() ? 0.0 : std::sqrt(ssr / static_cast<double>(idx.size()));
+  if (overlap == 0.0)
+    t.merit = best;
+  else if (overlap < 1.0)
+    t.merit = idx.empty() ? kInf : ssr / static_cast<double>(idx.size());
+  else
+    t.merit = (ssr + (std::isfinite(cap) ? static_cast<double>(n - idx.size()) * cap * cap : 0.0)) / static_cast<double>(n);
   t.kept = std::move(idx);
   return t;
 }
@@ -470,6 +483,7 @@ std::string IcpOptions::problem() const {
   if (!(reference_ratio >= 1.0)) return "reference_ratio must be >= 1";
   if (!(voxel_m >= 0.0)) return "voxel_m must be >= 0";
   if (normal_neighbours < 3 || normal_neighbours > 256) return "normal_neighbours must be in [3, 256]";
+  if (anderson_memory < 0 || anderson_memory > 20) return "anderson_memory must be in [0, 20]";
   if (histogram_bins < 1) return "histogram_bins must be >= 1";
   if (correlation_cells < 100) return "correlation_cells must be >= 100";
   if (correlation_ranges < 1 || correlation_ranges > 2) return "correlation_ranges must be 1 or 2";
@@ -605,11 +619,79 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   const bool auto_refine = o.overlap == 0.0 && o.max_distance_m.empty() && o.metric == IcpMetric::PointToPlane;
   bool refining = false;
   double refine_cap = kInf;
+  // A gross phase first (overlap estimated, no distance schedule given): on the coarse prefix,
+  // every pair within a distance cap, the cap halved at each convergence from twice the first
+  // pairing's 90th percentile distance (at most 5 % of the sample's RMS radius) until it would
+  // cut into the noise (4 robust sigmas of
+  // the residuals, or 3 reference spacings). Trimming by rank while the clouds are still metres
+  // apart keeps the pairs that already agree and drops those that carry the remaining motion:
+  // two scans of a terraced pit from one station, 1 degree and 2 m apart, slid towards the truth
+  // by about 1e-3 degrees an iteration and stopped unconverged (issue 28). The cap keeps the
+  // pull of those pairs; the trimmed stages then start near the answer.
+  bool gross = o.gross_phase && o.overlap == 0.0 && o.max_distance_m.empty();
+  double gross_cap = kInf;
   Pairing pairs;
+  // Anderson acceleration of the fixed-point iteration u -> G(u) (Walker & Ni 2011; for ICP
+  // Pavlov et al. 2018, AA-ICP): where the surfaces leave a direction weakly constrained (a
+  // terraced pit seen from one station turns about its vertical almost freely) each plain step
+  // moves along it by a nearly constant small amount, and the iteration converges linearly in
+  // hundreds of steps; AA extrapolates from the last `anderson_memory` steps. u is the pose
+  // (rotation vector times the sample's RMS radius, so both halves are metres of motion, and
+  // the translation). Safeguarded: an accelerated pose whose trimmed objective is worse than
+  // the pose it came from is replaced by that pose's plain step, and the history restarts; so
+  // is the history at every change of stage (the objective changes there).
+  const bool accelerate = o.anderson_memory > 0 && !o.estimate_scale;
+  const std::vector<Eigen::Vector3d> mov0 = accelerate ? mov : std::vector<Eigen::Vector3d>();
+  double radius = 0;
+  for (const auto& p : mov0) radius += p.squaredNorm();
+  radius = std::sqrt(radius / static_cast<double>(std::max<std::size_t>(mov0.size(), 1)));
+  auto to_u = [radius](const Similarity3& a) {
+    Vec6 u;
+    const Eigen::AngleAxisd aa(a.rotation);
+    u << radius * aa.angle() * aa.axis(), a.translation;
+    return u;
+  };
+  auto from_u = [radius](const Vec6& u) {
+    const Eigen::Vector3d w = u.head<3>() / radius;
+    const Eigen::Matrix3d r = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    return Similarity3::rigid(r, u.tail<3>());
+  };
+  std::vector<Vec6> hist_g, hist_f;  // G(u_i) and G(u_i) - u_i, oldest first
+  bool accelerated = false;          // the present pose is an AA extrapolation
+  double merit_before = kInf;        // the objective at the pose it was extrapolated from
+  Similarity3 fallback;              // that pose's plain step
+  auto restart = [&]() { hist_g.clear(), hist_f.clear(), accelerated = false, merit_before = kInf; };
+  auto move_to = [&](const Similarity3& a) {
+    acc = a;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mov.size(), 8192), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) mov[i] = a * mov0[i];
+    });
+  };
   for (int it = 1; it <= o.max_iterations; ++it) {
-    const double cap = refining ? refine_cap : caps[static_cast<std::size_t>(stage)];
     pairs = pair_up(std::span(mov).first(active), ref, normals, tree, o.metric);
-    const Trimmed t = trim(pairs, cap, pair_support, refining ? 1.0 : o.overlap, o.min_overlap);
+    if (gross && !std::isfinite(gross_cap)) {
+      std::vector<std::size_t> all_active(active);
+      std::iota(all_active.begin(), all_active.end(), std::size_t{0});
+      std::vector<double> d = pairs.distance;
+      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() * 9 / 10), d.end());
+      // Capped at 5 % of the sample's RMS radius: a cap of the clouds' own size would let a
+      // cloud slide onto any part of the other that resembles it.
+      const Eigen::Vector3d m = centroid(mov, all_active);
+      double r2 = 0;
+      for (std::size_t i = 0; i < active; ++i) r2 += (mov[i] - m).squaredNorm();
+      const double extent_cap = 0.05 * std::sqrt(r2 / static_cast<double>(active));
+      gross_cap = std::max(std::min(2.0 * d[d.size() * 9 / 10], extent_cap), 3.0 * ref_spacing);
+    }
+    const double cap = gross ? gross_cap : refining ? refine_cap : caps[static_cast<std::size_t>(stage)];
+    const Trimmed t = trim(pairs, cap, pair_support, gross || refining ? 1.0 : o.overlap, o.min_overlap);
+    if (accelerated && !(t.merit <= merit_before)) {
+      // The extrapolation made things worse: back to the plain step, history restarted.
+      ++res.accelerations_rejected;
+      move_to(fallback);
+      restart();
+      --it;
+      continue;
+    }
     const std::vector<std::size_t>& kept = t.kept;
     if (kept.size() < kMinPoints) {
       res.status = fmt::format("no overlap: only {} pairs within {:.3g} m at iteration {}", kept.size(), cap, it);
@@ -644,14 +726,14 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
       const double s = o.estimate_scale ? 1.0 + x(6) : 1.0;
       step = {s, r, c + x.segment<3>(3) - s * (r * c)};
     }
-    for (auto& p : mov) p = step * p;
-    acc = step * acc;
+    const Similarity3 plain = step * acc;  // G(u)
     log.step_rotation_deg = Eigen::AngleAxisd(step.rotation).angle() / kDeg;
     log.step_translation_m = (step * c - c).norm();
+    log.accelerated = accelerated;
     res.log.push_back(log);
     res.iterations = it;
-    spdlog::debug("ICP iteration {}: stage {}, {} of {} pairs kept, rmse {:.4f} m, step {:.2e} m {:.2e} deg", it, stage, kept.size(),
-                  log.pairs, log.rmse_m, log.step_translation_m, log.step_rotation_deg);
+    spdlog::debug("ICP iteration {}: stage {}, {} of {} pairs kept, rmse {:.4f} m, step {:.2e} m {:.2e} deg{}", it, stage, kept.size(),
+                  log.pairs, log.rmse_m, log.step_translation_m, log.step_rotation_deg, accelerated ? " (accelerated)" : "");
     // Re-pairing noisy points makes the estimate jitter by about its own precision, so a
     // point-to-plane (Gauss-Newton) step below half a sigma is as converged as the data allow.
     // A point-to-point step is not an estimate of the remaining error (it converges linearly,
@@ -662,9 +744,17 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
       sigma_t = std::sqrt(cov.diagonal().tail<3>().maxCoeff());
       sigma_r = std::sqrt(cov.diagonal().head<3>().maxCoeff()) / kDeg;
     }
-    if (log.step_translation_m < std::max(o.tolerance_translation_m, 0.5 * sigma_t) &&
-        log.step_rotation_deg < std::max(o.tolerance_rotation_deg, 0.5 * sigma_r)) {
-      if (active < mov.size()) {
+    const bool stage_done = log.step_translation_m < std::max(o.tolerance_translation_m, 0.5 * sigma_t) &&
+                            log.step_rotation_deg < std::max(o.tolerance_rotation_deg, 0.5 * sigma_r);
+    if (stage_done) {
+      bool finished = false;
+      if (gross) {
+        std::vector<double> a;
+        for (std::size_t i : kept) a.push_back(std::abs(pairs.residual[i]));
+        const double sigma = 1.4826 * upper_median(a);
+        gross_cap /= 2;
+        if (gross_cap < std::max(4.0 * sigma, 3.0 * ref_spacing)) gross = false;
+      } else if (active < mov.size()) {
         active = mov.size();
       } else if (auto_refine && !refining) {
         // Trimmed ICP's overlap estimate errs low with noisy points (it kept 74 % of a pair whose
@@ -678,9 +768,48 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
         refining = true;
       } else if (refining || ++stage == static_cast<int>(caps.size())) {
         res.converged = true;
-        break;
+        finished = true;
       }
+      restart();
+      if (accelerate) {
+        move_to(plain);
+      } else {
+        for (auto& p : mov) p = step * p;
+        acc = plain;
+      }
+      if (finished) break;
+      continue;
     }
+    if (!accelerate) {
+      for (auto& p : mov) p = step * p;
+      acc = plain;
+      continue;
+    }
+    // u_next = G(u_k) - dG gamma, gamma minimising |f_k - dF gamma| over the last steps'
+    // differences (Walker & Ni 2011, eq. 3.2 in the "type II" form).
+    const Vec6 u = to_u(acc), g = to_u(plain);
+    hist_g.push_back(g), hist_f.push_back(g - u);
+    if (hist_g.size() > static_cast<std::size_t>(o.anderson_memory) + 1) hist_g.erase(hist_g.begin()), hist_f.erase(hist_f.begin());
+    const auto m = static_cast<Eigen::Index>(hist_g.size()) - 1;
+    if (m < 1) {
+      move_to(plain);
+      accelerated = false;
+      continue;
+    }
+    Eigen::Matrix<double, 6, Eigen::Dynamic> dF(6, m), dG(6, m);
+    for (Eigen::Index j = 0; j < m; ++j) {
+      dF.col(j) = hist_f[static_cast<std::size_t>(j + 1)] - hist_f[static_cast<std::size_t>(j)];
+      dG.col(j) = hist_g[static_cast<std::size_t>(j + 1)] - hist_g[static_cast<std::size_t>(j)];
+    }
+    const Eigen::VectorXd gamma = dF.colPivHouseholderQr().solve(hist_f.back());
+    const Vec6 next = g - dG * gamma;
+    if (!next.allFinite()) {
+      move_to(plain);
+      restart();
+      continue;
+    }
+    fallback = plain, merit_before = t.merit, accelerated = true;
+    move_to(from_u(next));
   }
   res.ref_from_mov = shift(origin) * acc * shift(-origin) * o.initial;
 

@@ -63,6 +63,7 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
   j["uncertainty"]["covariance"] = cov;
   j["uncertainty"]["covariance_order"] = "omega_x, omega_y, omega_z (rad) about centre_m; t_x, t_y, t_z (m)";
   j["iterations"] = r.iterations;
+  j["accelerations_rejected"] = r.accelerations_rejected;
   j["time_s"] = r.seconds;
   j["moving_sample"] = r.moving_sample;
   j["stable_points"] = r.stable_points;
@@ -77,7 +78,7 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
   for (const auto& it : r.log)
     log.push_back({{"iteration", it.iteration}, {"stage", it.stage}, {"max_distance_m", distance(it.max_distance_m)}, {"points", it.points}, {"pairs", it.pairs},
                    {"inliers", it.inliers}, {"overlap", it.overlap}, {"rmse_m", it.rmse_m},
-                   {"step_translation_m", it.step_translation_m}, {"step_rotation_deg", it.step_rotation_deg}});
+                   {"step_translation_m", it.step_translation_m}, {"step_rotation_deg", it.step_rotation_deg}, {"accelerated", it.accelerated}});
   j["log"] = log;
   json caps = json::array();
   for (double d : o.max_distance_m) caps.push_back(d);
@@ -86,6 +87,8 @@ json icp_record(const IcpResult& r, const IcpOptions& o, const Frame& frame) {
                   {"min_overlap", o.min_overlap},
                   {"max_distance_m", caps},
                   {"max_iterations", o.max_iterations},
+                  {"anderson_memory", o.anderson_memory},
+                  {"gross_phase", o.gross_phase},
                   {"tolerance_translation_m", o.tolerance_translation_m},
                   {"tolerance_rotation_deg", o.tolerance_rotation_deg},
                   {"estimate_scale", o.estimate_scale},

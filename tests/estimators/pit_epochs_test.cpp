@@ -11,6 +11,7 @@
 #include "pitlab/estimators/dem.hpp"
 #include "pitlab/estimators/icp.hpp"
 #include "pitlab/estimators/volume.hpp"
+#include "pitlab/sim/raycast.hpp"
 
 namespace pitlab::estimators {
 namespace {
@@ -191,6 +192,49 @@ TEST_F(PitEpochs, MisregisteredEpochsGiveAWrongVolume) {
   v.mask = scene_->mask;
   const VolumeResult vol = volume(dem_difference(after.heights, before.heights), v);
   EXPECT_GT(std::abs(-vol.net_m3 / scene_->epochs[1].excavated_m3 - 1.0), 0.2);
+}
+
+// Issue 28: two laser scans of the pit (scenes/pit_floor_cut.yaml's first epoch) from one station
+// on its south rim (0, -150, 2 m; 0.27 degree steps, 295,000 points each, 15 mm range noise,
+// independent noise), the second turned by 1 degree about a tilted axis through its centroid and
+// shifted by (1.4, -1.2, 0.6) m. Seen from one station the terraced pit turns about its vertical
+// almost freely: trimmed ICP as it was (no gross phase, no acceleration) keeps the 60-65 % of
+// pairs that already agree, slides by about 1e-3 degrees an iteration and stops unconverged at
+// 100 (kappa -0.11 of the true -0.94 degrees). The default (a gross phase of untrimmed pairs
+// within a shrinking cap, Anderson acceleration) converges in 53 iterations, 2 mm RMS from the
+// truth over the scan. Bounds: the rotation within 0.005 degrees (2 cm at the scan's 250 m
+// reach) and the centroid within 5 mm, about three times the errors measured (0.0015 degrees,
+// 1.9 mm), and at most 80 iterations.
+TEST(PitScans, OneStationPairADegreeApartConvergesWithTheDefaults) {
+  const scenes::BuiltScene scene = test::pit_two_epochs();
+  const RayCaster ground(scene.epochs[0].ground.mesh);
+  sim::ScanOptions so;
+  so.station = {0, -150, 2};
+  so.step_deg = 0.27;
+  const PointCloud ref = sim::laser_scan(ground, so, scene.frame);
+  so.seed = 2;
+  PointCloud mov = sim::laser_scan(ground, so, scene.frame);
+  ASSERT_GT(mov.size(), 250000u);
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& p : mov.positions) m += p;
+  m /= static_cast<double>(mov.size());
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(1.0 * kDeg, Eigen::Vector3d(0.2, -0.3, 1.0).normalized()).toRotationMatrix();
+  const Similarity3 mov_from_ref = Similarity3::rigid(r, m + Eigen::Vector3d(1.4, -1.2, 0.6) - r * m);
+  transform_cloud(mov_from_ref, mov);
+
+  IcpOptions before;
+  before.gross_phase = false, before.anderson_memory = 0;
+  const IcpResult plain = icp(ref, mov, before);
+  EXPECT_FALSE(plain.converged);
+  const IcpResult r_default = icp(ref, mov, {});
+  ASSERT_TRUE(r_default.converged) << r_default.status;
+  const Similarity3 e = r_default.ref_from_mov * mov_from_ref;
+  const double rot = Eigen::AngleAxisd(e.rotation).angle() / kDeg, centre = (e * m - m).norm();
+  std::printf("  plain: %d iterations, converged %d; default: %d iterations (%d accelerations rejected), rotation error %.5f deg, "
+              "centroid %.4f m\n", plain.iterations, plain.converged, r_default.iterations, r_default.accelerations_rejected, rot, centre);
+  EXPECT_LT(rot, 0.005);
+  EXPECT_LT(centre, 0.005);
+  EXPECT_LE(r_default.iterations, 80);
 }
 
 }  // namespace

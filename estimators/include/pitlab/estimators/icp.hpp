@@ -84,6 +84,14 @@ struct IcpOptions {
   std::size_t coarse_sample = 10000;
   double voxel_m = 0.0;
   int normal_neighbours = 12;
+  // With the overlap estimated and no distance schedule: a gross phase first, untrimmed pairs
+  // within a cap halved at each convergence down to the noise, then trimming (icp.cpp). Trimming
+  // while the clouds are metres apart keeps the pairs that already agree and loses the motion.
+  bool gross_phase = true;
+  // Anderson acceleration over the last this many steps (0: plain ICP). A terraced pit seen from
+  // one station turns about its vertical almost freely, and plain ICP then converges linearly,
+  // in hundreds of iterations (icp.cpp; Pavlov et al. 2018). Not with estimate_scale.
+  int anderson_memory = 5;
   // Covariance allowing for spatially correlated residuals (point-to-plane; see IcpResult::
   // covariance): the inliers' residuals averaged on about this many grid cells over their
   // horizontal extent give the variogram, with this many spherical ranges (1 or 2). Off: the
@@ -119,6 +127,7 @@ struct IcpIteration {
   double rmse_m = 0.0;          // of the inliers before this iteration's update
   double step_translation_m = 0.0;
   double step_rotation_deg = 0.0;
+  bool accelerated = false;     // paired at an Anderson-accelerated pose (IcpOptions::anderson_memory)
 };
 
 struct Histogram {
@@ -131,6 +140,7 @@ struct IcpResult {
   std::string status = "not run";  // "converged", or why not
   Similarity3 ref_from_mov;
   int iterations = 0;
+  int accelerations_rejected = 0;   // accelerated poses that were worse and replaced by the plain step
   std::size_t moving_sample = 0, reference_sample = 0;
   std::size_t stable_points = 0;    // moving points on the stable ground (all of them without one)
   double inlier_rmse_m = 0.0;       // point-to-plane or Euclidean residuals of the final inliers

@@ -24,7 +24,7 @@ struct ConvertArgs {
 void convert_cloud(PointCloud& c, const Frame& to, const std::string& source) {
   const FrameConverter conv(c.frame, to);
   if (conv.is_identity()) return;
-  if (c.has_normals() && to.kind() == FrameKind::Wgs84) {
+  if (c.has_normals() && to.is_geographic()) {
     spdlog::warn("normals dropped: they have no meaning in longitude/latitude degrees");
     c.normals.clear();
   }
@@ -64,7 +64,12 @@ Runner add_convert(CLI::App& app) {
     const std::optional<Frame> to = a->to.empty() ? std::nullopt : std::optional(frame_option(a->to, "--to"));
     cloud_format_of(a->out);
     PointCloud c = read_cloud(a->in, ro);
+    const Frame from = c.frame;
     if (to) convert_cloud(c, *to, a->in);
+    // A datum change through PROJ is only as good as the operation it found: say which.
+    for (const Frame* f : {&from, static_cast<const Frame*>(&c.frame)})
+      if (f->kind() == FrameKind::Epsg && !f->epsg_operation().empty())
+        spdlog::info("{} ({}) to WGS84 through PROJ: {}", f->to_string(), f->epsg_name(), f->epsg_operation());
     write_cloud(a->out, c, {a->ascii, a->as_float});
     spdlog::info("wrote {} points in frame {} to {}", c.size(), c.frame.to_string(), a->out);
     return 0;

@@ -31,6 +31,7 @@ add_library(pitlab_core STATIC
   src/polygon.cpp
   src/polygon_io.cpp
   src/process.cpp
+  src/proj_crs.cpp
   src/progress.cpp
   src/quote.cpp
   src/raster_io.cpp
@@ -43,5 +44,5 @@ add_library(pitlab::core ALIAS pitlab_core)
 target_include_directories(pitlab_core PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(pitlab_core
   PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt CGAL::CGAL nlohmann_json::nlohmann_json
-  PRIVATE pitlab_warnings ${GeographicLib_LIBRARIES} spdlog::spdlog GDAL::GDAL)
+  PRIVATE pitlab_warnings ${GeographicLib_LIBRARIES} spdlog::spdlog GDAL::GDAL PROJ::proj)
 target_include_directories(pitlab_core SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})

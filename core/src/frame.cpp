@@ -9,6 +9,7 @@
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/text.hpp"
+#include "proj_crs.hpp"
 
 namespace pitlab {
 namespace {
@@ -88,6 +89,28 @@ Frame Frame::utm_for(const Geodetic& point) {
   return utm(GeographicLib::UTMUPS::StandardZone(point.lat_deg, point.lon_deg), point.lat_deg >= 0.0);
 }
 
+Frame Frame::epsg(int code) {
+  if (code == 4978) return ecef();
+  if (code == 4979 || code == 4326) return wgs84();
+  if ((code > 32600 && code <= 32660) || (code > 32700 && code <= 32760)) return utm(code % 100, code < 32700);
+  if (code <= 0) throw std::invalid_argument(fmt::format("EPSG:{} is not an EPSG code", code));
+  const auto crs = detail::proj_crs(code);
+  Frame f;
+  f.kind_ = FrameKind::Epsg;
+  f.code_ = code;
+  f.geographic_ = crs->geographic();
+  return f;
+}
+
+std::string Frame::epsg_name() const { return kind_ == FrameKind::Epsg ? detail::proj_crs(code_)->name() : std::string(); }
+std::string Frame::epsg_wkt() const { return kind_ == FrameKind::Epsg ? detail::proj_crs(code_)->wkt() : std::string(); }
+std::string Frame::epsg_operation() const {
+  if (kind_ != FrameKind::Epsg) return "";
+  const auto [name, accuracy] = detail::proj_crs(code_)->last_operation();
+  if (name.empty()) return "";
+  return accuracy >= 0 ? fmt::format("{} (accuracy {} m)", name, accuracy) : fmt::format("{} (accuracy unknown)", name);
+}
+
 Frame Frame::parse(std::string_view text) {
   const std::string s = upper(strip_spaces(text));
   if (s.empty() || s == "UNKNOWN" || s == "LOCAL") return Frame();
@@ -115,6 +138,11 @@ Frame Frame::parse(std::string_view text) {
     const int zone = parse_zone(std::string_view(s).substr(3, s.size() - 4));
     return utm(zone, s.back() == 'N');
   }
+  if (s.starts_with("EPSG:")) {
+    const double v = finite_number(std::string_view(s).substr(5), "EPSG code");
+    if (!(v >= 1 && v <= 999999 && v == std::floor(v))) throw std::invalid_argument(fmt::format("EPSG code {} is not a whole number 1-999999", s.substr(5)));
+    return epsg(static_cast<int>(v));
+  }
   throw std::invalid_argument(fmt::format(
       "unknown frame '{}' (expected ENU(lat,lon,h), ECEF, WGS84, UTM<zone><N|S>, EPSG:<code> or unknown)", text));
 }
@@ -132,6 +160,7 @@ int Frame::epsg() const {
     case FrameKind::Ecef: return 4978;
     case FrameKind::Wgs84: return 4979;
     case FrameKind::Utm: return (north_ ? 32600 : 32700) + zone_;
+    case FrameKind::Epsg: return code_;
     default: return 0;
   }
 }
@@ -143,6 +172,7 @@ std::string Frame::to_string() const {
     case FrameKind::Ecef: return "ECEF";
     case FrameKind::Wgs84: return "WGS84";
     case FrameKind::Utm: return fmt::format("UTM{}{}", zone_, north_ ? 'N' : 'S');
+    case FrameKind::Epsg: return fmt::format("EPSG:{}", code_);
     default: return "unknown";
   }
 }
@@ -152,6 +182,7 @@ bool Frame::operator==(const Frame& o) const {
   if (kind_ == FrameKind::LocalEnu)
     return anchor_.lat_deg == o.anchor_.lat_deg && anchor_.lon_deg == o.anchor_.lon_deg && anchor_.h_m == o.anchor_.h_m;
   if (kind_ == FrameKind::Utm) return zone_ == o.zone_ && north_ == o.north_;
+  if (kind_ == FrameKind::Epsg) return code_ == o.code_;
   return true;
 }
 
@@ -241,6 +272,8 @@ FrameConverter::FrameConverter(const Frame& from, const Frame& to) : from_(from)
                             from.to_string(), to.to_string()));
   if (from.kind() == FrameKind::LocalEnu) from_enu_ = std::make_shared<LocalEnu>(from.anchor());
   if (to.kind() == FrameKind::LocalEnu) to_enu_ = std::make_shared<LocalEnu>(to.anchor());
+  if (from.kind() == FrameKind::Epsg) from_proj_ = detail::proj_crs(from.epsg());
+  if (to.kind() == FrameKind::Epsg) to_proj_ = detail::proj_crs(to.epsg());
 }
 
 Eigen::Vector3d FrameConverter::to_ecef(const Eigen::Vector3d& p) const {
@@ -250,6 +283,7 @@ Eigen::Vector3d FrameConverter::to_ecef(const Eigen::Vector3d& p) const {
     case FrameKind::Wgs84: return ecef_from_geodetic({p.y(), p.x(), p.z()});
     case FrameKind::Utm:
       return ecef_from_geodetic(geodetic_from_utm({from_.utm_zone(), from_.utm_north(), p.x(), p.y()}, p.z()));
+    case FrameKind::Epsg: return static_cast<const detail::ProjCrs*>(from_proj_.get())->to_ecef(p);
     default: break;
   }
   throw Error("frame conversion from an unknown frame");
@@ -268,6 +302,7 @@ Eigen::Vector3d FrameConverter::from_ecef(const Eigen::Vector3d& x) const {
       const UtmCoordinate u = utm_from_geodetic(g, to_.utm_zone(), to_.utm_north());
       return {u.easting_m, u.northing_m, g.h_m};
     }
+    case FrameKind::Epsg: return static_cast<const detail::ProjCrs*>(to_proj_.get())->from_ecef(x);
     default: break;
   }
   throw Error("frame conversion to an unknown frame");

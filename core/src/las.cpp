@@ -218,7 +218,7 @@ void write_las(const fs::path& path, const PointCloud& cloud) {
     if (!p.allFinite()) throw Error(fmt::format("{}: a point with a non-finite coordinate", file));
     box.extend(p);
   }
-  const bool degrees = cloud.frame.kind() == FrameKind::Wgs84;
+  const bool degrees = cloud.frame.is_geographic();
   const Eigen::Vector3d scale = degrees ? Eigen::Vector3d(1e-9, 1e-9, 1e-4) : Eigen::Vector3d::Constant(1e-4);
   const Eigen::Vector3d offset = box.min.array().floor();
   const Eigen::Vector3d span = ((box.max - offset).array() / scale.array()).matrix();
@@ -231,14 +231,15 @@ void write_las(const fs::path& path, const PointCloud& cloud) {
   if (cloud.frame.is_georeferenced()) {
     vlrs.push_back({"pitlab", 1, cloud.frame.to_string() + '\0'});
     if (cloud.frame.kind() != FrameKind::Ecef) vlrs.push_back({"LASF_Projection", 2112, crs_wkt(cloud.frame) + '\0'});
-    if (cloud.frame.kind() == FrameKind::Utm || degrees) {
+    const int epsg = cloud.frame.kind() == FrameKind::Wgs84 ? 4326 : cloud.frame.epsg();
+    if (cloud.frame.kind() != FrameKind::Ecef && epsg > 0 && epsg <= 65535) {
       std::string keys;
       const std::uint16_t head[4] = {1, 1, 0, 2};
       for (auto v : head) append(keys, v);
       // GTModelTypeGeoKey (1024): 1 projected, 2 geographic; then the EPSG code.
       const std::uint16_t model[4] = {1024, 0, 1, static_cast<std::uint16_t>(degrees ? 2 : 1)};
       const std::uint16_t code[4] = {static_cast<std::uint16_t>(degrees ? 2048 : 3072), 0, 1,
-                                     static_cast<std::uint16_t>(degrees ? 4326 : cloud.frame.epsg())};
+                                     static_cast<std::uint16_t>(epsg)};
       for (auto v : model) append(keys, v);
       for (auto v : code) append(keys, v);
       vlrs.push_back({"LASF_Projection", 34735, keys});

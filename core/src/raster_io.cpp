@@ -39,7 +39,8 @@ OGRSpatialReference srs_of(const Frame& frame) {
   srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   OGRErr err = OGRERR_NONE;
   switch (frame.kind()) {
-    case FrameKind::Utm: err = srs.importFromEPSG(frame.epsg()); break;
+    case FrameKind::Utm:
+    case FrameKind::Epsg: err = srs.importFromEPSG(frame.epsg()); break;
     case FrameKind::Wgs84: err = srs.importFromEPSG(4326); break;
     case FrameKind::LocalEnu: {
       const auto& a = frame.anchor();
@@ -64,13 +65,14 @@ Frame frame_of(const OGRSpatialReference& srs) {
     const int c = std::atoi(code);
     if (c == 4326 || c == 4979) return Frame::wgs84();
     if ((c > 32600 && c <= 32660) || (c > 32700 && c <= 32760)) return Frame::utm(c % 100, c < 32700);
+    if (c > 0) return Frame::epsg(c);  // through PROJ (a national grid, another datum)
   }
   int north = 0;
   if (const int zone = srs.GetUTMZone(&north); zone != 0) return Frame::utm(std::abs(zone), north != 0);
   const char* proj = srs.GetAttrValue("PROJECTION");
   if (proj && std::string(proj) == SRS_PT_ORTHOGRAPHIC)
     return Frame::enu({srs.GetNormProjParm(SRS_PP_LATITUDE_OF_ORIGIN, 0.0), srs.GetNormProjParm(SRS_PP_CENTRAL_MERIDIAN, 0.0), 0.0});
-  throw std::invalid_argument("CRS is neither UTM, WGS84 nor a pitlab ENU frame");
+  throw std::invalid_argument("CRS has no EPSG code and is neither UTM, WGS84 nor a pitlab ENU frame");
 }
 
 // A new GeoTIFF at `temp` with its grid and CRS tagged (the CRS, plus pitlab's exact frame in

@@ -200,8 +200,9 @@ std::string DemOptions::problem() const {
 Dem grid_dem(const PointCloud& cloud, const DemOptions& o) {
   if (const std::string p = o.problem(); !p.empty()) throw InputError({}, "DEM options: " + p);
   if (cloud.empty()) throw InputError({}, "the cloud has no points to grid");
-  if (cloud.frame.kind() == FrameKind::Wgs84 || cloud.frame.kind() == FrameKind::Ecef)
-    throw InputError({}, fmt::format("a DEM needs a map frame (ENU or UTM), not {}; convert the cloud first", cloud.frame.to_string()));
+  if (cloud.frame.is_geographic() || cloud.frame.kind() == FrameKind::Ecef)
+    throw InputError({}, fmt::format("a DEM needs a map frame (ENU, UTM or a projected EPSG CRS), not {}; convert the cloud first",
+                                     cloud.frame.to_string()));
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (!cloud.positions[i].allFinite()) throw InputError({}, fmt::format("point {} has a non-finite coordinate", i));
   const Bounds3 b = cloud.bounds();

@@ -1,11 +1,15 @@
 // Frame conversions against published reference values.
+#include <GeographicLib/Geocentric.hpp>
 #include <GeographicLib/LocalCartesian.hpp>
+#include <GeographicLib/TransverseMercator.hpp>
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/frame.hpp"
+#include "pitlab/core/las.hpp"
+#include "pitlab/core/raster_io.hpp"
 #include "test_util.hpp"
 
 namespace pitlab {
@@ -126,6 +130,98 @@ TEST(Frame, ParseAndPrint) {
   EXPECT_THROW(Frame::parse("ENU(1,2)"), std::invalid_argument);
   EXPECT_THROW(Frame::parse("ENU(a,2,3)"), std::invalid_argument);
   EXPECT_THROW(Frame::parse("Lambert93"), std::invalid_argument);
+}
+
+// Any other EPSG CRS goes through PROJ (core/src/proj_crs.cpp); each case below is checked
+// against a computation that does not use PROJ.
+constexpr double kPi = 3.14159265358979323846;
+
+// WGS 84 / Pseudo-Mercator (EPSG:3857, IOGP 373-7-2 method 1024): x = a lambda, y = a ln tan(pi/4
+// + phi/2) on the sphere of radius a = 6378137 m, same datum, so the height passes through.
+TEST(FrameEpsg, PseudoMercatorMatchesItsClosedForm) {
+  const FrameConverter to(Frame::wgs84(), Frame::parse("EPSG:3857")), back(Frame::parse("EPSG:3857"), Frame::wgs84());
+  for (const Eigen::Vector3d& g : {Eigen::Vector3d(19.0402, 47.4979, 110.0), Eigen::Vector3d(-122.4194, 37.7749, -30.0),
+                                  Eigen::Vector3d(151.2093, -33.8688, 58.0)}) {
+    const double a = 6378137.0, lam = g.x() * kPi / 180, phi = g.y() * kPi / 180;
+    const Eigen::Vector3d p = to(g);
+    EXPECT_NEAR(p.x(), a * lam, 1e-3);
+    EXPECT_NEAR(p.y(), a * std::log(std::tan(kPi / 4 + phi / 2)), 1e-3);
+    EXPECT_NEAR(p.z(), g.z(), 1e-6);
+    EXPECT_LT((back(p) - g).head<2>().norm(), 1e-10);
+  }
+}
+
+// ETRS89 / UTM zone 34N (EPSG:25834) against pitlab's own UTM34N (GeographicLib): PROJ's ETRS89 to
+// WGS 84 is the null transformation (EPSG:1149), so the two transverse Mercator implementations
+// (PROJ's Poder / Engsager series, GeographicLib's Krueger series) must agree to a millimetre.
+TEST(FrameEpsg, Etrs89UtmAgreesWithGeographicLibUtm) {
+  const FrameConverter c(Frame::parse("EPSG:25834"), Frame::utm(34, true));
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(500000, 5260000, 120), Eigen::Vector3d(260000, 5100000, 0), Eigen::Vector3d(760000, 7600000, 900)})
+    EXPECT_LT((c(p) - p).norm(), 1e-3) << p.transpose();
+  EXPECT_TRUE(Frame::parse("EPSG:4258").is_geographic());  // ETRS89 geographic: degrees
+  EXPECT_FALSE(Frame::parse("EPSG:25834").is_geographic());
+}
+
+// OSGB36 / British National Grid (EPSG:27700) to WGS 84, by hand from the published definitions:
+// the grid (transverse Mercator on the Airy 1830 ellipsoid, a = 6377563.396 m, 1/f = 299.3249646,
+// origin 49 N 2 W, k0 = 0.9996012717, false easting 400 km, false northing -100 km) inverted with
+// GeographicLib, Airy geocentric coordinates, then EPSG:1314 "OSGB36 to WGS 84 (6)" (position
+// vector, EPSG method 9606: t = 446.448, -125.157, 542.06 m, r = 0.15, 0.247, 0.842", ds = -20.489
+// ppm) and WGS 84 geodetic. The operation PROJ chose must be that one, and agree to a millimetre.
+TEST(FrameEpsg, BritishNationalGridThroughItsPublishedHelmert) {
+  const Frame bng = Frame::parse("EPSG:27700");
+  const FrameConverter c(bng, Frame::wgs84());
+  const GeographicLib::TransverseMercator tm(6377563.396, 1 / 299.3249646, 0.9996012717);
+  const GeographicLib::Geocentric airy(6377563.396, 1 / 299.3249646);
+  double x0 = 0, y0 = 0;
+  tm.Forward(-2.0, 49.0, -2.0, x0, y0);
+  const double as = kPi / 180 / 3600;
+  Eigen::Matrix3d r;
+  r << 1, -0.842 * as, 0.247 * as, 0.842 * as, 1, -0.15 * as, -0.247 * as, 0.15 * as, 1;
+  const Eigen::Vector3d t(446.448, -125.157, 542.06);
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(651409.903, 313177.270, 30.0), Eigen::Vector3d(326000, 673000, 250.0),
+                                  Eigen::Vector3d(180000, 40000, 0.0)}) {
+    double lat = 0, lon = 0;
+    tm.Reverse(-2.0, p.x() - 400000.0, p.y() + 100000.0 + y0, lat, lon);
+    Eigen::Vector3d x;
+    airy.Forward(lat, lon, p.z(), x.x(), x.y(), x.z());
+    const Eigen::Vector3d w = t + (1 - 20.489e-6) * (r * x);
+    const Geodetic g = geodetic_from_ecef(w);
+    const Eigen::Vector3d got = c(p);
+    const double m_per_deg = 111320.0;
+    EXPECT_NEAR(got.y(), g.lat_deg, 1e-3 / m_per_deg) << p.transpose();
+    EXPECT_NEAR(got.x(), g.lon_deg, 1e-3 / m_per_deg / std::cos(g.lat_deg * kPi / 180)) << p.transpose();
+    EXPECT_NEAR(got.z(), g.h_m, 1e-3) << p.transpose();
+  }
+  EXPECT_NE(bng.epsg_operation().find("OSGB36 to WGS 84 (6)"), std::string::npos) << bng.epsg_operation();
+  EXPECT_EQ(bng.epsg_name(), "OSGB36 / British National Grid");
+}
+
+// Names, and files that carry the frame: a GeoTIFF's CRS and a LAS file's VLRs.
+TEST(FrameEpsg, ParsedPrintedAndCarriedByFiles) {
+  const Frame bng = Frame::parse("epsg:27700");
+  EXPECT_EQ(bng.kind(), FrameKind::Epsg);
+  EXPECT_EQ(bng.to_string(), "EPSG:27700");
+  EXPECT_EQ(bng.epsg(), 27700);
+  EXPECT_EQ(Frame::parse(bng.to_string()), bng);
+  EXPECT_FALSE(bng == Frame::parse("EPSG:2056"));
+  EXPECT_EQ(Frame::epsg(32633), Frame::utm(33, true));  // the codes pitlab converts itself
+  EXPECT_EQ(Frame::epsg(4326), Frame::wgs84());
+  EXPECT_THROW(Frame::parse("EPSG:5773"), std::invalid_argument);    // EGM96 height: vertical
+  EXPECT_THROW(Frame::parse("EPSG:999999"), std::invalid_argument);  // no such CRS
+  EXPECT_THROW(Frame::parse("EPSG:27700.5"), std::invalid_argument);
+  EXPECT_THROW(Frame::parse("EPSG:"), std::invalid_argument);
+  test::TempDir dir;
+  Raster r = Raster::filled(4, 3, {651400, 313200, 2, -2}, bng, 1.5);
+  write_geotiff(dir / "bng.tif", r);
+  EXPECT_EQ(read_geotiff(dir / "bng.tif").frame, bng);
+  PointCloud cloud;
+  cloud.frame = bng;
+  cloud.positions = {{651409.903, 313177.270, 30.0}, {651410.5, 313178.0, 31.0}};
+  write_las(dir / "bng.las", cloud);
+  const PointCloud back = read_las(dir / "bng.las");
+  EXPECT_EQ(back.frame, bng);
+  EXPECT_LT((back.positions[0] - cloud.positions[0]).norm(), 1e-4);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
-// Named coordinate frames and conversions between them, all on the WGS84 ellipsoid and all through
+// Named coordinate frames and conversions between them: on the WGS84 ellipsoid through
 // GeographicLib (Karney 2011 for geocentric conversions, Karney 2011 "Transverse Mercator with an
-// accuracy of a few nanometers" for UTM).
+// accuracy of a few nanometers" for UTM), any other EPSG CRS through PROJ.
 //
 // A `Frame` value travels with every cloud, raster, GCP set and polygon so that a report can say which
 // frame a number is in. Axis conventions of 3D coordinates stored in each frame:
@@ -11,6 +11,11 @@
 //              the GIS axis order used by PLY/CSV tools, EPSG:4979 with axes swapped.
 //   Utm      : x = easting, y = northing (m, with the standard false easting/northing), z = ellipsoidal
 //              height (m) -- not an orthometric height; pitlab has no geoid model.
+//   Epsg     : any other EPSG CRS, geographic or projected, on any datum (a national grid, ETRS89,
+//              NAD83, ...), converted through PROJ (libproj): x = easting or longitude (deg), y =
+//              northing or latitude (GIS order whatever the CRS's own axis order), z = ellipsoidal
+//              height on the CRS's own datum. A datum change is whatever operation PROJ chooses
+//              without network grids (Frame::epsg_operation names it and its accuracy).
 //   Unknown  : a model frame with no georeference (e.g. an SfM reconstruction before Helmert).
 #pragma once
 
@@ -30,7 +35,7 @@ struct Geodetic {
   double h_m = 0.0;      // height above the ellipsoid
 };
 
-enum class FrameKind { Unknown, LocalEnu, Ecef, Wgs84, Utm };
+enum class FrameKind { Unknown, LocalEnu, Ecef, Wgs84, Utm, Epsg };
 
 class Frame {
  public:
@@ -43,9 +48,14 @@ class Frame {
   static Frame utm(int zone, bool north);
   // UTM frame of the standard zone containing a point.
   static Frame utm_for(const Geodetic& point);
+  // Any EPSG CRS PROJ knows; the codes pitlab converts itself (4978, 4979, 4326, 326zz, 327zz)
+  // give those frames. Throws std::invalid_argument for an unknown code or a vertical or
+  // compound CRS.
+  static Frame epsg(int code);
 
   // Parses the forms printed by to_string() plus EPSG codes: "ENU(39.13,27.58,250)", "ECEF",
-  // "EPSG:4978", "WGS84", "EPSG:4979", "EPSG:4326", "UTM35N", "UTM 35S", "EPSG:32635", "unknown".
+  // "EPSG:4978", "WGS84", "EPSG:4979", "EPSG:4326", "UTM35N", "UTM 35S", "EPSG:32635", any other
+  // "EPSG:<code>" (through PROJ, e.g. "EPSG:27700"), "unknown".
   // Throws std::invalid_argument with the reason; callers add the file/field location.
   static Frame parse(std::string_view text);
   // The same, reporting a bad name as an InputError at `where` (a file, line or key).
@@ -56,8 +66,17 @@ class Frame {
   const Geodetic& anchor() const { return anchor_; }  // LocalEnu only
   int utm_zone() const { return zone_; }              // Utm only
   bool utm_north() const { return north_; }           // Utm only
-  // EPSG code of the CRS: 4978 (ECEF), 4979 (WGS84 3D), 326zz/327zz (UTM); 0 for ENU and Unknown.
+  // EPSG code of the CRS: 4978 (ECEF), 4979 (WGS84 3D), 326zz/327zz (UTM), the code of an Epsg
+  // frame; 0 for ENU and Unknown.
   int epsg() const;
+  // Coordinates in degrees (WGS84, or a geographic EPSG CRS), not metres.
+  bool is_geographic() const { return kind_ == FrameKind::Wgs84 || (kind_ == FrameKind::Epsg && geographic_); }
+  // Epsg only: the CRS's name, its OGC WKT, and the operation PROJ used to reach WGS84 in the
+  // last conversion, with its stated accuracy (e.g. "... + OSGB36 to WGS 84 (6) + ... (accuracy
+  // 2 m)"; empty before the first conversion).
+  std::string epsg_name() const;
+  std::string epsg_wkt() const;
+  std::string epsg_operation() const;
   std::string to_string() const;
 
   bool operator==(const Frame& other) const;
@@ -67,6 +86,8 @@ class Frame {
   Geodetic anchor_{};
   int zone_ = 0;
   bool north_ = true;
+  int code_ = 0;            // Epsg
+  bool geographic_ = false; // Epsg
 };
 
 // Geocentric (EPSG:4978) from geodetic and back.
@@ -123,6 +144,7 @@ class FrameConverter {
   Frame from_, to_;
   bool identity_ = false;
   std::shared_ptr<const LocalEnu> from_enu_, to_enu_;
+  std::shared_ptr<const void> from_proj_, to_proj_;  // detail::ProjCrs (core/src/proj_crs.hpp)
 };
 
 }  // namespace pitlab

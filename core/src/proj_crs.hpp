@@ -1,0 +1,51 @@
+// Conversion of an EPSG CRS's coordinates to and from geocentric WGS84 (EPSG:4978) through PROJ
+// (libproj 9), for the frames pitlab does not convert itself (core/frame.hpp FrameKind::Epsg:
+// national grids, other datums, any projection). Internal to core.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+
+namespace pitlab::detail {
+
+class ProjCrs {
+ public:
+  // Throws std::invalid_argument where PROJ does not know the code or the CRS is not a
+  // geographic, geocentric or projected CRS (a vertical or compound CRS needs a geoid model,
+  // which pitlab does not have).
+  explicit ProjCrs(int epsg);
+  ~ProjCrs();
+  ProjCrs(const ProjCrs&) = delete;
+  ProjCrs& operator=(const ProjCrs&) = delete;
+
+  // The CRS's coordinates in GIS order (x = easting or longitude in degrees, y = northing or
+  // latitude, z = ellipsoidal height in metres on the CRS's own datum) from and to ECEF.
+  Eigen::Vector3d to_ecef(const Eigen::Vector3d& p) const;
+  Eigen::Vector3d from_ecef(const Eigen::Vector3d& x) const;
+
+  bool geographic() const { return geographic_; }  // coordinates in degrees
+  const std::string& name() const { return name_; }
+  // The coordinate operation PROJ used for the last conversion (its name; empty before the
+  // first) and its stated accuracy in metres (-1: unknown; a datum change PROJ has no
+  // parameters for is a "ballpark" offset of up to hundreds of metres).
+  std::pair<std::string, double> last_operation() const;
+  const std::string& wkt() const { return wkt_; }
+
+ private:
+  struct Handles;
+  std::unique_ptr<Handles> h_;
+  mutable std::mutex mutex_;  // PROJ objects are not thread-safe
+  void note_operation() const;  // with mutex_ held
+  bool geographic_ = false;
+  std::string name_, wkt_;
+  mutable std::string operation_;
+  mutable double accuracy_m_ = -1;
+};
+
+// One ProjCrs per code for the whole program (PROJ's database lookups are slow to repeat).
+std::shared_ptr<const ProjCrs> proj_crs(int epsg);
+
+}  // namespace pitlab::detail

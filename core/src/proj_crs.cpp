@@ -74,26 +74,25 @@ std::pair<std::string, double> ProjCrs::last_operation() const {
   return {operation_, accuracy_m_};
 }
 
-Eigen::Vector3d ProjCrs::to_ecef(const Eigen::Vector3d& p) const {
+std::optional<Eigen::Vector3d> ProjCrs::transform(bool forward, const Eigen::Vector3d& p) const {
   const std::lock_guard lock(mutex_);
-  const PJ_COORD out = proj_trans(h_->op, PJ_FWD, proj_coord(p.x(), p.y(), p.z(), 0));
+  const PJ_COORD out = proj_trans(h_->op, forward ? PJ_FWD : PJ_INV, proj_coord(p.x(), p.y(), p.z(), 0));
   note_operation();
   if (proj_errno(h_->op) != 0 || !std::isfinite(out.xyz.x)) {
     proj_errno_reset(h_->op);
-    throw Error(fmt::format("{} ({}, {}, {}) has no WGS84 position (outside the CRS's domain)", name_, p.x(), p.y(), p.z()));
+    return std::nullopt;
   }
-  return {out.xyz.x, out.xyz.y, out.xyz.z};
+  return Eigen::Vector3d(out.xyz.x, out.xyz.y, out.xyz.z);
+}
+
+Eigen::Vector3d ProjCrs::to_ecef(const Eigen::Vector3d& p) const {
+  if (const auto x = transform(true, p)) return *x;
+  throw Error(fmt::format("{} ({}, {}, {}) has no WGS84 position (outside the CRS's domain)", name_, p.x(), p.y(), p.z()));
 }
 
 Eigen::Vector3d ProjCrs::from_ecef(const Eigen::Vector3d& x) const {
-  const std::lock_guard lock(mutex_);
-  const PJ_COORD out = proj_trans(h_->op, PJ_INV, proj_coord(x.x(), x.y(), x.z(), 0));
-  note_operation();
-  if (proj_errno(h_->op) != 0 || !std::isfinite(out.xyz.x)) {
-    proj_errno_reset(h_->op);
-    throw Error(fmt::format("ECEF ({}, {}, {}) has no coordinates in {} (outside its domain)", x.x(), x.y(), x.z(), name_));
-  }
-  return {out.xyz.x, out.xyz.y, out.xyz.z};
+  if (const auto p = transform(false, x)) return *p;
+  throw Error(fmt::format("ECEF ({}, {}, {}) has no coordinates in {} (outside its domain)", x.x(), x.y(), x.z(), name_));
 }
 
 std::shared_ptr<const ProjCrs> proj_crs(int epsg) {

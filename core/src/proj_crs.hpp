@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -39,6 +40,7 @@ class ProjCrs {
   std::unique_ptr<Handles> h_;
   mutable std::mutex mutex_;  // PROJ objects are not thread-safe
   void note_operation() const;  // with mutex_ held
+  std::optional<Eigen::Vector3d> transform(bool forward, const Eigen::Vector3d& p) const;  // nullopt off the domain
   bool geographic_ = false;
   std::string name_, wkt_;
   mutable std::string operation_;

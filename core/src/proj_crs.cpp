@@ -12,19 +12,31 @@
 
 namespace pitlab::detail {
 
+namespace {
+// One PROJ context for the program, and one lock for every PROJ call: a context per CRS would
+// hold its own connection to proj.db (megabytes each), and PROJ objects are not thread-safe.
+struct Proj {
+  PJ_CONTEXT* ctx = proj_context_create();
+  std::mutex mutex;
+  Proj() { proj_log_level(ctx, PJ_LOG_NONE); }
+  ~Proj() { proj_context_destroy(ctx); }
+};
+Proj& proj() {
+  static Proj p;
+  return p;
+}
+}  // namespace
+
 struct ProjCrs::Handles {
-  PJ_CONTEXT* ctx = nullptr;
   PJ* op = nullptr;  // the CRS (3D) -> EPSG:4978, axes normalised to GIS order
   ~Handles() {
     if (op) proj_destroy(op);
-    if (ctx) proj_context_destroy(ctx);
   }
 };
 
 ProjCrs::ProjCrs(int epsg) : h_(std::make_unique<Handles>()) {
-  h_->ctx = proj_context_create();
-  proj_log_level(h_->ctx, PJ_LOG_NONE);
-  PJ_CONTEXT* ctx = h_->ctx;
+  const std::lock_guard lock(proj().mutex);
+  PJ_CONTEXT* ctx = proj().ctx;
   auto text = [](const char* s) { return std::string(s ? s : ""); };
   PJ* crs = proj_create(ctx, fmt::format("EPSG:{}", epsg).c_str());
   if (!crs) throw std::invalid_argument(fmt::format("EPSG:{} is not a CRS PROJ knows", epsg));
@@ -54,7 +66,10 @@ ProjCrs::ProjCrs(int epsg) : h_(std::make_unique<Handles>()) {
   if (!h_->op) throw std::invalid_argument(fmt::format("PROJ has no conversion from EPSG:{} to WGS84", epsg));
 }
 
-ProjCrs::~ProjCrs() = default;
+ProjCrs::~ProjCrs() {
+  const std::lock_guard lock(proj().mutex);
+  h_.reset();
+}
 
 void ProjCrs::note_operation() const {
   // PROJ picks among its candidate operations per point (by area of use and the grids at hand);
@@ -63,19 +78,19 @@ void ProjCrs::note_operation() const {
     const char* n = proj_get_name(used);
     if (n && operation_ != n) {
       operation_ = n;
-      accuracy_m_ = proj_coordoperation_get_accuracy(h_->ctx, used);
+      accuracy_m_ = proj_coordoperation_get_accuracy(proj().ctx, used);
     }
     proj_destroy(used);
   }
 }
 
 std::pair<std::string, double> ProjCrs::last_operation() const {
-  const std::lock_guard lock(mutex_);
+  const std::lock_guard lock(proj().mutex);
   return {operation_, accuracy_m_};
 }
 
 std::optional<Eigen::Vector3d> ProjCrs::transform(bool forward, const Eigen::Vector3d& p) const {
-  const std::lock_guard lock(mutex_);
+  const std::lock_guard lock(proj().mutex);
   const PJ_COORD out = proj_trans(h_->op, forward ? PJ_FWD : PJ_INV, proj_coord(p.x(), p.y(), p.z(), 0));
   note_operation();
   if (proj_errno(h_->op) != 0 || !std::isfinite(out.xyz.x)) {
@@ -96,6 +111,7 @@ Eigen::Vector3d ProjCrs::from_ecef(const Eigen::Vector3d& x) const {
 }
 
 std::shared_ptr<const ProjCrs> proj_crs(int epsg) {
+  proj();  // constructed before the cache, so destroyed after the CRSs it holds
   static std::mutex mutex;
   static std::map<int, std::shared_ptr<const ProjCrs>> cache;
   const std::lock_guard lock(mutex);

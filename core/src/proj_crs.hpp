@@ -38,8 +38,7 @@ class ProjCrs {
  private:
   struct Handles;
   std::unique_ptr<Handles> h_;
-  mutable std::mutex mutex_;  // PROJ objects are not thread-safe
-  void note_operation() const;  // with mutex_ held
+  void note_operation() const;  // with PROJ's lock held
   std::optional<Eigen::Vector3d> transform(bool forward, const Eigen::Vector3d& p) const;  // nullopt off the domain
   bool geographic_ = false;
   std::string name_, wkt_;

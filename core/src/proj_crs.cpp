@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <stdexcept>
 
@@ -114,10 +115,17 @@ std::shared_ptr<const ProjCrs> proj_crs(int epsg) {
   proj();  // constructed before the cache, so destroyed after the CRSs it holds
   static std::mutex mutex;
   static std::map<int, std::shared_ptr<const ProjCrs>> cache;
+  static std::deque<int> order;  // oldest first: the cache holds at most kMaxCached codes
+  constexpr std::size_t kMaxCached = 32;  // a transformation with its candidate operations is large
   const std::lock_guard lock(mutex);
   if (const auto it = cache.find(epsg); it != cache.end()) return it->second;
   auto crs = std::make_shared<const ProjCrs>(epsg);  // may throw: nothing is cached then
+  if (cache.size() >= kMaxCached) {
+    cache.erase(order.front());  // frames and converters still using it keep their copy
+    order.pop_front();
+  }
   cache.emplace(epsg, crs);
+  order.push_back(epsg);
   return crs;
 }
 

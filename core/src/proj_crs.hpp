@@ -46,7 +46,8 @@ class ProjCrs {
   mutable double accuracy_m_ = -1;
 };
 
-// One ProjCrs per code for the whole program (PROJ's database lookups are slow to repeat).
+// One ProjCrs per code, the last 32 codes used kept for the program (PROJ's database lookups are
+// slow to repeat; a transformation with its candidate operations holds a lot of memory).
 std::shared_ptr<const ProjCrs> proj_crs(int epsg);
 
 }  // namespace pitlab::detail

@@ -82,8 +82,8 @@ Frame frame_from_vlrs(const std::vector<Vlr>& vlrs, const std::string& file) {
         if (id == 3072) projected = value;
         if (id == 2048) geographic = value;
       }
-      if (projected != 0 && projected != 32767) return frame_of_epsg(projected);
-      if (geographic != 0 && geographic != 32767) return frame_of_epsg(geographic);
+      if (projected != 0 && projected != 32767) return Frame::epsg(projected);
+      if (geographic != 0 && geographic != 32767) return Frame::epsg(geographic);
       throw std::invalid_argument("GeoKeyDirectory names no EPSG code (ProjectedCSTypeGeoKey or GeographicTypeGeoKey)");
     }
   } catch (const std::invalid_argument& e) {

@@ -62,10 +62,8 @@ Frame frame_of(const OGRSpatialReference& srs) {
   const char* auth = srs.GetAuthorityName(nullptr);
   const char* code = srs.GetAuthorityCode(nullptr);
   if (auth && code && std::string(auth) == "EPSG") {
-    const int c = std::atoi(code);
-    if (c == 4326 || c == 4979) return Frame::wgs84();
-    if ((c > 32600 && c <= 32660) || (c > 32700 && c <= 32760)) return Frame::utm(c % 100, c < 32700);
-    if (c > 0) return Frame::epsg(c);  // through PROJ (a national grid, another datum)
+    // WGS84 and UTM codes give those frames, any other code an Epsg frame through PROJ.
+    if (const int c = std::atoi(code); c > 0) return Frame::epsg(c);
   }
   int north = 0;
   if (const int zone = srs.GetUTMZone(&north); zone != 0) return Frame::utm(std::abs(zone), north != 0);
@@ -101,13 +99,6 @@ Frame frame_of_wkt(const std::string& wkt) {
   OGRSpatialReference srs;
   if (srs.importFromWkt(wkt.c_str()) != OGRERR_NONE) throw std::invalid_argument("not a WKT coordinate reference system GDAL can read");
   srs.AutoIdentifyEPSG();
-  return frame_of(srs);
-}
-
-Frame frame_of_epsg(int code) {
-  init_gdal();
-  OGRSpatialReference srs;
-  if (srs.importFromEPSG(code) != OGRERR_NONE) throw std::invalid_argument("EPSG:" + std::to_string(code) + " is not a CRS GDAL knows");
   return frame_of(srs);
 }
 

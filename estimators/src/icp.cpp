@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <numbers>
 #include <span>
 #include <unordered_map>
@@ -670,15 +669,16 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
   for (int it = 1; it <= o.max_iterations; ++it) {
     pairs = pair_up(std::span(mov).first(active), ref, normals, tree, o.metric);
     if (gross && !std::isfinite(gross_cap)) {
-      std::vector<std::size_t> all_active(active);
-      std::iota(all_active.begin(), all_active.end(), std::size_t{0});
       std::vector<double> d = pairs.distance;
       std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() * 9 / 10), d.end());
       // Capped at 5 % of the sample's RMS radius: a cap of the clouds' own size would let a
       // cloud slide onto any part of the other that resembles it.
-      const Eigen::Vector3d m = centroid(mov, all_active);
+      const std::span<const Eigen::Vector3d> paired = std::span(mov).first(active);
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
+      for (const auto& p : paired) m += p;
+      m /= static_cast<double>(active);
       double r2 = 0;
-      for (std::size_t i = 0; i < active; ++i) r2 += (mov[i] - m).squaredNorm();
+      for (const auto& p : paired) r2 += (p - m).squaredNorm();
       const double extent_cap = 0.05 * std::sqrt(r2 / static_cast<double>(active));
       gross_cap = std::max(std::min(2.0 * d[d.size() * 9 / 10], extent_cap), 3.0 * ref_spacing);
     }
@@ -727,6 +727,16 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
       step = {s, r, c + x.segment<3>(3) - s * (r * c)};
     }
     const Similarity3 plain = step * acc;  // G(u)
+    // The plain step taken: in place without acceleration (as plain ICP always did), else from
+    // the start positions, where an accelerated pose is also set.
+    auto take_plain = [&]() {
+      if (!accelerate) {
+        for (auto& p : mov) p = step * p;
+        acc = plain;
+      } else {
+        move_to(plain);
+      }
+    };
     log.step_rotation_deg = Eigen::AngleAxisd(step.rotation).angle() / kDeg;
     log.step_translation_m = (step * c - c).norm();
     log.accelerated = accelerated;
@@ -771,18 +781,12 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
         finished = true;
       }
       restart();
-      if (accelerate) {
-        move_to(plain);
-      } else {
-        for (auto& p : mov) p = step * p;
-        acc = plain;
-      }
+      take_plain();
       if (finished) break;
       continue;
     }
     if (!accelerate) {
-      for (auto& p : mov) p = step * p;
-      acc = plain;
+      take_plain();
       continue;
     }
     // u_next = G(u_k) - dG gamma, gamma minimising |f_k - dF gamma| over the last steps'
@@ -792,7 +796,7 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
     if (hist_g.size() > static_cast<std::size_t>(o.anderson_memory) + 1) hist_g.erase(hist_g.begin()), hist_f.erase(hist_f.begin());
     const auto m = static_cast<Eigen::Index>(hist_g.size()) - 1;
     if (m < 1) {
-      move_to(plain);
+      take_plain();
       accelerated = false;
       continue;
     }
@@ -804,7 +808,7 @@ IcpResult icp(const PointCloud& reference, const PointCloud& moving, const IcpOp
     const Eigen::VectorXd gamma = dF.colPivHouseholderQr().solve(hist_f.back());
     const Vec6 next = g - dG * gamma;
     if (!next.allFinite()) {
-      move_to(plain);
+      take_plain();
       restart();
       continue;
     }

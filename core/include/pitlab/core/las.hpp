@@ -11,7 +11,7 @@
 // 8-bit values as they are). The frame: pitlab's own VLR (user "pitlab", record 1, the frame's text,
 // as write_las writes it) first, else the OGC WKT VLR (LASF_Projection 2112), else the GeoTIFF key
 // directory (LASF_Projection 34735: ProjectedCSTypeGeoKey 3072 or GeographicTypeGeoKey 2048, an
-// EPSG code), through GDAL (raster_io.hpp frame_of_wkt / frame_of_epsg); none: the options'
+// EPSG code), through GDAL for the WKT (raster_io.hpp frame_of_wkt) and Frame::epsg for a code; none: the options'
 // default frame. Errors name the file and the field or point record: a signature other than
 // "LASF", a version outside 1.0-1.4, a header, VLR or point block that does not fit the file, a
 // point format or record length the format does not allow, a scale that is not finite and > 0.

@@ -42,11 +42,10 @@ void write_geotiff_rgba(const std::filesystem::path& path, const ColourRaster& i
 
 // OGC WKT of the CRS a raster in `frame` is tagged with (empty for Unknown).
 std::string crs_wkt(const Frame& frame);
-// The pitlab frame of a CRS given as OGC WKT or as an EPSG code (through GDAL's OGR): UTM zones
-// (EPSG 326zz / 327zz or any UTM projection), WGS84 (4326, 4979), pitlab's own ENU (an
-// orthographic projection at the anchor, as crs_wkt writes it). Throws std::invalid_argument
-// naming what it is otherwise.
+// The pitlab frame of a CRS given as OGC WKT (through GDAL's OGR): a CRS with an EPSG code as
+// Frame::epsg gives it (UTM and WGS84 codes their own frames, any other an Epsg frame), any UTM
+// projection, pitlab's own ENU (an orthographic projection at the anchor, as crs_wkt writes it).
+// Throws std::invalid_argument naming what it is otherwise. (An EPSG code alone: Frame::epsg.)
 Frame frame_of_wkt(const std::string& wkt);
-Frame frame_of_epsg(int code);
 
 }  // namespace pitlab

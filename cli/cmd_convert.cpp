@@ -47,7 +47,7 @@ void convert_cloud(PointCloud& c, const Frame& to, const std::string& source) {
 
 
 Runner add_convert(CLI::App& app) {
-  auto* sub = app.add_subcommand("convert", "convert a point cloud between formats (.ply .csv .xyz) and frames");
+  auto* sub = app.add_subcommand("convert", "convert a point cloud between formats (.ply .las .csv .xyz) and frames");
   auto a = std::make_shared<ConvertArgs>();
   sub->add_option("IN", a->in, "input cloud")->required();
   sub->add_option("OUT", a->out, "output cloud; the format follows the extension")->required();

@@ -24,7 +24,7 @@ struct DemArgs {
 Runner add_dem(CLI::App& app) {
   auto* sub = app.add_subcommand("dem", "grid a point cloud to a DEM GeoTIFF (TIN interpolation or binning)");
   auto a = std::make_shared<DemArgs>();
-  sub->add_option("CLOUD", a->cloud, "point cloud (.ply .csv .xyz) in a map frame (ENU or UTM)")->required();
+  sub->add_option("CLOUD", a->cloud, "point cloud (.ply .las .csv .xyz) in a map frame (ENU, UTM or a projected EPSG CRS)")->required();
   sub->add_option("-o,--out", a->out, "output GeoTIFF")->required();
   sub->add_option("--res", a->res, "cell size, metres (seed 000: 0.1)")->check(CLI::PositiveNumber);
   sub->add_option("--method", a->method, "tin, mean, min, max or median");

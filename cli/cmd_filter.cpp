@@ -24,7 +24,7 @@ Runner add_filter(CLI::App& app) {
     bool no_sor = false;
   };
   auto a = std::make_shared<Args>();
-  sub->add_option("CLOUD", a->cloud, "point cloud (.ply .csv .xyz)")->required();
+  sub->add_option("CLOUD", a->cloud, "point cloud (.ply .las .csv .xyz)")->required();
   sub->add_option("-o,--out", a->out, "output cloud (.ply or .csv)")->required();
   sub->add_option("--clip", a->clip, "keep the points inside this polygon (GeoJSON or CSV, the cloud's frame)");
   sub->add_option("--keep", a->keep,

@@ -232,8 +232,37 @@ Runner add_georef(CLI::App& app) {
     std::vector<std::string> used;
     for (const auto& t : r.targets)
       if (t.role == GcpRole::Control && t.used) used.push_back(t.id);
-    if (const auto d = datum_sigma(gcps, &used)) {
-      j["datum_sigma_m"] = vec(*d);
+    const auto control_datum = datum_sigma(gcps, &used);
+    if (r.datum) {
+      // GCP-BA: the adjustment's own covariance of the block's datum, which holds the GNSS camera
+      // priors' share (with RTK positions it is several times smaller than the control's alone).
+      const auto& d = *r.datum;
+      const Eigen::Vector3d sigma_t = d.covariance.diagonal().segment<3>(3).cwiseSqrt();
+      j["datum_sigma_m"] = vec(sigma_t);
+      j["datum_sigma_definition"] =
+          "the adjusted block's datum translation, 1-sigma per axis at its tie points' centroid: the bundle adjustment's covariance of the "
+          "similarity of its points' errors (estimators/bundle.hpp datum_covariance; GCP and GNSS priors at their stated sigmas, image "
+          "coordinates at their a-posteriori sigma)";
+      std::vector<std::vector<double>> cov(7, std::vector<double>(7));
+      for (int row = 0; row < 7; ++row)
+        for (int col = 0; col < 7; ++col) cov[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)] = d.covariance(row, col);
+      j["datum"] = {{"parameters", {"omega_x_rad", "omega_y_rad", "omega_z_rad", "t_x_m", "t_y_m", "t_z_m", "ln_scale"}},
+                    {"convention", "position vector: dX = omega x (X - centre) + t + ln_scale (X - centre), the block's error in the work frame"},
+                    {"centre_m", vec(d.centre_m)},
+                    {"covariance", cov},
+                    {"sigma_scale_ppm", 1e6 * std::sqrt(d.covariance(6, 6))},
+                    {"image_sigma_px", d.image_sigma_px},
+                    {"adjusted_with_image_sigma_px", r.image_sigma_px},
+                    {"points", d.points},
+                    {"observations", d.observations}};
+      if (control_datum) j["control_datum_sigma_m"] = vec(*control_datum);
+      fmt::print("datum:   1-sigma {:.4f} / {:.4f} / {:.4f} m, scale {:.1f} ppm (the adjustment's covariance, images weighted at {:.3f} px; the control "
+                 "alone: {})\n",
+                 sigma_t.x(), sigma_t.y(), sigma_t.z(), 1e6 * std::sqrt(d.covariance(6, 6)), r.image_sigma_px,
+                 control_datum ? fmt::format("{:.4f} / {:.4f} / {:.4f} m", control_datum->x(), control_datum->y(), control_datum->z())
+                               : std::string("no sigmas stated"));
+    } else if (control_datum) {
+      j["datum_sigma_m"] = vec(*control_datum);
       j["datum_sigma_definition"] = "the datum translation's 1-sigma from the used control points' survey sigmas, (sum 1/sigma^2)^-1/2 per axis (core/gcp.hpp)";
     }
     json targets = json::array();

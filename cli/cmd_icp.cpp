@@ -34,7 +34,7 @@ struct IcpArgs {
 Runner add_icp(CLI::App& app) {
   auto* sub = app.add_subcommand("icp", "rigid ICP of a moving cloud onto a reference (trimmed; changed areas rejected)");
   auto a = std::make_shared<IcpArgs>();
-  sub->add_option("REF", a->ref, "reference cloud (.ply .csv .xyz)")->required();
+  sub->add_option("REF", a->ref, "reference cloud (.ply .las .csv .xyz)")->required();
   sub->add_option("MOV", a->mov, "moving cloud, in the same frame")->required();
   sub->add_option("-o,--out", a->out, "output directory")->required();
   sub->add_option("--frame", a->frame, "frame of clouds whose files name none");

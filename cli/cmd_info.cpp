@@ -80,7 +80,7 @@ Runner add_info(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   auto frame = std::make_shared<std::string>();
   auto drop_invalid = std::make_shared<bool>(false);
-  sub->add_option("FILE", *path, "point cloud (.ply .csv .xyz .txt), raster (.tif), GCP CSV or polygon (.geojson)")->required();
+  sub->add_option("FILE", *path, "point cloud (.ply .las .csv .xyz .txt), raster (.tif), GCP CSV or polygon (.geojson)")->required();
   sub->add_option("--frame", *frame, "frame to assume when the file names none, e.g. UTM35N or ENU(39.13,27.58,250)");
   sub->add_flag("--drop-invalid", *drop_invalid,
                 "describe a cloud without its points with NaN/infinite coordinates (counted in a warning) instead of failing, "

@@ -124,7 +124,7 @@ void parse_orientation(const std::string& text, estimators::M3C2Options& o) {
 Runner add_m3c2(CLI::App& app) {
   auto* sub = app.add_subcommand("m3c2", "M3C2 distances between two epochs' clouds, with level of detection and significance tests");
   auto a = std::make_shared<M3C2Args>();
-  sub->add_option("REF", a->ref, "reference (earlier) cloud (.ply .csv .xyz)")->required();
+  sub->add_option("REF", a->ref, "reference (earlier) cloud (.ply .las .csv .xyz)")->required();
   sub->add_option("COMP", a->comp, "compared (later) cloud, in the same frame")->required();
   sub->add_option("-o,--out", a->out, "output cloud of core points (.ply or .csv); the summary goes beside it as .json")->required();
   sub->add_option("--normal-scale", a->o.normal_scales_m, "D: diameter of the normal's neighbourhood, m (several, comma separated: the most planar)")

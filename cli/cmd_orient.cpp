@@ -26,7 +26,7 @@ Runner add_orient(CLI::App& app) {
     estimators::JointSetOptions sets;
   };
   auto a = std::make_shared<Args>();
-  sub->add_option("CLOUD", a->cloud, "point cloud (.ply .csv .xyz)")->required();
+  sub->add_option("CLOUD", a->cloud, "point cloud (.ply .las .csv .xyz)")->required();
   sub->add_option("-o,--out", a->out, "output cloud of fit centres (.ply or .csv); the joint sets go beside it as .json")->required();
   sub->add_option("--radius", a->fit.radius_m, "radius of the plane fits, m (seed 003: 0.225 at dense sites, 0.75 at sparse ones)")
       ->required()

@@ -17,7 +17,7 @@ Runner add_scan(CLI::App& app) {
   auto station = std::make_shared<std::vector<double>>();
   auto o = std::make_shared<sim::ScanOptions>();
   sub->add_option("SCENE", *scene, "scene YAML")->required();
-  sub->add_option("-o,--output", *out, "output point cloud (.ply, .csv)")->required();
+  sub->add_option("-o,--output", *out, "output point cloud (.ply, .las, .csv)")->required();
   sub->add_option("--station", *station, "scanner origin E,N,U in the scene's ENU metres")->required()->expected(3)->delimiter(',');
   sub->add_option("--step-deg", o->step_deg, "angular step (default 0.1)")->check(CLI::PositiveNumber);
   sub->add_option("--elevation-deg", o->elevation_from_deg, "lowest elevation (default -60)");

@@ -54,17 +54,35 @@ void sigma_option(const std::string& text, double* constant, std::optional<Raste
   *raster = read_geotiff(text);
 }
 
+// A square matrix of numbers in a JSON array of rows, or InputError naming the field.
+template <int N>
+Eigen::Matrix<double, N, N> square_matrix(const nlohmann::json& a, const fs::path& path, const char* field) {
+  if (!a.is_array() || a.size() != N) throw InputError({path.string(), 0, 0, field}, fmt::format("not a {0} x {0} array", N));
+  Eigen::Matrix<double, N, N> m;
+  for (int r = 0; r < N; ++r) {
+    if (!a[r].is_array() || a[r].size() != N) throw InputError({path.string(), 0, 0, field}, fmt::format("not a {0} x {0} array", N));
+    for (int k = 0; k < N; ++k) {
+      if (!a[r][k].is_number()) throw InputError({path.string(), 0, 0, field}, "not a number");
+      m(r, k) = a[r][k].get<double>();
+    }
+  }
+  return m;
+}
+
 // The vertical 1-sigma a record states for the datum of its surface, averaged over an area whose
-// centroid is `at` (m, the record's frame): georef.json's `datum_sigma_m` (the control's datum
-// uncertainty), or for icp.json (an epoch aligned onto another) the alignment's mean vertical
-// displacement over the area, t_z + omega_x (y - c_y) - omega_y (x - c_x) about ICP's centre c,
-// propagated through its 6 x 6 covariance: a tilt counts by the area's lever arm to the ground ICP
-// paired on (an older icp.json without a covariance: its t_z sigma). With `minus` (the centroid
-// of stable ground whose mean offset was subtracted, --correct-bias), the sigma of the
+// centroid is `at` (m, the record's frame; z the surface's mean height there): for georef.json
+// with a `datum` covariance (GCP-BA: the adjusted block's similarity about its tie points'
+// centroid c), the block's mean vertical displacement over the area, t_z + omega_x (y - c_y) -
+// omega_y (x - c_x) + ln_s (z - c_z), through its 7 x 7 covariance; otherwise its `datum_sigma_m`
+// (the control's datum uncertainty); for icp.json (an epoch aligned onto another) the alignment's
+// mean vertical displacement over the area, t_z + omega_x (y - c_y) - omega_y (x - c_x) about ICP's
+// centre c, propagated through its 6 x 6 covariance: a tilt counts by the area's lever arm to the
+// ground ICP paired on (an older icp.json without a covariance: its t_z sigma). With `minus` (the
+// centroid of stable ground whose mean offset was subtracted, --correct-bias), the sigma of the
 // difference between the two areas' displacements: a translation (georef.json's datum, ICP's t_z)
-// cancels, ICP's tilts count by the lever arm between the areas. Throws InputError naming the file
-// otherwise.
-double vertical_sigma_of(const fs::path& path, const Eigen::Vector2d& at, const std::optional<Eigen::Vector2d>& minus = std::nullopt) {
+// cancels, tilts (and the datum's scale) count by the lever arm between the areas. Throws
+// InputError naming the file otherwise.
+double vertical_sigma_of(const fs::path& path, const Eigen::Vector3d& at, const std::optional<Eigen::Vector3d>& minus = std::nullopt) {
   const nlohmann::json j = read_json(path);
   const std::string schema = j.value("schema", "");
   const nlohmann::json* s = nullptr;
@@ -73,22 +91,32 @@ double vertical_sigma_of(const fs::path& path, const Eigen::Vector2d& at, const 
     s = &j["uncertainty"]["sigma_translation_m"];
   if (!s || !s->is_array() || s->size() != 3 || !(*s)[2].is_number())
     throw InputError({path.string()}, "--systematic-from: neither a georef.json with datum_sigma_m nor an icp.json with uncertainty.sigma_translation_m");
+  auto propagate = [&](const auto& c, const auto& jac, const char* field) {
+    const double v = jac.dot(c * jac);
+    if (!(v >= 0.0) || !std::isfinite(v)) throw InputError({path.string(), 0, 0, field}, "not positive semi-definite");
+    return std::sqrt(v);
+  };
+  auto centre_of = [&](const nlohmann::json& c, const char* field) {
+    if (!c.is_array() || c.size() != 3 || !c[0].is_number() || !c[1].is_number() || !c[2].is_number())
+      throw InputError({path.string(), 0, 0, field}, "not a point [x, y, z]");
+    return Eigen::Vector3d(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
+  };
+  if (schema == "pitlab.georef" && j.contains("datum") && j["datum"].contains("covariance")) {
+    const auto c = square_matrix<7>(j["datum"]["covariance"], path, "datum.covariance");
+    const Eigen::Vector3d from = minus ? *minus : centre_of(j["datum"].value("centre_m", nlohmann::json()), "datum.centre_m");
+    const Eigen::Vector3d d = at - from;
+    Eigen::Matrix<double, 7, 1> jac;
+    jac << d.y(), -d.x(), 0.0, 0.0, 0.0, minus ? 0.0 : 1.0, std::isfinite(d.z()) ? d.z() : 0.0;
+    return propagate(c, jac, "datum.covariance");
+  }
   if (schema == "pitlab.icp") {
     const nlohmann::json& u = j["uncertainty"];
-    const auto cov = u.find("covariance");
-    const auto centre = u.find("centre_m");
-    if (cov != u.end() && centre != u.end() && cov->is_array() && cov->size() == 6 && centre->is_array() && centre->size() == 3) {
-      Eigen::Matrix<double, 6, 6> c;
-      for (int r = 0; r < 6; ++r) {
-        if (!(*cov)[r].is_array() || (*cov)[r].size() != 6) throw InputError({path.string()}, "uncertainty.covariance: not a 6 x 6 array");
-        for (int k = 0; k < 6; ++k) c(r, k) = (*cov)[r][k].get<double>();
-      }
-      const Eigen::Vector2d from = minus ? *minus : Eigen::Vector2d((*centre)[0].get<double>(), (*centre)[1].get<double>());
+    if (u.contains("covariance") && u.contains("centre_m")) {
+      const auto c = square_matrix<6>(u["covariance"], path, "uncertainty.covariance");
+      const Eigen::Vector3d from = minus ? *minus : centre_of(u["centre_m"], "uncertainty.centre_m");
       Eigen::Matrix<double, 6, 1> jac;
       jac << at.y() - from.y(), -(at.x() - from.x()), 0.0, 0.0, 0.0, minus ? 0.0 : 1.0;
-      const double v = jac.dot(c * jac);
-      if (!(v >= 0.0) || !std::isfinite(v)) throw InputError({path.string()}, "uncertainty.covariance: not positive semi-definite");
-      return std::sqrt(v);
+      return propagate(c, jac, "uncertainty.covariance");
     }
   }
   if (minus && schema == "pitlab.georef") return 0.0;
@@ -96,18 +124,22 @@ double vertical_sigma_of(const fs::path& path, const Eigen::Vector2d& at, const 
 }
 
 // Centroid of the DoD's cells with a value (inside the mask, weighted by the share of each cell
-// inside it): where the volume's mean height difference is taken.
-Eigen::Vector2d area_centroid(const Raster& dod, const std::optional<Polygon>& mask) {
+// inside it): where the volume's mean height difference is taken; z the mean height of `surface`
+// there (NaN where it has none), for a datum's scale.
+Eigen::Vector3d area_centroid(const Raster& dod, const std::optional<Polygon>& mask, const Raster& surface) {
   const std::optional<Raster> w = mask ? std::optional<Raster>(estimators::mask_fractions(dod, *mask)) : std::nullopt;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  double n = 0.0;
+  double n = 0.0, z = 0.0, nz = 0.0;
   for (int r = 0; r < dod.height; ++r)
     for (int c = 0; c < dod.width; ++c) {
       const double f = w ? w->at(c, r) : 1.0;
       if (std::isnan(dod.at(c, r)) || !(f > 0.0)) continue;
-      sum += f * dod.transform.cell_center(c, r), n += f;
+      const Eigen::Vector2d xy = dod.transform.cell_center(c, r);
+      sum += f * xy, n += f;
+      if (const double h = surface.value_at(xy); std::isfinite(h)) z += f * h, nz += f;
     }
-  return n > 0.0 ? Eigen::Vector2d(sum / n) : dod.transform.cell_center(dod.width / 2.0, dod.height / 2.0);
+  const Eigen::Vector2d xy = n > 0.0 ? Eigen::Vector2d(sum / n) : dod.transform.cell_center(dod.width / 2.0, dod.height / 2.0);
+  return {xy.x(), xy.y(), nz > 0.0 ? z / nz : std::numeric_limits<double>::quiet_NaN()};
 }
 
 }  // namespace
@@ -153,7 +185,8 @@ Runner add_volume(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   auto* sys = sub->add_option("--systematic-sigma", a->o.systematic_sigma_m, "vertical bias common to the area, 1-sigma, m");
   sub->add_option("--systematic-from", a->systematic_from,
-                  "instead: the vertical datum sigma stated by georef.json (datum_sigma_m) or icp.json files, in quadrature (one per epoch not aligned onto another)")
+                  "instead: the vertical datum sigma stated by georef.json (GCP-BA: its datum covariance at the area; else datum_sigma_m) or icp.json files, in "
+                  "quadrature (one per epoch not aligned onto another)")
       ->excludes(sys);
   return [a]() {
     if (a->before.empty() && !a->plane) throw Error("volume: give --before (a second surface) or --plane (a height)");
@@ -205,8 +238,8 @@ Runner add_volume(CLI::App& app) {
     if (before) o.bridged_before = bridged(a->counts_before, *before, "--counts-before");
     if (a->correct_bias && a->stable.empty() && a->stable_outside.empty()) throw Error("volume: --correct-bias needs --stable or --stable-outside");
     if (!a->mask.empty()) o.mask = read_polygon(a->mask, dod.frame);
-    const Eigen::Vector2d at = area_centroid(dod, o.mask);
-    auto systematic_from = [&](const std::optional<Eigen::Vector2d>& minus) {
+    const Eigen::Vector3d at = area_centroid(dod, o.mask, after);
+    auto systematic_from = [&](const std::optional<Eigen::Vector3d>& minus) {
       double ss = 0.0;
       for (const auto& f : a->systematic_from) ss += std::pow(vertical_sigma_of(f, at, minus), 2);
       return std::sqrt(ss);
@@ -241,13 +274,17 @@ Runner add_volume(CLI::App& app) {
       const auto e = estimators::empirical_variogram(dod, &w, vo);
       o.dod_error = estimators::fit_variogram(e, a->ranges);
       std::vector<double> z;
-      Eigen::Vector2d stable_centroid = Eigen::Vector2d::Zero();
+      Eigen::Vector3d stable_centroid = Eigen::Vector3d::Zero();
+      double stable_heights = 0.0;
       for (std::size_t i = 0; i < dod.values.size(); ++i)
         if (w.values[i] > 0 && std::isfinite(dod.values[i])) {
           z.push_back(dod.values[i]);
-          stable_centroid += dod.transform.cell_center(static_cast<double>(i % dod.width), static_cast<double>(i / dod.width));
+          const Eigen::Vector2d xy = dod.transform.cell_center(static_cast<double>(i % dod.width), static_cast<double>(i / dod.width));
+          stable_centroid.head<2>() += xy;
+          if (const double h = after.value_at(xy); std::isfinite(h)) stable_centroid.z() += h, stable_heights += 1.0;
         }
-      if (!z.empty()) stable_centroid /= static_cast<double>(z.size());
+      if (!z.empty()) stable_centroid.head<2>() /= static_cast<double>(z.size());
+      stable_centroid.z() = stable_heights > 0 ? stable_centroid.z() / stable_heights : std::numeric_limits<double>::quiet_NaN();
       double mean = 0;
       for (double x : z) mean += x;
       mean /= static_cast<double>(z.size());

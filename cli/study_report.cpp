@@ -500,7 +500,8 @@ json photogrammetry_json(const Study& s, const fs::path& out, const json& truth,
   const fs::path geo = out / ("georef" + suffix);
   const json g = read_json(geo / "georef.json");
   j["georef"] = {{"method", g.at("method")}, {"helmert", g.at("helmert")}, {"gnss_priors", g.at("gnss_priors")}};
-  if (g.contains("datum_sigma_m")) j["georef"]["datum_sigma_m"] = g["datum_sigma_m"];
+  for (const char* k : {"datum_sigma_m", "datum_sigma_definition", "control_datum_sigma_m"})
+    if (g.contains(k)) j["georef"][k] = g[k];
   // (a georef.json of before the rotation matrix was written has no exact rotation to compare)
   if (g.at("frame") == frame.to_string() && g.at("helmert").contains("rotation_matrix"))
     j["georef"]["helmert_truth"] = helmert_truth_json(g.at("helmert"), out / ("reconstruct" + suffix) / "reconstruction.json",
@@ -768,7 +769,7 @@ json build_report(const Study& s, const fs::path& out, const json& stages) {
                    {"abs_error_pct", 100.0 * std::abs(e - t) / t},
                    {"sigma_m3", sigma},
                    {"uncertainty", volume_uncertainty(v, e - t, render && s.reconstruction.method == "cloud" ? "none: the imported cloud's georeferencing is not pitlab's"
-                                                                                                               : "the datum sigma of the georeferencing's control (georef.json datum_sigma_m)")},
+                                                                                                               : "the georeferencing's datum sigma (georef.json: GCP-BA's covariance of the block's datum, or the control's datum sigma)")},
                    {"plane_z_m", s.volume->plane_z_m},
                    {"area", s.volume->inside_mask ? "the scene's volume mask" : "the DSM's extent"},
                    {"cut_m3", v.at("cut_m3")},

@@ -3,7 +3,12 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <thread>
 
@@ -11,8 +16,10 @@ namespace pitlab::estimators {
 namespace {
 
 // Intrinsics block: fx, fy, cx, cy, k1, k2, k3, p1, p2.
+// In units of the image coordinates' sigma: (projected - measured) / sigma.
 struct Reprojection {
   Eigen::Vector2d measured;
+  double inverse_sigma = 1.0;
   template <class T>
   bool operator()(const T* pose, const T* point, const T* k, T* residual) const {
     // pose: angle-axis (cam_from_world rotation) then translation: X_cam = R X + t.
@@ -28,8 +35,8 @@ struct Reprojection {
     const T radial = T(1) + k[4] * r2 + k[5] * r2 * r2 + k[6] * r2 * r2 * r2;
     const T xd = x * radial + T(2) * k[7] * x * y + k[8] * (r2 + T(2) * x * x);
     const T yd = y * radial + k[7] * (r2 + T(2) * y * y) + T(2) * k[8] * x * y;
-    residual[0] = k[0] * xd + k[2] - T(measured.x());
-    residual[1] = k[1] * yd + k[3] - T(measured.y());
+    residual[0] = (k[0] * xd + k[2] - T(measured.x())) * T(inverse_sigma);
+    residual[1] = (k[1] * yd + k[3] - T(measured.y())) * T(inverse_sigma);
     return true;
   }
 };
@@ -88,7 +95,9 @@ double reprojection_rmse(const BundleProblem& pr) {
   return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
 }
 
-BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
+namespace {
+
+void check_problem(const BundleProblem& pr) {
   for (const auto& ob : pr.observations)
     if (ob.image < 0 || ob.image >= static_cast<int>(pr.poses.size()) || ob.point < 0 || ob.point >= static_cast<int>(pr.points.size()))
       throw std::invalid_argument("bundle_adjust: an observation refers to a missing image or point");
@@ -98,53 +107,76 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
   for (const auto& p : pr.point_priors)
     if (p.point < 0 || p.point >= static_cast<int>(pr.points.size()) || !(p.sigma_m.array() > 0).all())
       throw std::invalid_argument("bundle_adjust: a point prior refers to a missing point or has a sigma <= 0");
+}
+
+// The Ceres problem of a bundle adjustment over parameter blocks it owns (poses as angle-axis +
+// translation, the problem's points, the intrinsics k), with the gauge and the intrinsics held as
+// `o` says; the residual blocks' ids, observations in order, then the priors.
+struct CeresBundle {
+  std::vector<std::array<double, 6>> poses;
+  std::vector<Eigen::Vector3d> points;
+  std::array<double, 9> k{};
+  ceres::Problem problem;
+  std::vector<ceres::ResidualBlockId> observation_blocks, prior_blocks;
+
+  CeresBundle(const BundleProblem& pr, const BundleOptions& o) : points(pr.points) {
+    for (const auto& p : pr.poses) poses.push_back(to_block(p));
+    const Camera& c = pr.camera;
+    k = {c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.distortion.k1, c.distortion.k2, c.distortion.k3, c.distortion.p1, c.distortion.p2};
+    if (!(o.image_sigma_px > 0)) throw std::invalid_argument("bundle_adjust: image_sigma_px must be > 0");
+    const double scale = o.loss_px / o.image_sigma_px;  // the loss's scale in the residuals' units
+    ceres::LossFunction* loss = o.loss == RobustLoss::Huber    ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(scale))
+                                : o.loss == RobustLoss::Cauchy ? static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(scale))
+                                                               : nullptr;
+    for (const auto& ob : pr.observations) {
+      auto* cost = new ceres::AutoDiffCostFunction<Reprojection, 2, 6, 3, 9>(new Reprojection{ob.pixel, 1.0 / o.image_sigma_px});
+      observation_blocks.push_back(
+          problem.AddResidualBlock(cost, loss, poses[static_cast<std::size_t>(ob.image)].data(), points[static_cast<std::size_t>(ob.point)].data(), k.data()));
+    }
+    // Priors are in units of sigma: the robust loss starts at 3 sigma.
+    ceres::LossFunction* prior_loss = (pr.centre_priors.empty() && pr.point_priors.empty()) || o.loss == RobustLoss::None ? nullptr
+                                      : o.loss == RobustLoss::Huber ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(3.0))
+                                                                    : static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(3.0));
+    for (const auto& p : pr.centre_priors) {
+      auto* cost = new ceres::AutoDiffCostFunction<CentreResidual, 3, 6>(new CentreResidual{p.centre, p.sigma_m});
+      prior_blocks.push_back(problem.AddResidualBlock(cost, prior_loss, poses[static_cast<std::size_t>(p.image)].data()));
+    }
+    for (const auto& p : pr.point_priors) {
+      auto* cost = new ceres::AutoDiffCostFunction<PointResidual, 3, 3>(new PointResidual{p.position, p.sigma_m});
+      prior_blocks.push_back(problem.AddResidualBlock(cost, prior_loss, points[static_cast<std::size_t>(p.point)].data()));
+    }
+    for (int i : o.fixed_images)
+      if (i >= 0 && i < static_cast<int>(poses.size()) && problem.HasParameterBlock(poses[static_cast<std::size_t>(i)].data()))
+        problem.SetParameterBlockConstant(poses[static_cast<std::size_t>(i)].data());
+    if (o.scale_image >= 0 && o.scale_image < static_cast<int>(poses.size()) && !o.fixed_images.count(o.scale_image) &&
+        problem.HasParameterBlock(poses[static_cast<std::size_t>(o.scale_image)].data())) {
+      auto& b = poses[static_cast<std::size_t>(o.scale_image)];
+      int largest = 3;
+      for (int a = 4; a < 6; ++a)
+        if (std::abs(b[static_cast<std::size_t>(a)]) > std::abs(b[static_cast<std::size_t>(largest)])) largest = a;
+      problem.SetManifold(b.data(), new ceres::SubsetManifold(6, {largest}));
+    }
+    // Intrinsics: only the chosen ones vary (fx = fy for a square-pixel focal refinement).
+    std::vector<int> fixed_k;
+    for (int i = 0; i < 9; ++i) {
+      const bool varies = (i < 2 && o.refine_focal) || (i >= 2 && i < 4 && o.refine_principal_point) || (i >= 4 && i < 6 && o.refine_radial);
+      if (!varies) fixed_k.push_back(i);
+    }
+    if (problem.HasParameterBlock(k.data())) {
+      if (fixed_k.size() == 9) problem.SetParameterBlockConstant(k.data());
+      else problem.SetManifold(k.data(), new ceres::SubsetManifold(9, fixed_k));
+    }
+  }
+};
+
+}  // namespace
+
+BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
+  check_problem(pr);
   BundleReport report;
   report.initial_rmse_px = reprojection_rmse(pr);
-  std::vector<std::array<double, 6>> poses;
-  for (const auto& p : pr.poses) poses.push_back(to_block(p));
-  const Camera& c = pr.camera;
-  std::array<double, 9> k{c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.distortion.k1, c.distortion.k2, c.distortion.k3, c.distortion.p1, c.distortion.p2};
-  ceres::Problem problem;
-  ceres::LossFunction* loss = o.loss == RobustLoss::Huber    ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(o.loss_px))
-                              : o.loss == RobustLoss::Cauchy ? static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(o.loss_px))
-                                                             : nullptr;
-  for (const auto& ob : pr.observations) {
-    auto* cost = new ceres::AutoDiffCostFunction<Reprojection, 2, 6, 3, 9>(new Reprojection{ob.pixel});
-    problem.AddResidualBlock(cost, loss, poses[static_cast<std::size_t>(ob.image)].data(), pr.points[static_cast<std::size_t>(ob.point)].data(), k.data());
-  }
-  // Priors are in units of sigma: the robust loss starts at 3 sigma.
-  ceres::LossFunction* prior_loss = (pr.centre_priors.empty() && pr.point_priors.empty()) || o.loss == RobustLoss::None ? nullptr
-                                    : o.loss == RobustLoss::Huber ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(3.0))
-                                                                  : static_cast<ceres::LossFunction*>(new ceres::CauchyLoss(3.0));
-  for (const auto& p : pr.centre_priors) {
-    auto* cost = new ceres::AutoDiffCostFunction<CentreResidual, 3, 6>(new CentreResidual{p.centre, p.sigma_m});
-    problem.AddResidualBlock(cost, prior_loss, poses[static_cast<std::size_t>(p.image)].data());
-  }
-  for (const auto& p : pr.point_priors) {
-    auto* cost = new ceres::AutoDiffCostFunction<PointResidual, 3, 3>(new PointResidual{p.position, p.sigma_m});
-    problem.AddResidualBlock(cost, prior_loss, pr.points[static_cast<std::size_t>(p.point)].data());
-  }
-  for (int i : o.fixed_images)
-    if (i >= 0 && i < static_cast<int>(poses.size()) && problem.HasParameterBlock(poses[static_cast<std::size_t>(i)].data()))
-      problem.SetParameterBlockConstant(poses[static_cast<std::size_t>(i)].data());
-  if (o.scale_image >= 0 && o.scale_image < static_cast<int>(poses.size()) && !o.fixed_images.count(o.scale_image) &&
-      problem.HasParameterBlock(poses[static_cast<std::size_t>(o.scale_image)].data())) {
-    auto& b = poses[static_cast<std::size_t>(o.scale_image)];
-    int largest = 3;
-    for (int a = 4; a < 6; ++a)
-      if (std::abs(b[static_cast<std::size_t>(a)]) > std::abs(b[static_cast<std::size_t>(largest)])) largest = a;
-    problem.SetManifold(b.data(), new ceres::SubsetManifold(6, {largest}));
-  }
-  // Intrinsics: only the chosen ones vary (fx = fy for a square-pixel focal refinement).
-  std::vector<int> fixed_k;
-  for (int i = 0; i < 9; ++i) {
-    const bool varies = (i < 2 && o.refine_focal) || (i >= 2 && i < 4 && o.refine_principal_point) || (i >= 4 && i < 6 && o.refine_radial);
-    if (!varies) fixed_k.push_back(i);
-  }
-  if (problem.HasParameterBlock(k.data())) {
-    if (fixed_k.size() == 9) problem.SetParameterBlockConstant(k.data());
-    else problem.SetManifold(k.data(), new ceres::SubsetManifold(9, fixed_k));
-  }
+  CeresBundle cb(pr, o);
+  ceres::Problem& problem = cb.problem;
   ceres::Solver::Options so;
   // Schur complement solvers by size: the reduced camera system is dense and small up to ~50
   // images, sparse (banded by the flight lines) up to a thousand or so, and beyond that its
@@ -159,13 +191,115 @@ BundleReport bundle_adjust(BundleProblem& pr, const BundleOptions& o) {
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  for (std::size_t i = 0; i < poses.size(); ++i) pr.poses[i] = from_block(poses[i]);
+  const auto& k = cb.k;
+  for (std::size_t i = 0; i < cb.poses.size(); ++i) pr.poses[i] = from_block(cb.poses[i]);
+  pr.points = cb.points;
   pr.camera.fx_px = k[0], pr.camera.fy_px = k[1], pr.camera.cx_px = k[2], pr.camera.cy_px = k[3];
   pr.camera.distortion = {k[4], k[5], k[6], k[7], k[8]};
   report.iterations = static_cast<int>(summary.iterations.size());
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.final_rmse_px = reprojection_rmse(pr);
   return report;
+}
+
+
+std::optional<DatumCovariance> datum_covariance(const BundleProblem& pr, const BundleOptions& o, std::size_t point_count) {
+  check_problem(pr);
+  point_count = std::min(point_count, pr.points.size());
+  CeresBundle cb(pr, o);
+  ceres::Problem& problem = cb.problem;
+
+  // The image coordinates' a-posteriori sigma from the observations' residuals (the priors are in
+  // units of their stated sigmas already): the adjustment weighs every observation alike, so what
+  // one image coordinate is worth is the residuals' scatter. Observations beyond 3 robust-loss
+  // scales (wrong matches the loss set aside) are left out, and so are points left with fewer than
+  // 2 observations (a single ray does not fix a depth: a singular system).
+  ceres::Problem::EvaluateOptions eo;
+  eo.apply_loss_function = false;
+  eo.residual_blocks = cb.observation_blocks;
+  std::vector<double> residuals;
+  problem.Evaluate(eo, nullptr, &residuals, nullptr, nullptr);
+  for (double& r : residuals) r *= o.image_sigma_px;  // pixels
+  const double gate = o.loss == RobustLoss::None ? std::numeric_limits<double>::infinity() : 3.0 * o.loss_px;
+  std::vector<char> inlier(pr.observations.size(), 0);
+  std::vector<int> views(pr.points.size(), 0);
+  for (std::size_t i = 0; i < pr.observations.size(); ++i)
+    if (std::hypot(residuals[2 * i], residuals[2 * i + 1]) <= gate) inlier[i] = 1, ++views[static_cast<std::size_t>(pr.observations[i].point)];
+  std::vector<char> prior_point(pr.points.size(), 0);
+  for (const auto& p : pr.point_priors) prior_point[static_cast<std::size_t>(p.point)] = 1;
+
+  // The free parameters, in the order of the Jacobian's columns (blocks left out are held).
+  std::vector<double*> blocks;
+  int columns = 0;
+  for (auto& b : cb.poses)
+    if (problem.HasParameterBlock(b.data()) && !problem.IsParameterBlockConstant(b.data()))
+      blocks.push_back(b.data()), columns += problem.ParameterBlockTangentSize(b.data());
+  std::vector<int> point_column(pr.points.size(), -1);
+  for (std::size_t i = 0; i < cb.points.size(); ++i)
+    if (problem.HasParameterBlock(cb.points[i].data()) && (views[i] >= 2 || prior_point[i]))
+      blocks.push_back(cb.points[i].data()), point_column[i] = columns, columns += 3;
+  if (problem.HasParameterBlock(cb.k.data()) && !problem.IsParameterBlockConstant(cb.k.data()))
+    blocks.push_back(cb.k.data()), columns += problem.ParameterBlockTangentSize(cb.k.data());
+  std::vector<ceres::ResidualBlockId> kept;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < pr.observations.size(); ++i)
+    if (inlier[i] && point_column[static_cast<std::size_t>(pr.observations[i].point)] >= 0)
+      kept.push_back(cb.observation_blocks[i]), sum += residuals[2 * i] * residuals[2 * i] + residuals[2 * i + 1] * residuals[2 * i + 1];
+  if (kept.empty()) return std::nullopt;
+  DatumCovariance out;
+  // Degrees of freedom: the kept coordinates less the unknowns (the priors' rows are few and
+  // mostly fix the gauge).
+  out.image_sigma_px = std::sqrt(sum / std::max(1.0, 2.0 * static_cast<double>(kept.size()) - static_cast<double>(columns)));
+  out.observations = static_cast<int>(kept.size());
+
+  eo.parameter_blocks = blocks;
+  eo.residual_blocks = kept;
+  eo.residual_blocks.insert(eo.residual_blocks.end(), cb.prior_blocks.begin(), cb.prior_blocks.end());
+  ceres::CRSMatrix jac;
+  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &jac) || jac.num_cols != columns) return std::nullopt;
+  // The observations' rows (in units of the adjustment's image sigma) weighted by 1 / the
+  // a-posteriori sigma; the priors' rows are whitened already.
+  const double w = o.image_sigma_px / std::max(out.image_sigma_px, 1e-9);
+  for (std::size_t r = 0; r < 2 * kept.size(); ++r)
+    for (int e = jac.rows[r]; e < jac.rows[r + 1]; ++e) jac.values[static_cast<std::size_t>(e)] *= w;
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> J(jac.num_rows, jac.num_cols, static_cast<Eigen::Index>(jac.values.size()),
+                                                                             jac.rows.data(), jac.cols.data(), jac.values.data());
+  const Eigen::SparseMatrix<double> normal = Eigen::SparseMatrix<double>(J.transpose()) * J;
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(normal);
+  // A free gauge (no priors, no fixed poses) shows as a vanishing or negative pivot.
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) return std::nullopt;
+
+  // The similarity of the points' errors: dX_i = omega x d_i + t + s d_i about their centroid
+  // (d_i = X_i - centroid), fitted by least squares, theta = N^-1 sum A_i^T dX_i: a linear map G of
+  // the points' corrections, whose covariance is G (J^T W J)^-1 G^T.
+  std::vector<std::size_t> used;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < point_count; ++i)
+    if (point_column[i] >= 0) used.push_back(i), centroid += cb.points[i];
+  if (used.size() < 3) return std::nullopt;
+  centroid /= static_cast<double>(used.size());
+  auto design = [&](std::size_t i) {
+    const Eigen::Vector3d d = cb.points[i] - centroid;
+    Eigen::Matrix<double, 3, 7> a;
+    a << 0, d.z(), -d.y(), 1, 0, 0, d.x(),  //
+        -d.z(), 0, d.x(), 0, 1, 0, d.y(),   //
+        d.y(), -d.x(), 0, 0, 0, 1, d.z();
+    return a;
+  };
+  Eigen::Matrix<double, 7, 7> n = Eigen::Matrix<double, 7, 7>::Zero();
+  for (std::size_t i : used) n += design(i).transpose() * design(i);
+  const Eigen::FullPivLU<Eigen::Matrix<double, 7, 7>> lu(n);
+  if (!lu.isInvertible()) return std::nullopt;
+  const Eigen::Matrix<double, 7, 7> n_inv = lu.inverse();
+  Eigen::MatrixXd gt = Eigen::MatrixXd::Zero(columns, 7);
+  for (std::size_t i : used) gt.middleRows(point_column[i], 3) = (n_inv * design(i).transpose()).transpose();
+  const Eigen::MatrixXd u = ldlt.solve(gt);
+  if (ldlt.info() != Eigen::Success || !u.allFinite()) return std::nullopt;
+  const Eigen::Matrix<double, 7, 7> c = gt.transpose() * u;
+  out.covariance = 0.5 * (c + c.transpose());
+  out.centre_m = centroid;
+  out.points = static_cast<int>(used.size());
+  return out;
 }
 
 }  // namespace pitlab::estimators

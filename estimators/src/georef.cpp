@@ -155,6 +155,17 @@ GeorefResult georeference(const BundleProblem& model, const GcpSet& gcps, const 
     BundleOptions bo = o.bundle;
     bo.fixed_images.clear();
     bundle_adjust(b, bo);
+    // Weighted as adjusted so far, pixels count as the priors' metres count (1 px against 2-5 cm):
+    // the priors' noise bends a block whose observations are good to 0.2 px. Adjusted again with
+    // the images' a-posteriori sigma (one step of a variance-component estimate, Forstner & Wrobel
+    // 2016 sec. 4.2.4), the images hold the shape and the priors the datum, and the datum's
+    // covariance is that adjustment's.
+    if (const auto first = datum_covariance(b, bo, model.points.size()); first && o.reweight_images) {
+      bo.image_sigma_px = first->image_sigma_px;
+      bundle_adjust(b, bo);
+    }
+    r.datum = datum_covariance(b, bo, model.points.size());
+    r.image_sigma_px = bo.image_sigma_px;
     // The GCP points were only for the adjustment: the model keeps its own points.
     b.points.resize(model.points.size());
     std::erase_if(b.observations, [&](const Observation2D& ob) { return ob.point >= static_cast<int>(model.points.size()); });

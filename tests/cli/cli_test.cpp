@@ -725,6 +725,21 @@ TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
   EXPECT_NEAR(icp_z, j["uncertainty"]["sigma_translation_m"][2].get<double>(), 0.5 * icp_z);  // a small lever arm
   EXPECT_NEAR(v4["error_model"]["systematic_sigma_m"].get<double>(), std::hypot(0.03, icp_z), 1e-12);
   EXPECT_NEAR(v4["sigma_net"]["systematic_m3"].get<double>(), 3600.0 * std::hypot(0.03, icp_z), 1e-6);
+  // GCP-BA's datum covariance (georef.json `datum`: omega, t, ln s about the tie points' centre c):
+  // the area's mean displacement t_z + omega_x (y - c_y) - omega_y (x - c_x) + ln_s (z - c_z) at
+  // the mask's centroid (0, 0) and the surface's mean height there (0 but for the cells' sampling: the sine is odd in x), with
+  // c = (10, -20, 5): lever arms 20, 10 and -5 m for sigmas 1e-4, 2e-4 rad and 1e-4.
+  test::write_file(dir / "georef_ba.json", R"({"schema": "pitlab.georef", "datum_sigma_m": [0.01, 0.01, 0.01], "datum": {"centre_m": [10, -20, 5],
+      "covariance": [[1e-8, 0, 0, 0, 0, 0, 0], [0, 4e-8, 0, 0, 0, 0, 0], [0, 0, 1e-8, 0, 0, 0, 0], [0, 0, 0, 1e-4, 0, 0, 0],
+                     [0, 0, 0, 0, 1e-4, 0, 0], [0, 0, 0, 0, 0, 1e-4, 0], [0, 0, 0, 0, 0, 0, 1e-8]]}})");
+  r = pitlab(dir, fmt::format("volume --after {0}/ref.tif --plane -10 --mask {0}/mask.csv --systematic-from {0}/georef_ba.json -o {0}/vol5", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double ba_z = std::sqrt(20.0 * 20.0 * 1e-8 + 10.0 * 10.0 * 4e-8 + 1e-4 + 5.0 * 5.0 * 1e-8);
+  EXPECT_NEAR(nlohmann::json::parse(test::read_file(dir / "vol5/volume.json"))["error_model"]["systematic_sigma_m"].get<double>(), ba_z, 1e-7);  // the cells' mean height is 0 to ~1 mm
+  test::write_file(dir / "georef_bad.json", R"({"schema": "pitlab.georef", "datum_sigma_m": [0.01, 0.01, 0.01], "datum": {"centre_m": [10, -20, 5],
+      "covariance": [[1, 0], [0, 1]]}})");
+  expect_one_line_error(pitlab(dir, fmt::format("volume --after {0}/ref.tif --plane -10 --systematic-from {0}/georef_bad.json -o {0}/vol6", d)),
+                        {"georef_bad.json", "datum.covariance", "7 x 7"});
 
   // Gates on the volume record: the truth's 1 % passes; a bound the estimate cannot meet (the
   // deliberately degraded gate) fails with exit 1 and a JUnit failure; a misspelt metric is an error.
@@ -768,6 +783,52 @@ TEST(Cli, IcpDemVolumeAndProfileOnKnownEpochs) {
     ++stations;
   }
   EXPECT_EQ(stations, 13);
+}
+
+// The real-data walkthrough of docs/real_data.md as a surveyor runs it: two epochs' LAS files in a
+// national grid (ETRS89 / UTM zone 34N, EPSG:25834, as Metashape or a laser scanner's software
+// exports them), the later one cut by a 20 x 16 x 2 m box and misregistered (0.8 degrees, 0.8 m);
+// the polygons in the same grid; ICP, DEMs on one grid, the DoD's volume with its error from the
+// unchanged ground and ICP's covariance. The truth: 640 m^3 on the ground, 640 k^2 in the grid's
+// coordinates (k = 0.99987, the UTM scale at 19.04 E: 0.03 %); the box's edges smear over one
+// point spacing (1 %, as in IcpDemVolumeAndProfileOnKnownEpochs).
+TEST(Cli, RealDataWalkthroughOnLasEpochsInANationalGrid) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  write_epoch(dir / "e1.ply", false, 1);
+  write_epoch(dir / "e2.ply", true, 2);
+  for (const char* e : {"e1", "e2"}) ASSERT_EQ(pitlab(dir, fmt::format("convert {0}/{1}.ply {0}/{1}.las --to EPSG:25834", d, e)).code, 0);
+  Result r = pitlab(dir, fmt::format("info {0}/e1.las", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("EPSG:25834"));
+  const FrameConverter to_grid(Frame::enu({47.5, 19.04, 110}), Frame::epsg(25834));
+  auto polygon = [&](const std::filesystem::path& path, std::initializer_list<Eigen::Vector2d> corners) {
+    std::string text = "# frame: EPSG:25834\nx,y\n";
+    for (const auto& c : corners) {
+      const Eigen::Vector3d g = to_grid(Eigen::Vector3d(c.x(), c.y(), 0.0));
+      text += fmt::format("{:.4f},{:.4f}\n", g.x(), g.y());
+    }
+    test::write_file(path, text);
+  };
+  polygon(dir / "site.csv", {{-30, -30}, {30, -30}, {30, 30}, {-30, 30}});
+  polygon(dir / "works.csv", {{-3, -16}, {23, -16}, {23, 6}, {-3, 6}});  // the cut and 3 m round it
+  r = pitlab(dir, fmt::format("icp {0}/e1.las {0}/e2.las -o {0}/icp", d));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("converged"));
+  for (const auto& cmd : {fmt::format("dem {0}/e1.las --res 0.25 --counts {0}/e1_counts.tif -o {0}/e1.tif", d),
+                          fmt::format("dem {0}/icp/aligned.ply --like {0}/e1.tif --counts {0}/e2_counts.tif -o {0}/e2.tif", d),
+                          fmt::format("volume --before {0}/e1.tif --after {0}/e2.tif --mask {0}/site.csv --stable-outside {0}/works.csv "
+                                      "--counts-before {0}/e1_counts.tif --counts-after {0}/e2_counts.tif --systematic-from {0}/icp/icp.json -o {0}/vol",
+                                      d)}) {
+    r = pitlab(dir, cmd);
+    ASSERT_EQ(r.code, 0) << cmd << "\n" << r.err;
+  }
+  const auto v = nlohmann::json::parse(test::read_file(dir / "vol/volume.json"));
+  const double k = 0.99987;
+  EXPECT_NEAR(v["net_m3"].get<double>() / (-640.0 * k * k), 1.0, 0.01);
+  EXPECT_GT(v["sigma_net"]["total_m3"].get<double>(), 0.0);
+  EXPECT_GT(v["stable_ground"]["cells"].get<int>(), 10000);
+  EXPECT_EQ(read_geotiff(dir / "vol/dod.tif").frame, Frame::epsg(25834));
 }
 
 TEST(CliBadInput, PointCloudEstimatorsNameTheProblem) {

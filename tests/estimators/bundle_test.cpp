@@ -152,6 +152,32 @@ TEST(Bundle, CentrePriorsFixTheFrameAndSurviveABlunder) {
   EXPECT_THROW(bundle_adjust(p, o), std::invalid_argument);
 }
 
+// The datum's covariance needs a held gauge: a free network (no prior, no pose held) has none to
+// state; with 10 GNSS centres at 3 cm it is positive definite and the a-posteriori image sigma is
+// the 0.5 px the observations were drawn with. (Whether the covariance is the scatter of the datum
+// is Georef.GcpBundleStatesItsDatumSigmaAsTheSurveysScatter's Monte Carlo.)
+TEST(Bundle, DatumCovarianceNeedsAHeldGauge) {
+  const Scene s = make_scene(0.0, 6);
+  BundleProblem p = s.start;
+  BundleOptions o;
+  o.fixed_images = {};
+  EXPECT_FALSE(datum_covariance(p, o, p.points.size())) << "a free gauge has no datum covariance";
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> gnss(0.0, 0.03);
+  for (int i = 0; i < 10; ++i)
+    p.centre_priors.push_back({i, s.truth.poses[static_cast<std::size_t>(i)].centre + test::draws(gnss, gnss, gnss, rng),
+                               Eigen::Vector3d::Constant(0.03)});
+  bundle_adjust(p, o);
+  o.image_sigma_px = 0.5;
+  bundle_adjust(p, o);
+  const auto d = datum_covariance(p, o, p.points.size());
+  ASSERT_TRUE(d);
+  EXPECT_NEAR(d->image_sigma_px, 0.5, 0.05);
+  const Eigen::LLT<Eigen::Matrix<double, 7, 7>> llt(d->covariance);
+  EXPECT_EQ(llt.info(), Eigen::Success);
+  EXPECT_GT(d->points, 300) << "the points seen in 2 or more images";
+}
+
 TEST(Bundle, RejectsObservationsOfMissingImagesOrPoints) {
   BundleProblem p = make_scene(0.0, 3).truth;
   p.observations.push_back({10, 0, {1, 1}});

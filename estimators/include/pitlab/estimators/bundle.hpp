@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <set>
 #include <vector>
 
@@ -59,6 +60,11 @@ enum class RobustLoss { None, Huber, Cauchy };
 struct BundleOptions {
   RobustLoss loss = RobustLoss::Cauchy;
   double loss_px = 1.0;             // scale of the robust loss
+  // The image coordinates' sigma, px: the observations' weight against the priors' (whose sigmas
+  // are their own). 1 px weighs pixels as the priors' sigmas; GCP-BA sets the a-posteriori sigma
+  // of a first adjustment (georef.hpp), so that 0.2 px observations are not outweighed by metre-
+  // scale priors.
+  double image_sigma_px = 1.0;
   bool refine_focal = false, refine_principal_point = false, refine_radial = false;  // radial: k1, k2
   // Gauge. A free network has 7 degrees of freedom: `fixed_images` hold their whole pose (frame),
   // and `scale_image`, when >= 0, holds only the largest component of its translation (scale), the
@@ -80,6 +86,30 @@ struct BundleReport {
 // Refines `problem` in place. Throws std::invalid_argument on an observation or prior of a missing
 // image or point.
 BundleReport bundle_adjust(BundleProblem& problem, const BundleOptions& options = {});
+
+// The datum of an adjusted block and its uncertainty: the covariance of the 7-parameter
+// similarity that best moves the true points onto the adjusted ones (the block's common error:
+// where a surface made from these cameras sits, how it is tilted and scaled), from the
+// adjustment's own covariance at its solution, (J^T W J)^-1 (Forstner & Wrobel 2016, sec. 4.2 and
+// 15.4; the inverse is applied to 7 columns by a sparse LDL^T, never formed). The first
+// `point_count` points of `problem` are the block's (e.g. its tie points, not the GCPs appended
+// for the adjustment); `problem` must be at the solution of `bundle_adjust` with the same
+// `options`. Weights: the priors' stated sigmas (centre and point priors are independent, as
+// bundle.hpp's residuals assume: a GNSS bias common to a flight is not in them), and the image
+// coordinates' a-posteriori sigma from the observations' residuals (observations beyond 3 loss
+// scales left out). The covariance is that of the adjustment weighted so: where
+// options.image_sigma_px is far from the a-posteriori sigma, the adjustment was not (re-adjust
+// with it, as georeference() does) and the statement is optimistic. Parameters [omega_x, omega_y, omega_z (rad, small rotation), t_x, t_y, t_z
+// (m), ln s], the rotation about `centre_m`, position-vector sign (dX = omega x (X - centre) + t +
+// s (X - centre)), in the problem's world frame. nullopt when the gauge is not held (no priors,
+// no fixed poses: a singular system) or fewer than 3 points.
+struct DatumCovariance {
+  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();  // the points' centroid, world frame
+  Eigen::Matrix<double, 7, 7> covariance = Eigen::Matrix<double, 7, 7>::Zero();
+  double image_sigma_px = 0.0;  // a-posteriori sigma of one image coordinate
+  int points = 0, observations = 0;
+};
+std::optional<DatumCovariance> datum_covariance(const BundleProblem& problem, const BundleOptions& options, std::size_t point_count);
 
 // Reprojection RMSE of the problem as it stands (pixels); observations behind the camera count
 // as missing.

@@ -35,6 +35,9 @@ struct GeorefOptions {
   bool snoop = true;            // Baarda data snooping of the control points (Helmert step)
   HelmertOptions helmert;
   BundleOptions bundle;         // GcpBundle: fixed_images is ignored (the GCPs hold the gauge)
+  // GcpBundle: adjust a second time with the image coordinates weighted by the first adjustment's
+  // a-posteriori sigma (bundle.image_sigma_px is the first's weight).
+  bool reweight_images = true;
   std::vector<CentrePrior> centre_priors;  // GcpBundle: GNSS positions in the GCPs' frame, if any
   int min_views = 2;            // a target is triangulated from at least this many images
 };
@@ -56,6 +59,11 @@ struct GeorefResult {
   std::vector<std::string> rejected;  // control points dropped by snooping
   std::vector<GeorefTarget> targets;  // every surveyed target seen in >= min_views images
   std::vector<std::string> unobserved;  // surveyed targets seen in fewer (not used, not checked)
+  // GcpBundle: the adjusted block's datum and its covariance (bundle.hpp datum_covariance over the
+  // model's own points), which holds what the GNSS camera priors add to the control's; nullopt for
+  // Helmert (its parameters' sigmas are in `helmert`) or where it cannot be computed.
+  std::optional<DatumCovariance> datum;
+  double image_sigma_px = 0.0;  // GcpBundle: the image sigma the final adjustment weighed with
 };
 
 // `model` in its own frame (e.g. a free network from incremental_sfm); `observations` of the

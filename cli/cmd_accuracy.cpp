@@ -41,8 +41,8 @@ Runner add_accuracy(CLI::App& app) {
   sub->add_option("--gsd-m", *gsd, "ground sample distance, to state the accuracy in GSD")->check(CLI::PositiveNumber);
   return [=]() {
     const GcpSet t = read_gcp_csv(*truth), m = read_gcp_csv(*model);
-    if (t.frame.is_georeferenced() != m.frame.is_georeferenced())
-      throw InputError({t.frame.is_georeferenced() ? *model : *truth},
+    if (t.frame.is_named() != m.frame.is_named())
+      throw InputError({t.frame.is_named() ? *model : *truth},
                        "no frame stated (add a '# frame: ...' line) while the other file has one: mixed frames cannot be compared");
     // Errors are measured in metres along east, north and up: both sets go into a local ENU frame
     // at the first surveyed point (through GeographicLib), whatever frames they come in.

@@ -101,7 +101,7 @@ json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Runner add_georef(CLI::App& app) {
   auto* sub = app.add_subcommand("georef", "georeference a sparse reconstruction with GCPs (Helmert after SfM, or GCP-constrained BA)");
   struct Args {
-    std::string recon, gcps, targets, marks, out, method = "helmert", convention = "position-vector";
+    std::string recon, gcps, targets, marks, out, method = "helmert", convention = "position-vector", image_sigma = "1";
     double gsd_m = 0.0, gnss_h = 0.05, gnss_v = 0.10;
     bool no_snoop = false, no_gnss = false;
   };
@@ -125,6 +125,10 @@ Runner add_georef(CLI::App& app) {
                  ->check(CLI::PositiveNumber);
   auto* gv = sub->add_option("--gnss-sigma-v", a->gnss_v, "gcp-ba: vertical sigma of the GNSS positions, m (default: reconstruct's prior; else 0.10)")
                  ->check(CLI::PositiveNumber);
+  sub->add_option("--image-sigma", a->image_sigma,
+                  "gcp-ba: the image coordinates' sigma, px, that weighs them against the priors (1: Metashape's default tie-point "
+                  "accuracy), or auto: adjust again at the first adjustment's a-posteriori sigma")
+      ->capture_default_str();
   sub->add_option("--gsd-m", a->gsd_m, "ground sample distance, to state the accuracy in GSD")->check(CLI::PositiveNumber);
   sub->add_option("-o,--output", a->out, "output directory")->required();
   return [a, gh, gv]() {
@@ -143,6 +147,7 @@ Runner add_georef(CLI::App& app) {
     const auto obs = !a->marks.empty() ? read_odm_marks(marks_file, images, unregistered) : read_target_observations(marks_file, images, unregistered);
     if (unregistered > 0) spdlog::warn("{}: {} marks in images the reconstruction did not register, not used", marks_file.string(), unregistered);
     GcpSet gcps = read_gcp_csv(a->gcps);
+    const Frame gcps_frame_as_read = gcps.frame;
     for (const auto& ob : obs)
       if (!gcps.find(ob.id)) throw InputError({marks_file.string()}, fmt::format("a mark names target '{}', which {} does not hold", ob.id, a->gcps));
     // Work in a local ENU frame with float64 (large UTM or ECEF numbers lose precision in a
@@ -169,8 +174,8 @@ Runner add_georef(CLI::App& app) {
 
     estimators::GeorefOptions o;
     o.method = a->method == "gcp-ba" ? estimators::GeorefMethod::GcpBundle : estimators::GeorefMethod::Helmert;
-    // GCP-BA: the GNSS positions join as camera-centre priors when they are in the work frame (the
-    // reconstruction's `positions_frame`), as Metashape combines camera and marker accuracy.
+    // GCP-BA: the GNSS positions (in the reconstruction's `positions_frame`, taken into the work
+    // frame) join as camera-centre priors, as Metashape combines camera and marker accuracy.
     const std::string positions_frame = rj.is_object() ? rj.value("positions_frame", "") : "";
     // The positions weighed as reconstruct weighed them, unless told otherwise.
     if (rj.is_object() && rj.contains("prior_sigma_m") && rj["prior_sigma_m"].is_array() && rj["prior_sigma_m"].size() == 3) {
@@ -178,11 +183,29 @@ Runner add_georef(CLI::App& app) {
       if (gv->count() == 0) a->gnss_v = rj["prior_sigma_m"][2].get<double>();
     }
     std::size_t gnss_priors = 0;
-    if (o.method == estimators::GeorefMethod::GcpBundle && !a->no_gnss && positions_frame == work.to_string())
-      for (std::size_t i = 0; i < names.size(); ++i)
-        if (const auto it = position_of.find(names[i]); it != position_of.end())
-          o.centre_priors.push_back({static_cast<int>(i), it->second, {a->gnss_h, a->gnss_h, a->gnss_v}}), ++gnss_priors;
+    if (o.method == estimators::GeorefMethod::GcpBundle && !a->no_gnss && !positions_frame.empty()) {
+      // The positions in the work frame: converted where both frames are tied to the earth; a
+      // site grid (LOCAL) relates to no other frame, so positions and GCPs must share it.
+      const Frame pf = Frame::parse(positions_frame, Location{(recon / "reconstruction.json").string(), 0, 0, "positions_frame"});
+      if (pf.is_named() && !(pf == work) && !(pf.is_georeferenced() && work.is_georeferenced()))
+        throw InputError({a->gcps}, fmt::format("the GCPs are in {} but the images' positions in {} (reconstruction.json): a local grid "
+                                                "relates to no other frame; give both in one frame, or --no-gnss",
+                                                gcps_frame_as_read.to_string(), pf.to_string()));
+      if (pf.is_named()) {
+        const FrameConverter to_work_frame(pf, work);
+        for (std::size_t i = 0; i < names.size(); ++i)
+          if (const auto it = position_of.find(names[i]); it != position_of.end())
+            o.centre_priors.push_back({static_cast<int>(i), to_work_frame(it->second), {a->gnss_h, a->gnss_h, a->gnss_v}}), ++gnss_priors;
+      }
+    }
     o.snoop = !a->no_snoop;
+    if (a->image_sigma == "auto") {
+      o.reweight_images = true;
+    } else {
+      const auto v = parse_double(a->image_sigma);
+      if (!v || !(*v > 0) || !std::isfinite(*v)) throw InputError({"--image-sigma"}, fmt::format("'{}': expected auto or a sigma > 0 in pixels", a->image_sigma));
+      o.bundle.image_sigma_px = *v;
+    }
     o.helmert.convention = a->convention == "coordinate-frame" ? estimators::RotationConvention::CoordinateFrame
                                                                : estimators::RotationConvention::PositionVector;
     const estimators::GeorefResult r = estimators::georeference(model, gcps, obs, o);
@@ -256,9 +279,9 @@ Runner add_georef(CLI::App& app) {
                     {"points", d.points},
                     {"observations", d.observations}};
       if (control_datum) j["control_datum_sigma_m"] = vec(*control_datum);
-      fmt::print("datum:   1-sigma {:.4f} / {:.4f} / {:.4f} m, scale {:.1f} ppm (the adjustment's covariance, images weighted at {:.3f} px; the control "
-                 "alone: {})\n",
-                 sigma_t.x(), sigma_t.y(), sigma_t.z(), 1e6 * std::sqrt(d.covariance(6, 6)), r.image_sigma_px,
+      fmt::print("datum:   1-sigma {:.4f} / {:.4f} / {:.4f} m, scale {:.1f} ppm (the adjustment's covariance, images weighted at {:.3f} px, "
+                 "a-posteriori {:.3f} px; the control alone: {})\n",
+                 sigma_t.x(), sigma_t.y(), sigma_t.z(), 1e6 * std::sqrt(d.covariance(6, 6)), r.image_sigma_px, d.image_sigma_px,
                  control_datum ? fmt::format("{:.4f} / {:.4f} / {:.4f} m", control_datum->x(), control_datum->y(), control_datum->z())
                                : std::string("no sigmas stated"));
     } else if (control_datum) {

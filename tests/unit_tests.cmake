@@ -44,7 +44,7 @@ set(PITLAB_UNIT_reports_LIBS pitlab::reports)
 set(PITLAB_UNIT_scenes_HEAVY OpenPitEpochs.ChangesAreExactAndVisibleInTheDsm HaulRamp.VolumeEqualsTheDsmDifference
     OpenPitEpochsBadInput.EachErrorNamesTheEdit)
 set(PITLAB_UNIT_estimators_HEAVY Doming.ParallelNadirLinesDomeCrossHatchingReducesItObliquesRemoveIt
-    SelfCalibration.ObliquesRecoverTheFocalLengthThatANadirBlockCannot)
+    SelfCalibration.ObliquesRecoverTheFocalLengthThatANadirBlockCannot Georef.GcpBundleStatesItsDatumSigmaAsTheSurveysScatter)
 set(PITLAB_UNIT_estimators_clouds_HEAVY DenseSynthetic.* PitEpochs.* PitScans.* Icp.ReportedSigmaMatchesTheScatterOfEstimates
     Icp.CorrelatedErrorsAreCoveredByTheCorrelatedCovariance Icp.PointToPointRecoversAKnownTransform
     Icp.CloudsThatDoNotOverlapAreNotAligned M3C2OnSceneEdits.SlidingBlockVersusLoweredFloor

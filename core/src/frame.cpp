@@ -22,6 +22,12 @@ std::string upper(std::string_view s) {
   return out;
 }
 
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
 std::string strip_spaces(std::string_view s) {
   std::string out;
   for (char c : s)
@@ -89,6 +95,18 @@ Frame Frame::utm_for(const Geodetic& point) {
   return utm(GeographicLib::UTMUPS::StandardZone(point.lat_deg, point.lon_deg), point.lat_deg >= 0.0);
 }
 
+Frame Frame::local(std::string_view name) {
+  const std::string_view n = trim(name);
+  if (n.empty() || n.size() > 64) throw std::invalid_argument(fmt::format("local grid name '{}': 1-64 characters expected", name));
+  for (const char c : n)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == ' ' || c == '_' || c == '-' || c == '.'))
+      throw std::invalid_argument(fmt::format("local grid name '{}': only letters, digits, space, '_', '-' and '.' (not '{}')", name, c));
+  Frame f;
+  f.kind_ = FrameKind::Local;
+  f.name_ = std::string(n);
+  return f;
+}
+
 Frame Frame::epsg(int code) {
   if (code == 4978) return ecef();
   if (code == 4979 || code == 4326) return wgs84();
@@ -114,6 +132,12 @@ std::string Frame::epsg_operation() const {
 Frame Frame::parse(std::string_view text) {
   const std::string s = upper(strip_spaces(text));
   if (s.empty() || s == "UNKNOWN" || s == "LOCAL") return Frame();
+  if (s.starts_with("LOCAL(") && s.ends_with(")")) {
+    // The name as written (its case and inner spaces kept).
+    const std::string_view t = trim(text);
+    const std::size_t open = t.find('(');
+    return local(t.substr(open + 1, t.size() - open - 2));
+  }
   if (s == "ECEF" || s == "EPSG:4978") return ecef();
   if (s == "WGS84" || s == "EPSG:4979" || s == "EPSG:4326") return wgs84();
   if (s.starts_with("ENU(") && s.ends_with(")")) {
@@ -144,7 +168,7 @@ Frame Frame::parse(std::string_view text) {
     return epsg(static_cast<int>(v));
   }
   throw std::invalid_argument(fmt::format(
-      "unknown frame '{}' (expected ENU(lat,lon,h), ECEF, WGS84, UTM<zone><N|S>, EPSG:<code> or unknown)", text));
+      "unknown frame '{}' (expected ENU(lat,lon,h), ECEF, WGS84, UTM<zone><N|S>, EPSG:<code>, LOCAL(name) or unknown)", text));
 }
 
 Frame Frame::parse(std::string_view text, const Location& where) {
@@ -173,6 +197,7 @@ std::string Frame::to_string() const {
     case FrameKind::Wgs84: return "WGS84";
     case FrameKind::Utm: return fmt::format("UTM{}{}", zone_, north_ ? 'N' : 'S');
     case FrameKind::Epsg: return fmt::format("EPSG:{}", code_);
+    case FrameKind::Local: return fmt::format("LOCAL({})", name_);
     default: return "unknown";
   }
 }
@@ -183,6 +208,7 @@ bool Frame::operator==(const Frame& o) const {
     return anchor_.lat_deg == o.anchor_.lat_deg && anchor_.lon_deg == o.anchor_.lon_deg && anchor_.h_m == o.anchor_.h_m;
   if (kind_ == FrameKind::Utm) return zone_ == o.zone_ && north_ == o.north_;
   if (kind_ == FrameKind::Epsg) return code_ == o.code_;
+  if (kind_ == FrameKind::Local) return name_ == o.name_;
   return true;
 }
 
@@ -266,6 +292,10 @@ Geodetic LocalEnu::geodetic_from_enu(const Eigen::Vector3d& e) const { return ge
 FrameConverter::FrameConverter(const Frame& from, const Frame& to) : from_(from), to_(to) {
   identity_ = from == to;
   if (identity_) return;
+  if (from.kind() == FrameKind::Local || to.kind() == FrameKind::Local)
+    throw Error(fmt::format("cannot convert between frames {} and {}: a local grid has no geodetic anchor in pitlab (give data in "
+                            "one frame, or convert them with the grid's own definition, e.g. its EPSG code or ENU origin)",
+                            from.to_string(), to.to_string()));
   if (!from.is_georeferenced() || !to.is_georeferenced())
     throw Error(fmt::format("cannot convert between frames {} and {}: a frame without georeference can only be "
                             "related to others by a similarity transform (Helmert)",

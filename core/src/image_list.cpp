@@ -37,11 +37,11 @@ ImageList read_image_list(const std::filesystem::path& path) {
     throw InputError({path.string()}, "x_m/y_m/z_m need a '# frame: ...' comment naming their frame (or lat_deg/lon_deg/h_m columns)");
   ImageList list;
   if (xyz) list.frame = Frame::parse(frame_text, Location{path.string()});
-  if (xyz && !list.frame.is_georeferenced())
+  if (xyz && !list.frame.is_named())
     // Positions in a frame pitlab cannot place would be dropped later without a word (issue 27).
     throw InputError({path.string(), 0, 0, "comment 'frame'"},
                      fmt::format("x_m/y_m/z_m in frame '{}': positions need a named frame (ENU(lat,lon,h) of the grid's origin, UTM<zone><N|S>, "
-                                 "WGS84); a local mine grid without a geodetic anchor is not supported yet",
+                                 "WGS84, EPSG:<code>, or LOCAL(name) for a site grid without a geodetic anchor)",
                                  frame_text));
   std::optional<LocalEnu> enu;
   std::set<std::string> names;

@@ -159,7 +159,7 @@ PointCloud read_las(const fs::path& path, const CloudReadOptions& options) {
 
   PointCloud cloud;
   const Frame tagged = frame_from_vlrs(vlrs, file);
-  cloud.frame = tagged.is_georeferenced() ? tagged : options.default_frame;
+  cloud.frame = tagged.is_named() ? tagged : options.default_frame;
   const std::size_t n = count;
   cloud.positions.reserve(n);
   const int rgb_at = kRgbAt[static_cast<std::size_t>(format)], gps_at = kGpsAt[static_cast<std::size_t>(format)];
@@ -228,7 +228,7 @@ void write_las(const fs::path& path, const PointCloud& cloud) {
   const std::size_t record = static_cast<std::size_t>(kRecordLength[static_cast<std::size_t>(format)]);
 
   std::vector<Vlr> vlrs;
-  if (cloud.frame.is_georeferenced()) {
+  if (cloud.frame.is_named()) {
     vlrs.push_back({"pitlab", 1, cloud.frame.to_string() + '\0'});
     if (cloud.frame.kind() != FrameKind::Ecef) vlrs.push_back({"LASF_Projection", 2112, crs_wkt(cloud.frame) + '\0'});
     const int epsg = cloud.frame.kind() == FrameKind::Wgs84 ? 4326 : cloud.frame.epsg();

@@ -73,7 +73,7 @@ std::string type_of(const json& j) {
 Polygon read_geojson_polygon(const fs::path& path, const Frame& default_frame) {
   const json doc = read_json(path);
   Polygon poly;
-  poly.frame = default_frame.is_georeferenced() ? default_frame : Frame::wgs84();
+  poly.frame = default_frame.is_named() ? default_frame : Frame::wgs84();
   if (!doc.is_object()) throw InputError({path.string()}, "a GeoJSON file holds an object (a Polygon, Feature or FeatureCollection)");
   if (doc.contains("pitlab_frame") && doc["pitlab_frame"].is_string())
     poly.frame = Frame::parse(doc["pitlab_frame"].get<std::string>(), {path.string(), 0, 0, "pitlab_frame"});

@@ -50,6 +50,11 @@ OGRSpatialReference srs_of(const Frame& frame) {
               .c_str());
       break;
     }
+    case FrameKind::Local:
+      // An engineering CRS (OGC WKT LOCAL_CS) in metres, named as the grid is.
+      err = srs.SetLocalCS(frame.local_name().c_str());
+      if (err == OGRERR_NONE) err = srs.SetLinearUnits(SRS_UL_METER, 1.0);
+      break;
     case FrameKind::Ecef:
       throw Error("a raster cannot be in the ECEF frame: convert it to ENU or UTM first");
     case FrameKind::Unknown: break;
@@ -64,6 +69,15 @@ Frame frame_of(const OGRSpatialReference& srs) {
   if (auth && code && std::string(auth) == "EPSG") {
     // WGS84 and UTM codes give those frames, any other code an Epsg frame through PROJ.
     if (const int c = std::atoi(code); c > 0) return Frame::epsg(c);
+  }
+  if (srs.IsLocal()) {
+    // Another tool's engineering CRS: its name kept, with characters a frame name cannot hold
+    // (brackets, quotes, commas) as '_'.
+    std::string name = srs.GetAttrValue("LOCAL_CS") ? srs.GetAttrValue("LOCAL_CS") : "";
+    for (char& c : name)
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == ' ' || c == '_' || c == '-' || c == '.')) c = '_';
+    if (name.size() > 64) name.resize(64);
+    return Frame::local(name.empty() ? "unnamed" : name);
   }
   int north = 0;
   if (const int zone = srs.GetUTMZone(&north); zone != 0) return Frame::utm(std::abs(zone), north != 0);
@@ -85,7 +99,7 @@ Dataset create_geotiff(const std::string& file, const fs::path& temp, int width,
   if (!ds) throw Error(fmt::format("{}: cannot create: {}", file, CPLGetLastErrorMsg()));
   double gt[6] = {t.origin_x, t.cell_width, 0.0, t.origin_y, 0.0, t.cell_height};
   ds->SetGeoTransform(gt);
-  if (frame.is_georeferenced()) {
+  if (frame.is_named()) {
     ds->SetSpatialRef(&srs);
     ds->SetMetadataItem(kFrameKey, frame.to_string().c_str());
   }
@@ -103,7 +117,7 @@ Frame frame_of_wkt(const std::string& wkt) {
 }
 
 std::string crs_wkt(const Frame& frame) {
-  if (!frame.is_georeferenced()) return {};
+  if (!frame.is_named()) return {};
   char* wkt = nullptr;
   srs_of(frame).exportToWkt(&wkt);
   std::string out = wkt ? wkt : "";

@@ -257,11 +257,13 @@ std::optional<DatumCovariance> datum_covariance(const BundleProblem& pr, const B
   eo.residual_blocks.insert(eo.residual_blocks.end(), cb.prior_blocks.begin(), cb.prior_blocks.end());
   ceres::CRSMatrix jac;
   if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &jac) || jac.num_cols != columns) return std::nullopt;
-  // The observations' rows (in units of the adjustment's image sigma) weighted by 1 / the
-  // a-posteriori sigma; the priors' rows are whitened already.
-  const double w = o.image_sigma_px / std::max(out.image_sigma_px, 1e-9);
-  for (std::size_t r = 0; r < 2 * kept.size(); ++r)
-    for (int e = jac.rows[r]; e < jac.rows[r + 1]; ++e) jac.values[static_cast<std::size_t>(e)] *= w;
+  // J's rows are whitened by the adjustment's own weights (the observations by 1 / its image sigma,
+  // the priors by their sigmas). Where that image sigma is not the a-posteriori one, the estimate
+  // is not the best-weighted one, and its covariance is the sandwich H^-1 J^T D J H^-1 (H = J^T J,
+  // D the whitened residuals' true variances: k^2 = (a-posteriori / adjustment's sigma)^2 for the
+  // observations, 1 for the priors); with k = 1 it is H^-1.
+  const double k2 = std::pow(out.image_sigma_px / o.image_sigma_px, 2);
+  const std::size_t observation_rows = 2 * kept.size();
   const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> J(jac.num_rows, jac.num_cols, static_cast<Eigen::Index>(jac.values.size()),
                                                                              jac.rows.data(), jac.cols.data(), jac.values.data());
   const Eigen::SparseMatrix<double> normal = Eigen::SparseMatrix<double>(J.transpose()) * J;
@@ -271,7 +273,7 @@ std::optional<DatumCovariance> datum_covariance(const BundleProblem& pr, const B
 
   // The similarity of the points' errors: dX_i = omega x d_i + t + s d_i about their centroid
   // (d_i = X_i - centroid), fitted by least squares, theta = N^-1 sum A_i^T dX_i: a linear map G of
-  // the points' corrections, whose covariance is G (J^T W J)^-1 G^T.
+  // the points' corrections, whose covariance is G H^-1 J^T D J H^-1 G^T.
   std::vector<std::size_t> used;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < point_count; ++i)
@@ -295,7 +297,9 @@ std::optional<DatumCovariance> datum_covariance(const BundleProblem& pr, const B
   for (std::size_t i : used) gt.middleRows(point_column[i], 3) = (n_inv * design(i).transpose()).transpose();
   const Eigen::MatrixXd u = ldlt.solve(gt);
   if (ldlt.info() != Eigen::Success || !u.allFinite()) return std::nullopt;
-  const Eigen::Matrix<double, 7, 7> c = gt.transpose() * u;
+  Eigen::MatrixXd v = J * u;  // the 7 functionals' sensitivities to each whitened residual
+  v.topRows(static_cast<Eigen::Index>(observation_rows)) *= std::sqrt(k2);
+  const Eigen::Matrix<double, 7, 7> c = v.transpose() * v;
   out.covariance = 0.5 * (c + c.transpose());
   out.centre_m = centroid;
   out.points = static_cast<int>(used.size());

@@ -56,7 +56,7 @@ OutlierResult statistical_outliers(const PointCloud& cloud, const OutlierOptions
 }
 
 std::vector<std::size_t> inside(const PointCloud& cloud, const Polygon& area) {
-  if (area.frame.is_georeferenced() && cloud.frame.is_georeferenced() && !(area.frame == cloud.frame))
+  if (area.frame.is_named() && cloud.frame.is_named() && !(area.frame == cloud.frame))
     throw InputError({}, fmt::format("clip: the area is in {}, the cloud in {}", area.frame.to_string(), cloud.frame.to_string()));
   std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < cloud.size(); ++i)

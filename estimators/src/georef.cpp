@@ -1,6 +1,7 @@
 #include "pitlab/estimators/georef.hpp"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -155,13 +156,12 @@ GeorefResult georeference(const BundleProblem& model, const GcpSet& gcps, const 
     BundleOptions bo = o.bundle;
     bo.fixed_images.clear();
     bundle_adjust(b, bo);
-    // Weighted as adjusted so far, pixels count as the priors' metres count (1 px against 2-5 cm):
-    // the priors' noise bends a block whose observations are good to 0.2 px. Adjusted again with
-    // the images' a-posteriori sigma (one step of a variance-component estimate, Forstner & Wrobel
-    // 2016 sec. 4.2.4), the images hold the shape and the priors the datum, and the datum's
-    // covariance is that adjustment's.
+    // Optionally adjusted again with the images' a-posteriori sigma (one step of a variance-
+    // component estimate, Forstner & Wrobel 2016 sec. 4.2.4): the images then hold the shape and
+    // the priors the datum. Either way the datum's covariance is that of the adjustment as run
+    // (datum_covariance's sandwich where the weights are not the a-posteriori ones).
     if (const auto first = datum_covariance(b, bo, model.points.size()); first && o.reweight_images) {
-      bo.image_sigma_px = first->image_sigma_px;
+      bo.image_sigma_px = std::max(first->image_sigma_px, 0.01);  // exact synthetic marks: no weight beyond 0.01 px
       bundle_adjust(b, bo);
     }
     r.datum = datum_covariance(b, bo, model.points.size());

@@ -54,7 +54,7 @@ void sfm_components(Reconstruction& rec, const std::vector<Features>& feats, con
   const std::vector<ImageInput>& images = rec.images;
   const Camera& camera = rec.camera;
   const std::vector<int> counts(rec.features.begin(), rec.features.end());
-  const bool priors = o.position_priors && rec.positions_frame.is_georeferenced() &&
+  const bool priors = o.position_priors && rec.positions_frame.is_named() &&
                       std::all_of(images.begin(), images.end(), [](const ImageInput& i) { return i.position.has_value(); });
   if (priors) rec.prior_sigma_m = o.prior_sigma_m;
   std::vector<bool> free(n, true);
@@ -99,7 +99,7 @@ Similarity3 model_from_positions(const Reconstruction& rec, const Component& c) 
       pairs.push_back({std::to_string(i), c.model.poses[static_cast<std::size_t>(i)]->centre, *p, Eigen::Vector3d::Zero(),
                        Eigen::Vector3d::Constant(1.0)});
   const std::string no_positions = "predicting targets in the model needs the images' GNSS positions (an image list with positions)";
-  if (!rec.positions_frame.is_georeferenced()) throw InputError({}, no_positions);
+  if (!rec.positions_frame.is_named()) throw InputError({}, no_positions);
   if (c.images.size() < 3)
     throw InputError({}, fmt::format("predicting targets needs a model of at least 3 images; the largest has {} of {}: the images did not "
                                      "connect (too little overlap or texture, or a lens far from the camera model it started from)",

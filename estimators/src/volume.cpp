@@ -155,7 +155,7 @@ Raster eroded(const Raster& cells, double distance_m) {
 
 Raster mask_fractions(const Raster& grid, const Polygon& mask) {
   if (const std::string p = mask.problem(); !p.empty()) throw InputError({}, "mask polygon: " + p);
-  if (!(mask.frame == grid.frame) && mask.frame.is_georeferenced())
+  if (!(mask.frame == grid.frame) && mask.frame.is_named())
     throw InputError({}, fmt::format("the mask is in {} but the raster in {}", mask.frame.to_string(), grid.frame.to_string()));
   Raster f = Raster::filled(grid.width, grid.height, grid.transform, grid.frame, 0.0);
   const GeoTransform& t = grid.transform;

@@ -473,6 +473,19 @@ TEST(Cli, GeorefWithUtmGcps) {
   expect_one_line_error(pitlab(dir, "georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " --marks " +
                                         (dir / "short.txt").string() + " -o " + (dir / "x").string()),
                         {"short.txt:", "gcp_name"});
+  // The images' weight in GCP-BA: a sigma > 0 in pixels or auto, anything else named.
+  for (const char* bad : {"0", "-1", "fast"})
+    expect_one_line_error(pitlab(dir, "georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " --method gcp-ba --image-sigma " +
+                                          bad + " -o " + (dir / "x").string()),
+                          {"--image-sigma", bad});
+  const Result reweighted = pitlab(dir, "--log-level warn georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() +
+                                            " --method gcp-ba --image-sigma auto -o " + (dir / "auto").string());
+  ASSERT_EQ(reweighted.code, 0) << reweighted.err;
+  // This block of 24 exact observations cannot state a datum (its normal matrix is singular): no
+  // `datum` then, and the control's datum sigma instead.
+  const auto gj = test::read_json_file(dir / "auto/georef.json");
+  EXPECT_FALSE(gj.contains("datum"));
+  EXPECT_THAT(gj["datum_sigma_definition"].get<std::string>(), ::testing::HasSubstr("control points' survey sigmas"));
   test::write_file(dir / "rec/targets.csv", obs + "G9,img0.jpg,1,1\n");
   expect_one_line_error(pitlab(dir, "georef " + (dir / "rec").string() + " --gcps " + (dir / "gcps.csv").string() + " -o " + (dir / "x").string()),
                         {"G9"});

@@ -81,6 +81,29 @@ fs::path rendered_images() {
   return dir;
 }
 
+// The survey's files as a user writes them, in `frame`: the images' RTK positions, the targets'
+// survey (fixed seeds: the same draws in any frame), the camera and the pool's outline.
+void write_survey_files(const fs::path& dir, const std::string& frame) {
+  const auto plan = flight_plan();
+  std::mt19937_64 rng(2025);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::string csv = fmt::format("# frame: {}\nname,x_m,y_m,z_m\n", frame);
+  for (const auto& s : plan) {
+    // Drawn in gcc's order of a call's arguments (right to left), as the files were first made.
+    csv += fmt::format("{},{:.4f},{:.4f},{:.4f}\n", s.name, s.e + 0.02 * g(rng), s.n + 0.02 * g(rng), kAltitude + 0.04 * g(rng));
+  }
+  write_file(dir / "images.csv", csv);
+  std::string gcps = fmt::format("# frame: {}\nid,role,x,y,z,sx,sy,sz\n", frame);
+  for (const auto& t : kTargets) {
+    gcps += fmt::format("{},{},{:.4f},{:.4f},{:.4f},0.01,0.01,0.02\n", t.id, t.role, t.e + 0.01 * g(rng), t.n + 0.01 * g(rng),
+                        0.002 + 0.02 * g(rng));
+  }
+  write_file(dir / "gcps.csv", gcps);
+  // The camera as a user describes it: a 12 mm wide sensor behind a 10 mm lens, 1200 x 800 px.
+  write_file(dir / "camera.yaml", "make: hand\nmodel: POV-Ray pinhole\nwidth_px: 1200\nheight_px: 800\nsensor_width_mm: 12\nfocal_mm: 10\n");
+  write_file(dir / "pool.csv", fmt::format("# frame: {}\nx,y\n-10,-5\n10,-5\n10,5\n-10,5\n", frame));
+}
+
 TEST(HandmadeScene, PoolSurveyedWithShippedDefaultsIsWithinOnePercent) {
   if (std::system("povray --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "povray is not installed";
   TempDir dir;
@@ -88,20 +111,7 @@ TEST(HandmadeScene, PoolSurveyedWithShippedDefaultsIsWithinOnePercent) {
   const auto plan = flight_plan();
   for (const auto& s : plan) ASSERT_TRUE(fs::exists(images / s.name)) << s.name;
 
-  std::mt19937_64 rng(2025);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::string csv = fmt::format("# frame: {}\nname,x_m,y_m,z_m\n", kFrame);
-  for (const auto& s : plan)
-    csv += fmt::format("{},{:.4f},{:.4f},{:.4f}\n", s.name, s.e + 0.02 * g(rng), s.n + 0.02 * g(rng), kAltitude + 0.04 * g(rng));
-  write_file(dir / "images.csv", csv);
-  std::string gcps = fmt::format("# frame: {}\nid,role,x,y,z,sx,sy,sz\n", kFrame);
-  for (const auto& t : kTargets)
-    gcps += fmt::format("{},{},{:.4f},{:.4f},{:.4f},0.01,0.01,0.02\n", t.id, t.role, t.e + 0.01 * g(rng), t.n + 0.01 * g(rng),
-                        0.002 + 0.02 * g(rng));
-  write_file(dir / "gcps.csv", gcps);
-  // The camera as a user describes it: a 12 mm wide sensor behind a 10 mm lens, 1200 x 800 px.
-  write_file(dir / "camera.yaml", "make: hand\nmodel: POV-Ray pinhole\nwidth_px: 1200\nheight_px: 800\nsensor_width_mm: 12\nfocal_mm: 10\n");
-  write_file(dir / "pool.csv", fmt::format("# frame: {}\nx,y\n-10,-5\n10,-5\n10,5\n-10,5\n", kFrame));
+  write_survey_files(dir.path(), kFrame);
 
   const std::string d = dir.path().string();
   Result r = pitlab(dir, fmt::format("--log-level warn reconstruct {} --images-csv {}/images.csv --camera {}/camera.yaml --targets {}/gcps.csv "
@@ -136,6 +146,45 @@ TEST(HandmadeScene, PoolSurveyedWithShippedDefaultsIsWithinOnePercent) {
   EXPECT_NEAR(net, -300.0, 3.0) << vol.dump();
   EXPECT_FALSE(vol["incomplete"].get<bool>());
   EXPECT_GE(vol["coverage"].get<double>(), 0.95);
+}
+
+// The same survey in the site's own grid (issue 27): positions, GCPs and the outline in
+// "LOCAL(Pool site grid)", a frame with no geodetic anchor. pitlab adjusts in it as given: the
+// model, the check points and the volume are those of the anchored ENU run, to rounding.
+TEST(HandmadeScene, ALocalGridWithoutAnAnchorSurveysAsItsEnuTwin) {
+  if (std::system("povray --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "povray is not installed";
+  TempDir dir;
+  const fs::path images = rendered_images();
+  std::map<std::string, nlohmann::json> georef;
+  for (const std::string& frame : {std::string(kFrame), std::string("LOCAL(Pool site grid)")}) {
+    const fs::path sub = dir / (frame[0] == 'L' ? "local" : "enu");
+    fs::create_directories(sub);
+    write_survey_files(sub, frame);
+    const std::string d = sub.string();
+    Result r = pitlab(dir, fmt::format("--log-level warn reconstruct {} --images-csv {}/images.csv --camera {}/camera.yaml --targets {}/gcps.csv "
+                                       "--target-diameter-m 0.8 --prior-sigma-h 0.02 --prior-sigma-v 0.04 -o {}/rec",
+                                       images.string(), d, d, d, d));
+    ASSERT_EQ(r.code, 0) << frame << ": " << r.err;
+    r = pitlab(dir, fmt::format("--log-level warn georef {0}/rec --gcps {0}/gcps.csv --method gcp-ba -o {0}/geo", d));
+    ASSERT_EQ(r.code, 0) << frame << ": " << r.err;
+    georef[frame] = read_json_file(sub / "geo/georef.json");
+    EXPECT_EQ(georef[frame]["frame"], frame);
+    EXPECT_GT(georef[frame]["gnss_priors"].get<int>(), 24) << frame << ": the registered images' positions joined the adjustment";
+  }
+  const auto& enu = georef[kFrame];
+  const auto& local = georef["LOCAL(Pool site grid)"];
+  ASSERT_TRUE(local.contains("check_accuracy"));
+  for (const char* k : {"rmse_h_m", "rmse_z_m"})
+    EXPECT_NEAR(local["check_accuracy"][k].get<double>(), enu["check_accuracy"][k].get<double>(), 1e-6) << k;
+  EXPECT_NEAR(local["datum_sigma_m"][2].get<double>(), enu["datum_sigma_m"][2].get<double>(), 1e-9);
+  EXPECT_EQ(local["gnss_priors"], enu["gnss_priors"]);
+  EXPECT_FALSE(std::filesystem::exists(dir / "local/geo/targets_estimated_wgs84.csv")) << "a local grid has no WGS84 coordinates";
+  // A mark file or GCP list in another frame than the positions' cannot be related to them.
+  write_file(dir / "gcps_enu.csv", read_file(dir / "enu/gcps.csv"));
+  const Result mixed = pitlab(dir, fmt::format("--log-level warn georef {0}/local/rec --gcps {0}/gcps_enu.csv --method gcp-ba -o {0}/mixed",
+                                               dir.path().string()));
+  EXPECT_NE(mixed.code, 0);
+  EXPECT_THAT(mixed.err, ::testing::HasSubstr("LOCAL(Pool site grid)"));
 }
 
 }  // namespace

@@ -71,12 +71,13 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   EXPECT_LT(rep["reconstruction"]["reprojection_rmse_px"].get<double>(), 0.5);
   EXPECT_EQ(rep["reconstruction"]["registered_images"].get<int>(), 21);
   // GCP-BA's datum from its own covariance: 21 RTK camera heights at 5 cm join the 5 GCPs' (5 cm:
-  // 2.2 cm alone), and the images were weighted at their a-posteriori sigma (below 0.5 px).
+  // 2.2 cm alone); the images weighed at 1 px (the default), their a-posteriori sigma below 0.5 px.
   const json georef = read_json_file(out / "georef/georef.json");
   EXPECT_NEAR(georef["control_datum_sigma_m"][2].get<double>(), 0.05 / std::sqrt(5.0), 1e-12);
   EXPECT_LT(georef["datum_sigma_m"][2].get<double>(), 0.8 * georef["control_datum_sigma_m"][2].get<double>());
   EXPECT_GT(georef["datum_sigma_m"][2].get<double>(), 0.05 / std::sqrt(5.0 + 21.0) * 0.5);
-  EXPECT_LT(georef["datum"]["adjusted_with_image_sigma_px"].get<double>(), 0.5);
+  EXPECT_EQ(georef["datum"]["adjusted_with_image_sigma_px"].get<double>(), 1.0);
+  EXPECT_LT(georef["datum"]["image_sigma_px"].get<double>(), 0.5);
   EXPECT_EQ(rep["georef"]["datum_sigma_m"], georef["datum_sigma_m"]);
 
   const PointCloud dense = read_cloud(out / "dense/dense.ply");

@@ -2,6 +2,7 @@
 #include <GeographicLib/Geocentric.hpp>
 #include <GeographicLib/LocalCartesian.hpp>
 #include <GeographicLib/TransverseMercator.hpp>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -130,6 +131,34 @@ TEST(Frame, ParseAndPrint) {
   EXPECT_THROW(Frame::parse("ENU(1,2)"), std::invalid_argument);
   EXPECT_THROW(Frame::parse("ENU(a,2,3)"), std::invalid_argument);
   EXPECT_THROW(Frame::parse("Lambert93"), std::invalid_argument);
+}
+
+// A mine's own grid, named and unanchored: printed and parsed with its name as written, equal only
+// to the same name, identity to itself and no conversion to any other frame (the message says
+// why); a name that could not stand in a CSV comment or a WKT string is refused.
+TEST(FrameLocal, NamedGridWithoutAnAnchor) {
+  const Frame f = Frame::local("Mine Grid 2019");
+  EXPECT_EQ(f.kind(), FrameKind::Local);
+  EXPECT_EQ(f.to_string(), "LOCAL(Mine Grid 2019)");
+  EXPECT_EQ(Frame::parse("  local( Mine Grid 2019 ) "), f);
+  EXPECT_EQ(Frame::parse(f.to_string()), f);
+  EXPECT_FALSE(Frame::parse("LOCAL(mine grid 2019)") == f) << "names are compared as written";
+  EXPECT_EQ(Frame::parse("local"), Frame::unknown()) << "a bare 'local' names no grid: unknown, as before";
+  EXPECT_TRUE(f.is_named());
+  EXPECT_FALSE(f.is_georeferenced());
+  EXPECT_EQ(f.epsg(), 0);
+  const Eigen::Vector3d p(1234.5, -987.25, 310.0);
+  EXPECT_EQ(FrameConverter(f, Frame::local("Mine Grid 2019"))(p), p);
+  for (const Frame& other : {Frame::local("Plant grid"), Frame::enu({47.5, 19.04, 110}), Frame::utm(34, true), Frame::unknown()}) {
+    try {
+      FrameConverter c(f, other);
+      ADD_FAILURE() << "converted to " << other.to_string();
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(other.kind() == FrameKind::Unknown ? "cannot convert" : "no geodetic anchor")) << other.to_string();
+    }
+  }
+  for (const char* bad : {"LOCAL()", "LOCAL(a,b)", "LOCAL(grid \"1\")", "LOCAL(x(1))"}) EXPECT_THROW(Frame::parse(bad), std::invalid_argument) << bad;
+  EXPECT_THROW(Frame::local(std::string(65, 'g')), std::invalid_argument);
 }
 
 // Any other EPSG CRS goes through PROJ (core/src/proj_crs.cpp); each case below is checked

@@ -132,7 +132,7 @@ TEST(Las, ReadsALas14Format6FileWithWkt) {
 // classification kept, the frame (ENU, UTM, WGS84 in degrees) as written.
 TEST(Las, WriteReadRoundTrip) {
   TempDir dir;
-  for (const Frame& f : {Frame::enu({47.5, 19.04, 110}), Frame::utm(34, false), Frame::wgs84()}) {
+  for (const Frame& f : {Frame::enu({47.5, 19.04, 110}), Frame::utm(34, false), Frame::wgs84(), Frame::local("Mine Grid 2019")}) {
     PointCloud c;
     c.frame = f;
     const bool deg = f.kind() == FrameKind::Wgs84;

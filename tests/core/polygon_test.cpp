@@ -80,6 +80,16 @@ TEST(FuzzFindings, EachIsAnInputError) {
   PITLAB_EXPECT_INPUT_ERROR(read_polygon(dir / "n.geojson"), "n.geojson", "no coordinates");
   test::write_file(dir / "images.csv", "name,lat_deg,lon_deg,h_m\na.jpg,47,800001,500\n");
   PITLAB_EXPECT_INPUT_ERROR(read_image_list(dir / "images.csv"), "images.csv:2", "longitude 800001 outside [-180, 180]");
+  // Positions in a site's own grid are kept in it (issue 27: they were refused); an unnamed one
+  // is still refused, naming the forms a frame can take.
+  test::write_file(dir / "local.csv", "# frame: LOCAL(Mine Grid)\nname,x_m,y_m,z_m\na.jpg,5012.5,8120.25,412.0\n");
+  const ImageList local = read_image_list(dir / "local.csv");
+  EXPECT_EQ(local.frame, Frame::local("Mine Grid"));
+  ASSERT_EQ(local.images.size(), 1u);
+  ASSERT_TRUE(local.images[0].position);
+  EXPECT_EQ(*local.images[0].position, Eigen::Vector3d(5012.5, 8120.25, 412.0));
+  test::write_file(dir / "unnamed.csv", "# frame: local\nname,x_m,y_m,z_m\na.jpg,1,2,3\n");
+  PITLAB_EXPECT_INPUT_ERROR(read_image_list(dir / "unnamed.csv"), "unnamed.csv", "LOCAL(name)");
   test::write_file(dir / "c.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
                                   "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n1 2 3 1e10 -5 nan\n");
   const PointCloud c = read_ply(dir / "c.ply");

@@ -83,6 +83,24 @@ TEST(GeoTiff, EnuFrameRoundTripsExactly) {
   EXPECT_EQ(read_geotiff(dir / "e.tif").frame, f);  // the height is kept via PITLAB_FRAME
 }
 
+// A local grid's raster carries an engineering CRS (LOCAL_CS, metres) that GDAL tools show, and
+// reads back as the same frame: through pitlab's own tag, and through the CRS alone (as another
+// tool's GeoTIFF, with a name holding characters a frame name cannot: kept as '_').
+TEST(GeoTiff, LocalGridRoundTripsAsAnEngineeringCrs) {
+  TempDir dir;
+  const Frame f = Frame::local("Mine Grid 2019");
+  write_geotiff(dir / "l.tif", sample_raster(f));
+  EXPECT_EQ(read_geotiff(dir / "l.tif").frame, f);
+  OGRSpatialReference srs;
+  ASSERT_EQ(srs.SetLocalCS("Site (B) grid"), OGRERR_NONE);
+  srs.SetLinearUnits(SRS_UL_METER, 1.0);
+  char* wkt = nullptr;
+  srs.exportToWkt(&wkt);
+  EXPECT_EQ(frame_of_wkt(wkt), Frame::local("Site _B_ grid"));
+  CPLFree(wkt);
+  EXPECT_THAT(crs_wkt(f), ::testing::HasSubstr("LOCAL_CS[\"Mine Grid 2019\""));
+}
+
 TEST(GeoTiff, MissingCrsIsAnError) {
   TempDir dir;
   GDALAllRegister();

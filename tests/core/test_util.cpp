@@ -1,3 +1,4 @@
+#include <cstdlib>
 #include "test_util.hpp"
 
 #include <atomic>
@@ -20,6 +21,7 @@ TempDir::TempDir() {
 }
 
 TempDir::~TempDir() {
+  if (std::getenv("PITLAB_KEEP_TEST_DIRS")) return;  // to look at a test's files afterwards
   std::error_code ec;
   fs::remove_all(path_, ec);
 }

@@ -33,7 +33,7 @@ std::vector<Wave> texture_waves() {
   std::vector<Wave> w;
   for (int i = 0; i < 24; ++i) {
     const double lambda = 0.1 + 0.5 * u(rng);  // metres: 3 to 18 pixels at 3.3 cm GSD
-    Eigen::Vector3d d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    const Eigen::Vector3d d = test::draws(u, u, u, rng) - Eigen::Vector3d::Constant(0.5);
     w.push_back({d.normalized() * (2 * 3.14159265358979 / lambda), 2 * 3.14159265358979 * u(rng), 0.5 + u(rng)});
   }
   return w;

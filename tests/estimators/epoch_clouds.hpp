@@ -39,7 +39,7 @@ inline PointCloud sample_surface(const Mesh& mesh, const Frame& frame, double de
   c.positions.reserve(n);
   while (c.positions.size() < n) {
     const double x = ux(rng), y = uy(rng);
-    if (const auto z = s.height(x, y)) c.positions.emplace_back(x + noise(rng), y + noise(rng), *z + noise(rng));
+    if (const auto z = s.height(x, y)) c.positions.push_back(Eigen::Vector3d(x, y, *z) + test::draws(noise, noise, noise, rng));
   }
   return c;
 }

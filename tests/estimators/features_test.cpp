@@ -48,7 +48,7 @@ TEST(Features, KeypointsAreUnbiasedOnBlobsAtKnownCentres) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Eigen::Vector2d> centres;
   for (int gy = 0; gy < 8; ++gy)
-    for (int gx = 0; gx < 12; ++gx) centres.emplace_back(25 + gx * 48 + u(rng), 25 + gy * 48 + u(rng));
+    for (int gx = 0; gx < 12; ++gx) centres.push_back(Eigen::Vector2d(25 + gx * 48, 25 + gy * 48) + test::draws(u, u, rng));
   cv::Mat img(400, 600, CV_8UC1);
   for (int y = 0; y < img.rows; ++y)
     for (int x = 0; x < img.cols; ++x) {
@@ -105,13 +105,14 @@ TEST(Matching, EpipolarRansacSeparatesTrueFromCorruptedMatches) {
   b.descriptors.create(400, 128, CV_32F);
   std::vector<bool> corrupted;
   for (int k = 0; k < 400; ++k) {
-    const Eigen::Vector3d p(ux(rng), ux(rng) * 0.75, uz(rng));
+    const Eigen::Vector3d p = test::draws(ux, ux, uz, rng).cwiseProduct(Eigen::Vector3d(1.0, 0.75, 1.0));
     const Eigen::Vector3d ca(p.x(), -p.y(), 50 - p.z()), cb(p.x() - 10, -p.y(), 50 - p.z());  // nadir cameras
     const Eigen::Vector2d xa = *cam.project(ca), xb = *cam.project(cb);
-    a.xy.emplace_back(float(xa.x() + noise(rng)), float(xa.y() + noise(rng)));
+    a.xy.push_back((xa + test::draws(noise, noise, rng)).cast<float>());
     const bool bad = k % 5 == 0;
     corrupted.push_back(bad);
-    b.xy.emplace_back(bad ? Eigen::Vector2f(float(upx(rng)), float(upx(rng) * 0.75)) : Eigen::Vector2f(float(xb.x() + noise(rng)), float(xb.y() + noise(rng))));
+    b.xy.push_back(bad ? Eigen::Vector2f(test::draws(upx, upx, rng).cwiseProduct(Eigen::Vector2d(1.0, 0.75)).cast<float>())
+                       : Eigen::Vector2f((xb + test::draws(noise, noise, rng)).cast<float>()));
     for (int d = 0; d < 128; ++d) {
       const float v = static_cast<float>(std::abs(desc(rng)));
       a.descriptors.at<float>(k, d) = v;

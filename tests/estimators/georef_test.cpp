@@ -121,66 +121,73 @@ TEST(Georef, AWrongTargetMeasurementIsLeftOut) {
 // GCP-BA's stated datum (bundle.hpp datum_covariance) against the truth over independent surveys
 // of one block: tie points observed and targets marked with 0.1 px noise (the default pool's
 // reprojection RMSE is 0.12 px), GCPs surveyed with 2 / 4 cm and the cameras' RTK positions drawn
-// with 2.5 / 5 cm, each prior at its stated sigma. An adjustment that weighs pixels as it weighs
-// the priors' metres (1 px: 10 times the noise) lets the priors' noise bend the block: its datum
-// errors' RMS over the stated sigma was 1.05-1.36 per parameter (tilts 1.27 / 1.36, scale 1.31), which is
-// why georeference() adjusts again with the images' a-posteriori sigma.
-// The truth is each draw's actual datum error: the small-angle similarity of the adjusted tie
-// points' errors (adjusted - true) about their centroid, fitted here. Over 100 draws the RMS of
-// error / stated sigma estimates 1 with a sd of 1 / sqrt(200) = 7 %: [0.8, 1.25] is about three of
-// them. The stated height sigma must be below the control's alone (4 / sqrt 8 = 1.4 cm): the
-// cameras' RTK heights add to it.
+// with 2.5 / 5 cm, each prior at its stated sigma. The truth is each draw's actual datum error:
+// the small-angle similarity of the adjusted tie points' errors (adjusted - true) about their
+// centroid, fitted here. Both ways of weighing the images: at 1 px (the default: 10 times the
+// noise, so the estimate is not the best-weighted one and its covariance is the sandwich; the
+// plain inverse at the a-posteriori sigma gave 1.05-1.36 here, tilts 1.27 / 1.36, scale 1.31), and
+// adjusted again at the a-posteriori sigma. Over 100 draws the RMS of error / stated sigma
+// estimates 1 with a sd of 1 / sqrt(200) = 7 %: [0.8, 1.25] is about three of them. The stated
+// height sigma must be below the control's alone (4 / sqrt 8 = 1.4 cm): the cameras' RTK heights
+// add to it.
 TEST(Georef, GcpBundleStatesItsDatumSigmaAsTheSurveysScatter) {
   const Block base = make_block(11);
-  std::mt19937_64 rng(12);
-  std::normal_distribution<double> px(0.0, 0.1), gh(0.0, 0.02), gv(0.0, 0.04), ch(0.0, 0.025), cv(0.0, 0.05);
-  constexpr int kDraws = 100;
   const char* names[] = {"omega_x", "omega_y", "omega_z", "t_x", "t_y", "t_z", "ln_scale"};
-  Eigen::Matrix<double, 7, 1> sum_sq = Eigen::Matrix<double, 7, 1>::Zero();
-  double stated_z = 0.0, image_sigma = 0.0;
   // The tie points seen in at least 2 images (the rest fix nothing, and the datum leaves them out).
   std::vector<int> views(base.truth.points.size(), 0);
   for (const auto& ob : base.truth.observations) ++views[static_cast<std::size_t>(ob.point)];
   const auto tied = static_cast<int>(std::count_if(views.begin(), views.end(), [](int v) { return v >= 2; }));
   ASSERT_GT(tied, 150);
-  for (int draw = 0; draw < kDraws; ++draw) {
-    Block b = base;
-    for (auto& ob : b.free.observations) ob.pixel += test::draws(px, px, rng);
-    for (std::size_t k = 0; k < b.gcps.points.size(); ++k) b.gcps.points[k].position = b.true_targets[k] + test::draws(gh, gh, gv, rng);
-    for (auto& ob : b.observations) ob.pixel = ob.predicted + test::draws(px, px, rng);
-    GeorefOptions o;
-    o.method = GeorefMethod::GcpBundle;
-    for (std::size_t i = 0; i < b.truth.poses.size(); ++i)
-      o.centre_priors.push_back({static_cast<int>(i), b.truth.poses[i].centre + test::draws(ch, ch, cv, rng), {0.025, 0.025, 0.05}});
-    const GeorefResult r = georeference(b.free, b.gcps, b.observations, o);
-    ASSERT_TRUE(r.datum) << "draw " << draw;
-    const DatumCovariance& d = *r.datum;
-    ASSERT_EQ(d.points, tied);
-    EXPECT_NEAR(d.image_sigma_px, 0.1, 0.015) << "the a-posteriori sigma of one image coordinate";
-    Eigen::Matrix<double, 7, 7> n = Eigen::Matrix<double, 7, 7>::Zero();
-    Eigen::Matrix<double, 7, 1> rhs = Eigen::Matrix<double, 7, 1>::Zero();
-    for (std::size_t i = 0; i < b.truth.points.size(); ++i) {
-      if (views[i] < 2) continue;
-      const Eigen::Vector3d dx = r.model.points[i] - b.truth.points[i];
-      const Eigen::Vector3d c = r.model.points[i] - d.centre_m;
-      Eigen::Matrix<double, 3, 7> a;
-      a << 0, c.z(), -c.y(), 1, 0, 0, c.x(), -c.z(), 0, c.x(), 0, 1, 0, c.y(), c.y(), -c.x(), 0, 0, 0, 1, c.z();
-      n += a.transpose() * a, rhs += a.transpose() * dx;
+  for (const bool reweight : {false, true}) {
+    std::mt19937_64 rng(12);
+    std::normal_distribution<double> px(0.0, 0.1), gh(0.0, 0.02), gv(0.0, 0.04), ch(0.0, 0.025), cv(0.0, 0.05);
+    constexpr int kDraws = 100;
+    Eigen::Matrix<double, 7, 1> sum_sq = Eigen::Matrix<double, 7, 1>::Zero();
+    double stated_z = 0.0, image_sigma = 0.0;
+    for (int draw = 0; draw < kDraws; ++draw) {
+      Block b = base;
+      for (auto& ob : b.free.observations) ob.pixel += test::draws(px, px, rng);
+      for (std::size_t k = 0; k < b.gcps.points.size(); ++k) b.gcps.points[k].position = b.true_targets[k] + test::draws(gh, gh, gv, rng);
+      for (auto& ob : b.observations) ob.pixel = ob.predicted + test::draws(px, px, rng);
+      GeorefOptions o;
+      o.method = GeorefMethod::GcpBundle;
+      o.reweight_images = reweight;
+      for (std::size_t i = 0; i < b.truth.poses.size(); ++i)
+        o.centre_priors.push_back({static_cast<int>(i), b.truth.poses[i].centre + test::draws(ch, ch, cv, rng), {0.025, 0.025, 0.05}});
+      const GeorefResult r = georeference(b.free, b.gcps, b.observations, o);
+      ASSERT_TRUE(r.datum) << "draw " << draw;
+      const DatumCovariance& d = *r.datum;
+      ASSERT_EQ(d.points, tied);
+      // The a-posteriori sigma of one image coordinate: the noise's 0.1 px, more where pixels weigh
+      // little against the priors, whose pull the residuals then take up (0.124 px at 1 px).
+      EXPECT_NEAR(d.image_sigma_px, reweight ? 0.1 : 0.12, reweight ? 0.015 : 0.03);
+      // The weight the final adjustment used: 1 px, or the first (1 px) adjustment's a-posteriori sigma.
+      EXPECT_NEAR(r.image_sigma_px, reweight ? 0.12 : 1.0, 0.03);
+      Eigen::Matrix<double, 7, 7> n = Eigen::Matrix<double, 7, 7>::Zero();
+      Eigen::Matrix<double, 7, 1> rhs = Eigen::Matrix<double, 7, 1>::Zero();
+      for (std::size_t i = 0; i < b.truth.points.size(); ++i) {
+        if (views[i] < 2) continue;
+        const Eigen::Vector3d dx = r.model.points[i] - b.truth.points[i];
+        const Eigen::Vector3d c = r.model.points[i] - d.centre_m;
+        Eigen::Matrix<double, 3, 7> a;
+        a << 0, c.z(), -c.y(), 1, 0, 0, c.x(), -c.z(), 0, c.x(), 0, 1, 0, c.y(), c.y(), -c.x(), 0, 0, 0, 1, c.z();
+        n += a.transpose() * a, rhs += a.transpose() * dx;
+      }
+      const Eigen::Matrix<double, 7, 1> error = n.ldlt().solve(rhs);
+      for (int k = 0; k < 7; ++k) sum_sq(k) += error(k) * error(k) / d.covariance(k, k);
+      stated_z += std::sqrt(d.covariance(5, 5)) / kDraws;
+      image_sigma += d.image_sigma_px / kDraws;
     }
-    const Eigen::Matrix<double, 7, 1> error = n.ldlt().solve(rhs);
-    for (int k = 0; k < 7; ++k) sum_sq(k) += error(k) * error(k) / d.covariance(k, k);
-    stated_z += std::sqrt(d.covariance(5, 5)) / kDraws;
-    image_sigma += d.image_sigma_px / kDraws;
+    const char* mode = reweight ? "reweighted" : "at 1 px";
+    for (int k = 0; k < 7; ++k) {
+      const double rms = std::sqrt(sum_sq(k) / kDraws);
+      std::printf("%s: %s: RMS(error / sigma) %.3f\n", mode, names[k], rms);
+      EXPECT_GT(rms, 0.8) << mode << ", " << names[k] << ": the stated sigma is too wide";
+      EXPECT_LT(rms, 1.25) << mode << ", " << names[k] << ": the stated sigma is too narrow";
+    }
+    std::printf("%s: image sigma %.4g px, stated t_z sigma %.4f m (the control alone: %.4f m)\n", mode, image_sigma, stated_z, 0.04 / std::sqrt(8.0));
+    EXPECT_LT(stated_z, 0.04 / std::sqrt(8.0)) << mode << ": the RTK camera priors' share is missing from the stated datum";
   }
-  for (int k = 0; k < 7; ++k) {
-    const double rms = std::sqrt(sum_sq(k) / kDraws);
-    std::printf("%s: RMS(error / sigma) %.3f\n", names[k], rms);
-    EXPECT_GT(rms, 0.8) << names[k] << ": the stated sigma is too wide";
-    EXPECT_LT(rms, 1.25) << names[k] << ": the stated sigma is too narrow";
-  }
-  std::printf("image sigma %.4g px\n", image_sigma);
-  std::printf("stated t_z sigma %.4f m (the control alone: %.4f m)\n", stated_z, 0.04 / std::sqrt(8.0));
-  EXPECT_LT(stated_z, 0.04 / std::sqrt(8.0)) << "the RTK camera priors' share is missing from the stated datum";
 }
 
 TEST(Georef, TooFewObservedControlPointsAreNamed) {

@@ -45,7 +45,7 @@ Similarity3 truth_transform() {
 std::vector<Eigen::Vector3d> gcp_positions(std::mt19937_64& rng, int n) {
   std::uniform_real_distribution<double> ux(-200, 200), uy(-150, 150), uz(-15, 15);
   std::vector<Eigen::Vector3d> out;
-  for (int i = 0; i < n; ++i) out.emplace_back(ux(rng), uy(rng), uz(rng));
+  for (int i = 0; i < n; ++i) out.push_back(test::draws(ux, uy, uz, rng));
   return out;
 }
 
@@ -59,7 +59,7 @@ std::vector<PointPair> noisy_pairs(std::mt19937_64& rng, const Similarity3& t, c
     p.src_sigma = Eigen::Vector3d::Constant(0.01);
     p.dst_sigma = Eigen::Vector3d(0.025, 0.025, 0.05);
     p.src = inv * enu[i] + 0.01 * test::draws(g, g, g, rng) / t.scale;
-    p.dst = enu[i] + Eigen::Vector3d(0.025 * g(rng), 0.025 * g(rng), 0.05 * g(rng));
+    p.dst = enu[i] + test::draws(g, g, g, rng).cwiseProduct(Eigen::Vector3d(0.025, 0.025, 0.05));
     out.push_back(p);
   }
   return out;

@@ -26,7 +26,7 @@ PointCloud noisy_surface(F f, double size, double density, double sigma, std::ui
   const auto n = static_cast<std::size_t>(density * size * size);
   for (std::size_t i = 0; i < n; ++i) {
     const double x = u(rng), y = u(rng);
-    c.positions.emplace_back(x + noise(rng), y + noise(rng), f(x, y) + offset + noise(rng));
+    c.positions.push_back(Eigen::Vector3d(x, y, f(x, y) + offset) + test::draws(noise, noise, noise, rng));
   }
   return c;
 }
@@ -399,7 +399,10 @@ TEST(M3C2, NormalsFollowTheChosenOrientation) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 4.0);
   PointCloud wall;
-  for (int i = 0; i < 4000; ++i) wall.positions.emplace_back(0.0, u(rng), u(rng));
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector2d yz = test::draws(u, u, rng);
+    wall.positions.emplace_back(0.0, yz.x(), yz.y());
+  }
   PointCloud moved = wall;
   for (auto& p : moved.positions) p.x() += 0.3;
   M3C2Options o;

@@ -39,7 +39,7 @@ Reconstruction small_model() {
     comp.images.push_back(i);
   }
   for (int k = 0; k < 30; ++k) {
-    m.points.emplace_back(u(rng), u(rng), u(rng) * 0.2);
+    m.points.push_back(test::draws(u, u, u, rng).cwiseProduct(Eigen::Vector3d(1.0, 1.0, 0.2)));
     for (int i = 0; i < 4; ++i)
       if ((k + i) % 3 != 0) m.observations.push_back({i, k, Eigen::Vector2d(100 + k, 50 + 7 * i)});
   }
@@ -162,7 +162,7 @@ TEST(BundlerImport, PosesAndImagePositionsFollowBundlersConventions) {
   std::vector<Eigen::Vector3d> points;
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-8, 8);
-  for (int k = 0; k < 25; ++k) points.emplace_back(u(rng) + 6, u(rng), 0.3 * u(rng));
+  for (int k = 0; k < 25; ++k) points.push_back(test::draws(u, u, u, rng).cwiseProduct(Eigen::Vector3d(1.0, 1.0, 0.3)) + Eigen::Vector3d(6, 0, 0));
   std::string bundle = fmt::format("# Bundle file v0.3\n{} {}\n", 4, points.size());
   std::vector<Eigen::Matrix3d> Rb;
   std::vector<Eigen::Vector3d> tb;
@@ -272,7 +272,7 @@ TEST(OpenSfmImport, PosesCameraAndTracksFollowOpenSfmsConventions) {
   std::uniform_real_distribution<double> u(-10, 10);
   std::size_t kept = 0;
   for (int k = 0; k < 30; ++k) {
-    const Eigen::Vector3d X(u(rng) + 7, u(rng), 0.2 * u(rng));
+    const Eigen::Vector3d X = test::draws(u, u, u, rng).cwiseProduct(Eigen::Vector3d(1.0, 1.0, 0.2)) + Eigen::Vector3d(7, 0, 0);
     points[std::to_string(100 + k)] = {{"coordinates", {X.x(), X.y(), X.z()}}, {"color", {200, 100, 50}}};
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d xc = truth[static_cast<std::size_t>(i)].world_from_cam.transpose() * (X - truth[static_cast<std::size_t>(i)].centre);

@@ -37,7 +37,7 @@ SyntheticBlock synthetic_block(const Camera& seen_by, const Camera& assumed, con
       const auto px = seen_by.project(truth[im].cam_from_world_point(x));
       if (!px || !seen_by.in_image(*px)) continue;
       feature_of[static_cast<std::size_t>(pt)][im] = static_cast<int>(feats[im].xy.size());
-      feats[im].xy.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
+      feats[im].xy.push_back((*px + test::draws(noise, noise, rng)).cast<float>());
     }
   }
   for (const auto& [i, j] : exhaustive_pairs(static_cast<int>(truth.size()))) {
@@ -136,7 +136,7 @@ TEST(SfmComponents, TwoDisjointBlocksGiveTwoComponents) {
         const auto px = cam.project(poses[im].cam_from_world_point(x));
         if (!px || !cam.in_image(*px)) continue;
         ids[im] = static_cast<int>(feats[im].xy.size());
-        feats[im].xy.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
+        feats[im].xy.push_back((*px + test::draws(noise, noise, rng)).cast<float>());
       }
       feature_of.push_back(ids);
     }

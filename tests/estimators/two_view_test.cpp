@@ -37,8 +37,8 @@ TEST(TwoView, RecoversRelativePoseAndStructure) {
     const Eigen::Vector3d p = test::draws(ux, uy, uz, rng);
     const auto xa = cam.project(a.cam_from_world_point(p)), xb = cam.project(b.cam_from_world_point(p));
     if (!cam.in_image(*xa) || !cam.in_image(*xb)) continue;
-    fa.xy.emplace_back(float(xa->x() + noise(rng)), float(xa->y() + noise(rng)));
-    fb.xy.emplace_back(float(xb->x() + noise(rng)), float(xb->y() + noise(rng)));
+    fa.xy.push_back((*xa + test::draws(noise, noise, rng)).cast<float>());
+    fb.xy.push_back((*xb + test::draws(noise, noise, rng)).cast<float>());
     const int idx = static_cast<int>(fa.xy.size()) - 1;
     pair.matches.emplace_back(idx, idx);
     truth.push_back(p);

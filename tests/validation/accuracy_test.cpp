@@ -57,7 +57,7 @@ TEST(Accuracy, NormalityTestSeparatesNormalFromSkewed) {
   std::normal_distribution<double> g(0.0, 0.03);
   std::exponential_distribution<double> x(20.0);
   std::vector<Eigen::Vector3d> e;
-  for (int i = 0; i < 5000; ++i) e.emplace_back(g(rng), g(rng), x(rng));
+  for (int i = 0; i < 5000; ++i) e.push_back(test::draws(g, g, x, rng));
   const AccuracyReport r = accuracy_of(e);
   EXPECT_GT(r.x.normal_p, 0.001);
   EXPECT_LT(r.z.normal_p, 1e-9);

@@ -16,6 +16,11 @@
 //              northing or latitude (GIS order whatever the CRS's own axis order), z = ellipsoidal
 //              height on the CRS's own datum. A datum change is whatever operation PROJ chooses
 //              without network grids (Frame::epsg_operation names it and its accuracy).
+//   Local    : a named engineering grid with no geodetic anchor (a mine's or a site's own
+//              coordinate system, "LOCAL(name)"): x, y horizontal and z up in metres, as the site
+//              defines them. Coordinates in one Local frame are compared and adjusted as they are
+//              (GNSS priors, GCPs, DEMs, volumes); no conversion to or from any other frame exists,
+//              since the grid's relation to the earth is not known to pitlab.
 //   Unknown  : a model frame with no georeference (e.g. an SfM reconstruction before Helmert).
 #pragma once
 
@@ -35,7 +40,7 @@ struct Geodetic {
   double h_m = 0.0;      // height above the ellipsoid
 };
 
-enum class FrameKind { Unknown, LocalEnu, Ecef, Wgs84, Utm, Epsg };
+enum class FrameKind { Unknown, LocalEnu, Ecef, Wgs84, Utm, Epsg, Local };
 
 class Frame {
  public:
@@ -52,17 +57,27 @@ class Frame {
   // give those frames. Throws std::invalid_argument for an unknown code or a vertical or
   // compound CRS.
   static Frame epsg(int code);
+  // A local engineering grid by its name: 1-64 characters of letters, digits, space, '_', '-', '.'
+  // (so that it can stand in a CSV comment, a PLY header and a WKT string); throws
+  // std::invalid_argument otherwise.
+  static Frame local(std::string_view name);
 
   // Parses the forms printed by to_string() plus EPSG codes: "ENU(39.13,27.58,250)", "ECEF",
   // "EPSG:4978", "WGS84", "EPSG:4979", "EPSG:4326", "UTM35N", "UTM 35S", "EPSG:32635", any other
-  // "EPSG:<code>" (through PROJ, e.g. "EPSG:27700"), "unknown".
+  // "EPSG:<code>" (through PROJ, e.g. "EPSG:27700"), "LOCAL(mine grid)" (the name as written),
+  // "unknown".
   // Throws std::invalid_argument with the reason; callers add the file/field location.
   static Frame parse(std::string_view text);
   // The same, reporting a bad name as an InputError at `where` (a file, line or key).
   static Frame parse(std::string_view text, const Location& where);
 
   FrameKind kind() const { return kind_; }
-  bool is_georeferenced() const { return kind_ != FrameKind::Unknown; }
+  // Whether the frame is tied to the earth (convertible to the others); a Local grid is not.
+  bool is_georeferenced() const { return kind_ != FrameKind::Unknown && kind_ != FrameKind::Local; }
+  // Whether coordinates in it can be placed at all: every frame but Unknown (a Local grid's
+  // coordinates compare with others in the same grid).
+  bool is_named() const { return kind_ != FrameKind::Unknown; }
+  const std::string& local_name() const { return name_; }  // Local only
   const Geodetic& anchor() const { return anchor_; }  // LocalEnu only
   int utm_zone() const { return zone_; }              // Utm only
   bool utm_north() const { return north_; }           // Utm only
@@ -88,6 +103,7 @@ class Frame {
   bool north_ = true;
   int code_ = 0;            // Epsg
   bool geographic_ = false; // Epsg
+  std::string name_;        // Local
 };
 
 // Geocentric (EPSG:4978) from geodetic and back.
@@ -131,7 +147,7 @@ class LocalEnu {
 };
 
 // Converts 3D coordinates from one georeferenced frame to another (exactly, through ECEF).
-// Throws pitlab::Error if either frame is Unknown and the frames differ.
+// Throws pitlab::Error if either frame is Unknown or Local and the frames differ.
 class FrameConverter {
  public:
   FrameConverter(const Frame& from, const Frame& to);

@@ -61,9 +61,9 @@ struct BundleOptions {
   RobustLoss loss = RobustLoss::Cauchy;
   double loss_px = 1.0;             // scale of the robust loss
   // The image coordinates' sigma, px: the observations' weight against the priors' (whose sigmas
-  // are their own). 1 px weighs pixels as the priors' sigmas; GCP-BA sets the a-posteriori sigma
-  // of a first adjustment (georef.hpp), so that 0.2 px observations are not outweighed by metre-
-  // scale priors.
+  // are their own). 1 px (the default, Metashape's default tie-point accuracy) weighs them below
+  // their typical 0.1-0.3 px residuals; GCP-BA can set a first adjustment's a-posteriori sigma
+  // (georef.hpp reweight_images).
   double image_sigma_px = 1.0;
   bool refine_focal = false, refine_principal_point = false, refine_radial = false;  // radial: k1, k2
   // Gauge. A free network has 7 degrees of freedom: `fixed_images` hold their whole pose (frame),
@@ -97,9 +97,10 @@ BundleReport bundle_adjust(BundleProblem& problem, const BundleOptions& options 
 // `options`. Weights: the priors' stated sigmas (centre and point priors are independent, as
 // bundle.hpp's residuals assume: a GNSS bias common to a flight is not in them), and the image
 // coordinates' a-posteriori sigma from the observations' residuals (observations beyond 3 loss
-// scales left out). The covariance is that of the adjustment weighted so: where
-// options.image_sigma_px is far from the a-posteriori sigma, the adjustment was not (re-adjust
-// with it, as georeference() does) and the statement is optimistic. Parameters [omega_x, omega_y, omega_z (rad, small rotation), t_x, t_y, t_z
+// scales left out). Where options.image_sigma_px (the weight the adjustment used) is not that
+// a-posteriori sigma, the estimate is not the best-weighted one and its covariance is the
+// sandwich H^-1 J^T D J H^-1 (H = J^T J with the adjustment's weights, D the whitened residuals'
+// true variances): honest for the adjustment as run, not for a better-weighted one. Parameters [omega_x, omega_y, omega_z (rad, small rotation), t_x, t_y, t_z
 // (m), ln s], the rotation about `centre_m`, position-vector sign (dX = omega x (X - centre) + t +
 // s (X - centre)), in the problem's world frame. nullopt when the gauge is not held (no priors,
 // no fixed poses: a singular system) or fewer than 3 points.

@@ -36,8 +36,12 @@ struct GeorefOptions {
   HelmertOptions helmert;
   BundleOptions bundle;         // GcpBundle: fixed_images is ignored (the GCPs hold the gauge)
   // GcpBundle: adjust a second time with the image coordinates weighted by the first adjustment's
-  // a-posteriori sigma (bundle.image_sigma_px is the first's weight).
-  bool reweight_images = true;
+  // a-posteriori sigma (bundle.image_sigma_px is the first's weight). Off by default: weighed at
+  // 1 px, as Metashape's default tie-point accuracy weighs them, the GNSS and GCP priors keep more
+  // say over an image geometry whose errors are not only the residuals' (on the hand-made pool,
+  // tests/cli/handmade_test.cpp, the reweighted block sat 1.9 cm high, +1.28 % of the volume,
+  // against 0.5 cm, +0.31 %, at 1 px); the datum's covariance is honest for either (bundle.hpp).
+  bool reweight_images = false;
   std::vector<CentrePrior> centre_priors;  // GcpBundle: GNSS positions in the GCPs' frame, if any
   int min_views = 2;            // a target is triangulated from at least this many images
 };

@@ -95,11 +95,13 @@ Frame Frame::utm_for(const Geodetic& point) {
   return utm(GeographicLib::UTMUPS::StandardZone(point.lat_deg, point.lon_deg), point.lat_deg >= 0.0);
 }
 
+bool Frame::local_name_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == ' ' || c == '_' || c == '-' || c == '.'; }
+
 Frame Frame::local(std::string_view name) {
   const std::string_view n = trim(name);
   if (n.empty() || n.size() > 64) throw std::invalid_argument(fmt::format("local grid name '{}': 1-64 characters expected", name));
   for (const char c : n)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == ' ' || c == '_' || c == '-' || c == '.'))
+    if (!local_name_char(c))
       throw std::invalid_argument(fmt::format("local grid name '{}': only letters, digits, space, '_', '-' and '.' (not '{}')", name, c));
   Frame f;
   f.kind_ = FrameKind::Local;

@@ -75,7 +75,7 @@ Frame frame_of(const OGRSpatialReference& srs) {
     // (brackets, quotes, commas) as '_'.
     std::string name = srs.GetAttrValue("LOCAL_CS") ? srs.GetAttrValue("LOCAL_CS") : "";
     for (char& c : name)
-      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == ' ' || c == '_' || c == '-' || c == '.')) c = '_';
+      if (!Frame::local_name_char(c)) c = '_';
     if (name.size() > 64) name.resize(64);
     return Frame::local(name.empty() ? "unnamed" : name);
   }

@@ -160,10 +160,11 @@ GeorefResult georeference(const BundleProblem& model, const GcpSet& gcps, const 
     // component estimate, Forstner & Wrobel 2016 sec. 4.2.4): the images then hold the shape and
     // the priors the datum. Either way the datum's covariance is that of the adjustment as run
     // (datum_covariance's sandwich where the weights are not the a-posteriori ones).
-    if (const auto first = datum_covariance(b, bo, model.points.size()); first && o.reweight_images) {
-      bo.image_sigma_px = std::max(first->image_sigma_px, 0.01);  // exact synthetic marks: no weight beyond 0.01 px
-      bundle_adjust(b, bo);
-    }
+    if (o.reweight_images)
+      if (const auto first = datum_covariance(b, bo, model.points.size())) {
+        bo.image_sigma_px = std::max(first->image_sigma_px, 0.01);  // exact synthetic marks: no weight beyond 0.01 px
+        bundle_adjust(b, bo);
+      }
     r.datum = datum_covariance(b, bo, model.points.size());
     r.image_sigma_px = bo.image_sigma_px;
     // The GCP points were only for the adjustment: the model keeps its own points.

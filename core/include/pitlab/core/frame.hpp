@@ -61,6 +61,8 @@ class Frame {
   // (so that it can stand in a CSV comment, a PLY header and a WKT string); throws
   // std::invalid_argument otherwise.
   static Frame local(std::string_view name);
+  // Whether `c` may stand in a local grid's name (the rule Frame::local checks).
+  static bool local_name_char(char c);
 
   // Parses the forms printed by to_string() plus EPSG codes: "ENU(39.13,27.58,250)", "ECEF",
   // "EPSG:4978", "WGS84", "EPSG:4979", "EPSG:4326", "UTM35N", "UTM 35S", "EPSG:32635", any other

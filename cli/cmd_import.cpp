@@ -10,9 +10,10 @@
 //       RealityCapture, OpenMVG and COLMAP export it) the same way.
 //   opensfm RECONSTRUCTION_JSON [--tracks TRACKS_CSV] --images DIR [...as colmap] -o OUT
 //       OpenSfM's (OpenDroneMap's opensfm/) camera solution the same way.
-//   metashape CAMERAS_XML --images DIR [...as colmap] -o OUT
+//   metashape CAMERAS_XML --images DIR [...as colmap] [--to FRAME] -o OUT
 //       Agisoft Metashape's camera export the same way; its markers' projections become
-//       targets.csv (unless --targets measures pitlab's own), which pitlab georef reads.
+//       targets.csv (unless --targets measures pitlab's own), which pitlab georef reads; --to
+//       applies the chunk's own georeferencing (its transform) instead.
 //   odm PROJECT_DIR [--cloud PLY] [--to FRAME] -o OUT
 //       an OpenDroneMap point cloud in its UTM frame (odm_georeferencing/coords.txt) as OUT/cloud.ply.
 //   ply CLOUD --frame FRAME [--to FRAME] -o OUT
@@ -93,6 +94,8 @@ Runner add_import(CLI::App& app) {
   auto* metashape = sub->add_subcommand("metashape", "Agisoft Metashape's camera export (Agisoft XML) as a pitlab reconstruction folder");
   metashape->add_option("CAMERAS_XML", a->metashape_xml, "Metashape's cameras.xml (File > Export > Export Cameras, Agisoft XML)")->required();
   model_options(metashape, "GCP/check-point CSV: measure these targets in the images instead of using Metashape's markers", "");
+  metashape->add_option("--to", a->to, "apply the chunk's transform (Metashape's georeferencing) and write the poses in this frame: "
+                                      "ENU(lat,lon,h) or ECEF for a chunk in a geographic or projected CRS, LOCAL(name) for one in a local grid");
   auto* odm = sub->add_subcommand("odm", "an OpenDroneMap point cloud in its UTM frame");
   odm->add_option("PROJECT_DIR", a->project, "ODM project folder (odm_georeferencing/coords.txt)")->required();
   odm->add_option("--cloud", a->cloud, "the cloud (default: odm_filterpoints/point_cloud.ply)");
@@ -120,6 +123,7 @@ Runner add_import(CLI::App& app) {
                                        : is_bundler   ? estimators::reconstruction_from_bundler(a->bundle, a->list, images, frame)
                                        : is_metashape ? estimators::reconstruction_from_metashape(a->metashape_xml, images, frame, &ms, &marks)
                                                       : estimators::reconstruction_from_opensfm(a->opensfm_json, a->tracks, images, frame, &sfm);
+      if (is_metashape && !a->to.empty()) estimators::apply_metashape_chunk_transform(rec, ms, frame_option(a->to, "--to"), a->metashape_xml);
       // The images must be the camera's size (the model's intrinsics fit them).
       const auto& first = rec.images[static_cast<std::size_t>(rec.components.front().images.front())];
       const cv::Mat im = cv::imread(first.path.string(), cv::IMREAD_GRAYSCALE);
@@ -157,7 +161,8 @@ Runner add_import(CLI::App& app) {
                                                                  ms.rotation(1, 2), ms.rotation(2, 0), ms.rotation(2, 1), ms.rotation(2, 2)}},
                                                    {"translation", {ms.translation.x(), ms.translation.y(), ms.translation.z()}},
                                                    {"scale", ms.scale}, {"reference", ms.reference}}},
-                               {"note", "poses in the chunk's coordinates; pitlab georeferences them from the GCPs (targets.csv: Metashape's markers)"}};
+                               {"note", a->to.empty() ? "poses in the chunk's coordinates; pitlab georeferences them from the GCPs (targets.csv: Metashape's markers)"
+                                                      : "poses moved by the chunk's transform (Metashape's georeferencing) into " + rec.positions_frame.to_string()}};
       else if (!is_bundler) {
         rj["imported_from"] = {{"tool", "OpenSfM"}, {"model", fs::absolute(a->opensfm_json).string()}, {"reconstruction_json_fnv1a64", hash_of(a->opensfm_json)},
                                {"reconstructions_in_file", sfm.reconstructions}, {"observations", sfm.observations.size()}};
@@ -180,8 +185,9 @@ Runner add_import(CLI::App& app) {
         files.push_back(out / "fused.ply");
       }
       const auto& m = rec.components.front().model;
-      fmt::print("{}:  {} of {} images registered, {} points, reprojection RMSE {:.3f} px (pitlab's camera model), frame arbitrary\n",
-                 is_colmap ? "colmap" : is_bundler ? "bundler" : is_metashape ? "metashape" : "opensfm", m.registered(), rec.images.size(), m.points.size(), m.reprojection_rmse_px);
+      fmt::print("{}:  {} of {} images registered, {} points, reprojection RMSE {:.3f} px (pitlab's camera model), frame {}\n",
+                 is_colmap ? "colmap" : is_bundler ? "bundler" : is_metashape ? "metashape" : "opensfm", m.registered(), rec.images.size(), m.points.size(), m.reprojection_rmse_px,
+                 m.georeferenced ? rec.positions_frame.to_string() : "arbitrary");
       if (!a->targets.empty()) fmt::print("targets: {} target observations measured\n", targets.second);
       if (a->targets.empty() && !marks.empty()) fmt::print("targets: {} marker projections of Metashape's in targets.csv\n", marks.size());
       fmt::print("wrote:   {}\n", files.front().string());

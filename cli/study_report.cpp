@@ -1,6 +1,7 @@
 // The report stage of a study: reads the stages' files and compares them with the scene's truth
 // (docs/studies.md documents report.json, schema pitlab.report v1). The truth comes from the
 // scene stage (truth.json, dsm.tif) and the flight's truth/ folder, never from the estimate.
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
@@ -478,6 +479,46 @@ json helmert_truth_json(const json& helmert, const fs::path& model_json, const f
           {"parameters_within_95", n > 0 ? json(static_cast<double>(k) / n) : json(nullptr)}};
 }
 
+// GCP-BA's stated datum (georef.json `datum`: the 7 x 7 covariance of the block's error similarity
+// about its tie points' centroid c, estimators/bundle.hpp datum_covariance) against the block's
+// true error: the similarity that best maps the true camera centres onto the adjusted ones
+// (validation/poses.hpp, the inverse of truth_from_estimate), written in the datum's parameters,
+// omega (the rotation vector), t = E(c) - c (the error at the centroid) and ln s. The cameras move
+// with the block, so their similarity is its datum; what each camera has of its own (millimetres
+// with dozens of images tied together) averages out of the fit. Per parameter error / sigma and
+// the 95 % interval; the joint statement e^T C^-1 e <= chi^2_7(0.95) = 14.067.
+json datum_truth_json(const json& datum, const fs::path& model_json, const fs::path& truth_poses) {
+  const validation::PoseAccuracy pa =
+      validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(truth_poses), validation::PoseAlignment::Similarity);
+  const Similarity3 block = pa.truth_from_estimate.inverse();  // true -> adjusted
+  const auto c = datum.at("centre_m").get<std::vector<double>>();
+  const Eigen::Vector3d centre(c[0], c[1], c[2]);
+  const Eigen::AngleAxisd r(block.rotation);
+  Eigen::Matrix<double, 7, 1> e;
+  e << r.angle() * r.axis(), block * centre - centre, std::log(block.scale);
+  Eigen::Matrix<double, 7, 7> cov;
+  const auto rows = datum.at("covariance").get<std::vector<std::vector<double>>>();
+  for (int i = 0; i < 7; ++i)
+    for (int k = 0; k < 7; ++k) cov(i, k) = rows.at(static_cast<std::size_t>(i)).at(static_cast<std::size_t>(k));
+  static const std::array<const char*, 7> names{"rx", "ry", "rz", "tx", "ty", "tz", "scale"};
+  json ratio = json::object(), inside = json::object();
+  for (int i = 0; i < 7; ++i) {
+    const double sigma = std::sqrt(cov(i, i));
+    ratio[names[static_cast<std::size_t>(i)]] = e(i) / sigma;
+    inside[names[static_cast<std::size_t>(i)]] = std::abs(e(i)) <= 1.96 * sigma;
+  }
+  const double chi2 = e.dot(cov.ldlt().solve(e));
+  constexpr double kArcsec = 206264.80624709636;
+  return {{"definition", "GCP-BA's stated datum covariance against the similarity from the true onto the adjusted camera centres, "
+                         "in the datum's parameters about its centre: rotation vector (arcsec), error at the centre (m), ln s (ppm)"},
+          {"cameras", pa.compared},
+          {"error", {{"rotation_arcsec", {kArcsec * e(0), kArcsec * e(1), kArcsec * e(2)}}, {"translation_m", {e(3), e(4), e(5)}}, {"scale_ppm", 1e6 * e(6)}}},
+          {"error_sigmas", ratio},
+          {"within_95", inside},
+          {"chi2", chi2},
+          {"joint_within_95", chi2 <= 14.067}};
+}
+
 // The photogrammetric part of a rendered study's report for one flight (folder suffix "" or
 // "_epoch"): reconstruction, georeferencing, check and control points against the true targets,
 // dense cloud. The targets table goes to *targets_csv when given; *cloud_path is the cloud the
@@ -506,6 +547,8 @@ json photogrammetry_json(const Study& s, const fs::path& out, const json& truth,
   if (g.at("frame") == frame.to_string() && g.at("helmert").contains("rotation_matrix"))
     j["georef"]["helmert_truth"] = helmert_truth_json(g.at("helmert"), out / ("reconstruct" + suffix) / "reconstruction.json",
                                                       out / ("flight" + suffix) / "truth/poses.json");
+  if (g.at("frame") == frame.to_string() && g.contains("datum"))
+    j["georef"]["datum_truth"] = datum_truth_json(g["datum"], geo / "model/reconstruction.json", out / ("flight" + suffix) / "truth/poses.json");
   std::string csv;
   json t = targets_section(out / ("flight" + suffix), geo, frame, gsd_m, &csv);
   if (targets_csv) *targets_csv = csv;

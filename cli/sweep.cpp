@@ -49,7 +49,12 @@ const std::vector<std::string> kDefaultMetrics{
     "icp.registration_error_v_m", "m3c2.internal.interval_coverage", "m3c2.external_test.interval_coverage", "m3c2.ep.interval_coverage", "gsd_m",
     "georef.helmert_truth.within_95.tx", "georef.helmert_truth.within_95.ty", "georef.helmert_truth.within_95.tz",
     "georef.helmert_truth.within_95.rx", "georef.helmert_truth.within_95.ry", "georef.helmert_truth.within_95.rz",
-    "georef.helmert_truth.within_95.scale", "doming.dsm.dome_height_m", "doming.dsm.significant",
+    "georef.helmert_truth.within_95.scale", "georef.datum_truth.within_95.rx", "georef.datum_truth.within_95.ry",
+    "georef.datum_truth.within_95.rz", "georef.datum_truth.within_95.tx", "georef.datum_truth.within_95.ty", "georef.datum_truth.within_95.tz",
+    "georef.datum_truth.within_95.scale", "georef.datum_truth.joint_within_95", "georef.datum_truth.error_sigmas.rx",
+    "georef.datum_truth.error_sigmas.ry", "georef.datum_truth.error_sigmas.rz", "georef.datum_truth.error_sigmas.tx", "georef.datum_truth.error_sigmas.ty",
+    "georef.datum_truth.error_sigmas.tz", "georef.datum_truth.error_sigmas.scale",
+    "doming.dsm.dome_height_m", "doming.dsm.significant",
     "icp.truth.within_95.rx", "icp.truth.within_95.ry", "icp.truth.within_95.rz", "icp.truth.within_95.tx", "icp.truth.within_95.ty",
     "icp.truth.within_95.tz", "icp.truth.error_sigmas.rx", "icp.truth.error_sigmas.ry", "icp.truth.error_sigmas.rz", "icp.truth.error_sigmas.tx",
     "icp.truth.error_sigmas.ty", "icp.truth.error_sigmas.tz"};
@@ -439,7 +444,9 @@ std::string submit_slurm(const std::vector<Run>& runs, const fs::path& out, cons
 
 json collect(const fs::path& out) {
   const json plan = read_runs(out);
-  std::vector<std::string> metrics = plan.at("metrics").get<std::vector<std::string>>();
+  // A sweep that names no metrics takes this build's defaults, so that a newer pitlab collects
+  // what it now reports from an older sweep's runs.
+  std::vector<std::string> metrics = plan.at("config").contains("metrics") ? plan.at("metrics").get<std::vector<std::string>>() : kDefaultMetrics;
   json runs = json::array();
   int ok = 0, failed = 0, missing = 0;
   for (const auto& r : plan.at("runs")) {
@@ -524,6 +531,12 @@ json collect(const fs::path& out) {
     for (const auto& [p, unit] : {std::pair{"tx", "m"}, {"ty", "m"}, {"tz", "m"}, {"rx", "arcsec"}, {"ry", "arcsec"}, {"rz", "arcsec"}, {"scale", "ppm"}})
       binary(std::string("georef.helmert_truth.within_95.") + p, std::string("helmert_") + p,
              fmt::format("Helmert {} +- 1.96 sigma ({}, stated by the adjustment)", p, unit));
+    // GCP-BA's block: its datum covariance (the statement the volume carries), not the Helmert
+    // step's sigmas before the adjustment, which the helmert_ rows test.
+    for (const auto& [p, unit] : {std::pair{"rx", "rad"}, {"ry", "rad"}, {"rz", "rad"}, {"tx", "m"}, {"ty", "m"}, {"tz", "m"}, {"scale", "ln s"}})
+      binary(std::string("georef.datum_truth.within_95.") + p, std::string("datum_") + p,
+             fmt::format("GCP-BA datum {} +- 1.96 sigma ({}, georef.json datum covariance)", p, unit));
+    binary("georef.datum_truth.joint_within_95", "datum_joint", "GCP-BA datum, all 7 parameters: e^T C^-1 e <= chi^2_7(0.95)");
     for (const auto& [p, unit] : {std::pair{"rx", "deg"}, {"ry", "deg"}, {"rz", "deg"}, {"tx", "m"}, {"ty", "m"}, {"tz", "m"}})
       binary(std::string("icp.truth.within_95.") + p, std::string("icp_") + p,
              fmt::format("ICP {} +- 1.96 sigma ({}, icp.json's covariance)", p, unit));

@@ -44,8 +44,9 @@ target_link_libraries(sim_render_tests PRIVATE pitlab::sim pitlab::scenes opencv
 target_include_directories(sim_render_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 pitlab_add_test_exe(cli integration cli/cli_test.cpp cli/malformed_test.cpp core/test_util.cpp)
-target_link_libraries(cli_tests PRIVATE pitlab::core opencv_core opencv_imgcodecs)
-target_include_directories(cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# GeographicLib: the Metashape import's geocentric truth comes from it, not from pitlab's frames.
+target_link_libraries(cli_tests PRIVATE pitlab::core opencv_core opencv_imgcodecs ${GeographicLib_LIBRARIES})
+target_include_directories(cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 target_compile_definitions(cli_tests PRIVATE PITLAB_EXE="$<TARGET_FILE:pitlab>" PITLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests pitlab)
 

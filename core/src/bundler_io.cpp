@@ -5,9 +5,11 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
@@ -30,10 +32,9 @@ class Tokens {
     if (!fill()) throw InputError({path_.string(), line_}, fmt::format("the file ends where {} was expected", what));
     const std::string tok = next_;
     next_.clear();
-    char* end = nullptr;
-    const double x = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) throw InputError({path_.string(), line_}, fmt::format("{}: '{}' is not a finite number", what, tok));
-    return x;
+    const std::optional<double> x = finite_number(tok);
+    if (!x) throw InputError({path_.string(), line_}, fmt::format("{}: '{}' is not a finite number", what, tok));
+    return *x;
   }
   // A whole number in [lo, hi].
   long whole(const char* what, long lo, long hi) {

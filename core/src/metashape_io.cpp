@@ -150,6 +150,7 @@ MetashapeModel read_metashape_xml(const fs::path& path) {
       }
     }
   if (const auto t = chunk.get_child_optional("transform")) {
+    m.has_transform = true;
     if (const auto rot = t->get_optional<std::string>("rotation")) {
       const std::vector<double> v = r.numbers(*rot, "chunk/transform/rotation");
       if (v.size() != 9) r.fail("chunk/transform/rotation", "not 9 numbers");

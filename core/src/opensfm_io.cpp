@@ -5,12 +5,14 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "pitlab/core/config.hpp"
 #include "pitlab/core/error.hpp"
+#include "pitlab/core/text.hpp"
 
 namespace pitlab {
 namespace fs = std::filesystem;
@@ -143,10 +145,10 @@ OpenSfmModel read_opensfm(const fs::path& path, const fs::path& tracks_csv) {
     if (f.size() < 5) throw InputError({tracks_csv.string(), n}, "expected tab-separated image, track_id, feature_id, x, y[, ...]");
     double xy[2];
     for (int k = 0; k < 2; ++k) {
-      char* end = nullptr;
-      xy[k] = std::strtod(f[3 + static_cast<std::size_t>(k)].c_str(), &end);
-      if (end == f[3 + static_cast<std::size_t>(k)].c_str() || *end != '\0' || !std::isfinite(xy[k]) || std::abs(xy[k]) > 10)
-        throw InputError({tracks_csv.string(), n}, fmt::format("'{}' is not a normalised image coordinate", f[3 + static_cast<std::size_t>(k)]));
+      const std::string& tok = f[3 + static_cast<std::size_t>(k)];
+      const std::optional<double> v = finite_number(tok);
+      if (!v || std::abs(*v) > 10) throw InputError({tracks_csv.string(), n}, fmt::format("'{}' is not a normalised image coordinate", tok));
+      xy[k] = *v;
     }
     // Tracks of images or points the reconstruction did not keep are OpenSfM's rejects.
     if (shots.count(f[0]) && points.count(f[1])) m.observations.push_back({f[0], f[1], {xy[0], xy[1]}});

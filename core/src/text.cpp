@@ -68,14 +68,20 @@ std::string xml_escape(std::string_view text) {
   return out;
 }
 
+std::optional<double> finite_number(const std::string& token) {
+  char* end = nullptr;
+  const double x = std::strtod(token.c_str(), &end);
+  if (end == token.c_str() || *end != '\0' || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
 std::vector<double> finite_numbers(const std::string& text, const Location& where) {
   std::istringstream s(text);
   std::vector<double> v;
   for (std::string tok; s >> tok;) {
-    char* end = nullptr;
-    const double x = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) throw InputError(where, "'" + tok + "' is not a finite number");
-    v.push_back(x);
+    const std::optional<double> x = finite_number(tok);
+    if (!x) throw InputError(where, "'" + tok + "' is not a finite number");
+    v.push_back(*x);
   }
   return v;
 }

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <functional>
 #include <map>
+#include <memory>
 #include <set>
 #include <nlohmann/json.hpp>
 
@@ -322,6 +324,52 @@ Reconstruction reconstruction_from_metashape(const fs::path& xml, const std::vec
       }
   if (model_out) *model_out = std::move(m);
   return rec;
+}
+
+void apply_metashape_chunk_transform(Reconstruction& rec, const MetashapeModel& m, const Frame& to, const fs::path& xml) {
+  const Location where{xml.string(), 0, 0, "chunk/transform"};
+  if (!m.has_transform)
+    throw InputError(where, "missing: the chunk is not georeferenced in Metashape (import without --to and georeference with the GCPs)");
+  const double orth = (m.rotation * m.rotation.transpose() - Eigen::Matrix3d::Identity()).norm();
+  if (!(orth < 1e-6 && m.rotation.determinant() > 0 && std::isfinite(m.scale) && m.scale > 0 && m.translation.allFinite()))
+    throw InputError(where, fmt::format("not a similarity (|R R^T - I| = {:.3g}, det R = {:.3g}, scale {})", orth, m.rotation.determinant(), m.scale));
+  const std::string_view ref = std::string_view(m.reference).substr(std::min(m.reference.find_first_not_of(" \t\r\n"), m.reference.size()));
+  const bool local = ref.rfind("LOCAL_CS", 0) == 0;
+  if (ref.empty()) throw InputError({xml.string(), 0, 0, "chunk/reference"}, "missing: without its coordinate system the chunk's transform places nothing");
+  // World (geocentric, or the local grid) -> `to`, rigid: rotation and the map of a point.
+  Eigen::Matrix3d rotate = Eigen::Matrix3d::Identity();
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> place = [](const Eigen::Vector3d& x) { return x; };
+  if (local) {
+    if (to.kind() != FrameKind::Local)
+      throw InputError({xml.string(), 0, 0, "chunk/reference"}, fmt::format("a local coordinate system (LOCAL_CS): --to must name it LOCAL(name), not {}", to.to_string()));
+  } else if (to.kind() == FrameKind::LocalEnu) {
+    const auto enu = std::make_shared<LocalEnu>(to.anchor());
+    rotate = enu->ecef_from_enu_rotation().transpose();
+    place = [enu](const Eigen::Vector3d& x) { return enu->enu_from_ecef(x); };
+  } else if (to.kind() != FrameKind::Ecef) {
+    throw InputError({xml.string(), 0, 0, "chunk/reference"},
+                     fmt::format("the chunk's transform gives geocentric coordinates; --to {} is not rigid with them (ENU(lat,lon,h) or ECEF; "
+                                 "georeference into a map projection from the GCPs)", to.to_string()));
+  }
+  for (Component& c : rec.components) {
+    for (auto& pose : c.model.poses)
+      if (pose) pose->centre = place(m.scale * (m.rotation * pose->centre) + m.translation), pose->world_from_cam = rotate * m.rotation * pose->world_from_cam;
+    for (auto& p : c.model.points) p = place(m.scale * (m.rotation * p) + m.translation);
+    c.model.georeferenced = true;
+  }
+  // The images' GNSS positions join the model's frame.
+  if (!(rec.positions_frame == to)) {
+    const bool any = std::any_of(rec.images.begin(), rec.images.end(), [](const ImageInput& im) { return im.position.has_value(); });
+    if (any && !(rec.positions_frame.is_georeferenced() && to.is_georeferenced()))
+      throw InputError(where, fmt::format("the images' positions are in {}, the poses would be in {}: no conversion between them",
+                                          rec.positions_frame.to_string(), to.to_string()));
+    if (any) {
+      const FrameConverter convert(rec.positions_frame, to);
+      for (auto& im : rec.images)
+        if (im.position) im.position = convert(*im.position);
+    }
+    rec.positions_frame = to;
+  }
 }
 
 std::vector<fs::path> write_reconstruction(const fs::path& dir, const Reconstruction& rec) {

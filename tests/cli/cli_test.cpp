@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 
 #include <Eigen/Geometry>
+#include <GeographicLib/Geocentric.hpp>
 #include <cmath>
 #include <numbers>
 #include <nlohmann/json.hpp>
@@ -1014,6 +1015,92 @@ TEST(Cli, ImportMetashapeCamerasAndMarkers) {
   expect_one_line_error(pitlab(dir, "--log-level warn import metashape " + (dir / "nothing.xml").string() + " --images " + images.string() + " -o " +
                                         (dir / "x").string()),
                         {"nothing.xml"});
+}
+
+// Metashape's own georeferencing applied (--to): three cameras with known poses in an ENU frame
+// (anchor A), taken to ECEF by GeographicLib's Geocentric at A (the truth, not pitlab's frame
+// code), then into chunk coordinates by a chosen similarity (scale 0.8, a 0.3 rad rotation, a
+// geocentric translation) written as the chunk's transform. The import with --to ENU(A) must give
+// the ENU poses back (centres to 1e-6 m: ECEF's 6.4e6 m carry ~1e-9 m of rounding; rotations to
+// 1e-9); a chunk in a local grid (LOCAL_CS) gives s R X + t in LOCAL(name). Refused: a map
+// projection as --to, a chunk without a transform, a local chunk into ENU.
+TEST(Cli, ImportMetashapeAppliesTheChunkTransform) {
+  TempDir dir;
+  const fs::path images = dir / "images";
+  fs::create_directories(images);
+  const double lat = 47.4979, lon = 19.0402, h = 110.0;
+  double ox, oy, oz;
+  std::vector<double> mv(9);
+  GeographicLib::Geocentric::WGS84().Forward(lat, lon, h, ox, oy, oz, mv);
+  const Eigen::Vector3d origin(ox, oy, oz);
+  const Eigen::Matrix3d ecef_from_enu = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mv.data());
+  const double s = 0.8;
+  const Eigen::Matrix3d rc = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d tc = origin + Eigen::Vector3d(100, -50, 20);
+  std::vector<Pose> poses;
+  for (int k = 0; k < 3; ++k) poses.push_back(Pose::look_at({2.0 * k, 1.0 * k, 10.0}, {2.0 * k, 0.0, 0.0}, {0, 1, 0}));
+  auto xml_of = [&](const std::string& chunk_extra, bool local) {
+    std::string xml = "<?xml version=\"1.0\"?>\n<document version=\"1.5.0\"><chunk label=\"c\">\n"
+                      "<sensors><sensor id=\"0\" label=\"s\" type=\"frame\"><resolution width=\"64\" height=\"48\"/>"
+                      "<calibration type=\"frame\" class=\"adjusted\"><resolution width=\"64\" height=\"48\"/><f>50</f></calibration></sensor></sensors>\n<cameras>\n";
+    for (int k = 0; k < 3; ++k) {
+      // World (ECEF, or the local grid = the ENU numbers) -> chunk: X_chunk = rc^T (X_world - tc) / s.
+      const Eigen::Vector3d world = local ? poses[k].centre : Eigen::Vector3d(origin + ecef_from_enu * poses[k].centre);
+      const Eigen::Matrix3d rw = local ? poses[k].world_from_cam : Eigen::Matrix3d(ecef_from_enu * poses[k].world_from_cam);
+      const Eigen::Vector3d c = rc.transpose() * (world - tc) / s;
+      const Eigen::Matrix3d r = rc.transpose() * rw;
+      std::string t;
+      for (int e = 0; e < 16; ++e) {
+        const int row = e / 4, col = e % 4;
+        t += fmt::format("{}{:.17g}", e ? " " : "", row == 3 ? (col == 3 ? 1.0 : 0.0) : col == 3 ? c[row] : r(row, col));
+      }
+      xml += fmt::format("<camera id=\"{0}\" sensor_id=\"0\" label=\"img{0}\"><transform>{1}</transform></camera>\n", k, t);
+    }
+    return xml + "</cameras>\n" + chunk_extra + "</chunk></document>\n";
+  };
+  for (int k = 0; k < 3; ++k) cv::imwrite((images / fmt::format("img{}.png", k)).string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 120, 60)));
+  std::string rot;
+  for (int e = 0; e < 9; ++e) rot += fmt::format("{}{:.17g}", e ? " " : "", rc(e / 3, e % 3));
+  const std::string transform = fmt::format("<transform><rotation>{}</rotation><translation>{:.17g} {:.17g} {:.17g}</translation><scale>{:.17g}</scale></transform>\n",
+                                            rot, tc.x(), tc.y(), tc.z(), s);
+  const std::string geographic = "<reference>GEOGCS[\"WGS 84\",DATUM[\"World Geodetic System 1984\",SPHEROID[\"WGS 84\",6378137,298.257223563]]]</reference>\n";
+  const std::string enu = fmt::format("ENU({},{},{})", lat, lon, h);
+  auto expect_poses = [&](const fs::path& rec_json) {
+    const json rec = json::parse(test::read_file(rec_json));
+    EXPECT_TRUE(rec["georeferenced"].get<bool>());
+    int seen = 0;
+    for (const auto& im : rec["images"]) {
+      const int k = im["name"].get<std::string>()[3] - '0';
+      ++seen;
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(im["centre_m"][a].get<double>(), poses[k].centre[a], 1e-6) << k;
+        for (int b = 0; b < 3; ++b) EXPECT_NEAR(im["world_from_cam"][a][b].get<double>(), poses[k].world_from_cam(a, b), 1e-9) << k;
+      }
+    }
+    EXPECT_EQ(seen, 3);
+  };
+  test::write_file(dir / "geo.xml", xml_of(transform + geographic, false));
+  Result r = pitlab(dir, "import metashape " + (dir / "geo.xml").string() + " --images " + images.string() + " --to '" + enu + "' -o " + (dir / "geo").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("frame ENU("));
+  expect_poses(dir / "geo/reconstruction.json");
+  EXPECT_EQ(json::parse(test::read_file(dir / "geo/reconstruction.json"))["frame"], Frame::parse(enu).to_string());
+
+  test::write_file(dir / "local.xml", xml_of(transform + "<reference>LOCAL_CS[\"pit grid\",LOCAL_DATUM[\"Local Datum\",0],UNIT[\"metre\",1]]</reference>\n", true));
+  r = pitlab(dir, "import metashape " + (dir / "local.xml").string() + " --images " + images.string() + " --to 'LOCAL(pit grid)' -o " + (dir / "local").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  expect_poses(dir / "local/reconstruction.json");
+
+  auto refused = [&](const std::string& xml, const std::string& to, std::initializer_list<std::string> words) {
+    test::write_file(dir / "bad.xml", xml);
+    expect_one_line_error(pitlab(dir, "--log-level warn import metashape " + (dir / "bad.xml").string() + " --images " + images.string() + " --to '" + to +
+                                          "' -o " + (dir / "bad").string()),
+                          words);
+    EXPECT_FALSE(fs::exists(dir / "bad"));
+  };
+  refused(xml_of(transform + geographic, false), "UTM34N", {"bad.xml", "chunk/reference", "rigid"});
+  refused(xml_of(geographic, false), enu, {"bad.xml", "chunk/transform", "not georeferenced"});
+  refused(xml_of(transform + "<reference>LOCAL_CS[\"g\"]</reference>\n", true), enu, {"bad.xml", "LOCAL_CS", "LOCAL(name)"});
 }
 
 // A COLMAP text model written here with known poses and observations: pitlab import colmap reads

@@ -79,6 +79,42 @@ TEST(Study, RenderedQuickPoolStudyAgainstTheTruth) {
   EXPECT_EQ(georef["datum"]["adjusted_with_image_sigma_px"].get<double>(), 1.0);
   EXPECT_LT(georef["datum"]["image_sigma_px"].get<double>(), 0.5);
   EXPECT_EQ(rep["georef"]["datum_sigma_m"], georef["datum_sigma_m"]);
+  // The datum's truth: the block's error similarity from the true onto the adjusted camera centres,
+  // fitted here by Eigen's Umeyama (not the report's pose code) and written about the datum's
+  // centre; the report's numbers to 1e-6 m / 1e-3 arcsec / 1e-3 ppm (the two fits' rounding), and
+  // the vertical error within 4 of its stated sigmas (one run: a loose, failing-when-wrong bound).
+  {
+    auto centres = [](const json& j) {
+      std::map<std::string, Eigen::Vector3d> c;
+      for (const auto& im : j["images"])
+        if (im.contains("centre_m"))
+          c[im["name"].get<std::string>()] = Eigen::Vector3d(im["centre_m"][0].get<double>(), im["centre_m"][1].get<double>(), im["centre_m"][2].get<double>());
+      return c;
+    };
+    const auto adjusted = centres(read_json_file(out / "georef/model/reconstruction.json"));
+    const auto truth_c = centres(read_json_file(out / "flight/truth/poses.json"));
+    Eigen::Matrix3Xd from(3, 21), to(3, 21);
+    Eigen::Index k = 0;
+    for (const auto& [name, x] : truth_c)
+      if (adjusted.count(name) && k < 21) from.col(k) = x, to.col(k++) = adjusted.at(name);
+    ASSERT_EQ(k, 21);
+    // (fitted adjusted -> true, as a check of the adjusted block would be, then inverted)
+    const Eigen::Matrix4d m = Eigen::umeyama(to, from, true).inverse();
+    const double s = std::cbrt(m.block<3, 3>(0, 0).determinant());
+    const Eigen::AngleAxisd rot(m.block<3, 3>(0, 0) / s);
+    const Eigen::Vector3d c(georef["datum"]["centre_m"][0].get<double>(), georef["datum"]["centre_m"][1].get<double>(),
+                            georef["datum"]["centre_m"][2].get<double>());
+    const Eigen::Vector3d t = m.block<3, 3>(0, 0) * c + m.block<3, 1>(0, 3) - c;
+    const json& dt = rep["georef"]["datum_truth"];
+    ASSERT_TRUE(dt.contains("error")) << rep["georef"].dump();
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(dt["error"]["translation_m"][i].get<double>(), t(i), 1e-6) << i;
+      EXPECT_NEAR(dt["error"]["rotation_arcsec"][i].get<double>(), (rot.angle() * rot.axis())(i) * 206264.806, 1e-3) << i;
+    }
+    EXPECT_NEAR(dt["error"]["scale_ppm"].get<double>(), 1e6 * std::log(s), 1e-3);
+    EXPECT_LT(std::abs(t.z()), 4.0 * georef["datum_sigma_m"][2].get<double>());
+    EXPECT_NEAR(dt["error_sigmas"]["tz"].get<double>(), t.z() / georef["datum_sigma_m"][2].get<double>(), 1e-4);
+  }
 
   const PointCloud dense = read_cloud(out / "dense/dense.ply");
   struct Floor {

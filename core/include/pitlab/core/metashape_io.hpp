@@ -56,6 +56,7 @@ struct MetashapeModel {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   double scale = 1.0;
+  bool has_transform = false;  // the chunk has a <transform> (Metashape writes one once it is georeferenced)
   std::string reference;  // the chunk's reference CRS as written (WKT or a name), empty where none
 };
 

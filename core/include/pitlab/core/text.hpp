@@ -24,7 +24,10 @@ std::string read_file(const std::filesystem::path& path);
 // value beyond a double's range ("1e999") is nullopt with *out_of_range set, never 0 or infinity;
 // one too small to represent ("1e-999") is the nearest double, 0 or subnormal, as strtod rounds it.
 std::optional<double> parse_double(std::string_view s, bool* out_of_range = nullptr);
-// The whitespace-separated tokens of `text` as finite numbers (strtod's syntax, the whole token);
+// The whole of `token` as a finite number in strtod's syntax (a leading '+' or spaces allowed,
+// hexadecimal floats too: the exchange formats' writers are not all C++), or nullopt.
+std::optional<double> finite_number(const std::string& token);
+// The whitespace-separated tokens of `text` as finite numbers (finite_number's syntax);
 // InputError at `where` naming the first token that is not one (COLMAP's text lines, Metashape's
 // XML values).
 std::vector<double> finite_numbers(const std::string& text, const Location& where);

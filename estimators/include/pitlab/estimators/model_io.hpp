@@ -82,6 +82,18 @@ struct MetashapeMark {
   std::string marker, image;
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
 };
+// The cameras of a Metashape import (`m` its model, `rec` from reconstruction_from_metashape) moved
+// by the chunk's transform into `to`, as Metashape georeferences them: X_world = s R X_chunk + t
+// gives geocentric coordinates (ECEF, WGS84) for a chunk in a geographic or projected CRS, and the
+// grid's own coordinates for a chunk in a local one (reference LOCAL_CS: Agisoft Metashape Python
+// Reference, Chunk.transform and CoordinateSystem.project). The poses are then written rigidly in
+// `to`: ENU(lat,lon,h) or ECEF for a geocentric chunk, LOCAL(name) for a local one (a map projection
+// is not rigid: georeference into it from the GCPs instead). The model becomes georeferenced in
+// `to`; the images' GNSS positions are converted into `to` (both georeferenced) or must already be
+// in it. Throws InputError naming `xml` where the chunk has no transform or reference, the
+// transform is not a similarity, or `to` is not one of those frames.
+void apply_metashape_chunk_transform(Reconstruction& rec, const MetashapeModel& m, const Frame& to, const std::filesystem::path& xml);
+
 Reconstruction reconstruction_from_metashape(const std::filesystem::path& xml, const std::vector<ImageInput>& images, const Frame& positions_frame,
                                              MetashapeModel* model_out = nullptr, std::vector<MetashapeMark>* marks = nullptr);
 

@@ -485,8 +485,10 @@ json helmert_truth_json(const json& helmert, const fs::path& model_json, const f
 // (validation/poses.hpp, the inverse of truth_from_estimate), written in the datum's parameters,
 // omega (the rotation vector), t = E(c) - c (the error at the centroid) and ln s. The cameras move
 // with the block, so their similarity is its datum; what each camera has of its own (millimetres
-// with dozens of images tied together) averages out of the fit. Per parameter error / sigma and
-// the 95 % interval; the joint statement e^T C^-1 e <= chi^2_7(0.95) = 14.067.
+// with dozens of images tied together) averages out of the fit. Checked on the default pool's
+// runs: its t_z within 2 mm of the dense cloud's median distance to the true mesh, t_x and t_y
+// within 0.5 mm of the targets' mean error (docs/sweeps.md). Per parameter error / sigma and the
+// 95 % interval; the joint statement e^T C^-1 e <= chi^2_7(0.95) = 14.067.
 json datum_truth_json(const json& datum, const fs::path& model_json, const fs::path& truth_poses) {
   const validation::PoseAccuracy pa =
       validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(truth_poses), validation::PoseAlignment::Similarity);

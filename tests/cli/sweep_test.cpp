@@ -117,6 +117,21 @@ TEST(Sweep, LocalRaycastSweepResumesIsolatesFailuresAndReportsItsChecks) {
   const Result c = pitlab(dir, "sweep collect " + out.string());
   EXPECT_EQ(c.code, 1);  // failed runs remain
   EXPECT_EQ(test::read_file(out / "report/runs.csv"), table);
+
+  // GCP-BA's datum rows (a rendered study's report.json georef.datum_truth), counted from two runs'
+  // reports given known values here: t_z inside in one of two, the joint statement in both, the
+  // RMS of t_z's error / sigma sqrt((0.5^2 + 2.5^2) / 2) = 1.803.
+  for (const auto& [id, inside_tz, ratio] : {std::tuple{"c000_r00", true, 0.5}, std::tuple{"c000_r01", false, 2.5}}) {
+    json rep = read_json_file(out / "runs" / id / "report/report.json");
+    rep["georef"]["datum_truth"] = {{"within_95", {{"tz", inside_tz}}}, {"joint_within_95", true}, {"error_sigmas", {{"tz", ratio}}}};
+    test::write_file(out / "runs" / id / "report/report.json", rep.dump());
+  }
+  pitlab(dir, "sweep collect " + out.string());
+  const json s3 = read_json_file(out / "report/sweep.json");
+  EXPECT_EQ(s3["coverage"]["datum_tz"]["runs"].get<int>(), 2);
+  EXPECT_EQ(s3["coverage"]["datum_tz"]["inside"].get<int>(), 1);
+  EXPECT_EQ(s3["coverage"]["datum_joint"]["inside"].get<int>(), 2);
+  EXPECT_NEAR(s3["configurations"][0]["metrics"]["georef.datum_truth.error_sigmas.tz"]["rms"].get<double>(), std::sqrt((0.25 + 6.25) / 2), 1e-12);
 }
 
 // A dry run plans without running: integer keys stay integers (the YAML round trip of the axis

@@ -54,21 +54,6 @@ void sigma_option(const std::string& text, double* constant, std::optional<Raste
   *raster = read_geotiff(text);
 }
 
-// A square matrix of numbers in a JSON array of rows, or InputError naming the field.
-template <int N>
-Eigen::Matrix<double, N, N> square_matrix(const nlohmann::json& a, const fs::path& path, const char* field) {
-  if (!a.is_array() || a.size() != N) throw InputError({path.string(), 0, 0, field}, fmt::format("not a {0} x {0} array", N));
-  Eigen::Matrix<double, N, N> m;
-  for (int r = 0; r < N; ++r) {
-    if (!a[r].is_array() || a[r].size() != N) throw InputError({path.string(), 0, 0, field}, fmt::format("not a {0} x {0} array", N));
-    for (int k = 0; k < N; ++k) {
-      if (!a[r][k].is_number()) throw InputError({path.string(), 0, 0, field}, "not a number");
-      m(r, k) = a[r][k].get<double>();
-    }
-  }
-  return m;
-}
-
 // The vertical 1-sigma a record states for the datum of its surface, averaged over an area whose
 // centroid is `at` (m, the record's frame; z the surface's mean height there): for georef.json
 // with a `datum` covariance (GCP-BA: the adjusted block's similarity about its tie points'
@@ -102,7 +87,7 @@ double vertical_sigma_of(const fs::path& path, const Eigen::Vector3d& at, const 
     return Eigen::Vector3d(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
   };
   if (schema == "pitlab.georef" && j.contains("datum") && j["datum"].contains("covariance")) {
-    const auto c = square_matrix<7>(j["datum"]["covariance"], path, "datum.covariance");
+    const Eigen::Matrix<double, 7, 7> c = square_matrix(j["datum"]["covariance"], 7, path, "datum.covariance");
     const Eigen::Vector3d from = minus ? *minus : centre_of(j["datum"].value("centre_m", nlohmann::json()), "datum.centre_m");
     const Eigen::Vector3d d = at - from;
     Eigen::Matrix<double, 7, 1> jac;
@@ -112,7 +97,7 @@ double vertical_sigma_of(const fs::path& path, const Eigen::Vector3d& at, const 
   if (schema == "pitlab.icp") {
     const nlohmann::json& u = j["uncertainty"];
     if (u.contains("covariance") && u.contains("centre_m")) {
-      const auto c = square_matrix<6>(u["covariance"], path, "uncertainty.covariance");
+      const Eigen::Matrix<double, 6, 6> c = square_matrix(u["covariance"], 6, path, "uncertainty.covariance");
       const Eigen::Vector3d from = minus ? *minus : centre_of(u["centre_m"], "uncertainty.centre_m");
       Eigen::Matrix<double, 6, 1> jac;
       jac << at.y() - from.y(), -(at.x() - from.x()), 0.0, 0.0, 0.0, minus ? 0.0 : 1.0;

@@ -4,7 +4,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,10 @@ struct Command {
 
 // A --frame style option value as a Frame; a bad value is a pitlab::Error naming the option.
 Frame frame_option(const std::string& text, const char* option);
+
+// An n x n matrix of numbers given as a JSON array of rows (a record's covariance), or InputError
+// naming `path` and `field`.
+Eigen::MatrixXd square_matrix(const nlohmann::json& rows, int n, const std::filesystem::path& path, const char* field);
 
 // Defined in the cmd_*.cpp files; listed once in main.cpp.
 Runner add_info(CLI::App& app);

@@ -35,6 +35,7 @@
 #include "pitlab/validation/poses.hpp"
 #include "pitlab/validation/dense_score.hpp"
 #include "pitlab/validation/surface.hpp"
+#include "command.hpp"
 #include "study.hpp"
 
 namespace pitlab::cli::study {
@@ -489,7 +490,7 @@ json helmert_truth_json(const json& helmert, const fs::path& model_json, const f
 // runs: its t_z within 2 mm of the dense cloud's median distance to the true mesh, t_x and t_y
 // within 0.5 mm of the targets' mean error (docs/sweeps.md). Per parameter error / sigma and the
 // 95 % interval; the joint statement e^T C^-1 e <= chi^2_7(0.95) = 14.067.
-json datum_truth_json(const json& datum, const fs::path& model_json, const fs::path& truth_poses) {
+json datum_truth_json(const json& datum, const fs::path& georef_json, const fs::path& model_json, const fs::path& truth_poses) {
   const validation::PoseAccuracy pa =
       validation::pose_accuracy(validation::read_poses(model_json), validation::read_poses(truth_poses), validation::PoseAlignment::Similarity);
   const Similarity3 block = pa.truth_from_estimate.inverse();  // true -> adjusted
@@ -498,10 +499,7 @@ json datum_truth_json(const json& datum, const fs::path& model_json, const fs::p
   const Eigen::AngleAxisd r(block.rotation);
   Eigen::Matrix<double, 7, 1> e;
   e << r.angle() * r.axis(), block * centre - centre, std::log(block.scale);
-  Eigen::Matrix<double, 7, 7> cov;
-  const auto rows = datum.at("covariance").get<std::vector<std::vector<double>>>();
-  for (int i = 0; i < 7; ++i)
-    for (int k = 0; k < 7; ++k) cov(i, k) = rows.at(static_cast<std::size_t>(i)).at(static_cast<std::size_t>(k));
+  const Eigen::Matrix<double, 7, 7> cov = square_matrix(datum.at("covariance"), 7, georef_json, "datum.covariance");
   static const std::array<const char*, 7> names{"rx", "ry", "rz", "tx", "ty", "tz", "scale"};
   json ratio = json::object(), inside = json::object();
   for (int i = 0; i < 7; ++i) {
@@ -550,7 +548,7 @@ json photogrammetry_json(const Study& s, const fs::path& out, const json& truth,
     j["georef"]["helmert_truth"] = helmert_truth_json(g.at("helmert"), out / ("reconstruct" + suffix) / "reconstruction.json",
                                                       out / ("flight" + suffix) / "truth/poses.json");
   if (g.at("frame") == frame.to_string() && g.contains("datum"))
-    j["georef"]["datum_truth"] = datum_truth_json(g["datum"], geo / "model/reconstruction.json", out / ("flight" + suffix) / "truth/poses.json");
+    j["georef"]["datum_truth"] = datum_truth_json(g["datum"], geo / "georef.json", geo / "model/reconstruction.json", out / ("flight" + suffix) / "truth/poses.json");
   std::string csv;
   json t = targets_section(out / ("flight" + suffix), geo, frame, gsd_m, &csv);
   if (targets_csv) *targets_csv = csv;

@@ -8,7 +8,8 @@
 
 namespace pitlab {
 namespace {
-std::string_view trim(std::string_view s) {
+// Spaces and tabs around a field (and the line end), not the other whitespace core/text.hpp trim takes.
+std::string_view trim_field(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n')) s.remove_suffix(1);
   return s;
@@ -33,11 +34,11 @@ bool CsvReader::next() {
     const ssize_t len = ::getline(&buf_, &cap_, f_);
     if (len < 0) return false;
     ++line_;
-    std::string_view s = trim(std::string_view(buf_, static_cast<std::size_t>(len)));
+    std::string_view s = trim_field(std::string_view(buf_, static_cast<std::size_t>(len)));
     if (line_ == 1 && s.starts_with("\xEF\xBB\xBF")) s.remove_prefix(3);  // UTF-8 byte order mark
     if (s.empty()) continue;
     if (s.front() == '#') {
-      comments_.emplace_back(trim(s.substr(1)));
+      comments_.emplace_back(trim_field(s.substr(1)));
       continue;
     }
     if (delimiter_ == 0) delimiter_ = s.find(',') != std::string_view::npos ? ',' : ' ';
@@ -56,7 +57,7 @@ bool CsvReader::next() {
       std::size_t start = 0;
       for (std::size_t i = 0; i <= s.size(); ++i)
         if (i == s.size() || s[i] == delimiter_) {
-          fields_.push_back(trim(s.substr(start, i - start)));
+          fields_.push_back(trim_field(s.substr(start, i - start)));
           start = i + 1;
         }
     }
@@ -97,7 +98,7 @@ std::string comment_value(const std::vector<std::string>& comments, std::string_
   for (const auto& c : comments) {
     const auto colon = c.find(':');
     if (colon == std::string::npos) continue;
-    if (trim(std::string_view(c).substr(0, colon)) == key) return std::string(trim(std::string_view(c).substr(colon + 1)));
+    if (trim_field(std::string_view(c).substr(0, colon)) == key) return std::string(trim_field(std::string_view(c).substr(colon + 1)));
   }
   return {};
 }

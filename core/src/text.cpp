@@ -68,6 +68,12 @@ std::string xml_escape(std::string_view text) {
   return out;
 }
 
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
 std::optional<double> finite_number(const std::string& token) {
   char* end = nullptr;
   const double x = std::strtod(token.c_str(), &end);

@@ -6,9 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <functional>
 #include <map>
-#include <memory>
+#include <optional>
 #include <set>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +18,7 @@
 #include "pitlab/core/opensfm_io.hpp"
 #include "pitlab/core/error.hpp"
 #include "pitlab/core/ply.hpp"
+#include "pitlab/core/text.hpp"
 #include "pitlab/core/version.hpp"
 
 namespace pitlab::estimators {
@@ -333,24 +333,23 @@ void apply_metashape_chunk_transform(Reconstruction& rec, const MetashapeModel& 
   const double orth = (m.rotation * m.rotation.transpose() - Eigen::Matrix3d::Identity()).norm();
   if (!(orth < 1e-6 && m.rotation.determinant() > 0 && std::isfinite(m.scale) && m.scale > 0 && m.translation.allFinite()))
     throw InputError(where, fmt::format("not a similarity (|R R^T - I| = {:.3g}, det R = {:.3g}, scale {})", orth, m.rotation.determinant(), m.scale));
-  const std::string_view ref = std::string_view(m.reference).substr(std::min(m.reference.find_first_not_of(" \t\r\n"), m.reference.size()));
-  const bool local = ref.rfind("LOCAL_CS", 0) == 0;
+  const std::string_view ref = trim(m.reference);
+  const bool local = ref.starts_with("LOCAL_CS");
   if (ref.empty()) throw InputError({xml.string(), 0, 0, "chunk/reference"}, "missing: without its coordinate system the chunk's transform places nothing");
   // World (geocentric, or the local grid) -> `to`, rigid: rotation and the map of a point.
-  Eigen::Matrix3d rotate = Eigen::Matrix3d::Identity();
-  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> place = [](const Eigen::Vector3d& x) { return x; };
+  std::optional<LocalEnu> enu;  // none: the world frame is `to` itself (ECEF, or the local grid)
   if (local) {
     if (to.kind() != FrameKind::Local)
       throw InputError({xml.string(), 0, 0, "chunk/reference"}, fmt::format("a local coordinate system (LOCAL_CS): --to must name it LOCAL(name), not {}", to.to_string()));
   } else if (to.kind() == FrameKind::LocalEnu) {
-    const auto enu = std::make_shared<LocalEnu>(to.anchor());
-    rotate = enu->ecef_from_enu_rotation().transpose();
-    place = [enu](const Eigen::Vector3d& x) { return enu->enu_from_ecef(x); };
+    enu.emplace(to.anchor());
   } else if (to.kind() != FrameKind::Ecef) {
     throw InputError({xml.string(), 0, 0, "chunk/reference"},
                      fmt::format("the chunk's transform gives geocentric coordinates; --to {} is not rigid with them (ENU(lat,lon,h) or ECEF; "
                                  "georeference into a map projection from the GCPs)", to.to_string()));
   }
+  const Eigen::Matrix3d rotate = enu ? Eigen::Matrix3d(enu->ecef_from_enu_rotation().transpose()) : Eigen::Matrix3d::Identity();
+  auto place = [&](const Eigen::Vector3d& x) { return enu ? enu->enu_from_ecef(x) : x; };
   for (Component& c : rec.components) {
     for (auto& pose : c.model.poses)
       if (pose) pose->centre = place(m.scale * (m.rotation * pose->centre) + m.translation), pose->world_from_cam = rotate * m.rotation * pose->world_from_cam;

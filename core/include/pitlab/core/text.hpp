@@ -24,6 +24,8 @@ std::string read_file(const std::filesystem::path& path);
 // value beyond a double's range ("1e999") is nullopt with *out_of_range set, never 0 or infinity;
 // one too small to represent ("1e-999") is the nearest double, 0 or subnormal, as strtod rounds it.
 std::optional<double> parse_double(std::string_view s, bool* out_of_range = nullptr);
+// `s` without its leading and trailing whitespace (std::isspace).
+std::string_view trim(std::string_view s);
 // The whole of `token` as a finite number in strtod's syntax (a leading '+' or spaces allowed,
 // hexadecimal floats too: the exchange formats' writers are not all C++), or nullopt.
 std::optional<double> finite_number(const std::string& token);
